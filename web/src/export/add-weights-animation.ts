@@ -1,0 +1,45 @@
+import type { Document, Node, TypedArray } from '@gltf-transform/core';
+
+/** Options of {@link addWeightsAnimation}. */
+export interface AddWeightsAnimationOptions {
+  /** Keyframes per second. */
+  fps: number;
+  /** Recorded in the animation's extras (`extras.loop`), for players that decide how to repeat. */
+  loop: boolean;
+  name: string;
+}
+
+export const ADD_WEIGHTS_ANIMATION_DEFAULTS: AddWeightsAnimationOptions = { fps: 30, loop: false, name: 'Billow' };
+
+/**
+ * Adds one LINEAR `weights` animation on `node`: key i at time i / fps holds the `targetCount` weights
+ * `weights[i * targetCount ...]`. LINEAR means a player blends neighbouring keys between frames.
+ * `weights` may be a Uint8Array (UNSIGNED_BYTE normalized, exact for 0/1 weights) or floats.
+ */
+export function addWeightsAnimation(
+  document: Document,
+  node: Node,
+  weights: Float32Array | Uint8Array,
+  targetCount: number,
+  options: Partial<AddWeightsAnimationOptions> = {},
+): void {
+  const o = { ...ADD_WEIGHTS_ANIMATION_DEFAULTS, ...options };
+  const buffer = document.getRoot().listBuffers()[0];
+  const keys = weights.length / targetCount;
+  const times = new Float32Array(keys);
+  for (let i = 0; i < keys; i++) times[i] = i / o.fps;
+  const input = document.createAccessor().setBuffer(buffer).setType('SCALAR').setArray(times);
+  const output = document
+    .createAccessor()
+    .setBuffer(buffer)
+    .setType('SCALAR')
+    .setArray(weights as TypedArray)
+    .setNormalized(weights instanceof Uint8Array);
+  const sampler = document.createAnimationSampler().setInput(input).setOutput(output).setInterpolation('LINEAR');
+  const channel = document.createAnimationChannel().setTargetNode(node).setTargetPath('weights').setSampler(sampler);
+  document
+    .createAnimation(o.name)
+    .addSampler(sampler)
+    .addChannel(channel)
+    .setExtras({ loop: o.loop, fps: o.fps });
+}

@@ -1,0 +1,83 @@
+import { Document } from '@gltf-transform/core';
+import type { Mesh, Node, Primitive, TypedArray } from '@gltf-transform/core';
+import { capsuleMesh } from './capsule-mesh.js';
+import type { Bake } from './types.js';
+
+/** Options of {@link createCapeDocument}. */
+export interface CreateCapeDocumentOptions {
+  /** Add the avatar (the body capsules) as a second, static mesh. */
+  avatar: boolean;
+  /** Which encoder made the file, recorded in extras. */
+  format: string;
+}
+
+export const CREATE_CAPE_DOCUMENT_DEFAULTS: CreateCapeDocumentOptions = { avatar: false, format: 'glb' };
+
+/** A document holding the cape at rest, ready for morph targets and an animation. */
+export interface CapeDocument {
+  document: Document;
+  cape: Node;
+  mesh: Mesh;
+  primitive: Primitive;
+}
+
+/**
+ * The part every glb export shares: a scene with the cape's rest mesh (positions, normals, material
+ * coordinates as TEXCOORD_0, double-sided material), optionally the avatar, and `extras.billow` on
+ * the scene recording the recipe and the frame range, so a file can be traced back and re-baked.
+ */
+export function createCapeDocument(bake: Bake, options: Partial<CreateCapeDocumentOptions> = {}): CapeDocument {
+  const o = { ...CREATE_CAPE_DOCUMENT_DEFAULTS, ...options };
+  const document = new Document();
+  document.getRoot().getAsset().generator = 'Billow (glTF-Transform)';
+  const buffer = document.createBuffer();
+  const accessor = (array: Float32Array | Uint16Array | Uint32Array, type: 'SCALAR' | 'VEC2' | 'VEC3') =>
+    document.createAccessor().setBuffer(buffer).setType(type).setArray(array as TypedArray);
+  const indexArray = (indices: Uint32Array, vertexCount: number) =>
+    vertexCount <= 65535 ? Uint16Array.from(indices) : indices;
+
+  const capeMaterial = document
+    .createMaterial('Cape')
+    .setBaseColorFactor([0.55, 0.06, 0.09, 1])
+    .setRoughnessFactor(0.85)
+    .setMetallicFactor(0)
+    .setDoubleSided(true);
+  const primitive = document
+    .createPrimitive()
+    .setAttribute('POSITION', accessor(bake.restPositions, 'VEC3'))
+    .setAttribute('NORMAL', accessor(bake.restNormals, 'VEC3'))
+    .setAttribute('TEXCOORD_0', accessor(bake.uvs, 'VEC2'))
+    .setIndices(accessor(indexArray(bake.indices, bake.vertexCount), 'SCALAR'))
+    .setMaterial(capeMaterial);
+  const mesh = document.createMesh('Cape').addPrimitive(primitive);
+  const cape = document.createNode('Cape').setMesh(mesh);
+  const scene = document.createScene('Billow').addChild(cape);
+  scene.setExtras({
+    billow: {
+      format: o.format,
+      fps: bake.fps,
+      startFrame: bake.startFrame,
+      frameCount: bake.frameCount,
+      loop: bake.loop,
+      params: bake.params ?? null,
+    },
+  });
+  document.getRoot().setDefaultScene(scene);
+
+  if (o.avatar && bake.bodyCapsules.length >= 7) {
+    const body = capsuleMesh(bake.bodyCapsules);
+    const avatarMaterial = document
+      .createMaterial('Avatar')
+      .setBaseColorFactor([0.62, 0.64, 0.68, 1])
+      .setRoughnessFactor(0.6)
+      .setMetallicFactor(0);
+    const avatarPrimitive = document
+      .createPrimitive()
+      .setAttribute('POSITION', accessor(body.positions, 'VEC3'))
+      .setAttribute('NORMAL', accessor(body.normals, 'VEC3'))
+      .setIndices(accessor(indexArray(body.indices, body.positions.length / 3), 'SCALAR'))
+      .setMaterial(avatarMaterial);
+    scene.addChild(document.createNode('Avatar').setMesh(document.createMesh('Avatar').addPrimitive(avatarPrimitive)));
+  }
+  return { document, cape, mesh, primitive };
+}

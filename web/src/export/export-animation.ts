@@ -1,0 +1,141 @@
+import { bakeFrames } from './bake-frames.js';
+import { writeCompactGlb } from './write-compact-glb.js';
+import { writeGlb } from './write-glb.js';
+import { writeObj } from './write-obj.js';
+import { writePc2 } from './write-pc2.js';
+import { ExportInputError } from './types.js';
+import type { Bake, ExportFile, ExportFormat, ExportResult, FrameSource, ProgressCallback } from './types.js';
+
+/** Options of {@link exportAnimation} and {@link encodeBake}. */
+export interface ExportAnimationOptions {
+  format: ExportFormat;
+  /** First core frame. */
+  startFrame: number;
+  /** Frames to export (>= 1). */
+  frameCount: number;
+  /** Playback rate; undefined = the recipe's `frameRate`, else 30. Sets timing only: key j is core frame start + j. */
+  fps?: number;
+  /** Close the loop (frame F = frame 0) and mark it; undefined = the recipe's `loop` setting. */
+  loop?: boolean;
+  /** Include the avatar in a glb. */
+  avatar: boolean;
+  /** Compact only: RMS error bound as a fraction of the largest offset. */
+  relativeError: number;
+  /** Compact only: RMS error bound in metres (overrides relativeError). */
+  absoluteError?: number;
+  /** glb: store morph targets as 16-bit integers where the error allows. */
+  quantize: boolean;
+  /** glb: add NORMAL morph targets. */
+  normals: boolean;
+  /** File name without extension. */
+  baseName: string;
+  /** The recipe, recorded in glTF extras and the OBJ header. */
+  params?: Record<string, unknown>;
+  onProgress?: ProgressCallback;
+  signal?: AbortSignal;
+}
+
+export const EXPORT_ANIMATION_DEFAULTS: ExportAnimationOptions = {
+  format: 'glb',
+  startFrame: 0,
+  frameCount: 240,
+  avatar: false,
+  relativeError: 0.005,
+  quantize: true,
+  normals: true,
+  baseName: 'billow',
+};
+
+/** The formats, for UIs and argument checks. */
+export const EXPORT_FORMATS: readonly ExportFormat[] = ['glb', 'compact', 'pc2'];
+
+/**
+ * Bakes a frame range of `source` and encodes it in one format: the one entry point the app's worker,
+ * the bake CLI and the benchmark share.
+ */
+export async function exportAnimation(source: FrameSource, options: Partial<ExportAnimationOptions> = {}): Promise<ExportResult> {
+  const o = { ...EXPORT_ANIMATION_DEFAULTS, ...options };
+  checkFormat(o.format);
+  const bake = bakeFrames(source, {
+    startFrame: o.startFrame,
+    frameCount: o.frameCount,
+    fps: o.fps ?? recipeFps(o.params),
+    loop: o.loop ?? recipeLoop(o.params),
+    params: o.params,
+    onProgress: o.onProgress,
+    signal: o.signal,
+  });
+  return encodeBake(bake, o);
+}
+
+/** Encodes an existing bake (e.g. to try another error bound without baking again). */
+export async function encodeBake(bake: Bake, options: Partial<ExportAnimationOptions> = {}): Promise<ExportResult> {
+  const o = { ...EXPORT_ANIMATION_DEFAULTS, ...options };
+  checkFormat(o.format);
+  const common = {
+    format: o.format,
+    vertexCount: bake.vertexCount,
+    frameCount: bake.frameCount,
+    fps: bake.fps,
+    loop: bake.loop,
+  };
+  const done = (files: ExportFile[], rest: Omit<ExportResult, keyof typeof common | 'files' | 'byteLength'>): ExportResult => ({
+    ...common,
+    ...rest,
+    files,
+    byteLength: files.reduce((s, f) => s + f.bytes.length, 0),
+  });
+  const glb = (bytes: Uint8Array): ExportFile => ({ name: `${o.baseName}.glb`, mimeType: 'model/gltf-binary', bytes });
+  const glbOptions = { avatar: o.avatar, quantize: o.quantize, normals: o.normals, onProgress: o.onProgress, signal: o.signal };
+  switch (o.format) {
+    case 'glb': {
+      const out = await writeGlb(bake, glbOptions);
+      return done([glb(out.bytes)], { morphTargets: out.morphTargets, quantized: out.quantized, error: out.error });
+    }
+    case 'compact': {
+      const out = await writeCompactGlb(bake, {
+        ...glbOptions,
+        relativeError: o.relativeError,
+        absoluteError: o.absoluteError,
+      });
+      return done([glb(out.bytes)], { morphTargets: out.morphTargets, quantized: out.quantized, error: out.error });
+    }
+    case 'pc2': {
+      const pc2 = writePc2(bake);
+      const obj = writeObj(bake, {
+        comments: [
+          `Billow rest mesh: ${bake.vertexCount} vertices, in the vertex order of ${o.baseName}.pc2`,
+          `Point cache: ${bake.frameCount} frames at ${bake.fps} fps${bake.loop ? ', looping (last sample = first)' : ''}`,
+        ],
+      });
+      o.onProgress?.({ phase: 'encode', done: 1, total: 1 });
+      return done(
+        [
+          { name: `${o.baseName}.pc2`, mimeType: 'application/octet-stream', bytes: pc2 },
+          { name: `${o.baseName}.obj`, mimeType: 'model/obj', bytes: obj },
+        ],
+        // PC2 stores the core's float32 positions unchanged.
+        { error: { rms: 0, max: 0 } },
+      );
+    }
+  }
+}
+
+function checkFormat(format: string): asserts format is ExportFormat {
+  if (!EXPORT_FORMATS.includes(format as ExportFormat)) {
+    throw new ExportInputError(`unknown format "${format}" (expected one of: ${EXPORT_FORMATS.join(', ')})`);
+  }
+}
+
+function recipeFps(params: Record<string, unknown> | undefined): number {
+  const fps = params?.frameRate;
+  return typeof fps === 'number' && fps > 0 ? fps : 30;
+}
+
+/** The recipe's loop setting: `loop: true` or `loop: { enabled: true, ... }` (the loop issue's shape is open). */
+function recipeLoop(params: Record<string, unknown> | undefined): boolean {
+  const loop = params?.loop;
+  if (typeof loop === 'boolean') return loop;
+  if (loop && typeof loop === 'object' && 'enabled' in loop) return Boolean((loop as { enabled: unknown }).enabled);
+  return false;
+}

@@ -1,0 +1,101 @@
+import type { TypedArray } from '@gltf-transform/core';
+import { KHRMeshQuantization } from '@gltf-transform/extensions';
+import { addWeightsAnimation } from './add-weights-animation.js';
+import { createCapeDocument } from './create-cape-document.js';
+import { encodeGlb } from './encode-glb.js';
+import { measureError } from './measure-error.js';
+import { dequantizeSnorm16, quantizeSnorm16 } from './quantize-snorm16.js';
+import { ExportCancelledError } from './types.js';
+import type { Bake, ExportError, ProgressCallback } from './types.js';
+
+/** Options of {@link writeGlb}. */
+export interface WriteGlbOptions {
+  /** Include the avatar as a static mesh. */
+  avatar: boolean;
+  /**
+   * Store morph targets as 16-bit normalized integers (KHR_mesh_quantization): half the size, error
+   * at most 1/65534 m per coordinate (about 2.6e-5 m per vertex), far below what can be seen. Falls back to
+   * floats for any target whose deltas leave [-1, 1].
+   */
+  quantize: boolean;
+  /** Add NORMAL morph targets so shading follows the waves (players otherwise keep the rest normals). */
+  normals: boolean;
+  onProgress?: ProgressCallback;
+  signal?: AbortSignal;
+}
+
+export const WRITE_GLB_DEFAULTS: WriteGlbOptions = { avatar: false, quantize: true, normals: true };
+
+/** A glb and what it holds. */
+export interface GlbOutput {
+  bytes: Uint8Array;
+  morphTargets: number;
+  quantized: boolean;
+  error: ExportError;
+}
+
+/**
+ * The exact glb: one morph target per baked frame (target j = frame j − rest) and one LINEAR weights
+ * animation whose key j is 1 on target j and 0 elsewhere, so playback between keys blends the two
+ * neighbouring frames. With `bake.loop` a closing key at time F / fps shows frame 0 again.
+ */
+export async function writeGlb(bake: Bake, options: Partial<WriteGlbOptions> = {}): Promise<GlbOutput> {
+  const o = { ...WRITE_GLB_DEFAULTS, ...options };
+  const { document, cape, mesh, primitive } = createCapeDocument(bake, { avatar: o.avatar, format: 'glb' });
+  const buffer = document.getRoot().listBuffers()[0];
+  const n3 = bake.vertexCount * 3;
+  const F = bake.frameCount;
+  const delta = new Float32Array(n3);
+  let quantized = false;
+  const names: string[] = [];
+  for (let j = 0; j < F; j++) {
+    if (o.signal?.aborted) throw new ExportCancelledError();
+    const target = document.createPrimitiveTarget(`frame_${j}`);
+    const pos = bake.positions.subarray(j * n3, (j + 1) * n3);
+    for (let i = 0; i < n3; i++) delta[i] = pos[i] - bake.restPositions[i];
+    target.setAttribute('POSITION', deltaAccessor(delta, o.quantize));
+    if (o.normals) {
+      const nrm = bake.normals.subarray(j * n3, (j + 1) * n3);
+      const nd = new Float32Array(n3);
+      for (let i = 0; i < n3; i++) nd[i] = nrm[i] - bake.restNormals[i];
+      target.setAttribute('NORMAL', deltaAccessor(nd, o.quantize));
+    }
+    primitive.addTarget(target);
+    names.push(`frame_${String(bake.startFrame + j).padStart(4, '0')}`);
+    o.onProgress?.({ phase: 'encode', done: j + 1, total: F + 1 });
+  }
+
+  function deltaAccessor(values: Float32Array, wantQuantized: boolean) {
+    const accessor = document.createAccessor().setBuffer(buffer).setType('VEC3');
+    let fits = wantQuantized;
+    for (let i = 0; fits && i < values.length; i++) fits = Math.abs(values[i]) <= 1;
+    if (fits) {
+      const q = quantizeSnorm16(values);
+      accessor.setArray(q as TypedArray).setNormalized(true);
+      quantized = true;
+      return accessor;
+    }
+    return accessor.setArray(Float32Array.from(values));
+  }
+
+  if (quantized) document.createExtension(KHRMeshQuantization).setRequired(true);
+  mesh.setWeights(new Array(F).fill(0)).setExtras({ targetNames: names });
+
+  const keys = bake.loop ? F + 1 : F;
+  // 0/1 weights are exact as UNSIGNED_BYTE normalized: 4× smaller than floats at no cost.
+  const weights = new Uint8Array(keys * F);
+  for (let i = 0; i < keys; i++) weights[i * F + (i % F)] = 255;
+  addWeightsAnimation(document, cape, weights, F, { fps: bake.fps, loop: bake.loop });
+
+  const error = measureError(bake, (j, out) => {
+    const accessor = primitive.listTargets()[j].getAttribute('POSITION')!;
+    const array = accessor.getArray()!;
+    const normalized = accessor.getNormalized();
+    for (let i = 0; i < n3; i++) {
+      out[i] = bake.restPositions[i] + (normalized ? dequantizeSnorm16(array[i]) : array[i]);
+    }
+  });
+  const bytes = await encodeGlb(document);
+  o.onProgress?.({ phase: 'encode', done: F + 1, total: F + 1 });
+  return { bytes, morphTargets: F, quantized, error };
+}

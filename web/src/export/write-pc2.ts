@@ -1,0 +1,44 @@
+import type { Bake } from './types.js';
+
+/** Options of {@link writePc2}. */
+export interface WritePc2Options {
+  /**
+   * The host frame of the first sample, written in the header. Blender's Mesh Cache modifier maps
+   * scene frame f to sample (f − start) / sampleRate, so 1 plays the cache from Blender's first frame.
+   */
+  startFrame: number;
+}
+
+export const WRITE_PC2_DEFAULTS: WritePc2Options = { startFrame: 1 };
+
+/** Bytes of the PC2 header. */
+export const PC2_HEADER_BYTES = 32;
+
+/**
+ * A PC2 point cache (the format of 3ds Max and Blender's Mesh Cache modifier), little-endian:
+ * char[12] "POINTCACHE2\0", int32 version 1, int32 points, float32 start frame, float32 sample rate
+ * (1 = one sample per frame), int32 samples; then samples × points × float32 xyz. Coordinates are the
+ * core's (metres, y up), vertex order that of the OBJ from {@link writeObj}. With `bake.loop` a
+ * closing sample equal to the first is appended, as in the glb.
+ */
+export function writePc2(bake: Bake, options: Partial<WritePc2Options> = {}): Uint8Array {
+  const o = { ...WRITE_PC2_DEFAULTS, ...options };
+  const n3 = bake.vertexCount * 3;
+  const samples = bake.frameCount + (bake.loop ? 1 : 0);
+  const bytes = new Uint8Array(PC2_HEADER_BYTES + samples * n3 * 4);
+  const view = new DataView(bytes.buffer);
+  const magic = 'POINTCACHE2';
+  for (let i = 0; i < magic.length; i++) bytes[i] = magic.charCodeAt(i);
+  view.setInt32(12, 1, true);
+  view.setInt32(16, bake.vertexCount, true);
+  view.setFloat32(20, o.startFrame, true);
+  view.setFloat32(24, 1, true);
+  view.setInt32(28, samples, true);
+  let at = PC2_HEADER_BYTES;
+  for (let s = 0; s < samples; s++) {
+    const j = s % bake.frameCount;
+    const frame = bake.positions.subarray(j * n3, (j + 1) * n3);
+    for (let i = 0; i < n3; i++, at += 4) view.setFloat32(at, frame[i], true);
+  }
+  return bytes;
+}
