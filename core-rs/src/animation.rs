@@ -1,0 +1,298 @@
+//! The per-frame pipeline: emitters → peaks → free-edge rule → power diagram → profile →
+//! deformability → positions and normals.
+
+use crate::deformability;
+use crate::emitter::{self, EmitterState, LivePeak};
+use crate::evaluator::Evaluator;
+use crate::free_edge::FreeEdge;
+use crate::params::{Params, ParamsError, MAX_PEAKS};
+use crate::power_diagram::PowerDiagram;
+use crate::{Peak, Template};
+use glam::Vec3;
+use std::fmt;
+
+/// Why an animation could not be made.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AnimationError {
+    /// The parameters were rejected.
+    Params(ParamsError),
+}
+
+impl fmt::Display for AnimationError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            AnimationError::Params(e) => e.fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for AnimationError {}
+
+impl From<ParamsError> for AnimationError {
+    fn from(e: ParamsError) -> Self {
+        AnimationError::Params(e)
+    }
+}
+
+/// A cape animation: a template, parameters, and the state of the current frame.
+///
+/// Frame 0 comes after `prerollFrames` frames of simulation, so the cloth is already in motion.
+/// Once running, [`Animation::step`] does not allocate.
+#[derive(Clone, Debug)]
+pub struct Animation {
+    template: Template,
+    params: Params,
+    geodesic: Vec<f32>,
+    deformability: Vec<f32>,
+    free_edge: FreeEdge,
+    evaluator: Evaluator,
+    states: Vec<EmitterState>,
+    live: Vec<LivePeak>,
+    frame: u32,
+    peaks: Vec<Peak>,
+    diagram: PowerDiagram,
+    field: Vec<f32>,
+    offsets: Vec<f32>,
+    positions: Vec<f32>,
+    normals: Vec<f32>,
+    normal_acc: Vec<Vec3>,
+}
+
+impl Animation {
+    /// An animation of `template` under `params`, at frame 0.
+    pub fn new(template: Template, params: Params) -> Result<Animation, AnimationError> {
+        Self::check(&template, &params)?;
+        let n = template.vertex_count();
+        let geodesic = deformability::geodesic_distance(
+            template.positions(),
+            template.indices(),
+            template.pinned(),
+        );
+        let evaluator = Evaluator::new(template.uvs(), template.bounds());
+        let mut animation = Animation {
+            deformability: Vec::new(),
+            free_edge: FreeEdge::none(),
+            geodesic,
+            evaluator,
+            states: Vec::new(),
+            live: Vec::with_capacity(MAX_PEAKS),
+            frame: 0,
+            peaks: Vec::with_capacity(MAX_PEAKS),
+            diagram: PowerDiagram::new(),
+            field: vec![0.0; n],
+            offsets: vec![0.0; n],
+            positions: vec![0.0; 3 * n],
+            normals: vec![0.0; 3 * n],
+            normal_acc: vec![Vec3::ZERO; n],
+            template,
+            params,
+        };
+        animation.derive();
+        animation.restart();
+        animation.evaluate();
+        Ok(animation)
+    }
+
+    fn check(template: &Template, params: &Params) -> Result<(), ParamsError> {
+        params.validate()?;
+        let estimate = emitter::peak_budget(&params.emitters, &template.bounds());
+        if estimate > MAX_PEAKS {
+            return Err(ParamsError::TooManyPeaks { estimate });
+        }
+        Ok(())
+    }
+
+    /// Per-template state that depends on the parameters.
+    fn derive(&mut self) {
+        self.deformability = deformability::deformability(
+            &self.geodesic,
+            self.template.pinned(),
+            self.params.pin_radius,
+        );
+        let (loops, free) = self.template.free_edges();
+        self.free_edge = FreeEdge::new(
+            &loops,
+            &free,
+            self.template.bounds(),
+            self.params.free_edge_distance,
+            self.params.free_edge_strength,
+        );
+    }
+
+    /// Changes the parameters and re-evaluates the current frame number under them. On error
+    /// nothing changes.
+    pub fn set_params(&mut self, params: Params) -> Result<(), AnimationError> {
+        Self::check(&self.template, &params)?;
+        let rederive = params.pin_radius != self.params.pin_radius
+            || params.free_edge_distance != self.params.free_edge_distance
+            || params.free_edge_strength != self.params.free_edge_strength;
+        self.params = params;
+        if rederive {
+            self.derive();
+        }
+        let frame = self.frame;
+        self.restart();
+        self.advance_to(frame);
+        self.evaluate();
+        Ok(())
+    }
+
+    /// Back to the start of the pre-roll, then through it to frame 0 (peaks only).
+    fn restart(&mut self) {
+        self.states = (0..self.params.emitters.len())
+            .map(|i| EmitterState::new(self.params.seed, i))
+            .collect();
+        self.live.clear();
+        for _ in 0..self.params.preroll_frames {
+            self.advance_peaks();
+        }
+        self.frame = 0;
+    }
+
+    fn advance_peaks(&mut self) {
+        emitter::advance(
+            &self.params.emitters,
+            &mut self.states,
+            &mut self.live,
+            &self.template.bounds(),
+        );
+    }
+
+    fn advance_to(&mut self, frame: u32) {
+        while self.frame < frame {
+            self.advance_peaks();
+            self.frame += 1;
+        }
+    }
+
+    /// Advances one frame and evaluates it.
+    pub fn step(&mut self) {
+        self.advance_peaks();
+        self.frame += 1;
+        self.evaluate();
+    }
+
+    /// Goes to `frame` and evaluates it (going back restarts from the pre-roll).
+    pub fn seek(&mut self, frame: u32) {
+        if frame < self.frame {
+            self.restart();
+        }
+        self.advance_to(frame);
+        self.evaluate();
+    }
+
+    /// Computes the current frame's field, offsets, positions and normals.
+    fn evaluate(&mut self) {
+        let free_edge = &self.free_edge;
+        self.peaks.clear();
+        self.peaks.extend(self.live.iter().map(|p| {
+            free_edge.adjust(Peak {
+                pos: p.pos,
+                height: p.height,
+                weight: p.weight,
+            })
+        }));
+        let gain = |p| free_edge.valley_gain(p);
+        self.diagram
+            .build(&self.peaks, self.template.bounds(), gain);
+        self.evaluator.evaluate(
+            &self.diagram,
+            self.template.uvs(),
+            self.params.profile,
+            &gain,
+            &mut self.field,
+        );
+        let rest = self.template.positions();
+        let normals = self.template.normals();
+        for v in 0..rest.len() {
+            let offset = self.deformability[v] * self.field[v];
+            self.offsets[v] = offset;
+            let y = rest[v] + normals[v] * offset;
+            self.positions[3 * v..3 * v + 3].copy_from_slice(&y.to_array());
+        }
+        self.recompute_normals();
+    }
+
+    fn recompute_normals(&mut self) {
+        let acc = &mut self.normal_acc;
+        acc.iter_mut().for_each(|n| *n = Vec3::ZERO);
+        let pos = |i: u32| Vec3::from_slice(&self.positions[3 * i as usize..3 * i as usize + 3]);
+        for tri in self.template.indices().chunks_exact(3) {
+            let (a, b, c) = (pos(tri[0]), pos(tri[1]), pos(tri[2]));
+            let n = (b - a).cross(c - a);
+            acc[tri[0] as usize] += n;
+            acc[tri[1] as usize] += n;
+            acc[tri[2] as usize] += n;
+        }
+        for (v, n) in acc.iter().enumerate() {
+            let unit = n.try_normalize().unwrap_or(self.template.normals()[v]);
+            self.normals[3 * v..3 * v + 3].copy_from_slice(&unit.to_array());
+        }
+    }
+
+    /// The template.
+    pub fn template(&self) -> &Template {
+        &self.template
+    }
+    /// The parameters.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+    /// The current frame number.
+    pub fn frame(&self) -> u32 {
+        self.frame
+    }
+    /// Deformed positions of the current frame, xyz per vertex.
+    pub fn positions(&self) -> &[f32] {
+        &self.positions
+    }
+    /// Unit normals of the deformed mesh, xyz per vertex.
+    pub fn normals(&self) -> &[f32] {
+        &self.normals
+    }
+    /// Signed offsets k_v · m_v along the template normals (metres).
+    pub fn offsets(&self) -> &[f32] {
+        &self.offsets
+    }
+    /// The field m_v before deformability (metres).
+    pub fn field(&self) -> &[f32] {
+        &self.field
+    }
+    /// Deformability k_v per vertex.
+    pub fn deformability(&self) -> &[f32] {
+        &self.deformability
+    }
+    /// The current frame's peaks as the profile sees them (after the free-edge rule).
+    pub fn peaks(&self) -> &[Peak] {
+        &self.peaks
+    }
+    /// The current frame's peaks as simulated (before the free-edge rule), with their emitters.
+    pub fn live_peaks(&self) -> &[LivePeak] {
+        &self.live
+    }
+    /// The current frame's power diagram: cells, neighbours and valleys.
+    pub fn diagram(&self) -> &PowerDiagram {
+        &self.diagram
+    }
+
+    /// FNV-1a (64-bit) of the positions of frames 0 to `frames` − 1, as little-endian f32 bits;
+    /// the current frame is restored afterwards. Equal hashes mean bit-identical animations.
+    pub fn frame_hash(&mut self, frames: u32) -> u64 {
+        let keep = self.frame;
+        let mut hash = 0xcbf2_9ce4_8422_2325u64;
+        self.seek(0);
+        for f in 0..frames {
+            if f > 0 {
+                self.step();
+            }
+            for x in &self.positions {
+                for byte in x.to_bits().to_le_bytes() {
+                    hash ^= byte as u64;
+                    hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
+                }
+            }
+        }
+        self.seek(keep);
+        hash
+    }
+}

@@ -1,0 +1,178 @@
+//! The free-edge rule (SPEC §6): near the hem and the sides, cloth is restrained less, so crests
+//! and troughs there are pushed outward and made larger.
+//!
+//! Our rule. Let δ(p) be the distance from p to the nearest free edge (a boundary edge that is not
+//! pinned), D the rule's distance and S its strength, and
+//!
+//! g(p) = smoothstep(1 − δ(p)/D) (1 at the edge, 0 from D on).
+//!
+//! A peak at s moves outward by S·g·D/2 (along the direction from the inside to the nearest free
+//! edge) and its height and weight are multiplied by 1 + S·g. A valley keeps its position (the
+//! partition puts it) and its height and weight are multiplied by 1 + S·g at the valley. Both δ
+//! and the outward direction are sampled once per template on a grid and interpolated
+//! bilinearly, so everything is continuous in the peak's position and nothing jumps when a peak
+//! crosses the distance D. Offsets are bounded by the largest height times (1 + S)².
+
+use crate::power_diagram::Rect;
+use crate::Peak;
+use glam::Vec2;
+
+const GRID: usize = 96;
+
+/// The free-edge rule of one template and one (distance, strength).
+#[derive(Clone, Debug)]
+pub struct FreeEdge {
+    origin: Vec2,
+    cell: Vec2,
+    distance: f32,
+    strength: f32,
+    delta: Vec<f32>,
+    outward: Vec<Vec2>,
+}
+
+fn smoothstep(x: f32) -> f32 {
+    let x = x.clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
+}
+
+/// Point-in-polygon by crossings (even-odd over all loops).
+fn inside(loops: &[Vec<Vec2>], p: Vec2) -> bool {
+    let mut odd = false;
+    for lp in loops {
+        let n = lp.len();
+        for k in 0..n {
+            let (a, b) = (lp[k], lp[(k + 1) % n]);
+            if (a.y > p.y) != (b.y > p.y) {
+                let x = a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x);
+                if p.x < x {
+                    odd = !odd;
+                }
+            }
+        }
+    }
+    odd
+}
+
+impl FreeEdge {
+    /// The rule for a pattern whose boundary loops are `loops` (material space) of which the
+    /// segments `free[loop][k]` (from point k to k + 1) are free edges.
+    pub fn new(
+        loops: &[Vec<Vec2>],
+        free: &[Vec<bool>],
+        bounds: Rect,
+        distance: f32,
+        strength: f32,
+    ) -> Self {
+        let area = bounds.grown(distance.max(1e-3) * 2.0 + 0.05);
+        let cell = (area.max - area.min) / (GRID - 1) as f32;
+        let mut delta = Vec::with_capacity(GRID * GRID);
+        let mut outward = Vec::with_capacity(GRID * GRID);
+        let active = distance > 0.0 && strength > 0.0;
+        for gy in 0..GRID {
+            for gx in 0..GRID {
+                let p = area.min + cell * Vec2::new(gx as f32, gy as f32);
+                if !active {
+                    delta.push(f32::INFINITY);
+                    outward.push(Vec2::ZERO);
+                    continue;
+                }
+                let mut best = (f32::INFINITY, Vec2::ZERO, Vec2::ZERO);
+                for (lp, fr) in loops.iter().zip(free) {
+                    let n = lp.len();
+                    for k in 0..n {
+                        if !fr[k] {
+                            continue;
+                        }
+                        let (a, b) = (lp[k], lp[(k + 1) % n]);
+                        let e = b - a;
+                        let t = ((p - a).dot(e) / e.length_squared().max(1e-20)).clamp(0.0, 1.0);
+                        let q = a + e * t;
+                        let dist = (p - q).length();
+                        if dist < best.0 {
+                            best = (dist, q, e);
+                        }
+                    }
+                }
+                let (dist, q, e) = best;
+                let dir = if dist > 1e-6 {
+                    if inside(loops, p) {
+                        (q - p) / dist
+                    } else {
+                        (p - q) / dist
+                    }
+                } else {
+                    // On the edge: its outward normal (loops run counter-clockwise).
+                    Vec2::new(e.y, -e.x).normalize_or_zero()
+                };
+                delta.push(dist);
+                outward.push(dir);
+            }
+        }
+        FreeEdge {
+            origin: area.min,
+            cell,
+            distance,
+            strength,
+            delta,
+            outward,
+        }
+    }
+
+    /// A rule that changes nothing.
+    pub fn none() -> Self {
+        FreeEdge {
+            origin: Vec2::ZERO,
+            cell: Vec2::ONE,
+            distance: 0.0,
+            strength: 0.0,
+            delta: vec![f32::INFINITY; 4],
+            outward: vec![Vec2::ZERO; 4],
+        }
+    }
+
+    fn sample(&self, p: Vec2) -> (f32, Vec2) {
+        let n = if self.delta.len() == 4 { 2 } else { GRID };
+        let q = ((p - self.origin) / self.cell).clamp(Vec2::ZERO, Vec2::splat((n - 1) as f32));
+        let x0 = (q.x as usize).min(n - 2);
+        let y0 = (q.y as usize).min(n - 2);
+        let (fx, fy) = (q.x - x0 as f32, q.y - y0 as f32);
+        let at = |x: usize, y: usize| (self.delta[y * n + x], self.outward[y * n + x]);
+        let (d00, o00) = at(x0, y0);
+        let (d10, o10) = at(x0 + 1, y0);
+        let (d01, o01) = at(x0, y0 + 1);
+        let (d11, o11) = at(x0 + 1, y0 + 1);
+        let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
+        let d = lerp(lerp(d00, d10, fx), lerp(d01, d11, fx), fy);
+        let o = o00.lerp(o10, fx).lerp(o01.lerp(o11, fx), fy);
+        (d, o)
+    }
+
+    /// g(p): 1 on a free edge, falling smoothly to 0 at the rule's distance.
+    pub fn reach(&self, p: Vec2) -> f32 {
+        if self.strength <= 0.0 || self.distance <= 0.0 {
+            return 0.0;
+        }
+        let (d, _) = self.sample(p);
+        smoothstep(1.0 - d / self.distance)
+    }
+
+    /// The factor a valley's height and weight are multiplied by.
+    pub fn valley_gain(&self, p: Vec2) -> f32 {
+        1.0 + self.strength * self.reach(p)
+    }
+
+    /// The peak as the profile sees it: moved outward and raised near a free edge.
+    pub fn adjust(&self, peak: Peak) -> Peak {
+        let g = self.reach(peak.pos);
+        if g == 0.0 {
+            return peak;
+        }
+        let (_, out) = self.sample(peak.pos);
+        let gain = 1.0 + self.strength * g;
+        Peak {
+            pos: peak.pos + out.normalize_or_zero() * (0.5 * self.strength * g * self.distance),
+            height: peak.height * gain,
+            weight: peak.weight * gain,
+        }
+    }
+}

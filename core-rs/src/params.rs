@@ -1,0 +1,365 @@
+//! Every control a user has over the animation (SPEC §2, §5, §6), with its limits.
+//!
+//! `Params` is plain data that (de)serialises with serde in camelCase, the form links and the web
+//! app use. Nothing here trusts its input: [`Params::validate`] names the first bad field.
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// The most emitters a scene may have.
+pub const MAX_EMITTERS: usize = 8;
+/// The most peaks alive at once, over all emitters; [`crate::Animation::new`] rejects a scene whose
+/// emitters would exceed it on its template.
+pub const MAX_PEAKS: usize = 1024;
+
+/// Which displacement profile turns peaks and valleys into offsets (SPEC §4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "camelCase")]
+pub enum ProfileKind {
+    /// The paper's profile with the SPEC's errata reading; it has seams across fan rays.
+    #[default]
+    Paper,
+}
+
+/// One emitter: the arrow that spawns a stream of peaks (SPEC §2).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct EmitterParams {
+    /// Where peaks are born, in material space (metres).
+    pub origin: [f32; 2],
+    /// Which way the peaks travel; any non-zero vector; only its direction counts.
+    pub direction: [f32; 2],
+    /// Metres the peaks travel per frame (σ).
+    pub step: f32,
+    /// Distance between consecutive peaks (th, the wavelength).
+    pub spacing: f32,
+    /// Range the peaks' heights are drawn from, `[min, max]` in metres (R_h).
+    pub height: [f32; 2],
+    /// Range the peaks' weights (crest radius) are drawn from, `[min, max]` in metres (R_w).
+    pub weight: [f32; 2],
+    /// Peaks are born up to this far to either side of the origin, across the direction (metres).
+    /// It keeps one emitter's stream from being exactly collinear.
+    #[serde(default)]
+    pub jitter: f32,
+}
+
+/// All parameters of an animation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct Params {
+    /// Seed of every random draw; the same seed gives the same frames, bit for bit.
+    pub seed: u32,
+    /// The emitters, 1 to [`MAX_EMITTERS`].
+    pub emitters: Vec<EmitterParams>,
+    /// Geodesic distance from the pinned vertices over which deformability rises from 0 to 1 (SPEC §5).
+    pub pin_radius: f32,
+    /// How near the free edges a peak or valley must be for the free-edge rule to act (SPEC §6).
+    pub free_edge_distance: f32,
+    /// How much the free-edge rule raises height and weight at the edge: 0 turns it off (SPEC §6).
+    pub free_edge_strength: f32,
+    /// Frames per second of playback and export.
+    pub frame_rate: f32,
+    /// Frames simulated before frame 0, so that frame 0 is already in motion.
+    pub preroll_frames: u32,
+    /// The displacement profile.
+    #[serde(default)]
+    pub profile: ProfileKind,
+    /// Target vertex count of the default cape mesh.
+    pub resolution: u32,
+}
+
+/// The inclusive range a numeric field accepts, with a label for user interfaces.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FieldLimit {
+    /// The field's path, e.g. `"pinRadius"` or `"emitters[].step"`.
+    pub path: &'static str,
+    /// Smallest accepted value.
+    pub min: f64,
+    /// Largest accepted value.
+    pub max: f64,
+    /// A sensible slider step.
+    pub step: f64,
+    /// What a user interface calls it.
+    pub label: &'static str,
+    /// Unit, `""` for none.
+    pub unit: &'static str,
+}
+
+const fn limit(
+    path: &'static str,
+    min: f64,
+    max: f64,
+    step: f64,
+    label: &'static str,
+    unit: &'static str,
+) -> FieldLimit {
+    FieldLimit {
+        path,
+        min,
+        max,
+        step,
+        label,
+        unit,
+    }
+}
+
+/// The accepted range of every numeric field. User interfaces draw their sliders from this table
+/// and validation checks against it, so the two can never disagree.
+pub const FIELD_LIMITS: &[FieldLimit] = &[
+    limit("seed", 0.0, 4294967295.0, 1.0, "Seed", ""),
+    limit("pinRadius", 0.0, 2.0, 0.005, "Pin radius", "m"),
+    limit(
+        "freeEdgeDistance",
+        0.0,
+        1.0,
+        0.005,
+        "Free-edge distance",
+        "m",
+    ),
+    limit("freeEdgeStrength", 0.0, 2.0, 0.01, "Free-edge strength", ""),
+    limit("frameRate", 1.0, 240.0, 1.0, "Frame rate", "fps"),
+    limit("prerollFrames", 0.0, 5000.0, 1.0, "Pre-roll", "frames"),
+    limit(
+        "resolution",
+        100.0,
+        200000.0,
+        100.0,
+        "Mesh resolution",
+        "vertices",
+    ),
+    limit("emitters[].origin", -100.0, 100.0, 0.005, "Origin", "m"),
+    limit("emitters[].direction", -1.0e6, 1.0e6, 0.01, "Direction", ""),
+    limit("emitters[].step", 0.0, 0.2, 0.0005, "Step", "m/frame"),
+    limit("emitters[].spacing", 0.02, 5.0, 0.005, "Spacing", "m"),
+    limit("emitters[].height", -0.5, 0.5, 0.001, "Height", "m"),
+    limit("emitters[].weight", 0.0, 3.0, 0.005, "Weight", "m"),
+    limit("emitters[].jitter", 0.0, 1.0, 0.001, "Jitter", "m"),
+];
+
+/// Looks a field's limits up by path.
+pub fn field_limit(path: &str) -> &'static FieldLimit {
+    FIELD_LIMITS
+        .iter()
+        .find(|l| l.path == path)
+        .expect("every validated field has a row in FIELD_LIMITS")
+}
+
+/// Why parameters were rejected. The `field` is the path a user sees, e.g. `emitters[1].height`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParamsError {
+    /// A number is NaN or infinite.
+    NotFinite {
+        /// The field's path.
+        field: String,
+    },
+    /// A number is outside its accepted range.
+    OutOfRange {
+        /// The field's path.
+        field: String,
+        /// The value given.
+        value: f64,
+        /// Smallest accepted value.
+        min: f64,
+        /// Largest accepted value.
+        max: f64,
+    },
+    /// A `[min, max]` pair has min > max.
+    MinAboveMax {
+        /// The field's path.
+        field: String,
+    },
+    /// A direction of length zero.
+    ZeroDirection {
+        /// The field's path.
+        field: String,
+    },
+    /// No emitters, or more than [`MAX_EMITTERS`].
+    EmitterCount {
+        /// How many were given.
+        count: usize,
+    },
+    /// The emitters would keep more than [`MAX_PEAKS`] peaks alive on this template.
+    TooManyPeaks {
+        /// The estimate.
+        estimate: usize,
+    },
+    /// The JSON could not be read at all.
+    Json {
+        /// serde's message.
+        message: String,
+    },
+}
+
+impl fmt::Display for ParamsError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ParamsError::NotFinite { field } => write!(f, "{field}: must be a finite number"),
+            ParamsError::OutOfRange {
+                field,
+                value,
+                min,
+                max,
+            } => write!(f, "{field}: {value} is outside [{min}, {max}]"),
+            ParamsError::MinAboveMax { field } => {
+                write!(f, "{field}: the minimum is larger than the maximum")
+            }
+            ParamsError::ZeroDirection { field } => {
+                write!(f, "{field}: the direction must not be zero")
+            }
+            ParamsError::EmitterCount { count } => write!(
+                f,
+                "emitters: {count} given, between 1 and {MAX_EMITTERS} are allowed"
+            ),
+            ParamsError::TooManyPeaks { estimate } => write!(
+                f,
+                "emitters: about {estimate} peaks would be alive at once (at most {MAX_PEAKS}); \
+                 raise the spacing or remove an emitter"
+            ),
+            ParamsError::Json { message } => write!(f, "parameters: {message}"),
+        }
+    }
+}
+
+impl std::error::Error for ParamsError {}
+
+fn check(field: impl Fn() -> String, path: &str, value: f64) -> Result<(), ParamsError> {
+    if !value.is_finite() {
+        return Err(ParamsError::NotFinite { field: field() });
+    }
+    let l = field_limit(path);
+    if value < l.min || value > l.max {
+        return Err(ParamsError::OutOfRange {
+            field: field(),
+            value,
+            min: l.min,
+            max: l.max,
+        });
+    }
+    Ok(())
+}
+
+fn check_pair(field: impl Fn() -> String, path: &str, pair: [f32; 2]) -> Result<(), ParamsError> {
+    check(|| format!("{}[0]", field()), path, pair[0] as f64)?;
+    check(|| format!("{}[1]", field()), path, pair[1] as f64)?;
+    if pair[0] > pair[1] {
+        return Err(ParamsError::MinAboveMax { field: field() });
+    }
+    Ok(())
+}
+
+impl EmitterParams {
+    /// The unit direction (validated parameters never have a zero direction).
+    pub fn unit_direction(&self) -> glam::Vec2 {
+        glam::Vec2::from(self.direction).normalize_or(glam::Vec2::NEG_Y)
+    }
+
+    fn validate(&self, i: usize) -> Result<(), ParamsError> {
+        let name = |f: &str| format!("emitters[{i}].{f}");
+        check_pair(|| name("origin"), "emitters[].origin", self.origin).or_else(|e| match e {
+            // origin is a point, not a range: min > max means nothing there.
+            ParamsError::MinAboveMax { .. } => Ok(()),
+            e => Err(e),
+        })?;
+        check(
+            || name("direction[0]"),
+            "emitters[].direction",
+            self.direction[0] as f64,
+        )?;
+        check(
+            || name("direction[1]"),
+            "emitters[].direction",
+            self.direction[1] as f64,
+        )?;
+        let d = glam::Vec2::from(self.direction);
+        if d.length_squared() < 1e-12 || !d.length_squared().is_finite() {
+            return Err(ParamsError::ZeroDirection {
+                field: name("direction"),
+            });
+        }
+        check(|| name("step"), "emitters[].step", self.step as f64)?;
+        check(
+            || name("spacing"),
+            "emitters[].spacing",
+            self.spacing as f64,
+        )?;
+        check_pair(|| name("height"), "emitters[].height", self.height)?;
+        check_pair(|| name("weight"), "emitters[].weight", self.weight)?;
+        check(|| name("jitter"), "emitters[].jitter", self.jitter as f64)?;
+        Ok(())
+    }
+}
+
+impl Default for Params {
+    /// The default scene: two streams of crests falling from above the shoulders to the hem,
+    /// tuned on the default cape (a 1.3 m × 1.1 m pattern).
+    fn default() -> Self {
+        let emitter = |u: f32| EmitterParams {
+            origin: [u, 1.2],
+            direction: [0.0, -1.0],
+            step: 0.006,
+            spacing: 0.32,
+            height: [0.035, 0.06],
+            weight: [0.2, 0.3],
+            jitter: 0.04,
+        };
+        Params {
+            seed: 1,
+            emitters: vec![emitter(0.38), emitter(0.92)],
+            pin_radius: 0.3,
+            free_edge_distance: 0.15,
+            free_edge_strength: 0.6,
+            frame_rate: 30.0,
+            preroll_frames: 120,
+            profile: ProfileKind::Paper,
+            resolution: 6000,
+        }
+    }
+}
+
+impl Params {
+    /// Checks every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), ParamsError> {
+        check(|| "seed".into(), "seed", self.seed as f64)?;
+        if self.emitters.is_empty() || self.emitters.len() > MAX_EMITTERS {
+            return Err(ParamsError::EmitterCount {
+                count: self.emitters.len(),
+            });
+        }
+        for (i, e) in self.emitters.iter().enumerate() {
+            e.validate(i)?;
+        }
+        check(|| "pinRadius".into(), "pinRadius", self.pin_radius as f64)?;
+        check(
+            || "freeEdgeDistance".into(),
+            "freeEdgeDistance",
+            self.free_edge_distance as f64,
+        )?;
+        check(
+            || "freeEdgeStrength".into(),
+            "freeEdgeStrength",
+            self.free_edge_strength as f64,
+        )?;
+        check(|| "frameRate".into(), "frameRate", self.frame_rate as f64)?;
+        check(
+            || "prerollFrames".into(),
+            "prerollFrames",
+            self.preroll_frames as f64,
+        )?;
+        check(|| "resolution".into(), "resolution", self.resolution as f64)?;
+        Ok(())
+    }
+
+    /// Reads parameters from JSON and validates them.
+    pub fn from_json(json: &str) -> Result<Params, ParamsError> {
+        let params: Params = serde_json::from_str(json).map_err(|e| ParamsError::Json {
+            message: e.to_string(),
+        })?;
+        params.validate()?;
+        Ok(params)
+    }
+
+    /// The parameters as JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("Params always serialises")
+    }
+}

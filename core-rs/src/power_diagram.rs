@@ -1,0 +1,435 @@
+//! The Laguerre-Voronoi (power) diagram of the peaks, and the valleys between neighbours (SPEC §3).
+//!
+//! Each cell is the intersection of half-planes {p : π_i(p) ≤ π_j(p)}, found by clipping a box
+//! polygon. The box is the pattern's bounding box grown by a wide margin, so that the cells'
+//! neighbour lists are those of the unclipped plane everywhere near the cloth; edges the box itself
+//! contributes are marked, and the evaluator falls back to brute force for rays that leave a cell
+//! through them. All buffers are kept between frames: building a diagram does not allocate once
+//! the buffers have grown to the scene's size.
+
+use crate::profile::{self, Valley};
+use crate::Peak;
+use glam::Vec2;
+
+/// Tag of a cell edge that lies on the clip box rather than between two cells.
+pub const BOX_EDGE: u32 = u32::MAX;
+
+/// An axis-aligned rectangle in material space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rect {
+    /// Lower-left corner.
+    pub min: Vec2,
+    /// Upper-right corner.
+    pub max: Vec2,
+}
+
+impl Rect {
+    /// The rectangle grown by `margin` on every side.
+    pub fn grown(&self, margin: f32) -> Rect {
+        Rect {
+            min: self.min - Vec2::splat(margin),
+            max: self.max + Vec2::splat(margin),
+        }
+    }
+
+    /// Width times height.
+    pub fn area(&self) -> f32 {
+        let s = self.max - self.min;
+        s.x * s.y
+    }
+
+    /// Distance from `p` to the rectangle (0 inside).
+    pub fn distance(&self, p: Vec2) -> f32 {
+        (p - p.clamp(self.min, self.max)).length()
+    }
+
+    /// Corners counter-clockwise from the lower left.
+    pub fn corners(&self) -> [Vec2; 4] {
+        [
+            self.min,
+            Vec2::new(self.max.x, self.min.y),
+            self.max,
+            Vec2::new(self.min.x, self.max.y),
+        ]
+    }
+}
+
+/// The power diagram of one frame's peaks.
+#[derive(Clone, Debug, Default)]
+pub struct PowerDiagram {
+    peaks: Vec<Peak>,
+    bounds: Option<Rect>,
+    clip_box: Option<Rect>,
+    // Cell i's polygon is verts[cell_start[i]..cell_start[i + 1]], counter-clockwise; edge k runs
+    // from vertex k to vertex k + 1 and tags[k] names the peak across it.
+    cell_start: Vec<u32>,
+    verts: Vec<Vec2>,
+    tags: Vec<u32>,
+    peak_inside_own_cell: Vec<bool>,
+    has_box_edge: Vec<bool>,
+    // Neighbours of cell i, ascending, are nb[nb_start[i]..nb_start[i + 1]], with their valleys.
+    nb_start: Vec<u32>,
+    nb: Vec<u32>,
+    nb_valley: Vec<Valley>,
+    scratch_verts: [Vec<Vec2>; 2],
+    scratch_tags: [Vec<u32>; 2],
+}
+
+/// Clips a convex polygon (relative to the cell's peak) by 2a·q ≤ c; the new edge gets `tag`.
+fn clip_half_plane(
+    verts: &[Vec2],
+    tags: &[u32],
+    a: Vec2,
+    c: f32,
+    tag: u32,
+    out_verts: &mut Vec<Vec2>,
+    out_tags: &mut Vec<u32>,
+) {
+    out_verts.clear();
+    out_tags.clear();
+    let n = verts.len();
+    for k in 0..n {
+        let cur = verts[k];
+        let nxt = verts[(k + 1) % n];
+        let gc = 2.0 * a.dot(cur) - c;
+        let gn = 2.0 * a.dot(nxt) - c;
+        let crossing = || cur + (nxt - cur) * (gc / (gc - gn));
+        match (gc <= 0.0, gn <= 0.0) {
+            (true, true) => {
+                out_verts.push(cur);
+                out_tags.push(tags[k]);
+            }
+            (true, false) => {
+                out_verts.push(cur);
+                out_tags.push(tags[k]);
+                out_verts.push(crossing());
+                out_tags.push(tag);
+            }
+            (false, true) => {
+                out_verts.push(crossing());
+                out_tags.push(tags[k]);
+            }
+            (false, false) => {}
+        }
+    }
+    if out_verts.len() < 3 {
+        out_verts.clear();
+        out_tags.clear();
+    }
+}
+
+/// Twice the signed area of a polygon.
+fn twice_area(poly: &[Vec2]) -> f32 {
+    let n = poly.len();
+    (0..n).map(|k| poly[k].perp_dot(poly[(k + 1) % n])).sum()
+}
+
+/// Clips a convex polygon to a rectangle (absolute coordinates).
+fn clip_to_rect(poly: &[Vec2], rect: &Rect, out: &mut Vec<Vec2>) {
+    let mut cur = poly.to_vec();
+    let mut tags = Vec::new();
+    let mut out_tags = Vec::new();
+    // Each side of the rectangle as 2a·p ≤ c.
+    let sides = [
+        (Vec2::new(-0.5, 0.0), -rect.min.x),
+        (Vec2::new(0.5, 0.0), rect.max.x),
+        (Vec2::new(0.0, -0.5), -rect.min.y),
+        (Vec2::new(0.0, 0.5), rect.max.y),
+    ];
+    for (a, c) in sides {
+        if cur.is_empty() {
+            break;
+        }
+        tags.clear();
+        tags.resize(cur.len(), 0);
+        clip_half_plane(&cur, &tags, a, c, 0, out, &mut out_tags);
+        std::mem::swap(&mut cur, out);
+    }
+    *out = cur;
+}
+
+impl PowerDiagram {
+    /// An empty diagram; call [`PowerDiagram::build`].
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Builds the diagram of `peaks` for a pattern whose bounding box is `bounds`.
+    ///
+    /// `valley_gain(pos)` scales the height and weight of the valley at `pos` (the free-edge rule;
+    /// return 1 for none). Peaks with a non-finite field get an empty cell.
+    pub fn build(&mut self, peaks: &[Peak], bounds: Rect, valley_gain: impl Fn(Vec2) -> f32) {
+        let n = peaks.len();
+        self.peaks.clear();
+        self.peaks.extend_from_slice(peaks);
+        self.bounds = Some(bounds);
+        // Wide enough that cells near the cloth have the neighbours of the unclipped plane, and
+        // holding every peak, so that rays start inside it.
+        let size = bounds.max - bounds.min;
+        let mut clip_box = bounds.grown(2.0 * size.x.max(size.y).max(1.0));
+        for p in peaks.iter().filter(|p| p.is_finite()) {
+            clip_box.min = clip_box.min.min(p.pos - Vec2::ONE);
+            clip_box.max = clip_box.max.max(p.pos + Vec2::ONE);
+        }
+        self.clip_box = Some(clip_box);
+        self.cell_start.clear();
+        self.verts.clear();
+        self.tags.clear();
+        self.peak_inside_own_cell.clear();
+        self.has_box_edge.clear();
+        self.nb_start.clear();
+        self.nb.clear();
+        self.nb_valley.clear();
+
+        let [mut poly, mut next] = std::mem::take(&mut self.scratch_verts);
+        let [mut poly_tags, mut next_tags] = std::mem::take(&mut self.scratch_tags);
+
+        for i in 0..n {
+            self.cell_start.push(self.verts.len() as u32);
+            let pi = peaks[i];
+            let mut inside = true;
+            poly.clear();
+            poly_tags.clear();
+            if pi.is_finite() {
+                for corner in clip_box.corners() {
+                    poly.push(corner - pi.pos);
+                    poly_tags.push(BOX_EDGE);
+                }
+            }
+            let mut r2 = poly.iter().map(|q| q.length_squared()).fold(0.0, f32::max);
+            // Nearest-first in list order: streams are stored in spawn order, so list neighbours
+            // are mostly space neighbours and the cell shrinks early, which makes the cheap
+            // rejection below do most of the work.
+            let mut offset = 1usize;
+            while !poly.is_empty() && (offset <= i || i + offset < n) {
+                for j in [i.wrapping_sub(offset), i + offset] {
+                    if j >= n || poly.is_empty() {
+                        continue;
+                    }
+                    let pj = peaks[j];
+                    if !pj.is_finite() {
+                        continue;
+                    }
+                    let a = pj.pos - pi.pos;
+                    let c = a.length_squared() - pj.weight * pj.weight + pi.weight * pi.weight;
+                    if c < 0.0 {
+                        inside = false;
+                    }
+                    if a == Vec2::ZERO {
+                        // Coincident peaks: the heavier takes the whole cell; a tie goes to the
+                        // one listed first, as in the brute-force argmin.
+                        if c < 0.0 || (c == 0.0 && j < i) {
+                            poly.clear();
+                        }
+                        continue;
+                    }
+                    // The half-plane holds the disk |q| ≤ R around the peak: nothing to cut.
+                    if c >= 0.0 && 4.0 * a.length_squared() * r2 <= c * c {
+                        continue;
+                    }
+                    clip_half_plane(&poly, &poly_tags, a, c, j as u32, &mut next, &mut next_tags);
+                    std::mem::swap(&mut poly, &mut next);
+                    std::mem::swap(&mut poly_tags, &mut next_tags);
+                    r2 = poly.iter().map(|q| q.length_squared()).fold(0.0, f32::max);
+                }
+                offset += 1;
+            }
+            self.peak_inside_own_cell.push(inside && !poly.is_empty());
+            self.has_box_edge.push(poly_tags.contains(&BOX_EDGE));
+            self.verts.extend(poly.iter().map(|q| *q + pi.pos));
+            self.tags.extend_from_slice(&poly_tags);
+        }
+        self.cell_start.push(self.verts.len() as u32);
+
+        // Neighbours, ascending and unique, with their valleys.
+        let cell_nb = &mut next_tags;
+        for i in 0..n {
+            self.nb_start.push(self.nb.len() as u32);
+            cell_nb.clear();
+            cell_nb.extend(self.cell_tags(i).iter().copied().filter(|&t| t != BOX_EDGE));
+            cell_nb.sort_unstable();
+            cell_nb.dedup();
+            for &j in cell_nb.iter() {
+                let mut valley = profile::valley_between(&peaks[i], &peaks[j as usize]);
+                let gain = valley_gain(valley.pos);
+                valley.height *= gain;
+                valley.weight *= gain;
+                self.nb.push(j);
+                self.nb_valley.push(valley);
+            }
+        }
+        self.nb_start.push(self.nb.len() as u32);
+        self.scratch_verts = [poly, next];
+        self.scratch_tags = [poly_tags, next_tags];
+    }
+
+    /// The peaks the diagram was built from.
+    pub fn peaks(&self) -> &[Peak] {
+        &self.peaks
+    }
+
+    /// The number of cells (one per peak, possibly empty).
+    pub fn cell_count(&self) -> usize {
+        self.peaks.len()
+    }
+
+    /// Cell i's polygon, counter-clockwise, clipped to the wide box (empty for a hidden peak).
+    pub fn cell(&self, i: usize) -> &[Vec2] {
+        &self.verts[self.cell_start[i] as usize..self.cell_start[i + 1] as usize]
+    }
+
+    fn cell_tags(&self, i: usize) -> &[u32] {
+        &self.tags[self.cell_start[i] as usize..self.cell_start[i + 1] as usize]
+    }
+
+    /// Cell i's polygon clipped to the pattern's bounding box.
+    pub fn cell_in_bounds(&self, i: usize) -> Vec<Vec2> {
+        let mut out = Vec::new();
+        if let Some(bounds) = self.bounds {
+            clip_to_rect(self.cell(i), &bounds, &mut out);
+        }
+        out
+    }
+
+    /// The peaks whose cells share an edge with cell i, ascending.
+    pub fn neighbours(&self, i: usize) -> &[u32] {
+        &self.nb[self.nb_start[i] as usize..self.nb_start[i + 1] as usize]
+    }
+
+    /// The valleys between cell i and each of [`PowerDiagram::neighbours`]`(i)`, in that order.
+    pub fn valleys_of(&self, i: usize) -> &[Valley] {
+        &self.nb_valley[self.nb_start[i] as usize..self.nb_start[i + 1] as usize]
+    }
+
+    /// True when peak i lies inside its own cell and every ray from it leaves the cell through a
+    /// neighbour's edge or the wide box; then the fan search over neighbours is exact.
+    pub fn peak_inside_own_cell(&self, i: usize) -> bool {
+        self.peak_inside_own_cell[i]
+    }
+
+    /// True when some edge of cell i lies on the wide box.
+    pub fn has_box_edge(&self, i: usize) -> bool {
+        self.has_box_edge[i]
+    }
+
+    /// The wide box the cells are clipped to.
+    pub fn clip_box(&self) -> Rect {
+        self.clip_box.expect("built")
+    }
+
+    /// Each valley once (for drawing): for every pair of neighbours i < j, the valley seen from i.
+    pub fn valleys(&self) -> impl Iterator<Item = Valley> + '_ {
+        (0..self.cell_count()).flat_map(move |i| {
+            self.neighbours(i)
+                .iter()
+                .zip(self.valleys_of(i))
+                .filter(move |(&j, _)| j as usize > i)
+                .map(|(_, v)| *v)
+        })
+    }
+
+    /// Each edge between two cells once, clipped to the pattern's bounding box, as segments.
+    pub fn edges_in_bounds(&self, mut emit: impl FnMut(Vec2, Vec2)) {
+        let Some(bounds) = self.bounds else { return };
+        for i in 0..self.cell_count() {
+            let poly = self.cell(i);
+            let tags = self.cell_tags(i);
+            for k in 0..poly.len() {
+                if tags[k] == BOX_EDGE || (tags[k] as usize) < i {
+                    continue;
+                }
+                if let Some((a, b)) = clip_segment(poly[k], poly[(k + 1) % poly.len()], &bounds) {
+                    emit(a, b);
+                }
+            }
+        }
+    }
+
+    /// Checks the diagram's invariants; used by tests.
+    ///
+    /// Cell areas inside the pattern's box sum to the box's area, and on a grid of sample points the
+    /// peak of least power distance owns a cell that holds the point.
+    pub fn sanity_check(&self) -> Result<(), String> {
+        let Some(bounds) = self.bounds else {
+            return Ok(());
+        };
+        let live = self.peaks.iter().any(|p| p.is_finite());
+        if !live {
+            return Ok(());
+        }
+        let total: f32 = (0..self.cell_count())
+            .map(|i| 0.5 * twice_area(&self.cell_in_bounds(i)))
+            .sum();
+        let box_area = bounds.area();
+        if (total - box_area).abs() > 1e-3 * box_area {
+            return Err(format!("cell areas sum to {total}, the box has {box_area}"));
+        }
+        for i in 0..self.cell_count() {
+            if twice_area(self.cell(i)) < -1e-6 {
+                return Err(format!("cell {i} is not counter-clockwise"));
+            }
+        }
+        let size = bounds.max - bounds.min;
+        let tol = 1e-4 * size.length();
+        for gy in 0..=24 {
+            for gx in 0..=24 {
+                let p = bounds.min + size * Vec2::new(gx as f32 / 24.0, gy as f32 / 24.0);
+                let owner = (0..self.peaks.len())
+                    .filter(|&i| self.peaks[i].is_finite())
+                    .min_by(|&a, &b| {
+                        profile::power(&self.peaks[a], p)
+                            .partial_cmp(&profile::power(&self.peaks[b], p))
+                            .unwrap_or(std::cmp::Ordering::Equal)
+                    })
+                    .expect("a live peak");
+                if !polygon_holds(self.cell(owner), p, tol) {
+                    return Err(format!(
+                        "sample {p} has least power distance to peak {owner}, whose cell does not hold it"
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// True when the convex counter-clockwise polygon holds `p`, within `tol`.
+fn polygon_holds(poly: &[Vec2], p: Vec2, tol: f32) -> bool {
+    let n = poly.len();
+    if n < 3 {
+        return false;
+    }
+    (0..n).all(|k| {
+        let a = poly[k];
+        let b = poly[(k + 1) % n];
+        let e = b - a;
+        let len = e.length();
+        len == 0.0 || e.perp_dot(p - a) / len >= -tol
+    })
+}
+
+/// The part of segment ab inside the rectangle (Liang-Barsky).
+fn clip_segment(a: Vec2, b: Vec2, r: &Rect) -> Option<(Vec2, Vec2)> {
+    let d = b - a;
+    let (mut t0, mut t1) = (0.0f32, 1.0f32);
+    for (p, q) in [
+        (-d.x, a.x - r.min.x),
+        (d.x, r.max.x - a.x),
+        (-d.y, a.y - r.min.y),
+        (d.y, r.max.y - a.y),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let t = q / p;
+            if p < 0.0 {
+                t0 = t0.max(t);
+            } else {
+                t1 = t1.min(t);
+            }
+        }
+    }
+    (t0 < t1).then(|| (a + d * t0, a + d * t1))
+}

@@ -1,0 +1,121 @@
+//! The displacement profile: from peaks and valleys to a signed offset m(p) (SPEC §4).
+//!
+//! These functions are shared by the brute-force oracle ([`crate::paper_displacement`]) and the
+//! per-frame evaluator, so that both make the same floating-point decisions.
+
+use crate::Peak;
+use glam::Vec2;
+
+/// f(a, b, c) = (a/2)·cos(π·min(b, c)/b) + a/2: `a` at c = 0, falling to 0 at c = b (SPEC §4).
+///
+/// Defined for b ≤ 0 too (a zero weight or a valley on its peak): `a` at c ≤ 0, else 0, which is
+/// the limit of the formula as b → 0.
+#[inline]
+pub fn raised_cosine(a: f32, b: f32, c: f32) -> f32 {
+    if c <= 0.0 {
+        a
+    } else if c >= b {
+        0.0
+    } else {
+        a * half_cos_squared(c / b)
+    }
+}
+
+/// (1 + cos πx)/2 = cos²(πx/2) for x in [0, 1].
+///
+/// A fixed polynomial rather than a library cosine: it is the hot path of every frame, and being
+/// plain multiplies and adds it gives the same bits on every platform (SPEC §7). The Taylor series
+/// of cos θ to θ¹² on [0, π/2] is within 7e-9 of it, below f32's rounding.
+#[inline]
+pub fn half_cos_squared(x: f32) -> f32 {
+    let t = core::f32::consts::FRAC_PI_2 * x;
+    let z = t * t;
+    let c = 1.0
+        + z * (-1.0 / 2.0
+            + z * (1.0 / 24.0
+                + z * (-1.0 / 720.0
+                    + z * (1.0 / 40320.0 + z * (-1.0 / 3628800.0 + z * (1.0 / 479001600.0))))));
+    c * c
+}
+
+/// A valley between two neighbouring cells (SPEC §3).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Valley {
+    /// Position in material space: where the cells' boundary crosses the line through the peaks.
+    pub pos: Vec2,
+    /// Height, −(h_i + h_j)/2 times the free-edge gain.
+    pub height: f32,
+    /// Weight, (w_i + w_j)/2 times the free-edge gain.
+    pub weight: f32,
+    /// Where the valley lies on the segment from peak i (t = 0) to peak j (t = 1).
+    pub t: f32,
+}
+
+/// The valley between peaks i and j, before any free-edge gain (SPEC §3).
+/// Coincident peaks have no line through them; their valley is put on peak i.
+#[inline]
+pub fn valley_between(pi: &Peak, pj: &Peak) -> Valley {
+    let a = pj.pos - pi.pos;
+    let len2 = a.length_squared();
+    let t = if len2 > 0.0 {
+        0.5 + (pi.weight * pi.weight - pj.weight * pj.weight) / (2.0 * len2)
+    } else {
+        0.0
+    };
+    Valley {
+        pos: pi.pos + a * t,
+        height: -0.5 * (pi.height + pj.height),
+        weight: 0.5 * (pi.weight + pj.weight),
+        t,
+    }
+}
+
+/// Power distance π_i(p) = |p − s_i|² − w_i² (SPEC §3).
+#[inline]
+pub fn power(peak: &Peak, p: Vec2) -> f32 {
+    (p - peak.pos).length_squared() - peak.weight * peak.weight
+}
+
+/// Where the ray s_i + τ·d crosses the power bisector of i and j, if the ray heads towards j.
+///
+/// This is the SPEC's τ_j = (c_ij − 2(s_j − s_i)·s_i) / (2(s_j − s_i)·d) with the numerator
+/// rewritten relative to s_i, |s_j − s_i|² − w_j² + w_i², which is the same number without the
+/// cancellation of the absolute form.
+#[inline]
+pub fn exit_tau(pi: &Peak, pj: &Peak, d: Vec2) -> Option<f32> {
+    let a = pj.pos - pi.pos;
+    let ad = a.dot(d);
+    if ad > 0.0 {
+        let c = a.length_squared() - pj.weight * pj.weight + pi.weight * pi.weight;
+        Some(c / (2.0 * ad))
+    } else {
+        None
+    }
+}
+
+/// The paper profile in the fan of cell i whose edge faces peak j (SPEC §4, errata reading):
+/// m = u_b + f(u_t − u_b, D, x).
+#[inline]
+pub fn paper_fan(pi: &Peak, pj_pos: Vec2, valley: &Valley, d: Vec2) -> f32 {
+    let a = pj_pos - pi.pos;
+    let len = a.length();
+    let axis = a / len;
+    // l: distance from the axis; x: distance along it. x = axis·d equals the SPEC's
+    // sqrt(|p − s_i|² − l²) in a fan (where the ray heads towards j, so axis·d > 0).
+    let l = axis.perp_dot(d).abs();
+    let x = axis.dot(d).max(0.0);
+    let reach = valley.t.abs() * len;
+    let u_t = raised_cosine(pi.height, pi.weight, l);
+    let u_b = raised_cosine(valley.height, valley.weight, l);
+    u_b + raised_cosine(u_t - u_b, reach, x)
+}
+
+/// The paper profile where the ray from the peak meets no neighbour (a "free fan", SPEC §4).
+///
+/// Our rule: the peak's own crest, falling radially over its weight, m = f(h_i, w_i, |p − s_i|).
+/// It is what a bounded fan gives along a direction perpendicular to its axis (x = 0, l = |d|), the
+/// direction in which free fans border bounded ones in a strip of collinear peaks.
+#[inline]
+pub fn paper_free_fan(pi: &Peak, d: Vec2) -> f32 {
+    raised_cosine(pi.height, pi.weight, d.length())
+}

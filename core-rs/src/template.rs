@@ -1,0 +1,551 @@
+//! The template: the cape mesh at rest, with its pattern (material space), boundary and pins
+//! (SPEC §1).
+
+use crate::power_diagram::Rect;
+use glam::{Vec2, Vec3};
+use spade::{
+    AngleLimit, ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation,
+};
+use std::collections::HashMap;
+use std::fmt;
+
+/// A cape mesh at rest.
+#[derive(Clone, Debug)]
+pub struct Template {
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    uvs: Vec<Vec2>,
+    indices: Vec<u32>,
+    pinned: Vec<bool>,
+    loops: Vec<Vec<u32>>,
+    bounds: Rect,
+}
+
+/// Why a mesh cannot be a template.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TemplateError {
+    /// An array's length does not fit the others (e.g. normals not 3 per vertex).
+    LengthMismatch {
+        /// Which array.
+        what: &'static str,
+        /// Its length.
+        len: usize,
+        /// The length it must have.
+        expected: usize,
+    },
+    /// A coordinate is NaN or infinite.
+    NotFinite {
+        /// Which array.
+        what: &'static str,
+        /// The vertex.
+        vertex: usize,
+    },
+    /// A triangle names a vertex that does not exist.
+    IndexOutOfRange {
+        /// The triangle.
+        triangle: usize,
+        /// The index it names.
+        index: u32,
+    },
+    /// No triangles at all.
+    NoTriangles,
+    /// A triangle with zero area in material space, or a repeated vertex.
+    DegenerateTriangle {
+        /// The triangle.
+        triangle: usize,
+    },
+    /// An edge shared by more than two triangles, or twice in the same direction.
+    NonManifoldEdge {
+        /// One end.
+        a: u32,
+        /// The other.
+        b: u32,
+    },
+    /// A normal of length zero.
+    ZeroNormal {
+        /// The vertex.
+        vertex: usize,
+    },
+}
+
+impl fmt::Display for TemplateError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            TemplateError::LengthMismatch {
+                what,
+                len,
+                expected,
+            } => {
+                write!(f, "{what}: length {len}, expected {expected}")
+            }
+            TemplateError::NotFinite { what, vertex } => {
+                write!(f, "{what}: vertex {vertex} is not a finite number")
+            }
+            TemplateError::IndexOutOfRange { triangle, index } => {
+                write!(
+                    f,
+                    "indices: triangle {triangle} names vertex {index}, which does not exist"
+                )
+            }
+            TemplateError::NoTriangles => write!(f, "indices: the mesh has no triangles"),
+            TemplateError::DegenerateTriangle { triangle } => write!(
+                f,
+                "triangle {triangle} has no area in material space (uvs) or repeats a vertex"
+            ),
+            TemplateError::NonManifoldEdge { a, b } => {
+                write!(
+                    f,
+                    "edge {a}–{b} is shared by more than two triangles or folds over"
+                )
+            }
+            TemplateError::ZeroNormal { vertex } => {
+                write!(f, "normals: vertex {vertex} has length 0")
+            }
+        }
+    }
+}
+
+impl std::error::Error for TemplateError {}
+
+/// The default cape's pattern, in metres: a flared panel, narrow at the neckline and wide at a
+/// rounded hem.
+pub mod pattern {
+    /// Pattern width at the hem.
+    pub const HEM: f32 = 1.3;
+    /// Pattern width at the neckline.
+    pub const NECKLINE: f32 = 0.45;
+    /// Pattern length from the neckline's corners to the hem's corners' height... the bounding box
+    /// height.
+    pub const LENGTH: f32 = 1.1;
+    /// How far the neckline curves down at its middle.
+    pub const NECK_DIP: f32 = 0.05;
+    /// How far the hem curves down at its middle, below its corners.
+    pub const HEM_DIP: f32 = 0.08;
+    /// Horizontal centre of the pattern.
+    pub const CENTRE: f32 = 0.5 * HEM;
+
+    /// The neckline's v at u (between its corners).
+    pub fn neckline(u: f32) -> f32 {
+        let s = (u - CENTRE) / (0.5 * NECKLINE);
+        LENGTH - NECK_DIP * (1.0 - s * s)
+    }
+
+    /// The hem's v at u.
+    pub fn hem(u: f32) -> f32 {
+        let s = (u - CENTRE) / (0.5 * HEM);
+        HEM_DIP * s * s
+    }
+}
+
+/// Where a pattern point hangs in 3D behind the avatar (y up, avatar facing +z).
+///
+/// The pattern is seen from behind: u grows to the viewer's right, which is −x. The cloth falls
+/// from the shoulders, flaring out over the back, and curves forward at the sides.
+fn drape(p: Vec2) -> Vec3 {
+    let s = pattern::LENGTH - p.y; // down from the top of the pattern
+    let x = pattern::CENTRE - p.x;
+    let fall = s / pattern::LENGTH;
+    let y = 1.465 - 0.985 * s;
+    let z = -0.085 - 0.12 * (1.0 - libm::expf(-s / 0.15)) - 0.07 * s + (0.55 - 0.25 * fall) * x * x;
+    Vec3::new(x, y, z)
+}
+
+fn resample(points: &[Vec2], closed: bool, h: f32, out: &mut Vec<Vec2>) {
+    let n = points.len();
+    let segs = if closed { n } else { n - 1 };
+    for k in 0..segs {
+        let (a, b) = (points[k], points[(k + 1) % n]);
+        let pieces = ((b - a).length() / h).ceil().max(1.0) as usize;
+        for s in 0..pieces {
+            out.push(a.lerp(b, s as f32 / pieces as f32));
+        }
+    }
+}
+
+/// The outline, counter-clockwise: hem (left to right), right side, neckline (right to left),
+/// left side. Returns the polygon and how many of its first points... the neckline's index range.
+fn outline(h: f32) -> (Vec<Vec2>, std::ops::Range<usize>) {
+    use pattern::*;
+    let curve = |f: &dyn Fn(f32) -> f32, u0: f32, u1: f32| -> Vec<Vec2> {
+        (0..=64)
+            .map(|k| {
+                let u = u0 + (u1 - u0) * k as f32 / 64.0;
+                Vec2::new(u, f(u))
+            })
+            .collect()
+    };
+    let neck_l = CENTRE - 0.5 * NECKLINE;
+    let neck_r = CENTRE + 0.5 * NECKLINE;
+    let mut out = Vec::new();
+    resample(&curve(&hem, 0.0, HEM), false, h, &mut out);
+    resample(
+        &[Vec2::new(HEM, hem(HEM)), Vec2::new(neck_r, LENGTH)],
+        false,
+        h,
+        &mut out,
+    );
+    let neck_start = out.len();
+    resample(&curve(&neckline, neck_r, neck_l), false, h, &mut out);
+    out.push(Vec2::new(neck_l, LENGTH));
+    let neck_end = out.len();
+    resample(
+        &[Vec2::new(neck_l, LENGTH), Vec2::new(0.0, hem(0.0))],
+        false,
+        h,
+        &mut out,
+    );
+    out.remove(neck_end); // the left side starts at the neckline's last point
+    (out, neck_start..neck_end)
+}
+
+fn on_segment(p: Vec2, a: Vec2, b: Vec2, tol: f32) -> bool {
+    let e = b - a;
+    let t = ((p - a).dot(e) / e.length_squared().max(1e-20)).clamp(0.0, 1.0);
+    (a + e * t).distance(p) <= tol
+}
+
+impl Template {
+    /// Billow's default cape with about `target_vertices` vertices (at least a few hundred):
+    /// neckline 0.45 m, hem 1.3 m, length 1.1 m, meshed by spade's constrained Delaunay
+    /// refinement (angles of at least 25°), hanging behind a 1.75 m avatar, pinned along the
+    /// neckline, normals pointing away from the body.
+    pub fn default_cape(target_vertices: usize) -> Template {
+        let target = target_vertices.clamp(100, 400_000) as f32;
+        let area = 1.0f32; // about the pattern's area in m²
+        let mut h = (2.0 * area / (3f32.sqrt() * target)).sqrt();
+        let mut best: Option<Template> = None;
+        // Refinement lands near, not on, a vertex count: correct the edge length twice.
+        for _ in 0..3 {
+            let t = Self::mesh_pattern(h);
+            let count = t.vertex_count() as f32;
+            let better = best
+                .as_ref()
+                .is_none_or(|b| (count - target).abs() < (b.vertex_count() as f32 - target).abs());
+            h *= (count / target).sqrt();
+            if better {
+                best = Some(t);
+            }
+            if (count - target).abs() < 0.05 * target {
+                break;
+            }
+        }
+        best.expect("at least one mesh")
+    }
+
+    fn mesh_pattern(h: f32) -> Template {
+        let (outline, neck) = outline(h);
+        let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> =
+            ConstrainedDelaunayTriangulation::new();
+        let pts: Vec<Point2<f64>> = outline
+            .iter()
+            .map(|p| Point2::new(p.x as f64, p.y as f64))
+            .collect();
+        cdt.add_constraint_edges(pts, true)
+            .expect("the outline's points are finite");
+        let max_area = 1.6 * (3f64.sqrt() / 4.0) * (h as f64) * (h as f64);
+        let result = cdt.refine(
+            RefinementParameters::<f64>::new()
+                .with_angle_limit(AngleLimit::from_deg(25.0))
+                .with_max_allowed_area(max_area)
+                .with_max_additional_vertices(2_000_000)
+                .exclude_outer_faces(true),
+        );
+        let excluded: std::collections::HashSet<_> = result.excluded_faces.into_iter().collect();
+        let mut uvs: Vec<Vec2> = cdt
+            .vertices()
+            .map(|v| {
+                let p = v.position();
+                Vec2::new(p.x as f32, p.y as f32)
+            })
+            .collect();
+        let mut indices = Vec::new();
+        for face in cdt.inner_faces() {
+            if excluded.contains(&face.fix()) {
+                continue;
+            }
+            for v in face.vertices() {
+                indices.push(v.fix().index() as u32);
+            }
+        }
+        // Renumber: drop unused vertices and order the rest in rows across the pattern, so that
+        // vertices near each other in the cloth are near each other in memory.
+        let mut used = vec![false; uvs.len()];
+        for &i in &indices {
+            used[i as usize] = true;
+        }
+        let row = |p: Vec2| (p.y / (4.0 * h)).floor() as i64;
+        let mut order: Vec<u32> = (0..uvs.len() as u32)
+            .filter(|&i| used[i as usize])
+            .collect();
+        order.sort_by(|&a, &b| {
+            let (pa, pb) = (uvs[a as usize], uvs[b as usize]);
+            row(pa)
+                .cmp(&row(pb))
+                .then(pa.x.total_cmp(&pb.x))
+                .then(pa.y.total_cmp(&pb.y))
+        });
+        let mut remap = vec![u32::MAX; uvs.len()];
+        for (new, &old) in order.iter().enumerate() {
+            remap[old as usize] = new as u32;
+        }
+        uvs = order.iter().map(|&i| uvs[i as usize]).collect();
+        for i in indices.iter_mut() {
+            *i = remap[*i as usize];
+        }
+        let neck_pts: Vec<Vec2> = outline[neck.clone()].to_vec();
+        let pinned: Vec<bool> = uvs
+            .iter()
+            .map(|&p| neck_pts.windows(2).any(|w| on_segment(p, w[0], w[1], 1e-5)))
+            .collect();
+        let positions: Vec<Vec3> = uvs.iter().map(|&p| drape(p)).collect();
+        let normals = vertex_normals(&positions, &indices);
+        Template::assemble(positions, normals, uvs, indices, pinned)
+    }
+
+    /// A template from any triangle mesh: flat arrays of xyz positions, xyz normals (pointing away
+    /// from the wearer), uv material coordinates in metres, triangle indices and a pinned flag per
+    /// vertex. The boundary loops are derived from the triangles.
+    pub fn from_mesh(
+        positions: &[f32],
+        normals: &[f32],
+        uvs: &[f32],
+        indices: &[u32],
+        pinned: &[bool],
+    ) -> Result<Template, TemplateError> {
+        if !positions.len().is_multiple_of(3) {
+            return Err(TemplateError::LengthMismatch {
+                what: "positions",
+                len: positions.len(),
+                expected: positions.len() / 3 * 3,
+            });
+        }
+        let n = positions.len() / 3;
+        for (what, len, expected) in [
+            ("normals", normals.len(), 3 * n),
+            ("uvs", uvs.len(), 2 * n),
+            ("pinned", pinned.len(), n),
+        ] {
+            if len != expected {
+                return Err(TemplateError::LengthMismatch {
+                    what,
+                    len,
+                    expected,
+                });
+            }
+        }
+        if !indices.len().is_multiple_of(3) {
+            return Err(TemplateError::LengthMismatch {
+                what: "indices",
+                len: indices.len(),
+                expected: indices.len() / 3 * 3,
+            });
+        }
+        if indices.is_empty() {
+            return Err(TemplateError::NoTriangles);
+        }
+        let pos: Vec<Vec3> = positions.chunks_exact(3).map(Vec3::from_slice).collect();
+        let nor: Vec<Vec3> = normals.chunks_exact(3).map(Vec3::from_slice).collect();
+        let uv: Vec<Vec2> = uvs.chunks_exact(2).map(Vec2::from_slice).collect();
+        for v in 0..n {
+            for (what, ok) in [
+                ("positions", pos[v].is_finite()),
+                ("normals", nor[v].is_finite()),
+                ("uvs", uv[v].is_finite()),
+            ] {
+                if !ok {
+                    return Err(TemplateError::NotFinite { what, vertex: v });
+                }
+            }
+            if nor[v].length_squared() == 0.0 {
+                return Err(TemplateError::ZeroNormal { vertex: v });
+            }
+        }
+        let mut directed: HashMap<(u32, u32), usize> = HashMap::new();
+        for (t, tri) in indices.chunks_exact(3).enumerate() {
+            for &i in tri {
+                if i as usize >= n {
+                    return Err(TemplateError::IndexOutOfRange {
+                        triangle: t,
+                        index: i,
+                    });
+                }
+            }
+            let (a, b, c) = (
+                uv[tri[0] as usize],
+                uv[tri[1] as usize],
+                uv[tri[2] as usize],
+            );
+            if tri[0] == tri[1]
+                || tri[1] == tri[2]
+                || tri[0] == tri[2]
+                || (b - a).perp_dot(c - a) == 0.0
+            {
+                return Err(TemplateError::DegenerateTriangle { triangle: t });
+            }
+            for k in 0..3 {
+                let e = (tri[k], tri[(k + 1) % 3]);
+                if directed.insert(e, t).is_some() {
+                    return Err(TemplateError::NonManifoldEdge { a: e.0, b: e.1 });
+                }
+            }
+        }
+        let normals = nor.iter().map(|v| v.normalize()).collect();
+        Ok(Template::assemble(
+            pos,
+            normals,
+            uv,
+            indices.to_vec(),
+            pinned.to_vec(),
+        ))
+    }
+
+    fn assemble(
+        positions: Vec<Vec3>,
+        normals: Vec<Vec3>,
+        uvs: Vec<Vec2>,
+        indices: Vec<u32>,
+        pinned: Vec<bool>,
+    ) -> Template {
+        let loops = boundary_loops(&indices, &uvs);
+        let mut bounds = Rect {
+            min: Vec2::splat(f32::INFINITY),
+            max: Vec2::splat(f32::NEG_INFINITY),
+        };
+        for &p in &uvs {
+            bounds.min = bounds.min.min(p);
+            bounds.max = bounds.max.max(p);
+        }
+        Template {
+            positions,
+            normals,
+            uvs,
+            indices,
+            pinned,
+            loops,
+            bounds,
+        }
+    }
+
+    /// Number of vertices.
+    pub fn vertex_count(&self) -> usize {
+        self.positions.len()
+    }
+    /// Number of triangles.
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+    /// Rest positions X_v (metres).
+    pub fn positions(&self) -> &[Vec3] {
+        &self.positions
+    }
+    /// Unit normals n_v, pointing away from the wearer.
+    pub fn normals(&self) -> &[Vec3] {
+        &self.normals
+    }
+    /// Material coordinates p_v (metres).
+    pub fn uvs(&self) -> &[Vec2] {
+        &self.uvs
+    }
+    /// Triangles, three indices each, counter-clockwise seen from the normals' side.
+    pub fn indices(&self) -> &[u32] {
+        &self.indices
+    }
+    /// Which vertices are pinned.
+    pub fn pinned(&self) -> &[bool] {
+        &self.pinned
+    }
+    /// The pattern's boundary loops as vertex indices; the outer loop runs counter-clockwise in
+    /// material space when the triangles do.
+    pub fn boundary_loops(&self) -> &[Vec<u32>] {
+        &self.loops
+    }
+    /// The pattern's bounding box in material space.
+    pub fn bounds(&self) -> Rect {
+        self.bounds
+    }
+
+    /// The boundary loops as material-space points, with a flag per segment (from point k to
+    /// k + 1): true for a free edge, false where both ends are pinned.
+    pub fn free_edges(&self) -> (Vec<Vec<Vec2>>, Vec<Vec<bool>>) {
+        let points = self
+            .loops
+            .iter()
+            .map(|lp| lp.iter().map(|&v| self.uvs[v as usize]).collect())
+            .collect();
+        let free = self
+            .loops
+            .iter()
+            .map(|lp| {
+                (0..lp.len())
+                    .map(|k| {
+                        let (a, b) = (lp[k] as usize, lp[(k + 1) % lp.len()] as usize);
+                        !(self.pinned[a] && self.pinned[b])
+                    })
+                    .collect()
+            })
+            .collect();
+        (points, free)
+    }
+}
+
+/// Area-weighted vertex normals of a triangle mesh (unit length; the fallback `+z` never occurs on
+/// a valid mesh).
+pub fn vertex_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
+    let mut acc = vec![Vec3::ZERO; positions.len()];
+    for tri in indices.chunks_exact(3) {
+        let (a, b, c) = (tri[0] as usize, tri[1] as usize, tri[2] as usize);
+        let n = (positions[b] - positions[a]).cross(positions[c] - positions[a]);
+        acc[a] += n;
+        acc[b] += n;
+        acc[c] += n;
+    }
+    acc.into_iter().map(|n| n.normalize_or(Vec3::Z)).collect()
+}
+
+/// Chains the edges that belong to one triangle only into loops, longest first.
+fn boundary_loops(indices: &[u32], uvs: &[Vec2]) -> Vec<Vec<u32>> {
+    let mut directed = std::collections::HashSet::new();
+    for tri in indices.chunks_exact(3) {
+        for k in 0..3 {
+            directed.insert((tri[k], tri[(k + 1) % 3]));
+        }
+    }
+    let mut next: Vec<(u32, u32)> = directed
+        .iter()
+        .filter(|&&(a, b)| !directed.contains(&(b, a)))
+        .copied()
+        .collect();
+    next.sort_unstable();
+    let mut succ: HashMap<u32, u32> = HashMap::new();
+    for &(a, b) in &next {
+        succ.entry(a).or_insert(b);
+    }
+    let mut loops = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    for &(start, _) in &next {
+        if seen.contains(&start) {
+            continue;
+        }
+        let mut lp = vec![start];
+        seen.insert(start);
+        let mut v = start;
+        while let Some(&w) = succ.get(&v) {
+            if w == start || !seen.insert(w) {
+                break;
+            }
+            lp.push(w);
+            v = w;
+        }
+        if lp.len() >= 3 {
+            loops.push(lp);
+        }
+    }
+    let area = |lp: &Vec<u32>| -> f32 {
+        (0..lp.len())
+            .map(|k| uvs[lp[k] as usize].perp_dot(uvs[lp[(k + 1) % lp.len()] as usize]))
+            .sum::<f32>()
+            .abs()
+    };
+    loops.sort_by(|a, b| area(b).total_cmp(&area(a)));
+    loops
+}

@@ -1,0 +1,247 @@
+//! The wasm-bindgen layer over billow-core: one handle that owns the template and the animation.
+//!
+//! Per frame JavaScript calls `step`/`seek`, then reads positions, normals and offsets through
+//! `Float32Array` views over this module's memory at the pointers given here, made right after
+//! the call (memory growth detaches older views). Errors cross as exceptions whose message names
+//! the field. See `API.md` beside this crate.
+
+#![forbid(unsafe_code)]
+
+use billow_core::{body, Animation, Params, Template};
+use wasm_bindgen::prelude::*;
+
+/// One cape animation: template, parameters and per-frame buffers.
+#[wasm_bindgen]
+pub struct BillowHandle {
+    animation: Animation,
+    scratch: Vec<f32>,
+}
+
+fn parse(json: &str) -> Result<Params, JsError> {
+    Params::from_json(json).map_err(|e| JsError::new(&e.to_string()))
+}
+
+#[wasm_bindgen]
+impl BillowHandle {
+    /// A handle on the default cape for these parameters (JSON).
+    #[wasm_bindgen(constructor)]
+    pub fn new(params_json: &str) -> Result<BillowHandle, JsError> {
+        let params = parse(params_json)?;
+        let template = Template::default_cape(params.resolution as usize);
+        let animation =
+            Animation::new(template, params).map_err(|e| JsError::new(&e.to_string()))?;
+        Ok(BillowHandle {
+            animation,
+            scratch: Vec::new(),
+        })
+    }
+
+    /// Applies new parameters; on error the previous state stays. A new `resolution` rebuilds the
+    /// cape mesh. The frame number is kept.
+    #[wasm_bindgen(js_name = setParams)]
+    pub fn set_params(&mut self, params_json: &str) -> Result<(), JsError> {
+        let params = parse(params_json)?;
+        if params.resolution != self.animation.params().resolution {
+            let frame = self.animation.frame();
+            let template = Template::default_cape(params.resolution as usize);
+            let mut animation =
+                Animation::new(template, params).map_err(|e| JsError::new(&e.to_string()))?;
+            animation.seek(frame);
+            self.animation = animation;
+            Ok(())
+        } else {
+            self.animation
+                .set_params(params)
+                .map_err(|e| JsError::new(&e.to_string()))
+        }
+    }
+
+    /// The current parameters as JSON.
+    #[wasm_bindgen(js_name = paramsJson)]
+    pub fn params_json(&self) -> String {
+        self.animation.params().to_json()
+    }
+
+    /// Advances one frame.
+    pub fn step(&mut self) {
+        self.animation.step();
+    }
+
+    /// Goes to a frame.
+    pub fn seek(&mut self, frame: u32) {
+        self.animation.seek(frame);
+    }
+
+    /// The current frame number.
+    pub fn frame(&self) -> u32 {
+        self.animation.frame()
+    }
+
+    /// Number of vertices.
+    #[wasm_bindgen(js_name = vertexCount)]
+    pub fn vertex_count(&self) -> u32 {
+        self.animation.template().vertex_count() as u32
+    }
+
+    /// Number of triangles.
+    #[wasm_bindgen(js_name = triangleCount)]
+    pub fn triangle_count(&self) -> u32 {
+        self.animation.template().triangle_count() as u32
+    }
+
+    /// Byte offset of the deformed positions (3 f32 per vertex) in the module's memory.
+    #[wasm_bindgen(js_name = positionsPtr)]
+    pub fn positions_ptr(&self) -> usize {
+        self.animation.positions().as_ptr() as usize
+    }
+
+    /// Byte offset of the deformed normals (3 f32 per vertex).
+    #[wasm_bindgen(js_name = normalsPtr)]
+    pub fn normals_ptr(&self) -> usize {
+        self.animation.normals().as_ptr() as usize
+    }
+
+    /// Byte offset of the offsets along the template normals (1 f32 per vertex).
+    #[wasm_bindgen(js_name = offsetsPtr)]
+    pub fn offsets_ptr(&self) -> usize {
+        self.animation.offsets().as_ptr() as usize
+    }
+
+    /// Rest positions (copy).
+    #[wasm_bindgen(js_name = restPositions)]
+    pub fn rest_positions(&self) -> Vec<f32> {
+        self.animation
+            .template()
+            .positions()
+            .iter()
+            .flat_map(|p| p.to_array())
+            .collect()
+    }
+
+    /// Rest normals (copy).
+    #[wasm_bindgen(js_name = restNormals)]
+    pub fn rest_normals(&self) -> Vec<f32> {
+        self.animation
+            .template()
+            .normals()
+            .iter()
+            .flat_map(|p| p.to_array())
+            .collect()
+    }
+
+    /// Material coordinates in metres (copy).
+    pub fn uvs(&self) -> Vec<f32> {
+        self.animation
+            .template()
+            .uvs()
+            .iter()
+            .flat_map(|p| p.to_array())
+            .collect()
+    }
+
+    /// Triangle indices (copy).
+    pub fn indices(&self) -> Vec<u32> {
+        self.animation.template().indices().to_vec()
+    }
+
+    /// Deformability per vertex (copy).
+    pub fn deformability(&self) -> Vec<f32> {
+        self.animation.deformability().to_vec()
+    }
+
+    /// Boundary loops: `[loopCount, n0, u, v, …, n1, u, v, …]`.
+    pub fn boundary(&self) -> Vec<f32> {
+        let t = self.animation.template();
+        let mut out = vec![t.boundary_loops().len() as f32];
+        for lp in t.boundary_loops() {
+            out.push(lp.len() as f32);
+            for &v in lp {
+                out.extend(t.uvs()[v as usize].to_array());
+            }
+        }
+        out
+    }
+
+    /// `[minU, minV, maxU, maxV]`.
+    #[wasm_bindgen(js_name = patternBounds)]
+    pub fn pattern_bounds(&self) -> Vec<f32> {
+        let b = self.animation.template().bounds();
+        vec![b.min.x, b.min.y, b.max.x, b.max.y]
+    }
+
+    /// The current peaks after the free-edge rule, stride 5: u, v, height, weight, emitter.
+    pub fn peaks(&mut self) -> Vec<f32> {
+        self.scratch.clear();
+        for (p, live) in self
+            .animation
+            .peaks()
+            .iter()
+            .zip(self.animation.live_peaks())
+        {
+            self.scratch
+                .extend([p.pos.x, p.pos.y, p.height, p.weight, live.emitter as f32]);
+        }
+        self.scratch.clone()
+    }
+
+    /// Power-diagram edges inside the pattern's box, stride 4: u0, v0, u1, v1.
+    #[wasm_bindgen(js_name = cellEdges)]
+    pub fn cell_edges(&self) -> Vec<f32> {
+        let mut out = Vec::new();
+        self.animation
+            .diagram()
+            .edges_in_bounds(|a, b| out.extend([a.x, a.y, b.x, b.y]));
+        out
+    }
+
+    /// Valleys, stride 4: u, v, height, weight.
+    pub fn valleys(&self) -> Vec<f32> {
+        self.animation
+            .diagram()
+            .valleys()
+            .flat_map(|v| [v.pos.x, v.pos.y, v.height, v.weight])
+            .collect()
+    }
+
+    /// 16 hex digits: FNV-1a 64 of the positions of frames 0..frames; the current frame stays.
+    #[wasm_bindgen(js_name = frameHash)]
+    pub fn frame_hash(&mut self, frames: u32) -> String {
+        format!("{:016x}", self.animation.frame_hash(frames))
+    }
+
+    /// The avatar's body proxy, stride 7: ax, ay, az, bx, by, bz, radius.
+    #[wasm_bindgen(js_name = bodyCapsules)]
+    pub fn body_capsules(&self) -> Vec<f32> {
+        body::BODY
+            .iter()
+            .flat_map(|c| [c.a.x, c.a.y, c.a.z, c.b.x, c.b.y, c.b.z, c.radius])
+            .collect()
+    }
+}
+
+/// The default parameters as JSON.
+#[wasm_bindgen(js_name = defaultParamsJson)]
+pub fn default_params_json() -> String {
+    Params::default().to_json()
+}
+
+/// `{"fields": {path: {min, max, step, label, unit}}}` for every numeric field.
+#[wasm_bindgen(js_name = paramLimitsJson)]
+pub fn param_limits_json() -> String {
+    let fields: serde_json::Map<String, serde_json::Value> = billow_core::FIELD_LIMITS
+        .iter()
+        .map(|l| {
+            (
+                l.path.to_string(),
+                serde_json::json!({"min": l.min, "max": l.max, "step": l.step, "label": l.label, "unit": l.unit}),
+            )
+        })
+        .collect();
+    serde_json::json!({ "fields": fields }).to_string()
+}
+
+/// The error message for these parameters, or undefined when they are valid.
+#[wasm_bindgen(js_name = validateParamsJson)]
+pub fn validate_params_json(json: &str) -> Option<String> {
+    Params::from_json(json).err().map(|e| e.to_string())
+}
