@@ -1,3 +1,4 @@
+import { assignDefaults } from './assign-defaults.js';
 import type { Document, Node, TypedArray } from '@gltf-transform/core';
 
 /** Options of {@link addWeightsAnimation}. */
@@ -23,7 +24,7 @@ export function addWeightsAnimation(
   targetCount: number,
   options: Partial<AddWeightsAnimationOptions> = {},
 ): void {
-  const o = { ...ADD_WEIGHTS_ANIMATION_DEFAULTS, ...options };
+  const o = assignDefaults(ADD_WEIGHTS_ANIMATION_DEFAULTS, options);
   const buffer = document.getRoot().listBuffers()[0];
   const keys = weights.length / targetCount;
   const times = new Float32Array(keys);

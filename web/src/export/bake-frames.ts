@@ -1,3 +1,4 @@
+import { assignDefaults } from './assign-defaults.js';
 import { ExportCancelledError, ExportInputError } from './types.js';
 import type { Bake, FrameSource, ProgressCallback } from './types.js';
 
@@ -11,6 +12,11 @@ export interface BakeFramesOptions {
   fps: number;
   /** Mark the export as looping (encoders close the loop: frame F equals frame 0). */
   loop: boolean;
+  /**
+   * Seek to startFrame first (default). False continues from the source's current frame with a
+   * step, so a long bake can be split into chunks without seeking (which may replay from frame 0).
+   */
+  seek: boolean;
   /** The recipe, copied into glTF extras. */
   params?: unknown;
   onProgress?: ProgressCallback;
@@ -23,6 +29,7 @@ export const BAKE_FRAMES_DEFAULTS: Required<Omit<BakeFramesOptions, 'params' | '
   frameCount: 240,
   fps: 30,
   loop: false,
+  seek: true,
 };
 
 /** Largest bake we accept: frames × vertices (about 1.2 GB of float buffers at the limit). */
@@ -33,7 +40,7 @@ const MAX_SAMPLES = 100_000_000;
  * (the views are only valid until the next call, so each frame is copied right away).
  */
 export function bakeFrames(source: FrameSource, options: Partial<BakeFramesOptions> = {}): Bake {
-  const o = { ...BAKE_FRAMES_DEFAULTS, ...options };
+  const o = assignDefaults(BAKE_FRAMES_DEFAULTS, options);
   checkBakeOptions(o, source.vertexCount);
   const n = source.vertexCount;
   const F = o.frameCount;
@@ -42,10 +49,10 @@ export function bakeFrames(source: FrameSource, options: Partial<BakeFramesOptio
   const offsets = new Float32Array(F * n);
   // Report about 100 times per bake whatever its length.
   const every = Math.max(1, Math.floor(F / 100));
-  source.seek(o.startFrame);
+  if (o.seek) source.seek(o.startFrame);
   for (let j = 0; j < F; j++) {
     if (o.signal?.aborted) throw new ExportCancelledError();
-    if (j > 0) source.step();
+    if (j > 0 || !o.seek) source.step();
     positions.set(source.positions(), j * 3 * n);
     normals.set(source.normals(), j * 3 * n);
     offsets.set(source.offsets(), j * n);
@@ -69,7 +76,7 @@ export function bakeFrames(source: FrameSource, options: Partial<BakeFramesOptio
   };
 }
 
-function checkBakeOptions(o: Omit<BakeFramesOptions, 'onProgress' | 'signal'>, n: number): void {
+function checkBakeOptions(o: Omit<BakeFramesOptions, 'onProgress' | 'signal' | 'seek'>, n: number): void {
   if (!Number.isInteger(o.frameCount) || o.frameCount < 1) {
     throw new ExportInputError(`frames must be a whole number of at least 1 (got ${o.frameCount})`);
   }

@@ -1,3 +1,4 @@
+import { assignDefaults } from './assign-defaults.js';
 /** Options of {@link capsuleMesh}. */
 export interface CapsuleMeshOptions {
   /** Segments around each capsule's axis. */
@@ -20,7 +21,7 @@ export interface TriangleMesh {
  * bz, radius; a sphere is a capsule with a == b). Triangles are counter-clockwise seen from outside.
  */
 export function capsuleMesh(capsules: Float32Array, options: Partial<CapsuleMeshOptions> = {}): TriangleMesh {
-  const { radialSegments: S, capRings: R } = { ...CAPSULE_MESH_DEFAULTS, ...options };
+  const { radialSegments: S, capRings: R } = assignDefaults(CAPSULE_MESH_DEFAULTS, options);
   const count = Math.floor(capsules.length / 7);
   const perCapsule = 2 + 2 * R * S;
   const positions = new Float32Array(count * perCapsule * 3);

@@ -1,3 +1,4 @@
+import { assignDefaults } from './assign-defaults.js';
 import { Document } from '@gltf-transform/core';
 import type { Mesh, Node, Primitive, TypedArray } from '@gltf-transform/core';
 import { capsuleMesh } from './capsule-mesh.js';
@@ -27,7 +28,7 @@ export interface CapeDocument {
  * the scene recording the recipe and the frame range, so a file can be traced back and re-baked.
  */
 export function createCapeDocument(bake: Bake, options: Partial<CreateCapeDocumentOptions> = {}): CapeDocument {
-  const o = { ...CREATE_CAPE_DOCUMENT_DEFAULTS, ...options };
+  const o = assignDefaults(CREATE_CAPE_DOCUMENT_DEFAULTS, options);
   const document = new Document();
   document.getRoot().getAsset().generator = 'Billow (glTF-Transform)';
   const buffer = document.createBuffer();

@@ -1,4 +1,6 @@
+import { assignDefaults } from './assign-defaults.js';
 import { bakeFrames } from './bake-frames.js';
+import { recipeTiming } from './recipe-timing.js';
 import { writeCompactGlb } from './write-compact-glb.js';
 import { writeGlb } from './write-glb.js';
 import { writeObj } from './write-obj.js';
@@ -54,13 +56,13 @@ export const EXPORT_FORMATS: readonly ExportFormat[] = ['glb', 'compact', 'pc2']
  * the bake CLI and the benchmark share.
  */
 export async function exportAnimation(source: FrameSource, options: Partial<ExportAnimationOptions> = {}): Promise<ExportResult> {
-  const o = { ...EXPORT_ANIMATION_DEFAULTS, ...options };
+  const o = assignDefaults(EXPORT_ANIMATION_DEFAULTS, options);
   checkFormat(o.format);
   const bake = bakeFrames(source, {
     startFrame: o.startFrame,
     frameCount: o.frameCount,
-    fps: o.fps ?? recipeFps(o.params),
-    loop: o.loop ?? recipeLoop(o.params),
+    fps: o.fps ?? recipeTiming(o.params).fps,
+    loop: o.loop ?? recipeTiming(o.params).loop,
     params: o.params,
     onProgress: o.onProgress,
     signal: o.signal,
@@ -70,7 +72,7 @@ export async function exportAnimation(source: FrameSource, options: Partial<Expo
 
 /** Encodes an existing bake (e.g. to try another error bound without baking again). */
 export async function encodeBake(bake: Bake, options: Partial<ExportAnimationOptions> = {}): Promise<ExportResult> {
-  const o = { ...EXPORT_ANIMATION_DEFAULTS, ...options };
+  const o = assignDefaults(EXPORT_ANIMATION_DEFAULTS, options);
   checkFormat(o.format);
   const common = {
     format: o.format,
@@ -125,17 +127,4 @@ function checkFormat(format: string): asserts format is ExportFormat {
   if (!EXPORT_FORMATS.includes(format as ExportFormat)) {
     throw new ExportInputError(`unknown format "${format}" (expected one of: ${EXPORT_FORMATS.join(', ')})`);
   }
-}
-
-function recipeFps(params: Record<string, unknown> | undefined): number {
-  const fps = params?.frameRate;
-  return typeof fps === 'number' && fps > 0 ? fps : 30;
-}
-
-/** The recipe's loop setting: `loop: true` or `loop: { enabled: true, ... }` (the loop issue's shape is open). */
-function recipeLoop(params: Record<string, unknown> | undefined): boolean {
-  const loop = params?.loop;
-  if (typeof loop === 'boolean') return loop;
-  if (loop && typeof loop === 'object' && 'enabled' in loop) return Boolean((loop as { enabled: unknown }).enabled);
-  return false;
 }

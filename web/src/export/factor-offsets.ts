@@ -1,3 +1,4 @@
+import { assignDefaults } from './assign-defaults.js';
 import { symmetricEigen } from './symmetric-eigen.js';
 import { ExportCancelledError } from './types.js';
 import type { ProgressCallback } from './types.js';
@@ -54,7 +55,7 @@ export function factorOffsets(
   frameCount: number,
   options: Partial<FactorOffsetsOptions> = {},
 ): OffsetFactors {
-  const o = { ...FACTOR_OFFSETS_DEFAULTS, ...options };
+  const o = assignDefaults(FACTOR_OFFSETS_DEFAULTS, options);
   const n = vertexCount;
   const F = frameCount;
   let largestOffset = 0;

@@ -1,3 +1,4 @@
+import { assignDefaults } from './assign-defaults.js';
 import type { TypedArray } from '@gltf-transform/core';
 import { KHRMeshQuantization } from '@gltf-transform/extensions';
 import { addWeightsAnimation } from './add-weights-animation.js';
@@ -53,7 +54,7 @@ export interface CompactGlbOutput extends GlbOutput {
  * break the bound.
  */
 export async function writeCompactGlb(bake: Bake, options: Partial<WriteCompactGlbOptions> = {}): Promise<CompactGlbOutput> {
-  const o = { ...WRITE_COMPACT_GLB_DEFAULTS, ...options };
+  const o = assignDefaults(WRITE_COMPACT_GLB_DEFAULTS, options);
   const factors = factorOffsets(bake.offsets, bake.vertexCount, bake.frameCount, {
     relativeError: o.relativeError,
     absoluteError: o.absoluteError,

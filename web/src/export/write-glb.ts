@@ -1,3 +1,4 @@
+import { assignDefaults } from './assign-defaults.js';
 import type { TypedArray } from '@gltf-transform/core';
 import { KHRMeshQuantization } from '@gltf-transform/extensions';
 import { addWeightsAnimation } from './add-weights-animation.js';
@@ -40,7 +41,7 @@ export interface GlbOutput {
  * neighbouring frames. With `bake.loop` a closing key at time F / fps shows frame 0 again.
  */
 export async function writeGlb(bake: Bake, options: Partial<WriteGlbOptions> = {}): Promise<GlbOutput> {
-  const o = { ...WRITE_GLB_DEFAULTS, ...options };
+  const o = assignDefaults(WRITE_GLB_DEFAULTS, options);
   const { document, cape, mesh, primitive } = createCapeDocument(bake, { avatar: o.avatar, format: 'glb' });
   const buffer = document.getRoot().listBuffers()[0];
   const n3 = bake.vertexCount * 3;

@@ -1,3 +1,4 @@
+import { assignDefaults } from './assign-defaults.js';
 import type { Bake } from './types.js';
 
 /** Options of {@link writeObj}. */
@@ -15,7 +16,7 @@ export const WRITE_OBJ_DEFAULTS: WriteObjOptions = { name: 'Cape', comments: [] 
  * core's vertex order, so a point cache of the same bake lines up with it vertex for vertex.
  */
 export function writeObj(bake: Bake, options: Partial<WriteObjOptions> = {}): Uint8Array {
-  const o = { ...WRITE_OBJ_DEFAULTS, ...options };
+  const o = assignDefaults(WRITE_OBJ_DEFAULTS, options);
   const n = bake.vertexCount;
   // Shortest text that reads back to the same float32: 9 significant digits suffice.
   const num = (x: number) => String(Number(x.toPrecision(9)));

@@ -1,0 +1,57 @@
+import { assignDefaults } from './assign-defaults.js';
+import type { ExportFormat } from './types.js';
+
+/** Options of {@link estimateExportSize}. */
+export interface EstimateExportSizeOptions {
+  format: ExportFormat;
+  vertexCount: number;
+  triangleCount: number;
+  frameCount: number;
+  loop: boolean;
+  quantize: boolean;
+  normals: boolean;
+  avatar: boolean;
+}
+
+export const ESTIMATE_EXPORT_SIZE_DEFAULTS: EstimateExportSizeOptions = {
+  format: 'glb',
+  vertexCount: 6000,
+  triangleCount: 12000,
+  frameCount: 240,
+  loop: false,
+  quantize: true,
+  normals: true,
+  avatar: false,
+};
+
+/** A size prediction in bytes; for compact only an upper bound is known before factoring. */
+export interface SizeEstimate {
+  bytes: number;
+  /** True when `bytes` is an upper bound rather than an estimate (compact: K ≤ frames). */
+  upperBound: boolean;
+}
+
+/**
+ * Predicts the file size from the layout the encoders write, without baking: shown in the export
+ * dialog before anything runs. Exact for PC2, within a few kB for the exact glb (JSON overhead),
+ * an upper bound for compact (K = frames; the real K is known after factoring).
+ */
+export function estimateExportSize(options: Partial<EstimateExportSizeOptions> = {}): SizeEstimate {
+  const o = assignDefaults(ESTIMATE_EXPORT_SIZE_DEFAULTS, options);
+  const n = o.vertexCount;
+  const keys = o.frameCount + (o.loop ? 1 : 0);
+  if (o.format === 'pc2') {
+    // PC2 header + float32 xyz per vertex per sample; the OBJ at roughly 90 bytes per vertex and 40 per triangle.
+    return { bytes: 32 + keys * n * 12 + n * 90 + o.triangleCount * 40, upperBound: false };
+  }
+  const restMesh = n * (12 + 12 + 8) + o.triangleCount * 3 * (n <= 65535 ? 2 : 4);
+  const avatar = o.avatar ? 60_000 : 0;
+  const json = 2000 + (o.avatar ? 1000 : 0);
+  const targets = o.frameCount;
+  const perTarget = n * 3 * (o.quantize ? 2 : 4) * (o.normals ? 2 : 1) + 200;
+  const weights = o.format === 'glb' ? keys * targets : keys * targets * 4;
+  return {
+    bytes: json + restMesh + avatar + targets * perTarget + weights + keys * 4,
+    upperBound: o.format === 'compact',
+  };
+}

@@ -1,0 +1,310 @@
+// The export dialog: format, frame range, fps, loop, error bound; predicted size before exporting;
+// then progress with a Cancel button, the actual size and error, and Save. The work runs in a Web
+// Worker (run-export-in-worker.ts), so the page keeps animating. Styled to sit next to a lil-gui panel.
+import type { Params } from '../core/billow.js';
+import { estimateExportSize } from './estimate-export-size.js';
+import { recipeTiming } from './recipe-timing.js';
+import { runExportInWorker } from './run-export-in-worker.js';
+import type { ExportJob } from './run-export-in-worker.js';
+import { ExportCancelledError } from './types.js';
+import type { ExportFormat, ExportProgress, ExportResult } from './types.js';
+
+const FORMATS: { value: ExportFormat; label: string }[] = [
+  { value: 'glb', label: 'glTF binary, exact (.glb)' },
+  { value: 'compact', label: 'glTF binary, compact (.glb)' },
+  { value: 'pc2', label: 'Point cache (.pc2 + .obj)' },
+];
+
+const PHASES: Record<ExportProgress['phase'], string> = {
+  bake: 'Baking frames',
+  factor: 'Factoring (SVD)',
+  encode: 'Encoding',
+};
+
+const STYLE_ID = 'billow-export-dialog-style';
+const CSS = `
+.billow-export-backdrop { position: fixed; inset: 0; background: rgba(0,0,0,.45); display: flex;
+  align-items: center; justify-content: center; z-index: 10000; }
+.billow-export { --bg: #1f1f1f; --field: #424242; --fieldHover: #4f4f4f; --text: #ebebeb; --muted: #b0b0b0;
+  --accent: #2cc9ff; --danger: #ff6b6b; background: var(--bg); color: var(--text); width: 360px;
+  font: 11px/1.4 -apple-system, BlinkMacSystemFont, "Lucida Grande", "Segoe UI", Roboto, Arial, sans-serif;
+  border-radius: 4px; box-shadow: 0 8px 32px rgba(0,0,0,.5); padding: 0 0 8px; }
+.billow-export h2 { font-size: 11px; font-weight: 600; margin: 0 0 4px; padding: 6px 8px; background: #111;
+  border-radius: 4px 4px 0 0; }
+.billow-export .row { display: flex; align-items: center; min-height: 24px; padding: 0 8px; gap: 8px; }
+.billow-export .row > label:first-child { flex: 0 0 40%; color: var(--text); }
+.billow-export .row > :last-child { flex: 1; }
+.billow-export input[type=number], .billow-export select { background: var(--field); color: var(--text);
+  border: 0; border-radius: 2px; height: 20px; padding: 0 4px; font: inherit; width: 100%; box-sizing: border-box; }
+.billow-export input[type=number]:hover, .billow-export select:hover { background: var(--fieldHover); }
+.billow-export input:focus-visible, .billow-export select:focus-visible, .billow-export button:focus-visible {
+  outline: 1px solid var(--accent); }
+.billow-export input[type=checkbox] { accent-color: var(--accent); flex: 0 0 auto !important; }
+.billow-export .hidden { display: none; }
+.billow-export .info { padding: 4px 8px; color: var(--muted); min-height: 16px; }
+.billow-export .info strong { color: var(--text); font-weight: 600; }
+.billow-export .error { color: var(--danger); }
+.billow-export progress { width: 100%; height: 6px; appearance: none; border: 0; background: var(--field); }
+.billow-export progress::-webkit-progress-bar { background: var(--field); }
+.billow-export progress::-webkit-progress-value { background: var(--accent); }
+.billow-export progress::-moz-progress-bar { background: var(--accent); }
+.billow-export .buttons { display: flex; gap: 6px; justify-content: flex-end; padding: 8px 8px 0; }
+.billow-export button { background: var(--field); color: var(--text); border: 0; border-radius: 2px; font: inherit;
+  padding: 4px 10px; cursor: pointer; }
+.billow-export button:hover:not(:disabled) { background: var(--fieldHover); }
+.billow-export button.primary { background: #1d6f8c; }
+.billow-export button.primary:hover:not(:disabled) { background: #23829f; }
+.billow-export button:disabled { opacity: .45; cursor: default; }
+`;
+
+let openDialog: HTMLElement | undefined;
+
+/**
+ * Opens the export dialog. `getParams` is called when the user starts an export, so the current
+ * scene is exported even if it changed while the dialog was open. One dialog at a time.
+ */
+export function openExportDialog(getParams: () => Params): void {
+  if (openDialog) {
+    openDialog.querySelector<HTMLElement>('select, input, button')?.focus();
+    return;
+  }
+  if (!document.getElementById(STYLE_ID)) {
+    const style = document.createElement('style');
+    style.id = STYLE_ID;
+    style.textContent = CSS;
+    document.head.append(style);
+  }
+  const initial = getParams();
+  const timing = recipeTiming(initial);
+  const previousFocus = document.activeElement as HTMLElement | null;
+
+  const backdrop = el('div', { className: 'billow-export-backdrop' });
+  const dialog = el('div', { className: 'billow-export' });
+  dialog.setAttribute('role', 'dialog');
+  dialog.setAttribute('aria-modal', 'true');
+  dialog.setAttribute('aria-labelledby', 'billow-export-title');
+  backdrop.append(dialog);
+  const title = el('h2', { id: 'billow-export-title', textContent: 'Export animation' });
+
+  const format = el('select', {});
+  for (const f of FORMATS) format.append(el('option', { value: f.value, textContent: f.label }));
+  const start = numberInput(0, 0, 1);
+  const frames = numberInput(240, 1, 1);
+  const fps = numberInput(timing.fps, 1, 1);
+  fps.max = '1000';
+  const loop = el('input', { type: 'checkbox', checked: timing.loop });
+  const errorBound = numberInput(0.5, 0.01, 0.05);
+  errorBound.max = '100';
+  const avatar = el('input', { type: 'checkbox', checked: false });
+  const quantize = el('input', { type: 'checkbox', checked: true });
+
+  const rows = {
+    format: row('Format', format),
+    start: row('Start frame', start),
+    frames: row('Frames', frames),
+    fps: row('Frames per second', fps),
+    loop: row('Loop (last frame = first)', loop),
+    error: row('Max RMS error (% of largest offset)', errorBound),
+    avatar: row('Include avatar', avatar),
+    quantize: row('16-bit morph targets', quantize),
+  };
+  const estimate = el('div', { className: 'info' });
+  const progressRow = el('div', { className: 'row hidden' });
+  const progress = el('progress', { max: 1, value: 0 });
+  const phase = el('span', {});
+  phase.style.flex = '0 0 auto';
+  progressRow.append(progress, phase);
+  const outcome = el('div', { className: 'info' });
+  outcome.setAttribute('aria-live', 'polite');
+
+  const exportButton = el('button', { className: 'primary', textContent: 'Export' });
+  const cancelButton = el('button', { textContent: 'Cancel', disabled: true });
+  const saveButton = el('button', { className: 'primary', textContent: 'Save', disabled: true });
+  const closeButton = el('button', { textContent: 'Close' });
+  const buttons = el('div', { className: 'buttons' });
+  buttons.append(exportButton, cancelButton, saveButton, closeButton);
+  dialog.append(title, ...Object.values(rows), estimate, progressRow, outcome, buttons);
+
+  let job: ExportJob | undefined;
+  let result: ExportResult | undefined;
+
+  const settings = () => {
+    const f = format.value as ExportFormat;
+    return {
+      format: f,
+      startFrame: Math.round(Number(start.value)),
+      frameCount: Math.round(Number(frames.value)),
+      fps: Number(fps.value),
+      loop: loop.checked,
+      relativeError: Number(errorBound.value) / 100,
+      avatar: f !== 'pc2' && avatar.checked,
+      quantize: quantize.checked,
+      baseName: 'billow',
+    };
+  };
+  const problem = (s: ReturnType<typeof settings>): string | undefined => {
+    if (!Number.isInteger(s.frameCount) || s.frameCount < 1) return 'Frames must be a whole number of at least 1.';
+    if (!Number.isInteger(s.startFrame) || s.startFrame < 0) return 'Start frame must be 0 or more.';
+    if (!(s.fps > 0 && s.fps <= 1000)) return 'Frames per second must be above 0 and at most 1000.';
+    if (s.format === 'compact' && !(s.relativeError > 0 && s.relativeError <= 1)) return 'The error bound must be above 0 and at most 100%.';
+    return undefined;
+  };
+
+  const refresh = () => {
+    const s = settings();
+    const glb = s.format !== 'pc2';
+    rows.error.classList.toggle('hidden', s.format !== 'compact');
+    rows.avatar.classList.toggle('hidden', !glb);
+    rows.quantize.classList.toggle('hidden', !glb);
+    // A finished export no longer matches changed settings.
+    result = undefined;
+    saveButton.disabled = true;
+    outcome.textContent = '';
+    const bad = problem(s);
+    exportButton.disabled = job !== undefined || bad !== undefined;
+    if (bad) {
+      estimate.innerHTML = '';
+      estimate.append(el('span', { className: 'error', textContent: bad }));
+      return;
+    }
+    const n = typeof initial.resolution === 'number' ? initial.resolution : 6000;
+    const size = estimateExportSize({ ...s, vertexCount: n, triangleCount: 2 * n, normals: true });
+    estimate.innerHTML = '';
+    estimate.append(
+      'Predicted size: ',
+      el('strong', { textContent: `${size.upperBound ? 'at most ' : '≈ '}${formatBytes(size.bytes)}` }),
+      s.format === 'compact' ? ' (K and the error are known after export)' : s.format === 'glb' ? (s.quantize ? ' · error ≤ 0.03 mm' : ' · float32, exact') : ' · exact',
+    );
+  };
+  for (const input of [format, start, frames, fps, loop, errorBound, avatar, quantize]) {
+    input.addEventListener('input', refresh);
+    input.addEventListener('change', refresh);
+  }
+
+  const setBusy = (busy: boolean) => {
+    for (const input of [format, start, frames, fps, loop, errorBound, avatar, quantize]) input.disabled = busy;
+    exportButton.disabled = busy;
+    cancelButton.disabled = !busy;
+    progressRow.classList.toggle('hidden', !busy);
+  };
+
+  exportButton.addEventListener('click', () => {
+    const s = settings();
+    if (problem(s) || job) return;
+    result = undefined;
+    saveButton.disabled = true;
+    outcome.textContent = '';
+    progress.value = 0;
+    phase.textContent = 'Starting…';
+    setBusy(true);
+    const current = runExportInWorker(getParams(), {
+      export: s,
+      onProgress: (p) => {
+        // The bake is most of the time for glb and pc2; factoring dominates for compact.
+        const share = s.format === 'compact' ? { bake: [0, 0.4], factor: [0.4, 0.9], encode: [0.9, 1] } : { bake: [0, 0.8], factor: [0.8, 0.8], encode: [0.8, 1] };
+        const [a, b] = share[p.phase];
+        progress.value = a + ((b - a) * p.done) / Math.max(1, p.total);
+        phase.textContent = PHASES[p.phase];
+      },
+    });
+    job = current;
+    current.result
+      .then((r) => {
+        result = r;
+        saveButton.disabled = false;
+        outcome.innerHTML = '';
+        outcome.append(...describe(r));
+        saveButton.focus();
+      })
+      .catch((error: Error) => {
+        outcome.innerHTML = '';
+        outcome.append(el('span', { className: error instanceof ExportCancelledError ? '' : 'error', textContent: error instanceof ExportCancelledError ? 'Export cancelled.' : `Export failed: ${error.message}` }));
+      })
+      .finally(() => {
+        if (job === current) job = undefined;
+        setBusy(false);
+        exportButton.disabled = problem(settings()) !== undefined;
+      });
+  });
+  cancelButton.addEventListener('click', () => job?.cancel());
+  saveButton.addEventListener('click', () => {
+    if (result) download(result);
+  });
+  const close = () => {
+    job?.cancel();
+    backdrop.remove();
+    document.removeEventListener('keydown', onKey, true);
+    openDialog = undefined;
+    previousFocus?.focus?.();
+  };
+  const onKey = (event: KeyboardEvent) => {
+    if (event.key === 'Escape') {
+      event.stopPropagation();
+      if (job) job.cancel();
+      else close();
+    }
+  };
+  closeButton.addEventListener('click', close);
+  backdrop.addEventListener('mousedown', (event) => {
+    if (event.target === backdrop && !job) close();
+  });
+  document.addEventListener('keydown', onKey, true);
+
+  document.body.append(backdrop);
+  openDialog = backdrop;
+  refresh();
+  format.focus();
+}
+
+function describe(r: ExportResult): (string | HTMLElement)[] {
+  const parts: (string | HTMLElement)[] = ['Actual size: ', el('strong', { textContent: formatBytes(r.byteLength) })];
+  parts.push(` · ${r.vertexCount.toLocaleString()} vertices × ${r.frameCount} frames`);
+  if (r.format === 'compact') parts.push(` · K = ${r.morphTargets} basis shapes`);
+  if (r.format === 'pc2') parts.push(' · exact positions');
+  else {
+    parts.push(el('br', {}), 'Error: RMS ', el('strong', { textContent: mm(r.error.rms) }), ', max ', el('strong', { textContent: mm(r.error.max) }));
+    if (r.error.bound !== undefined) parts.push(` (bound ${mm(r.error.bound)})`);
+  }
+  if (r.format === 'compact' && r.morphTargets !== undefined && r.morphTargets > 256) {
+    parts.push(el('br', {}), el('span', { className: 'error', textContent: 'Over 256 morph targets: the motion barely compresses; some mobile GPUs will not play it.' }));
+  }
+  return parts;
+}
+
+function download(r: ExportResult): void {
+  for (const file of r.files) {
+    const url = URL.createObjectURL(new Blob([file.bytes as Uint8Array<ArrayBuffer>], { type: file.mimeType }));
+    const a = el('a', { href: url, download: file.name });
+    document.body.append(a);
+    a.click();
+    a.remove();
+    setTimeout(() => URL.revokeObjectURL(url), 10_000);
+  }
+}
+
+function formatBytes(bytes: number): string {
+  if (bytes < 1024) return `${bytes} B`;
+  if (bytes < 1024 * 1024) return `${(bytes / 1024).toFixed(1)} KB`;
+  return `${(bytes / 1024 / 1024).toFixed(2)} MB`;
+}
+
+function mm(metres: number): string {
+  return `${(metres * 1000).toPrecision(2)} mm`;
+}
+
+function el<K extends keyof HTMLElementTagNameMap>(tag: K, props: Partial<HTMLElementTagNameMap[K]>): HTMLElementTagNameMap[K] {
+  return Object.assign(document.createElement(tag), props);
+}
+
+function numberInput(value: number, min: number, step: number): HTMLInputElement {
+  return el('input', { type: 'number', value: String(value), min: String(min), step: String(step) });
+}
+
+let rowId = 0;
+function row(label: string, control: HTMLInputElement | HTMLSelectElement): HTMLDivElement {
+  const id = `billow-export-${rowId++}`;
+  control.id = id;
+  const r = el('div', { className: 'row' });
+  r.append(el('label', { htmlFor: id, textContent: label }), control);
+  return r;
+}

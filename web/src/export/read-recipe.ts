@@ -1,0 +1,84 @@
+/** Options of {@link readRecipe}. */
+export interface ReadRecipeOptions {
+  /** The default scene's parameters (e.g. the core's `defaultParams()`); fields the recipe omits come from here. */
+  defaults: Record<string, unknown>;
+}
+
+/** A recipe that cannot be read; the message says what was wrong, for users. */
+export class RecipeError extends Error {
+  override name = 'RecipeError';
+}
+
+/**
+ * Reads a recipe, the parameters that determine an animation (SPEC §7), from either
+ * - an app link: without a hash (`http://localhost:5173/`) it means the default scene; with
+ *   `#p=<base64url of the params JSON>` those parameters; or
+ * - the text of a params JSON file.
+ *
+ * Fields missing from the recipe take their default values; the core validates the result. This is
+ * the one place that knows the link format, so the share-link format (issue 4) plugs in here.
+ */
+export function readRecipe(input: string, options: ReadRecipeOptions): Record<string, unknown> {
+  const text = input.trim();
+  if (/^[a-z][a-z0-9+.-]*:\/\//i.test(text)) return withDefaults(fromLink(text), options.defaults);
+  if (text.startsWith('{')) return withDefaults(parseJson(text, 'the params file'), options.defaults);
+  throw new RecipeError('expected an app link (http://…) or a params JSON object');
+}
+
+function fromLink(link: string): Record<string, unknown> {
+  let url: URL;
+  try {
+    url = new URL(link);
+  } catch {
+    throw new RecipeError(`not a valid link: ${link}`);
+  }
+  const hash = url.hash.replace(/^#/, '');
+  if (hash === '') return {};
+  const fields = new URLSearchParams(hash);
+  const p = fields.get('p');
+  if (p === null || p === '') {
+    throw new RecipeError(`the link's #${hash.slice(0, 40)} is not a Billow recipe (expected #p=<base64url params JSON>)`);
+  }
+  return parseJson(decodeBase64Url(p), 'the link');
+}
+
+function decodeBase64Url(text: string): string {
+  if (!/^[A-Za-z0-9_-]*={0,2}$/.test(text)) throw new RecipeError('the link is broken: #p= holds characters that are not base64url');
+  const b64 = text.replace(/=+$/, '').replace(/-/g, '+').replace(/_/g, '/');
+  let binary: string;
+  try {
+    binary = atob(b64 + '='.repeat((4 - (b64.length % 4)) % 4));
+  } catch {
+    throw new RecipeError('the link is broken: #p= is not valid base64url (was it cut short?)');
+  }
+  const bytes = Uint8Array.from(binary, (c) => c.charCodeAt(0));
+  try {
+    return new TextDecoder('utf-8', { fatal: true }).decode(bytes);
+  } catch {
+    throw new RecipeError('the link is broken: #p= does not decode to text');
+  }
+}
+
+function parseJson(text: string, where: string): Record<string, unknown> {
+  let value: unknown;
+  try {
+    value = JSON.parse(text);
+  } catch (error) {
+    throw new RecipeError(`${where} does not hold valid JSON (${(error as Error).message}); was it cut short?`);
+  }
+  if (!value || typeof value !== 'object' || Array.isArray(value)) throw new RecipeError(`${where} must hold a JSON object of parameters`);
+  return value as Record<string, unknown>;
+}
+
+function withDefaults(recipe: Record<string, unknown>, defaults: Record<string, unknown>): Record<string, unknown> {
+  return { ...structuredClone(defaults), ...recipe };
+}
+
+/** The inverse of the `#p=` decoding: a link to `base` that opens these parameters (for tests and tools). */
+export function recipeLink(base: string, params: unknown): string {
+  const bytes = new TextEncoder().encode(JSON.stringify(params));
+  let binary = '';
+  for (const b of bytes) binary += String.fromCharCode(b);
+  const p = btoa(binary).replace(/\+/g, '-').replace(/\//g, '_').replace(/=+$/, '');
+  return `${base.replace(/#.*$/, '')}#p=${p}`;
+}
