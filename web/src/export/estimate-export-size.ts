@@ -48,7 +48,8 @@ export function estimateExportSize(options: Partial<EstimateExportSizeOptions> =
   const avatar = o.avatar ? 60_000 : 0;
   const json = 2000 + (o.avatar ? 1000 : 0);
   const targets = o.frameCount;
-  const perTarget = n * 3 * (o.quantize ? 2 : 4) * (o.normals ? 2 : 1) + 200;
+  // Quantised: a 16-bit position VEC3 padded to 8 bytes, an 8-bit normal VEC3 padded to 4.
+  const perTarget = n * (o.quantize ? 8 + (o.normals ? 4 : 0) : 12 * (o.normals ? 2 : 1)) + 200;
   const weights = o.format === 'glb' ? keys * targets : keys * targets * 4;
   return {
     bytes: json + restMesh + avatar + targets * perTarget + weights + keys * 4,

@@ -7,7 +7,7 @@ import { encodeGlb } from './encode-glb.js';
 import { factorOffsets } from './factor-offsets.js';
 import type { OffsetFactors } from './factor-offsets.js';
 import { measureError } from './measure-error.js';
-import { dequantizeSnorm16, quantizeSnorm16 } from './quantize-snorm16.js';
+import { dequantizeSnorm, quantizeSnorm } from './quantize-snorm.js';
 import { ExportCancelledError } from './types.js';
 import type { Bake, ExportError, ProgressCallback } from './types.js';
 import type { GlbOutput } from './write-glb.js';
@@ -21,7 +21,7 @@ export interface WriteCompactGlbOptions {
   /** Upper limit on basis shapes (some mobile GPUs stop at a few hundred morph targets). */
   maxComponents: number;
   avatar: boolean;
-  /** Store basis shapes as 16-bit normalized integers when the measured error still meets the bound. */
+  /** Store basis shapes as normalized integers (positions 16-bit, normals 8-bit) when the measured error still meets the bound. */
   quantize: boolean;
   /** Add NORMAL morph targets (the frames' normal deltas projected on the same weights). */
   normals: boolean;
@@ -77,15 +77,15 @@ export async function writeCompactGlb(bake: Bake, options: Partial<WriteCompactG
   const F = bake.frameCount;
   const { document, cape, mesh, primitive } = createCapeDocument(bake, { avatar: o.avatar, format: 'compact' });
   const buffer = document.getRoot().listBuffers()[0];
-  const vec3 = (array: Float32Array | Int16Array) =>
-    document.createAccessor().setBuffer(buffer).setType('VEC3').setArray(array as TypedArray).setNormalized(array instanceof Int16Array);
+  const vec3 = (array: Float32Array | Int16Array | Int8Array) =>
+    document.createAccessor().setBuffer(buffer).setType('VEC3').setArray(array as TypedArray).setNormalized(!(array instanceof Float32Array));
   const names: string[] = [];
   for (let k = 0; k < K; k++) {
     const target = document.createPrimitiveTarget(`basis_${k}`);
     const scale = quantized ? shapes.scales[k] : 1;
-    target.setAttribute('POSITION', vec3(quantized ? quantizeSnorm16(shapes.positions[k], scale) : shapes.positions[k]));
+    target.setAttribute('POSITION', vec3(quantized ? quantizeSnorm(shapes.positions[k], 16, scale) : shapes.positions[k]));
     if (shapes.normals) {
-      target.setAttribute('NORMAL', vec3(quantized ? quantizeSnorm16(shapes.normals[k], scale) : shapes.normals[k]));
+      target.setAttribute('NORMAL', vec3(quantized ? quantizeSnorm(shapes.normals[k], 8, scale) : shapes.normals[k]));
     }
     primitive.addTarget(target);
     names.push(`basis_${String(k).padStart(3, '0')}`);
@@ -160,8 +160,9 @@ function reconstructionError(bake: Bake, factors: OffsetFactors, shapes: BasisSh
   // Exactly what a player adds up: dequantised target × the stored (float32) weight.
   const stored = shapes.positions.map((p, k) => {
     if (!quantized) return p;
-    const q = quantizeSnorm16(p, shapes.scales[k]);
-    return Float32Array.from(q, dequantizeSnorm16);
+    // The scale itself is in the weight (keyWeight), as in the file.
+    const q = quantizeSnorm(p, 16, shapes.scales[k]);
+    return Float32Array.from(q, (c) => dequantizeSnorm(c, 16));
   });
   return measureError(bake, (j, out) => {
     out.set(bake.restPositions);

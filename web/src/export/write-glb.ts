@@ -5,7 +5,7 @@ import { addWeightsAnimation } from './add-weights-animation.js';
 import { createCapeDocument } from './create-cape-document.js';
 import { encodeGlb } from './encode-glb.js';
 import { measureError } from './measure-error.js';
-import { dequantizeSnorm16, quantizeSnorm16 } from './quantize-snorm16.js';
+import { dequantizeSnorm, quantizeSnorm } from './quantize-snorm.js';
 import { ExportCancelledError } from './types.js';
 import type { Bake, ExportError, ProgressCallback } from './types.js';
 
@@ -14,9 +14,11 @@ export interface WriteGlbOptions {
   /** Include the avatar as a static mesh. */
   avatar: boolean;
   /**
-   * Store morph targets as 16-bit normalized integers (KHR_mesh_quantization): half the size, error
-   * at most 1/65534 m per coordinate (about 2.6e-5 m per vertex), far below what can be seen. Falls back to
-   * floats for any target whose deltas leave [-1, 1].
+   * Store morph targets as normalized integers (KHR_mesh_quantization): position deltas in 16 bits
+   * (error at most 1/65534 m per coordinate, 2.6e-5 m per vertex), normal deltas in 8 bits (as
+   * gltfpack does; a fraction of a degree). Half the size of floats: a 16-bit VEC3 is padded to 8
+   * bytes (glTF aligns vertex attributes to 4), an 8-bit VEC3 to 4. Falls back to floats for any
+   * target whose deltas leave [-1, 1].
    */
   quantize: boolean;
   /** Add NORMAL morph targets so shading follows the waves (players otherwise keep the rest normals). */
@@ -54,24 +56,24 @@ export async function writeGlb(bake: Bake, options: Partial<WriteGlbOptions> = {
     const target = document.createPrimitiveTarget(`frame_${j}`);
     const pos = bake.positions.subarray(j * n3, (j + 1) * n3);
     for (let i = 0; i < n3; i++) delta[i] = pos[i] - bake.restPositions[i];
-    target.setAttribute('POSITION', deltaAccessor(delta, o.quantize));
+    target.setAttribute('POSITION', deltaAccessor(delta, o.quantize, 16));
     if (o.normals) {
       const nrm = bake.normals.subarray(j * n3, (j + 1) * n3);
       const nd = new Float32Array(n3);
       for (let i = 0; i < n3; i++) nd[i] = nrm[i] - bake.restNormals[i];
-      target.setAttribute('NORMAL', deltaAccessor(nd, o.quantize));
+      target.setAttribute('NORMAL', deltaAccessor(nd, o.quantize, 8));
     }
     primitive.addTarget(target);
     names.push(`frame_${String(bake.startFrame + j).padStart(4, '0')}`);
     o.onProgress?.({ phase: 'encode', done: j + 1, total: F + 1 });
   }
 
-  function deltaAccessor(values: Float32Array, wantQuantized: boolean) {
+  function deltaAccessor(values: Float32Array, wantQuantized: boolean, bits: 8 | 16) {
     const accessor = document.createAccessor().setBuffer(buffer).setType('VEC3');
     let fits = wantQuantized;
     for (let i = 0; fits && i < values.length; i++) fits = Math.abs(values[i]) <= 1;
     if (fits) {
-      const q = quantizeSnorm16(values);
+      const q = quantizeSnorm(values, bits);
       accessor.setArray(q as TypedArray).setNormalized(true);
       quantized = true;
       return accessor;
@@ -93,7 +95,7 @@ export async function writeGlb(bake: Bake, options: Partial<WriteGlbOptions> = {
     const array = accessor.getArray()!;
     const normalized = accessor.getNormalized();
     for (let i = 0; i < n3; i++) {
-      out[i] = bake.restPositions[i] + (normalized ? dequantizeSnorm16(array[i]) : array[i]);
+      out[i] = bake.restPositions[i] + (normalized ? dequantizeSnorm(array[i], 16) : array[i]);
     }
   });
   const bytes = await encodeGlb(document);

@@ -3,13 +3,14 @@ import type { Bake } from './types.js';
 /** Options of {@link writePc2}. */
 export interface WritePc2Options {
   /**
-   * The host frame of the first sample, written in the header. Blender's Mesh Cache modifier maps
-   * scene frame f to sample (f − start) / sampleRate, so 1 plays the cache from Blender's first frame.
+   * The host frame of the first sample, written in the header (3ds Max uses it). Blender's Mesh Cache
+   * modifier in its default Frame time mode ignores it: Blender frame f shows sample f (checked with
+   * Blender 4.5 by scripts/blender-check.py), which matches the glb import, where key j is frame j.
    */
   startFrame: number;
 }
 
-export const WRITE_PC2_DEFAULTS: WritePc2Options = { startFrame: 1 };
+export const WRITE_PC2_DEFAULTS: WritePc2Options = { startFrame: 0 };
 
 /** Bytes of the PC2 header. */
 export const PC2_HEADER_BYTES = 32;

@@ -1,0 +1,130 @@
+"""Open Billow exports the way an artist would, in Blender 4.5 LTS, and print what Blender sees.
+
+Runs with Blender's Python module (bpy 4.5 from PyPI, Python 3.11):
+
+    python3.11 -m venv /tmp/bpyenv && /tmp/bpyenv/bin/pip install 'bpy==4.5.*'
+    /tmp/bpyenv/bin/python scripts/blender-check.py --glb cape.glb --obj cape.obj --pc2 cape.pc2 \
+        --frame 17 --vertex 1234 [--fps 30]
+
+or inside Blender: blender -b -P scripts/blender-check.py -- <same arguments>.
+
+For the glb: File > Import > glTF 2.0 (shape keys with an action). For the PC2: File > Import >
+Wavefront OBJ, then a Mesh Cache modifier (format PC2) on the imported object. Both steps use the
+settings docs/export.md tells artists to use. It prints vertex counts, the shape-key count, the
+action's frame range and the position of one vertex at one frame, in Billow's coordinates (metres,
+y up; Blender's importers turn y-up into z-up, which this script turns back), as JSON last so a
+test or a person can compare it with the core's frame.
+"""
+
+import argparse
+import json
+import sys
+
+import bpy
+
+
+def parse_args():
+    argv = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else sys.argv[1:]
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--glb", help="a .glb from the exact or compact export")
+    p.add_argument("--obj", help="the rest mesh of a PC2 export")
+    p.add_argument("--pc2", help="the point cache (needs --obj)")
+    p.add_argument("--frame", type=float, default=10, help="Blender frame to sample (0 = first exported frame)")
+    p.add_argument("--vertex", type=int, default=0, help="vertex index to sample (Billow's vertex order)")
+    p.add_argument("--fps", type=int, default=30, help="scene frame rate to set before importing (the export's fps)")
+    return p.parse_args(argv)
+
+
+def fresh_scene(fps):
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    scene.render.fps = fps
+    scene.render.fps_base = 1
+    return scene
+
+
+def to_billow(world_co):
+    # Blender is z up, glTF/Billow y up: Blender (x, y, z) = Billow (x, -z, y).
+    return [round(world_co.x, 6), round(world_co.z, 6), round(-world_co.y, 6)]
+
+
+def sample(obj, scene, frame, vertex):
+    scene.frame_set(int(frame), subframe=frame - int(frame))
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    evaluated = obj.evaluated_get(depsgraph)
+    mesh = evaluated.to_mesh()
+    try:
+        return to_billow(obj.matrix_world @ mesh.vertices[vertex].co)
+    finally:
+        evaluated.to_mesh_clear()
+
+
+def check_glb(path, args):
+    scene = fresh_scene(args.fps)
+    bpy.ops.import_scene.gltf(filepath=path, merge_vertices=False)
+    capes = [o for o in scene.objects if o.type == "MESH" and o.data.shape_keys]
+    if not capes:
+        raise SystemExit(f"{path}: no mesh with shape keys was imported")
+    cape = capes[0]
+    keys = cape.data.shape_keys
+    action = keys.animation_data.action if keys.animation_data else None
+    meshes = {o.name: len(o.data.vertices) for o in scene.objects if o.type == "MESH"}
+    return {
+        "file": path,
+        "meshes": meshes,
+        "vertices": len(cape.data.vertices),
+        "shape_keys": len(keys.key_blocks) - 1,  # without the Basis
+        "action": action.name if action else None,
+        "frame_range": list(action.frame_range) if action else None,
+        "sample": {"frame": args.frame, "vertex": args.vertex, "position": sample(cape, scene, args.frame, args.vertex)},
+    }
+
+
+def check_pc2(obj_path, pc2_path, args):
+    scene = fresh_scene(args.fps)
+    # Billow writes y up; with forward -Z, up Y (the importer's defaults) the importer keeps the
+    # vertex coordinates and rotates the object to z up.
+    bpy.ops.wm.obj_import(filepath=obj_path, forward_axis="NEGATIVE_Z", up_axis="Y")
+    cape = [o for o in scene.objects if o.type == "MESH"][0]
+    rest = sample(cape, scene, 0, args.vertex)
+    modifier = cape.modifiers.new("Billow", "MESH_CACHE")
+    modifier.cache_format = "PC2"
+    modifier.filepath = pc2_path
+    # The cache holds the same y-up coordinates as the OBJ's vertices and the object's rotation
+    # applies to both, so the modifier's default axes (forward +Y, up +Z: no conversion) are right.
+    # Time mode Frame (default): Blender frame f shows sample f; the header's start is not used.
+    with open(pc2_path, "rb") as f:
+        header = f.read(32)
+    import struct
+
+    magic, version, points, start, rate, samples = struct.unpack("<12siiffi", header)
+    return {
+        "file": pc2_path,
+        "obj_vertices": len(cape.data.vertices),
+        "pc2_header": {"magic": magic.rstrip(b"\0").decode(), "version": version, "points": points, "start": start, "sample_rate": rate, "samples": samples},
+        "rest_sample": {"vertex": args.vertex, "position": rest},
+        "sample": {"frame": args.frame, "vertex": args.vertex, "position": sample(cape, scene, args.frame, args.vertex)},
+    }
+
+
+def main():
+    args = parse_args()
+    print(f"Blender {bpy.app.version_string}")
+    report = {"blender": bpy.app.version_string}
+    if args.glb:
+        r = check_glb(args.glb, args)
+        report["glb"] = r
+        print(f"glb: {r['vertices']} vertices, {r['shape_keys']} shape keys, action {r['action']} frames {r['frame_range']}")
+        print(f"     vertex {args.vertex} at frame {args.frame}: {r['sample']['position']}")
+    if args.pc2:
+        if not args.obj:
+            raise SystemExit("--pc2 needs --obj (the rest mesh)")
+        r = check_pc2(args.obj, args.pc2, args)
+        report["pc2"] = r
+        h = r["pc2_header"]
+        print(f"obj: {r['obj_vertices']} vertices; pc2: {h['points']} points, {h['samples']} samples from frame {h['start']}")
+        print(f"     vertex {args.vertex} at rest {r['rest_sample']['position']}, at frame {args.frame}: {r['sample']['position']}")
+    print(json.dumps(report))
+
+
+main()
