@@ -1,0 +1,171 @@
+// The bake command end to end on the default scene, against the real core: every format validates
+// (Khronos glTF-Validator: 0 errors, 0 warnings), reads back in three.js to the core's frames, and bad
+// input fails clearly without leaving a file behind.
+import { execFile } from 'node:child_process';
+import { mkdtemp, readdir, readFile, rm } from 'node:fs/promises';
+import { tmpdir } from 'node:os';
+import { join, resolve } from 'node:path';
+import { promisify } from 'node:util';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { Billow, defaultParams, loadCore } from '../src/core/billow.js';
+import { recipeLink } from '../src/export/read-recipe.js';
+import { blendedPositions, loadGlb, maxDistance, validateGlb } from './export-helpers.js';
+
+const run = promisify(execFile);
+const root = resolve(import.meta.dirname, '../..');
+const tsx = join(root, 'node_modules', '.bin', 'tsx');
+// Modest so the suite stays quick; long enough to cover several wave periods of the default scene.
+const FRAMES = 48;
+const FPS = 30;
+
+interface Bake {
+  code: number;
+  stdout: string;
+  stderr: string;
+}
+
+async function bake(...args: string[]): Promise<Bake> {
+  try {
+    const { stdout, stderr } = await run(tsx, ['scripts/bake.ts', ...args], { cwd: root });
+    return { code: 0, stdout, stderr };
+  } catch (error) {
+    const e = error as { code: number; stdout: string; stderr: string };
+    return { code: e.code, stdout: e.stdout, stderr: e.stderr };
+  }
+}
+
+let dir: string;
+let core: Billow;
+/** The core's positions for frames 0..FRAMES-1, copied. */
+let frames: Float32Array[];
+
+beforeAll(async () => {
+  dir = await mkdtemp(join(tmpdir(), 'billow-export-'));
+  await loadCore();
+  core = new Billow(defaultParams());
+  frames = [];
+  for (let j = 0; j < FRAMES; j++) {
+    if (j === 0) core.seek(0);
+    else core.step();
+    frames.push(core.positions().slice());
+  }
+});
+
+afterAll(async () => {
+  core?.dispose();
+  await rm(dir, { recursive: true, force: true });
+});
+
+/** The core's frame at a fractional index, linearly blended: what a LINEAR track should show. */
+function coreAt(frame: number): Float32Array {
+  const j = Math.floor(frame);
+  const t = frame - j;
+  if (t === 0) return frames[j];
+  const a = frames[j];
+  const b = frames[j + 1];
+  return Float32Array.from(a, (x, i) => x + t * (b[i] - x));
+}
+
+/** Sampled times in frames: the ends, a middle frame and two times between frames. */
+const SAMPLES = [0, 1, 17, 23.5, 40.25, FRAMES - 1];
+
+describe.each(['glb', 'compact'] as const)('bake --format %s on the default scene', (format) => {
+  let out: Bake;
+  let bytes: Uint8Array;
+
+  beforeAll(async () => {
+    out = await bake('http://localhost:5173/', '--format', format, '--frames', String(FRAMES), '--fps', String(FPS), '-o', join(dir, `${format}.glb`));
+    bytes = new Uint8Array(await readFile(join(dir, `${format}.glb`)));
+  });
+
+  it('prints what it wrote', () => {
+    expect(out.code).toBe(0);
+    expect(out.stdout).toContain(`${core.vertexCount} vertices, ${FRAMES} frames at ${FPS} fps`);
+    expect(out.stdout).toContain(`${bytes.length} bytes`);
+    expect(out.stdout).toMatch(/error RMS [\d.]+ mm, max [\d.]+ mm/);
+  });
+
+  it('passes the Khronos glTF-Validator with 0 errors and 0 warnings', async () => {
+    const report = await validateGlb(bytes);
+    expect(report.issues.messages.filter((m) => m.severity <= 1)).toEqual([]);
+    expect(report.issues.numErrors).toBe(0);
+    expect(report.issues.numWarnings).toBe(0);
+  });
+
+  it("plays back in three.js as the core's frames, also between frames", async () => {
+    const loaded = await loadGlb(bytes);
+    expect(loaded.cape.geometry.getAttribute('position').count).toBe(core.vertexCount);
+    expect(loaded.animations[0].duration).toBeCloseTo((FRAMES - 1) / FPS, 5);
+    // Exact: 16-bit deltas round by at most 2.6e-5 m; the issue allows 1e-4 m. Compact: the max
+    // error the bake reported (blending two keys cannot exceed the worse of the two) plus float32
+    // rounding of the blend (1e-6 m at these magnitudes).
+    const reported = Number(/max ([\d.]+) mm/.exec(out.stdout)![1]) / 1000;
+    const tolerance = format === 'glb' ? 1e-4 : reported * 1.01 + 1e-6;
+    for (const frame of SAMPLES) {
+      const shown = blendedPositions(loaded, frame / FPS);
+      expect(maxDistance(shown, coreAt(frame)), `at frame ${frame}`).toBeLessThanOrEqual(tolerance);
+    }
+  });
+});
+
+describe('bake --format compact', () => {
+  it('meets the default bound: RMS at most 0.5% of the largest offset', async () => {
+    const out = await bake('http://localhost:5173/', '--format', 'compact', '--frames', '24', '-o', join(dir, 'c24.glb'));
+    expect(out.code).toBe(0);
+    const [, rms, max, bound] = /error RMS ([\d.]+) mm, max ([\d.]+) mm \(bound ([\d.]+) mm\)/.exec(out.stdout)!.map(Number);
+    // The printout rounds to 3 significant digits.
+    expect(rms).toBeLessThanOrEqual(bound * 1.005);
+    expect(max).toBeGreaterThanOrEqual(rms);
+    core.seek(0);
+    let largest = 0;
+    for (let j = 0; j < 24; j++, core.step()) for (const x of core.offsets()) largest = Math.max(largest, Math.abs(x));
+    expect(bound / 1000).toBeCloseTo(0.005 * largest, 5);
+  });
+});
+
+describe('bake --format pc2 on the default scene', () => {
+  it('writes the point cache and the OBJ rest mesh beside it', async () => {
+    const out = await bake(recipeLink('http://localhost:5173/', defaultParams()), '--format', 'pc2', '--frames', String(FRAMES), '-o', join(dir, 'cape.pc2'));
+    expect(out.code).toBe(0);
+    expect(out.stdout).toContain(`${core.vertexCount} vertices, ${FRAMES} frames`);
+    const pc2 = new Uint8Array(await readFile(join(dir, 'cape.pc2')));
+    const view = new DataView(pc2.buffer, pc2.byteOffset);
+    expect(new TextDecoder().decode(pc2.subarray(0, 12))).toBe('POINTCACHE2\0');
+    expect(view.getInt32(12, true)).toBe(1);
+    expect(view.getInt32(16, true)).toBe(core.vertexCount);
+    expect(view.getFloat32(24, true)).toBe(1);
+    expect(view.getInt32(28, true)).toBe(FRAMES);
+    expect(pc2.length).toBe(32 + FRAMES * core.vertexCount * 12);
+    const n = core.vertexCount;
+    for (const j of [0, 17, FRAMES - 1]) {
+      for (const v of [0, Math.floor(n / 2), n - 1]) {
+        for (let c = 0; c < 3; c++) {
+          // PC2 stores the core's float32 positions unchanged: bit-equal.
+          expect(view.getFloat32(32 + ((j * n + v) * 3 + c) * 4, true)).toBe(frames[j][v * 3 + c]);
+        }
+      }
+    }
+    const obj = await readFile(join(dir, 'cape.obj'), 'utf8');
+    expect(obj.split('\n').filter((l) => l.startsWith('v ')).length).toBe(n);
+    expect(obj.split('\n').filter((l) => l.startsWith('f ')).length).toBe(core.triangleCount);
+  });
+});
+
+describe('bake with bad input', () => {
+  const cases: [string, string[], RegExp][] = [
+    ['a broken link', ['http://localhost:5173/#p=eyJzZWVkIjo', '--format', 'glb', '--frames', '4'], /link is broken|cut short/],
+    ['an unknown format', ['http://localhost:5173/', '--format', 'fbx', '--frames', '4'], /unknown format "fbx"/],
+    ['zero frames', ['http://localhost:5173/', '--format', 'glb', '--frames', '0'], /--frames must be a whole number of at least 1/],
+    ['a missing params file', ['no-such-params.json', '--format', 'glb', '--frames', '4'], /cannot read params file no-such-params.json: no such file/],
+    ['invalid params', [recipeLink('http://localhost:5173/', { pinRadius: -1 }), '--format', 'glb', '--frames', '4'], /pinRadius/],
+  ];
+  it.each(cases)('%s: clear message, non-zero exit, no file', async (_, args, message) => {
+    const before = await readdir(dir);
+    const file = join(dir, 'bad.glb');
+    const out = await bake(...args, '-o', file);
+    expect(out.code).not.toBe(0);
+    expect(out.stderr).toMatch(message);
+    expect(out.stderr).not.toMatch(/\n\s+at /); // a message, not a stack trace
+    expect(await readdir(dir)).toEqual(before); // neither the file nor a temporary one
+  });
+});
