@@ -142,12 +142,25 @@ describe('glb on synthetic frames', () => {
     const source = syntheticSource();
     const bake = bakeFrames(source, { frameCount: 48 });
     const result = await encodeBake(bake, { format: 'compact', relativeError: 0.005 });
-    // The synthetic field is a travelling cosine: rank 2 exactly.
-    expect(result.morphTargets).toBe(2);
+    // The synthetic field is a travelling cosine: rank 2 exactly; plus the bias target.
+    expect(result.components).toBe(2);
+    expect(result.morphTargets).toBe(3);
     expect(result.error.rms).toBeLessThanOrEqual(result.error.bound!);
     const report = await validateGlb(result.files[0].bytes);
     expect(report.issues.numErrors).toBe(0);
     expect(report.issues.numWarnings).toBe(0);
+  });
+
+  it('keeps every compact weight in [0, 1] (Blender clamps shape keys to their 0..1 sliders)', async () => {
+    const result = await exportAnimation(syntheticSource(), { format: 'compact', frameCount: 48, relativeError: 1e-4 });
+    const loaded = await loadGlb(result.files[0].bytes);
+    const values = loaded.animations[0].tracks[0].values;
+    expect(Math.min(...values)).toBeGreaterThanOrEqual(0);
+    expect(Math.max(...values)).toBeLessThanOrEqual(1);
+    // And the clip still reproduces the frames: the bias target carries the weights' offsets.
+    const bake = bakeFrames(syntheticSource(), { frameCount: 48 });
+    expect(maxDistance(blendedPositions(loaded, 30 / 30), bake.positions.subarray(30 * 1800, 31 * 1800))).toBeLessThanOrEqual(result.error.max + 1e-6);
+    expect(glbJson(result.files[0].bytes).meshes[0].extras.targetNames[0]).toBe('bias');
   });
 
   it('includes a valid avatar mesh when asked', async () => {
@@ -160,10 +173,13 @@ describe('glb on synthetic frames', () => {
 });
 
 async function animationExtras(bytes: Uint8Array): Promise<{ loop?: boolean }> {
+  return glbJson(bytes).animations[0].extras ?? {};
+}
+
+function glbJson(bytes: Uint8Array) {
   // The glb's JSON chunk starts at byte 20 (12-byte header, 8-byte chunk header).
   const length = new DataView(bytes.buffer, bytes.byteOffset).getUint32(12, true);
-  const json = JSON.parse(new TextDecoder().decode(bytes.subarray(20, 20 + length)));
-  return json.animations[0].extras ?? {};
+  return JSON.parse(new TextDecoder().decode(bytes.subarray(20, 20 + length)));
 }
 
 describe('capsuleMesh', () => {

@@ -45,7 +45,8 @@ export function estimateExportSize(options: Partial<EstimateExportSizeOptions> =
     return { bytes: 32 + keys * n * 12 + n * 90 + o.triangleCount * 40, upperBound: false };
   }
   const restMesh = n * (12 + 12 + 8) + o.triangleCount * 3 * (n <= 65535 ? 2 : 4);
-  const avatar = o.avatar ? 60_000 : 0;
+  // The default avatar: about 17 capsules of ~15 kB each.
+  const avatar = o.avatar ? 250_000 : 0;
   const json = 2000 + (o.avatar ? 1000 : 0);
   const targets = o.frameCount;
   // Quantised: a 16-bit position VEC3 padded to 8 bytes, an 8-bit normal VEC3 padded to 4.

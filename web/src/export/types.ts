@@ -91,8 +91,10 @@ export interface ExportResult {
   frameCount: number;
   fps: number;
   loop: boolean;
-  /** Morph targets in the glb (frames for exact, K basis shapes for compact). */
+  /** Morph targets in the glb (frames for exact; K basis shapes + 1 bias target for compact). */
   morphTargets?: number;
+  /** Compact only: basis shapes K the factorisation kept. */
+  components?: number;
   /** Whether morph targets are stored as 16-bit integers (KHR_mesh_quantization). */
   quantized?: boolean;
   error: ExportError;

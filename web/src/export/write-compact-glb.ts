@@ -47,11 +47,19 @@ export interface CompactGlbOutput extends GlbOutput {
 
 /**
  * The compact glb: the offsets matrix (vertices × frames) factored by truncated SVD into K basis
- * shapes (morph targets: scalar basis × template normal) and a K-weight LINEAR track. K is the
- * smallest meeting the RMS bound. With `quantize`, basis shapes are stored as SHORT normalized, each
- * scaled to fill [-1, 1], the scale moved into its weights; the error is then measured against the
- * core's positions exactly as a player reconstructs them, and floats are used instead if it would
- * break the bound.
+ * shapes (scalar basis × template normal) and their weight tracks, K the smallest meeting the RMS
+ * bound (factor-offsets.ts).
+ *
+ * Every weight stays in [0, 1]. A basis track w_k(t) spans some [a_k, b_k] and takes either sign, but
+ * DCC tools treat morph weights as 0..1 sliders: Blender 4.5 clamps shape-key values to the slider
+ * range, and its glTF importer widens the range only to the first key's value (io_scene_gltf2
+ * animation_weight.py reads `coords[1:2]`), so negative or large weights would play wrong. So each
+ * basis target is stored as (b_k − a_k)·shape_k with weight (w_k − a_k)/(b_k − a_k), and one extra
+ * "bias" target Σ a_k·shape_k has weight 1 throughout: K + 1 targets, the same motion.
+ *
+ * With `quantize`, targets are SHORT (positions) / BYTE (normals) normalized wherever they fit in
+ * [-1, 1]; the error is measured against the core's positions exactly as a player reconstructs them
+ * from the file, and floats are used instead if quantising would break the bound.
  */
 export async function writeCompactGlb(bake: Bake, options: Partial<WriteCompactGlbOptions> = {}): Promise<CompactGlbOutput> {
   const o = assignDefaults(WRITE_COMPACT_GLB_DEFAULTS, options);
@@ -63,118 +71,141 @@ export async function writeCompactGlb(bake: Bake, options: Partial<WriteCompactG
     signal: o.signal,
   });
   if (o.signal?.aborted) throw new ExportCancelledError();
-  const shapes = basisShapes(bake, factors, o.normals);
-  let quantized = o.quantize;
-  let error = reconstructionError(bake, factors, shapes, quantized);
-  if (quantized && error.rms > factors.bound) {
-    quantized = false;
-    error = reconstructionError(bake, factors, shapes, false);
+  const layout = unitWeightLayout(bake, factors, o.normals);
+  let stored = storeTargets(layout, o.quantize);
+  let error = reconstructionError(bake, layout, stored);
+  if (stored.quantized && error.rms > factors.bound) {
+    stored = storeTargets(layout, false);
+    error = reconstructionError(bake, layout, stored);
   }
   error.bound = factors.bound;
   if (o.signal?.aborted) throw new ExportCancelledError();
 
-  const K = factors.components;
   const F = bake.frameCount;
+  const T = layout.positions.length;
   const { document, cape, mesh, primitive } = createCapeDocument(bake, { avatar: o.avatar, format: 'compact' });
   const buffer = document.getRoot().listBuffers()[0];
   const vec3 = (array: Float32Array | Int16Array | Int8Array) =>
     document.createAccessor().setBuffer(buffer).setType('VEC3').setArray(array as TypedArray).setNormalized(!(array instanceof Float32Array));
-  const names: string[] = [];
-  for (let k = 0; k < K; k++) {
-    const target = document.createPrimitiveTarget(`basis_${k}`);
-    const scale = quantized ? shapes.scales[k] : 1;
-    target.setAttribute('POSITION', vec3(quantized ? quantizeSnorm(shapes.positions[k], 16, scale) : shapes.positions[k]));
-    if (shapes.normals) {
-      target.setAttribute('NORMAL', vec3(quantized ? quantizeSnorm(shapes.normals[k], 8, scale) : shapes.normals[k]));
-    }
+  const names = layout.names;
+  for (let t = 0; t < T; t++) {
+    const target = document.createPrimitiveTarget(names[t]);
+    target.setAttribute('POSITION', vec3(stored.positions[t]));
+    if (stored.normals) target.setAttribute('NORMAL', vec3(stored.normals[t]));
     primitive.addTarget(target);
-    names.push(`basis_${String(k).padStart(3, '0')}`);
   }
-  if (quantized) document.createExtension(KHRMeshQuantization).setRequired(true);
-  mesh.setWeights(new Array(K).fill(0)).setExtras({ targetNames: names });
+  if (stored.quantized) document.createExtension(KHRMeshQuantization).setRequired(true);
+  mesh.setWeights(new Array(T).fill(0)).setExtras({ targetNames: names });
 
   const keys = bake.loop ? F + 1 : F;
-  const weights = new Float32Array(keys * K);
-  for (let i = 0; i < keys; i++) {
-    for (let k = 0; k < K; k++) weights[i * K + k] = keyWeight(factors, shapes, k, i % F, quantized);
-  }
-  addWeightsAnimation(document, cape, weights, K, { fps: bake.fps, loop: bake.loop });
+  const weights = new Float32Array(keys * T);
+  for (let i = 0; i < keys; i++) weights.set(layout.weights.subarray((i % F) * T, (i % F + 1) * T), i * T);
+  addWeightsAnimation(document, cape, weights, T, { fps: bake.fps, loop: bake.loop });
   o.onProgress?.({ phase: 'encode', done: 1, total: 2 });
   const bytes = await encodeGlb(document);
   o.onProgress?.({ phase: 'encode', done: 2, total: 2 });
-  return { bytes, morphTargets: K, quantized, error, components: K, largestOffset: factors.largestOffset };
+  return { bytes, morphTargets: T, quantized: stored.quantized, error, components: factors.components, largestOffset: factors.largestOffset };
 }
 
-interface BasisShapes {
-  /** K × 3n position deltas of each basis shape at weight 1. */
+/** Targets (bias first, then the K basis shapes) and per-frame weights, all in [0, 1]. */
+interface UnitWeightLayout {
+  names: string[];
+  /** T × 3n position deltas at weight 1. */
   positions: Float32Array[];
-  /** K × 3n normal deltas, or undefined. */
+  /** T × 3n normal deltas at weight 1, or undefined. */
   normals?: Float32Array[];
-  /** Per shape, the largest |component| of its position and normal deltas (the quantisation scale). */
-  scales: Float64Array;
+  /** F × T weights, frame-major; the bias column is 1. */
+  weights: Float32Array;
 }
 
-function basisShapes(bake: Bake, factors: OffsetFactors, withNormals: boolean): BasisShapes {
+function unitWeightLayout(bake: Bake, factors: OffsetFactors, withNormals: boolean): UnitWeightLayout {
   const n = bake.vertexCount;
   const n3 = n * 3;
   const F = bake.frameCount;
   const K = factors.components;
+  const T = K + 1;
+  const biasP = new Float64Array(n3);
+  const biasN = new Float64Array(n3);
   const positions: Float32Array[] = [];
   const normals: Float32Array[] = [];
-  const scales = new Float64Array(K);
+  const weights = new Float32Array(F * T);
+  const names = ['bias'];
+  for (let j = 0; j < F; j++) weights[j * T] = 1;
   for (let k = 0; k < K; k++) {
-    const p = new Float32Array(n3);
+    const track = factors.temporal.subarray(k * F, (k + 1) * F);
+    let a = Infinity;
+    let b = -Infinity;
+    for (const w of track) {
+      a = Math.min(a, w);
+      b = Math.max(b, w);
+    }
+    const range = b - a;
+    // Shape k at weight 1: the scalar basis along the template normal (SPEC §1).
+    const shape = new Float64Array(n3);
     for (let v = 0; v < n; v++) {
       const s = factors.basis[k * n + v];
-      for (let c = 0; c < 3; c++) p[v * 3 + c] = s * bake.restNormals[v * 3 + c];
+      for (let c = 0; c < 3; c++) shape[v * 3 + c] = s * bake.restNormals[v * 3 + c];
     }
-    positions.push(p);
-    let scale = maxAbs(p);
+    for (let i = 0; i < n3; i++) biasP[i] += a * shape[i];
+    positions.push(Float32Array.from(shape, (x) => x * range));
     if (withNormals) {
-      // Least-squares normal deltas for these weights: project the frames' normal deltas on v_k
+      // Least-squares normal deltas for this track: the frames' normal deltas projected on v_k
       // (the temporal rows are orthonormal, so the projection is the least-squares fit).
-      const acc = new Float64Array(n3);
+      const nk = new Float64Array(n3);
       for (let j = 0; j < F; j++) {
-        const w = factors.temporal[k * F + j];
+        const w = track[j];
         const nrm = bake.normals.subarray(j * n3, (j + 1) * n3);
-        for (let i = 0; i < n3; i++) acc[i] += w * (nrm[i] - bake.restNormals[i]);
+        for (let i = 0; i < n3; i++) nk[i] += w * (nrm[i] - bake.restNormals[i]);
       }
-      const q = Float32Array.from(acc);
-      normals.push(q);
-      scale = Math.max(scale, maxAbs(q));
+      for (let i = 0; i < n3; i++) biasN[i] += a * nk[i];
+      normals.push(Float32Array.from(nk, (x) => x * range));
     }
-    scales[k] = scale > 0 ? scale : 1;
+    for (let j = 0; j < F; j++) weights[j * T + k + 1] = range > 0 ? (track[j] - a) / range : 0;
+    names.push(`basis_${String(k).padStart(3, '0')}`);
   }
-  return { positions, normals: withNormals ? normals : undefined, scales };
+  positions.unshift(Float32Array.from(biasP));
+  if (withNormals) normals.unshift(Float32Array.from(biasN));
+  return { names, positions, normals: withNormals ? normals : undefined, weights };
 }
 
-function keyWeight(factors: OffsetFactors, shapes: BasisShapes, k: number, frame: number, quantized: boolean): number {
-  const F = factors.temporal.length / factors.components;
-  const w = factors.temporal[k * F + frame];
-  return quantized ? w * shapes.scales[k] : w;
+/** The target arrays as written to the file. */
+interface StoredTargets {
+  positions: (Float32Array | Int16Array)[];
+  normals?: (Float32Array | Int8Array)[];
+  quantized: boolean;
 }
 
-function reconstructionError(bake: Bake, factors: OffsetFactors, shapes: BasisShapes, quantized: boolean): ExportError {
-  const K = factors.components;
+function storeTargets(layout: UnitWeightLayout, quantize: boolean): StoredTargets {
+  let quantized = false;
+  const store = <B extends 8 | 16>(values: Float32Array, bits: B) => {
+    if (quantize && maxAbs(values) <= 1) {
+      quantized = true;
+      return quantizeSnorm(values, bits) as B extends 8 ? Int8Array : Int16Array;
+    }
+    return values;
+  };
+  const positions = layout.positions.map((p) => store(p, 16));
+  const normals = layout.normals?.map((p) => store(p, 8));
+  return { positions, normals, quantized };
+}
+
+function reconstructionError(bake: Bake, layout: UnitWeightLayout, stored: StoredTargets): ExportError {
   const n3 = bake.vertexCount * 3;
-  // Exactly what a player adds up: dequantised target × the stored (float32) weight.
-  const stored = shapes.positions.map((p, k) => {
-    if (!quantized) return p;
-    // The scale itself is in the weight (keyWeight), as in the file.
-    const q = quantizeSnorm(p, 16, shapes.scales[k]);
-    return Float32Array.from(q, (c) => dequantizeSnorm(c, 16));
-  });
+  const T = stored.positions.length;
+  // Exactly what a player adds up: the dequantised targets × the float32 weights.
+  const targets = stored.positions.map((p) => (p instanceof Float32Array ? p : Float32Array.from(p, (c) => dequantizeSnorm(c, 16))));
   return measureError(bake, (j, out) => {
     out.set(bake.restPositions);
-    for (let k = 0; k < K; k++) {
-      const w = Math.fround(keyWeight(factors, shapes, k, j, quantized));
-      const t = stored[k];
-      for (let i = 0; i < n3; i++) out[i] += w * t[i];
+    for (let t = 0; t < T; t++) {
+      const w = layout.weights[j * T + t];
+      if (w === 0) continue;
+      const target = targets[t];
+      for (let i = 0; i < n3; i++) out[i] += w * target[i];
     }
   });
 }
 
-function maxAbs(a: Float32Array): number {
+function maxAbs(a: ArrayLike<number>): number {
   let m = 0;
   for (let i = 0; i < a.length; i++) m = Math.max(m, Math.abs(a[i]));
   return m;
