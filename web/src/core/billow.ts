@@ -1,0 +1,348 @@
+// The typed TypeScript face of the Billow core (core-rs/wasm, see core-rs/wasm/API.md).
+//
+// One `Billow` owns one wasm `BillowHandle`: the template, the animation and the persistent output
+// buffers. Per-frame data (positions, normals, offsets) is read through Float32Array views over
+// wasm memory. A view is only valid until the next call into the core (memory growth detaches the
+// underlying ArrayBuffer, and a template rebuild moves the buffers), so callers copy out of it at
+// once and never keep it. The wrapper re-derives each view from the current pointer and
+// `memory.buffer` on every call and reuses the previous view object when both are unchanged: that
+// keeps the per-frame path free of allocation without ever handing out a stale view.
+//
+// Runs unchanged in the browser (the app) and in Node (tests, the bake CLI).
+import init, {
+  BillowHandle,
+  defaultParamsJson,
+  initSync,
+  paramLimitsJson,
+  validateParamsJson,
+} from '../../pkg/billow_wasm.js';
+// Type only (erased): the Node branch of loadCore() reads the .wasm from disk.
+import type { readFile } from 'node:fs/promises';
+
+/** One wind emitter (SPEC §2). Material-space quantities are in metres. */
+export interface EmitterParams {
+  /** Where peaks are spawned, in material space. */
+  origin: [number, number];
+  /** Travel direction of the peaks; non-zero, normalised by the core. */
+  direction: [number, number];
+  /** Metres the peaks travel per frame (σ). */
+  step: number;
+  /** Distance between consecutive peaks: the wavelength (th). */
+  spacing: number;
+  /** [min, max] peak height in metres, drawn uniformly. */
+  height: [number, number];
+  /** [min, max] peak weight in metres (the crest's lateral radius), drawn uniformly. */
+  weight: [number, number];
+  /** Sideways spawn jitter in metres. */
+  jitter: number;
+}
+
+/** Everything that determines an animation. The same Params give bit-identical frames. */
+export interface Params {
+  seed: number;
+  emitters: EmitterParams[];
+  pinRadius: number;
+  freeEdgeDistance: number;
+  freeEdgeStrength: number;
+  frameRate: number;
+  prerollFrames: number;
+  profile: 'paper' | 'smooth';
+  resolution: number;
+  /** Fields added by later versions of the core pass through untouched. */
+  [k: string]: unknown;
+}
+
+/** Range and presentation of one parameter, as the core describes it in paramLimitsJson(). */
+export interface ParamLimit {
+  min: number;
+  max: number;
+  step: number;
+  label?: string;
+  unit?: string;
+  /** Allowed values of an enumerated (string) field, when the core lists them. */
+  options?: string[];
+}
+
+/**
+ * Limits keyed by parameter path: "pinRadius", "emitters[].step", "emitters[].height" (a [min,max]
+ * pair: the limit applies to both ends).
+ */
+export interface ParamLimits {
+  fields: Record<string, ParamLimit>;
+}
+
+/** An error reported by the core, carrying its readable message (it names the offending field). */
+export class BillowError extends Error {
+  override name = 'BillowError';
+}
+
+interface CoreMemory {
+  memory: WebAssembly.Memory;
+}
+
+let core: CoreMemory | undefined;
+
+function requireCore(): CoreMemory {
+  if (!core) throw new BillowError('The Billow core is not loaded: call loadCore() first.');
+  return core;
+}
+
+function messageOf(error: unknown): string {
+  if (error instanceof Error) return error.message;
+  if (typeof error === 'string') return error;
+  try {
+    return JSON.stringify(error);
+  } catch {
+    return String(error);
+  }
+}
+
+/** Runs a call into the core, turning whatever it throws into a BillowError with its message. */
+function guarded<T>(call: () => T): T {
+  try {
+    return call();
+  } catch (error) {
+    if (error instanceof BillowError) throw error;
+    throw new BillowError(messageOf(error));
+  }
+}
+
+const isNode =
+  typeof process !== 'undefined' && typeof process.versions === 'object' && !!process.versions.node;
+
+/**
+ * Loads and instantiates the core. In the browser it fetches the .wasm next to the generated glue
+ * (or `wasmUrlOrBytes`); in Node, without an argument, it reads web/pkg/billow_wasm_bg.wasm from
+ * disk. Calling it again after a successful load does nothing.
+ */
+export async function loadCore(wasmUrlOrBytes?: string | URL | BufferSource): Promise<void> {
+  if (core) return;
+  if (wasmUrlOrBytes === undefined && isNode) {
+    // Keep the specifier opaque so browser bundlers never try to resolve a Node built-in.
+    const fsModule = 'node:fs/promises';
+    const fs = (await import(/* @vite-ignore */ fsModule)) as { readFile: typeof readFile };
+    const bytes = await fs.readFile(new URL('../../pkg/billow_wasm_bg.wasm', import.meta.url));
+    loadCoreSync(bytes);
+    return;
+  }
+  const output = await guardedAsync(() =>
+    wasmUrlOrBytes === undefined ? init() : init({ module_or_path: wasmUrlOrBytes }),
+  );
+  core = { memory: output.memory };
+}
+
+async function guardedAsync<T>(call: () => Promise<T>): Promise<T> {
+  try {
+    return await call();
+  } catch (error) {
+    throw new BillowError(messageOf(error));
+  }
+}
+
+/** Instantiates the core synchronously from the .wasm file's bytes (Node, workers). */
+export function loadCoreSync(bytes: BufferSource): void {
+  if (core) return;
+  const output = guarded(() => initSync({ module: bytes }));
+  core = { memory: output.memory };
+}
+
+/** True once loadCore()/loadCoreSync() has succeeded. */
+export function isCoreLoaded(): boolean {
+  return core !== undefined;
+}
+
+/** The core's default parameters (a fresh object each call). */
+export function defaultParams(): Params {
+  requireCore();
+  return JSON.parse(guarded(() => defaultParamsJson())) as Params;
+}
+
+/** The core's parameter ranges, labels and units. */
+export function paramLimits(): ParamLimits {
+  requireCore();
+  return JSON.parse(guarded(() => paramLimitsJson())) as ParamLimits;
+}
+
+/** The core's message for invalid parameters (naming the field), or undefined when they are valid. */
+export function validateParams(p: Params): string | undefined {
+  requireCore();
+  return guarded(() => validateParamsJson(JSON.stringify(p))) ?? undefined;
+}
+
+/** A reusable typed-array view over wasm memory, rebuilt only when the pointer or buffer changes. */
+class MemoryView {
+  private view: Float32Array = new Float32Array(0);
+
+  get(memory: WebAssembly.Memory, byteOffset: number, length: number): Float32Array {
+    const view = this.view;
+    if (view.buffer !== memory.buffer || view.byteOffset !== byteOffset || view.length !== length) {
+      this.view = new Float32Array(memory.buffer, byteOffset, length);
+    }
+    return this.view;
+  }
+}
+
+/**
+ * One animated cape: a template built from Params and its animation, owned by the core. Dispose it
+ * when done (the wasm memory is not garbage-collected).
+ */
+export class Billow {
+  private handle: BillowHandle | undefined;
+  private readonly memory: WebAssembly.Memory;
+  private readonly positionsView = new MemoryView();
+  private readonly normalsView = new MemoryView();
+  private readonly offsetsView = new MemoryView();
+
+  /** Builds the template and evaluates frame 0. Throws BillowError on invalid parameters. */
+  constructor(params: Params = defaultParams()) {
+    this.memory = requireCore().memory;
+    this.handle = guarded(() => new BillowHandle(JSON.stringify(params)));
+  }
+
+  private get h(): BillowHandle {
+    if (!this.handle) throw new BillowError('This Billow has been disposed.');
+    return this.handle;
+  }
+
+  /**
+   * Applies new parameters to the running animation, keeping the frame number (the template is
+   * rebuilt when `resolution` changes). Throws BillowError and keeps the previous state on bad input.
+   */
+  setParams(p: Params): void {
+    const h = this.h;
+    guarded(() => h.setParams(JSON.stringify(p)));
+  }
+
+  /** The current parameters as the core normalised them (a fresh object each call). */
+  get params(): Params {
+    const h = this.h;
+    return JSON.parse(guarded(() => h.paramsJson())) as Params;
+  }
+
+  /** Advances one frame and evaluates it. */
+  step(): void {
+    const h = this.h;
+    guarded(() => h.step());
+  }
+
+  /** Goes to `frame` (a whole number >= 0) and evaluates it. */
+  seek(frame: number): void {
+    // The binding takes a u32: a negative or fractional number would silently wrap or truncate.
+    if (!Number.isInteger(frame) || frame < 0 || frame > 0xffffffff) {
+      throw new BillowError(`seek: frame must be a whole number >= 0 (got ${frame})`);
+    }
+    const h = this.h;
+    guarded(() => h.seek(frame));
+  }
+
+  get frame(): number {
+    return this.h.frame();
+  }
+
+  get vertexCount(): number {
+    return this.h.vertexCount();
+  }
+
+  get triangleCount(): number {
+    return this.h.triangleCount();
+  }
+
+  /** Deformed positions of the current frame, xyz per vertex. A VIEW: copy now, never keep it. */
+  positions(): Float32Array {
+    const h = this.h;
+    return this.positionsView.get(this.memory, h.positionsPtr(), 3 * h.vertexCount());
+  }
+
+  /** Normals of the deformed mesh, xyz per vertex. A VIEW: copy now, never keep it. */
+  normals(): Float32Array {
+    const h = this.h;
+    return this.normalsView.get(this.memory, h.normalsPtr(), 3 * h.vertexCount());
+  }
+
+  /** Signed offset along the template normal per vertex (k_v · m_v, metres). A VIEW: copy now. */
+  offsets(): Float32Array {
+    const h = this.h;
+    return this.offsetsView.get(this.memory, h.offsetsPtr(), h.vertexCount());
+  }
+
+  /** Template positions (copy), xyz per vertex, metres, y up; the cape hangs behind the avatar (−z). */
+  restPositions(): Float32Array {
+    return this.h.restPositions();
+  }
+
+  /** Template normals (copy), pointing away from the body. */
+  restNormals(): Float32Array {
+    return this.h.restNormals();
+  }
+
+  /** Material (pattern) coordinates (copy), uv per vertex, metres. */
+  uvs(): Float32Array {
+    return this.h.uvs();
+  }
+
+  /** Triangle indices (copy), counter-clockwise seen from the normal side. */
+  indices(): Uint32Array {
+    return this.h.indices();
+  }
+
+  /** Deformability k_v in [0, 1] per vertex (copy); 0 = pinned. */
+  deformability(): Float32Array {
+    return this.h.deformability();
+  }
+
+  /** The pattern's boundary loops in material space, each [u, v, u, v, ...]. */
+  boundary(): Float32Array[] {
+    const flat = this.h.boundary();
+    const loops: Float32Array[] = [];
+    const loopCount = flat.length > 0 ? flat[0] : 0;
+    let at = 1;
+    for (let i = 0; i < loopCount && at < flat.length; i++) {
+      const n = flat[at];
+      at += 1;
+      loops.push(flat.slice(at, at + 2 * n));
+      at += 2 * n;
+    }
+    return loops;
+  }
+
+  /** [minU, minV, maxU, maxV] of the pattern. */
+  patternBounds(): [number, number, number, number] {
+    const b = this.h.patternBounds();
+    return [b[0], b[1], b[2], b[3]];
+  }
+
+  /** Peaks of the current frame, stride 5: u, v, height, weight, emitterIndex (copy). */
+  peaks(): Float32Array {
+    return this.h.peaks();
+  }
+
+  /** Power-diagram edges of the current frame, stride 4: u0, v0, u1, v1 (copy). */
+  cellEdges(): Float32Array {
+    return this.h.cellEdges();
+  }
+
+  /** Valleys of the current frame, stride 4: u, v, height, weight (copy). */
+  valleys(): Float32Array {
+    return this.h.valleys();
+  }
+
+  /** The avatar's body proxy, stride 7: ax, ay, az, bx, by, bz, radius (a sphere has a == b). */
+  bodyCapsules(): Float32Array {
+    return this.h.bodyCapsules();
+  }
+
+  /** FNV-1a 64 (16 hex digits) of the positions of frames 0..frames-1; the current frame is kept. */
+  frameHash(frames: number): string {
+    if (!Number.isInteger(frames) || frames < 0 || frames > 0xffffffff) {
+      throw new BillowError(`frameHash: frames must be a whole number >= 0 (got ${frames})`);
+    }
+    const h = this.h;
+    return guarded(() => h.frameHash(frames));
+  }
+
+  /** Frees the core's memory for this cape. Safe to call twice. */
+  dispose(): void {
+    this.handle?.free();
+    this.handle = undefined;
+  }
+}

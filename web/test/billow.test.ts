@@ -1,0 +1,197 @@
+// The wasm core through the TypeScript wrapper, in Node: the same frames as the native build, the
+// buffer layout the app relies on, and errors a user can read.
+import { readFileSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
+import { beforeAll, describe, expect, it } from 'vitest';
+import { Billow, BillowError, defaultParams, paramLimits, validateParams } from '../src/core/billow';
+import type { Params } from '../src/core/billow';
+import { loadTestCore } from './load-core';
+
+const GOLDEN_PATH = fileURLToPath(new URL('../../core-rs/tests/golden/default_120.hash', import.meta.url));
+
+beforeAll(() => loadTestCore());
+
+/** FNV-1a 64 over the little-endian bytes of the f32 positions: the core's frameHash definition. */
+function fnv1a64(hash: bigint, bytes: Uint8Array): bigint {
+  let h = hash;
+  for (const byte of bytes) {
+    h ^= BigInt(byte);
+    h = (h * 0x100000001b3n) & 0xffffffffffffffffn;
+  }
+  return h;
+}
+
+function withEmitter(p: Params, patch: Partial<Params['emitters'][number]>): Params {
+  const next = structuredClone(p);
+  next.emitters[0] = { ...next.emitters[0], ...patch };
+  return next;
+}
+
+describe('golden frames', () => {
+  it('hashes 120 default frames to the native golden value (bit-identical wasm and native)', () => {
+    const golden = readFileSync(GOLDEN_PATH, 'utf8').trim();
+    expect(golden).toMatch(/^[0-9a-f]{16}$/);
+    const billow = new Billow(defaultParams());
+    expect(billow.frameHash(120)).toBe(golden);
+    billow.dispose();
+  });
+
+  it('reads the same frames through the positions() view as frameHash sees', () => {
+    // Recomputing the hash from the views proves they point at the current frame's positions.
+    const billow = new Billow(defaultParams());
+    let hash = 0xcbf29ce484222325n;
+    for (let f = 0; f < 120; f++) {
+      if (f > 0) billow.step();
+      const view = billow.positions();
+      hash = fnv1a64(hash, new Uint8Array(view.buffer, view.byteOffset, view.byteLength));
+    }
+    expect(billow.frame).toBe(119);
+    expect(hash.toString(16).padStart(16, '0')).toBe(billow.frameHash(120));
+    expect(billow.frame).toBe(119); // frameHash restores the current frame
+    billow.dispose();
+  });
+
+  it('gives the same frame by seeking as by playing (scrubbing shows what playback shows)', () => {
+    const played = new Billow(defaultParams());
+    for (let i = 0; i < 45; i++) played.step();
+    const sought = new Billow(defaultParams());
+    sought.seek(45);
+    expect(sought.frame).toBe(45);
+    expect(Array.from(sought.positions())).toEqual(Array.from(played.positions()));
+    played.dispose();
+    sought.dispose();
+  });
+});
+
+describe('buffers', () => {
+  it('has the sizes the wrapper contract promises', () => {
+    const billow = new Billow(defaultParams());
+    const n = billow.vertexCount;
+    const t = billow.triangleCount;
+    expect(n).toBeGreaterThan(100);
+    expect(t).toBeGreaterThan(100);
+    expect(billow.positions().length).toBe(3 * n);
+    expect(billow.normals().length).toBe(3 * n);
+    expect(billow.offsets().length).toBe(n);
+    expect(billow.restPositions().length).toBe(3 * n);
+    expect(billow.restNormals().length).toBe(3 * n);
+    expect(billow.uvs().length).toBe(2 * n);
+    expect(billow.deformability().length).toBe(n);
+    const indices = billow.indices();
+    expect(indices.length).toBe(3 * t);
+    expect(Math.max(...indices)).toBeLessThan(n);
+    expect(billow.peaks().length % 5).toBe(0);
+    expect(billow.cellEdges().length % 4).toBe(0);
+    expect(billow.valleys().length % 4).toBe(0);
+    const capsules = billow.bodyCapsules();
+    expect(capsules.length % 7).toBe(0);
+    expect(capsules.length).toBeGreaterThan(0);
+    const [minU, minV, maxU, maxV] = billow.patternBounds();
+    expect(maxU).toBeGreaterThan(minU);
+    expect(maxV).toBeGreaterThan(minV);
+    const loops = billow.boundary();
+    expect(loops.length).toBeGreaterThan(0);
+    for (const loop of loops) expect(loop.length % 2).toBe(0);
+    billow.dispose();
+  });
+
+  it('pins the cape: some vertices cannot move and deformability stays in [0, 1]', () => {
+    const billow = new Billow(defaultParams());
+    const k = billow.deformability();
+    expect(Math.min(...k)).toBe(0);
+    expect(Math.max(...k)).toBeLessThanOrEqual(1);
+    for (let i = 0; i < 30; i++) billow.step();
+    const offsets = billow.offsets();
+    for (let i = 0; i < k.length; i++) if (k[i] === 0) expect(Math.abs(offsets[i])).toBe(0); // -0 is fine
+    expect(offsets.some((o) => o !== 0)).toBe(true); // and the rest of the cape does move
+    billow.dispose();
+  });
+
+  it('keeps every value finite while playing', () => {
+    const billow = new Billow(defaultParams());
+    for (let i = 0; i < 60; i++) billow.step();
+    expect(billow.positions().every(Number.isFinite)).toBe(true);
+    expect(billow.normals().every(Number.isFinite)).toBe(true);
+    billow.dispose();
+  });
+
+  it('hands out views that follow a template rebuild (never a stale buffer)', () => {
+    const billow = new Billow(defaultParams());
+    const before = billow.vertexCount;
+    billow.setParams({ ...billow.params, resolution: 2000 });
+    expect(billow.vertexCount).not.toBe(before);
+    expect(billow.positions().length).toBe(3 * billow.vertexCount);
+    expect(billow.normals().length).toBe(3 * billow.vertexCount);
+    billow.dispose();
+  });
+});
+
+describe('parameters', () => {
+  it('round-trips the defaults and reports them valid', () => {
+    const p = defaultParams();
+    expect(validateParams(p)).toBeUndefined();
+    const billow = new Billow(p);
+    expect(billow.params).toEqual(p);
+    billow.dispose();
+  });
+
+  it('describes a limit for every numeric top-level field', () => {
+    const limits = paramLimits().fields;
+    const p = defaultParams();
+    for (const [key, value] of Object.entries(p)) {
+      if (typeof value === 'number') expect(limits[key], key).toBeDefined();
+    }
+    for (const [key, value] of Object.entries(p.emitters[0])) {
+      if (typeof value === 'number') expect(limits[`emitters[].${key}`], key).toBeDefined();
+    }
+  });
+
+  it('rejects bad parameters with a BillowError naming the field', () => {
+    const bad = withEmitter(defaultParams(), { spacing: -1 });
+    expect(validateParams(bad)).toMatch(/emitters\[0\]\.spacing/);
+    expect(() => new Billow(bad)).toThrow(BillowError);
+    expect(() => new Billow(bad)).toThrow(/emitters\[0\]\.spacing/);
+    expect(() => new Billow({ ...defaultParams(), emitters: [] })).toThrow(/emitters/);
+    expect(() => new Billow({ ...defaultParams(), pinRadius: -2 })).toThrow(/pinRadius/);
+  });
+
+  it('keeps the previous state when setParams fails', () => {
+    const billow = new Billow(defaultParams());
+    for (let i = 0; i < 20; i++) billow.step();
+    const params = billow.params;
+    const positions = Array.from(billow.positions());
+    expect(() => billow.setParams(withEmitter(params, { spacing: -1 }))).toThrow(BillowError);
+    expect(() => billow.setParams({ ...params, resolution: 50 })).toThrow(/resolution/);
+    expect(billow.params).toEqual(params);
+    expect(billow.frame).toBe(20);
+    expect(Array.from(billow.positions())).toEqual(positions);
+    billow.step(); // and it still plays
+    expect(billow.frame).toBe(21);
+    billow.dispose();
+  });
+
+  it('applies a change to the running animation and keeps the frame number', () => {
+    const billow = new Billow(defaultParams());
+    for (let i = 0; i < 30; i++) billow.step();
+    const before = Array.from(billow.positions());
+    billow.setParams(withEmitter(billow.params, { height: [0.08, 0.1] }));
+    expect(billow.frame).toBe(30);
+    expect(Array.from(billow.positions())).not.toEqual(before);
+    billow.dispose();
+  });
+
+  it('rejects seeking to a frame that is not a whole number >= 0', () => {
+    const billow = new Billow(defaultParams());
+    expect(() => billow.seek(-1)).toThrow(BillowError);
+    expect(() => billow.seek(1.5)).toThrow(BillowError);
+    expect(billow.frame).toBe(0);
+    billow.dispose();
+  });
+
+  it('refuses calls after dispose with a readable error', () => {
+    const billow = new Billow(defaultParams());
+    billow.dispose();
+    billow.dispose();
+    expect(() => billow.step()).toThrow(/disposed/);
+  });
+});
