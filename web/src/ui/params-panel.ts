@@ -1,0 +1,172 @@
+// The parameter panel: a lil-gui control for every Params field (see param-fields.ts for the
+// mapping), grouped into folders. Each control binds to a small proxy, not to Params itself, so a
+// pair, a point or a direction-as-angle edits its array correctly, and the panel can always be reset
+// to what the core actually holds (e.g. after the core rejected a value).
+import GUI from 'lil-gui';
+import type { Controller } from 'lil-gui';
+import type { ParamLimits, Params } from '../core/billow';
+import { describeFields, readField, writeField } from './param-fields';
+import type { DescribeOptions, FieldSpec } from './param-fields';
+
+export interface ParamsPanelOptions {
+  /** Called with the complete new Params after every edit. */
+  onChange: (next: Params) => void;
+  /** Extra buttons at the bottom of the panel (e.g. Export…). */
+  actions?: { label: string; run: () => void }[];
+  /** How the fields are derived (slider range for points, which options the core accepts). */
+  describe?: DescribeOptions;
+}
+
+interface Binding {
+  field: FieldSpec;
+  proxy: { value: number | boolean | string };
+  controller: Controller;
+}
+
+export class ParamsPanel {
+  readonly gui: GUI;
+  private readonly errorBox: HTMLElement;
+  private bindings: Binding[] = [];
+  private values: Params;
+  private structureKey = '';
+
+  constructor(
+    container: HTMLElement,
+    params: Params,
+    private readonly limits: ParamLimits,
+    private readonly options: ParamsPanelOptions,
+  ) {
+    this.values = structuredClone(params);
+    this.gui = new GUI({ container, title: 'Parameters', width: container.clientWidth || 300 });
+    this.gui.domElement.classList.add('billow-gui');
+
+    this.errorBox = document.createElement('div');
+    this.errorBox.className = 'panel-error';
+    this.errorBox.setAttribute('role', 'alert');
+    this.errorBox.hidden = true;
+    const children = this.gui.domElement.querySelector(':scope > .lil-children');
+    children?.before(this.errorBox);
+
+    if (options.actions?.length) {
+      const bar = document.createElement('div');
+      bar.className = 'panel-actions';
+      for (const action of options.actions) {
+        const button = document.createElement('button');
+        button.type = 'button';
+        button.className = 'panel-action';
+        button.textContent = action.label;
+        button.addEventListener('click', () => {
+          button.blur();
+          action.run();
+        });
+        bar.append(button);
+      }
+      this.errorBox.before(bar);
+    }
+
+    this.build(params);
+  }
+
+  /** Shows what the core holds now. Rebuilds the controls when the shape of Params changed. */
+  refresh(params: Params): void {
+    this.values = structuredClone(params);
+    if (structureKeyOf(params) !== this.structureKey) {
+      this.build(params);
+      return;
+    }
+    for (const b of this.bindings) {
+      const value = readField(params, b.field);
+      if (b.proxy.value !== value) {
+        b.proxy.value = value;
+        b.controller.updateDisplay();
+      }
+    }
+  }
+
+  /** Shows the core's message (it names the field); `undefined` clears it. */
+  showError(message: string | undefined): void {
+    this.errorBox.hidden = message === undefined;
+    this.errorBox.textContent = message ?? '';
+  }
+
+  private build(params: Params): void {
+    for (const folder of [...this.gui.folders]) folder.destroy();
+    for (const controller of [...this.gui.controllers]) controller.destroy();
+    const root = this.gui;
+    this.structureKey = structureKeyOf(params);
+    this.bindings = [];
+    const folders = new Map<string, GUI>();
+    const folderFor = (group: string): GUI => {
+      const existing = folders.get(group);
+      if (existing) return existing;
+      const slash = group.lastIndexOf('/');
+      const parent = slash < 0 ? root : folderFor(group.slice(0, slash));
+      const folder = parent.addFolder(group.slice(slash + 1));
+      folders.set(group, folder);
+      return folder;
+    };
+    // Fixed folder order: what an artist reaches for first.
+    for (const group of ['Wind', 'Cape', 'Animation']) folderFor(group);
+
+    for (const field of describeFields(params, this.limits, this.options.describe)) {
+      const folder = folderFor(field.group);
+      const proxy = { value: readField(params, field) };
+      const controller = this.addController(folder, field, proxy);
+      controller.onChange((value: number | boolean | string) => this.edit(field, value));
+      this.bindings.push({ field, proxy, controller });
+    }
+    for (const [group, folder] of folders) {
+      if (folder.controllers.length === 0 && folder.folders.length === 0) folder.destroy();
+      // Emitters after the first start folded so the whole panel fits on a laptop screen.
+      else if (/^Wind\/Emitter [2-9]/.test(group)) folder.close();
+    }
+  }
+
+  private addController(folder: GUI, field: FieldSpec, proxy: Binding['proxy']): Controller {
+    const name = field.unit && field.kind !== 'angle' ? `${field.label} (${field.unit})` : field.label;
+    let controller: Controller;
+    if (field.kind === 'enum') {
+      controller = folder.add(proxy, 'value', field.options ?? []);
+    } else if (field.kind === 'boolean' || field.kind === 'text') {
+      controller = folder.add(proxy, 'value');
+    } else if (field.slider && field.min !== undefined && field.max !== undefined) {
+      controller = folder.add(proxy, 'value', field.min, field.max, field.step);
+    } else {
+      // A number box. lil-gui turns any controller with both min and max into a slider, so only
+      // the lower bound is set here; the core rejects values above the maximum with a message.
+      controller = folder.add(proxy, 'value');
+      if (field.min !== undefined) controller.min(field.min);
+      if (field.step !== undefined) controller.step(field.step);
+    }
+    controller.name(name);
+    controller.domElement.dataset.field = field.id;
+    return controller;
+  }
+
+  private edit(field: FieldSpec, value: number | boolean | string): void {
+    if (typeof value === 'number' && !Number.isFinite(value)) return;
+    this.values = writeField(this.values, field, value);
+    // A pair edit may have moved the other end: show it.
+    for (const b of this.bindings) {
+      if (b.field === field || b.field.path.join('.') !== field.path.join('.')) continue;
+      b.proxy.value = readField(this.values, b.field);
+      b.controller.updateDisplay();
+    }
+    this.options.onChange(structuredClone(this.values));
+  }
+
+  dispose(): void {
+    this.gui.destroy();
+  }
+}
+
+/** Params with the same keys and array lengths share controls; anything else rebuilds them. */
+function structureKeyOf(value: unknown): string {
+  if (Array.isArray(value)) return `[${value.map(structureKeyOf).join(',')}]`;
+  if (typeof value === 'object' && value !== null) {
+    return `{${Object.entries(value)
+      .map(([k, v]) => `${k}:${structureKeyOf(v)}`)
+      .join(',')}}`;
+  }
+  return typeof value;
+}
