@@ -1,0 +1,51 @@
+// What Billow needs from the browser, checked before anything else runs, so a missing feature gives
+// a clear message instead of a blank page.
+
+export interface MissingFeature {
+  title: string;
+  detail: string;
+}
+
+export function findMissingFeature(): MissingFeature | undefined {
+  if (typeof WebAssembly !== 'object' || typeof WebAssembly.instantiate !== 'function') {
+    return {
+      title: 'This browser cannot run WebAssembly',
+      detail:
+        'Billow computes the cape with a WebAssembly core. Use a current Chrome, Edge, Firefox or Safari, ' +
+        'and check that WebAssembly is not disabled by a policy or an extension.',
+    };
+  }
+  const gl = tryWebGL2();
+  if (!gl) {
+    return {
+      title: 'This browser cannot show WebGL2',
+      detail:
+        'The 3D view needs WebGL2. Turn on hardware acceleration in the browser settings, update the ' +
+        'graphics driver, or try a current Chrome, Edge, Firefox or Safari.',
+    };
+  }
+  gl.getExtension('WEBGL_lose_context')?.loseContext();
+  return undefined;
+}
+
+function tryWebGL2(): WebGL2RenderingContext | null {
+  try {
+    return document.createElement('canvas').getContext('webgl2');
+  } catch {
+    return null;
+  }
+}
+
+/** Replaces the app with a message. Text only. */
+export function showFatal(root: HTMLElement, title: string, detail: string): void {
+  const box = document.createElement('div');
+  box.className = 'fatal';
+  box.setAttribute('role', 'alert');
+  const h = document.createElement('h1');
+  h.textContent = title;
+  const p = document.createElement('p');
+  p.textContent = detail;
+  box.append(h, p);
+  root.replaceChildren(box);
+  document.body.dataset.state = 'unsupported';
+}

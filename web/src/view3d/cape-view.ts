@@ -1,0 +1,178 @@
+import {
+  ACESFilmicToneMapping,
+  CircleGeometry,
+  Color,
+  DirectionalLight,
+  Fog,
+  HemisphereLight,
+  Mesh,
+  MeshStandardMaterial,
+  PCFShadowMap,
+  PerspectiveCamera,
+  RingGeometry,
+  Scene,
+  SRGBColorSpace,
+  WebGLRenderer,
+} from 'three';
+import type { Group } from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import type { Billow } from '../core/billow';
+import { buildAvatar, lowestPoint } from './avatar';
+import { CapeMesh } from './cape-mesh';
+import { createClothMaterial } from './cloth-material';
+
+const BACKGROUND = '#16181d';
+
+/**
+ * The 3D view: the mannequin from the core's body proxy on a ground, the cape, lights with soft
+ * shadows and orbit controls. Renders only when something changed (a new frame, the camera moved,
+ * a resize), so a paused app costs nothing.
+ */
+export class CapeView {
+  readonly renderer: WebGLRenderer;
+  readonly scene = new Scene();
+  readonly camera = new PerspectiveCamera(35, 1, 0.05, 60);
+  readonly controls: OrbitControls;
+  readonly cape: CapeMesh;
+  private avatar: Group | undefined;
+  private capsulesKey = '';
+  private dirty = true;
+  private readonly resizeObserver: ResizeObserver;
+
+  constructor(
+    readonly canvas: HTMLCanvasElement,
+    private readonly container: HTMLElement,
+  ) {
+    this.renderer = new WebGLRenderer({ canvas, antialias: true, powerPreference: 'high-performance' });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+    this.renderer.outputColorSpace = SRGBColorSpace;
+    this.renderer.toneMapping = ACESFilmicToneMapping;
+    this.renderer.toneMappingExposure = 1.05;
+    this.renderer.shadowMap.enabled = true;
+    this.renderer.shadowMap.type = PCFShadowMap;
+
+    this.scene.background = new Color(BACKGROUND);
+    this.scene.fog = new Fog(BACKGROUND, 6, 14);
+
+    // Seen from behind and to the side: the cape hangs behind the avatar (−z).
+    this.camera.position.set(-2.1, 1.55, -3.0);
+    this.controls = new OrbitControls(this.camera, canvas);
+    this.controls.target.set(0, 1.0, 0);
+    this.controls.enableDamping = true;
+    this.controls.dampingFactor = 0.12;
+    this.controls.minDistance = 0.6;
+    this.controls.maxDistance = 9;
+    this.controls.maxPolarAngle = Math.PI * 0.495; // never below the ground
+    this.controls.addEventListener('change', () => this.invalidate());
+    this.controls.update();
+
+    this.addLights();
+    this.cape = new CapeMesh(createClothMaterial());
+    this.scene.add(this.cape.mesh);
+
+    this.resizeObserver = new ResizeObserver(() => this.resize());
+    this.resizeObserver.observe(container);
+    this.resize();
+  }
+
+  private addLights(): void {
+    this.scene.add(new HemisphereLight('#cfd8ff', '#4a4036', 1.4));
+
+    const key = new DirectionalLight('#fff1e0', 2.6);
+    key.position.set(-2.5, 4.5, -2.0);
+    key.castShadow = true;
+    key.shadow.mapSize.set(2048, 2048);
+    key.shadow.camera.left = -1.6;
+    key.shadow.camera.right = 1.6;
+    key.shadow.camera.top = 2.2;
+    key.shadow.camera.bottom = -1.0;
+    key.shadow.camera.near = 1;
+    key.shadow.camera.far = 12;
+    key.shadow.bias = -0.0004;
+    key.shadow.normalBias = 0.02;
+    key.shadow.radius = 4;
+    this.scene.add(key);
+
+    const fill = new DirectionalLight('#9fb4ff', 0.7);
+    fill.position.set(3, 2, 1.5);
+    this.scene.add(fill);
+
+    const rim = new DirectionalLight('#ffffff', 0.9);
+    rim.position.set(0.5, 2.5, 4);
+    this.scene.add(rim);
+  }
+
+  /** Builds the mannequin and ground from the core's body proxy (once, or when the proxy changes). */
+  setBody(capsules: Float32Array): void {
+    const key = Array.from(capsules).join(',');
+    if (key === this.capsulesKey) return;
+    this.capsulesKey = key;
+    if (this.avatar) this.scene.remove(this.avatar);
+    this.avatar = buildAvatar(capsules);
+    this.scene.add(this.avatar);
+
+    const groundY = lowestPoint(capsules);
+    const old = this.scene.getObjectByName('ground');
+    if (old) this.scene.remove(old);
+    const ground = new Mesh(
+      new CircleGeometry(8, 96),
+      new MeshStandardMaterial({ color: '#2a2d34', roughness: 0.95, metalness: 0 }),
+    );
+    ground.name = 'ground';
+    ground.rotation.x = -Math.PI / 2;
+    ground.position.y = groundY;
+    ground.receiveShadow = true;
+    // A faint turntable ring gives the eye a scale reference without a busy grid.
+    const ring = new Mesh(
+      new RingGeometry(0.98, 1.0, 128),
+      new MeshStandardMaterial({ color: '#3a3e47', roughness: 1 }),
+    );
+    ring.position.z = 0.001; // in the ground's plane (its local xy), just above it
+    ring.receiveShadow = true;
+    ground.add(ring);
+    this.scene.add(ground);
+    this.invalidate();
+  }
+
+  /** Rebuilds the cape geometry when the template changed. */
+  setTemplate(billow: Billow): void {
+    this.cape.rebuild(billow);
+    this.invalidate();
+  }
+
+  /** Copies the current frame into the cape. */
+  updateFrame(billow: Billow): void {
+    if (this.cape.isStale(billow)) this.cape.rebuild(billow);
+    else this.cape.update(billow);
+    this.invalidate();
+  }
+
+  invalidate(): void {
+    this.dirty = true;
+  }
+
+  /** Renders if anything changed; returns whether it did. */
+  render(): boolean {
+    this.controls.update();
+    if (!this.dirty) return false;
+    this.dirty = false;
+    this.renderer.render(this.scene, this.camera);
+    return true;
+  }
+
+  private resize(): void {
+    const width = Math.max(1, this.container.clientWidth);
+    const height = Math.max(1, this.container.clientHeight);
+    this.renderer.setSize(width, height, false);
+    this.camera.aspect = width / height;
+    this.camera.updateProjectionMatrix();
+    this.invalidate();
+  }
+
+  dispose(): void {
+    this.resizeObserver.disconnect();
+    this.controls.dispose();
+    this.cape.dispose();
+    this.renderer.dispose();
+  }
+}
