@@ -1,0 +1,242 @@
+// The built app in Debian's chromium (WebGL2 through SwiftShader), driven like a user would: it
+// loads without errors, both views draw and animate, the panel changes the picture, a rejected value
+// is reported without breaking anything, Space plays and pauses, and a browser without WebGL2 gets a
+// message instead of a blank page. Screenshots go to test-results/.
+import { copyFileSync, mkdirSync, statSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+import type { Browser, Page } from 'playwright-core';
+import { afterAll, beforeAll, describe, expect, inject, it } from 'vitest';
+import { decodePng, luminanceStdDev, meanAbsDiff } from './png';
+import type { Image } from './png';
+
+const CHROMIUM = process.env.CHROMIUM_PATH ?? '/usr/bin/chromium';
+const CHROMIUM_ARGS = [
+  '--headless',
+  '--no-sandbox',
+  '--use-angle=swiftshader',
+  '--enable-unsafe-swiftshader',
+  '--disable-background-networking',
+  '--disable-component-update',
+  '--disable-sync',
+];
+const RESULTS = fileURLToPath(new URL('../../test-results/', import.meta.url));
+const DOCS_SCREENSHOT = fileURLToPath(new URL('../../docs/screenshot.png', import.meta.url));
+/** The README's screenshot must stay small enough to load quickly in a repository page. */
+const DOCS_SCREENSHOT_MAX_BYTES = 500 * 1024;
+
+/** A single-colour canvas has 0; the editor's grid alone is about 2. Real content is far above. */
+const MIN_CONTENT_STDDEV = 8;
+/** Mean per-channel change that counts as "the picture changed" (anti-aliasing noise is < 0.05). */
+const MIN_CHANGE = 0.3;
+
+let browser: Browser;
+let page: Page;
+const problems: string[] = [];
+
+async function openApp(p: Page): Promise<void> {
+  await p.goto(inject('baseUrl'));
+  await p.waitForSelector('body[data-state="ready"]', { timeout: 60_000 });
+}
+
+async function frame(p: Page): Promise<number> {
+  return Number(await p.getAttribute('#timeline', 'data-frame'));
+}
+
+async function playing(p: Page): Promise<boolean> {
+  return (await p.getAttribute('#timeline', 'data-playing')) === 'true';
+}
+
+/** Waits until the animation has advanced `frames` frames past where it is now. */
+async function waitFrames(p: Page, frames: number): Promise<void> {
+  const start = await frame(p);
+  await p.waitForFunction(
+    ([from, n]) => Number(document.getElementById('timeline')?.dataset.frame) >= from + n,
+    [start, frames] as const,
+    { timeout: 60_000 },
+  );
+}
+
+/** Lets the app draw what it has (two display refreshes). */
+async function settle(p: Page): Promise<void> {
+  await p.evaluate(
+    () => new Promise<void>((resolve) => requestAnimationFrame(() => requestAnimationFrame(() => resolve()))),
+  );
+}
+
+/**
+ * A screenshot of one pane. The 3D pane's bottom strip (the live stats text) is left out, so a
+ * change in the numbers never passes for a change in the picture.
+ */
+async function shot(p: Page, selector: string, name?: string): Promise<Image> {
+  const box = await p.locator(selector).boundingBox();
+  if (!box) throw new Error(`${selector} is not visible`);
+  const clip = { x: box.x, y: box.y, width: box.width, height: selector === '#cape-pane' ? box.height * 0.85 : box.height };
+  const png = await p.screenshot({ clip, ...(name ? { path: `${RESULTS}${name}.png` } : {}) });
+  return decodePng(png);
+}
+
+async function pause(p: Page): Promise<void> {
+  if (await playing(p)) await p.keyboard.press('Space');
+  await expect.poll(() => playing(p)).toBe(false);
+  await settle(p);
+}
+
+beforeAll(async () => {
+  mkdirSync(RESULTS, { recursive: true });
+  browser = await chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS });
+  page = await browser.newPage({ viewport: { width: 1440, height: 860 }, deviceScaleFactor: 1 });
+  page.on('console', (message) => {
+    if (message.type() === 'error') problems.push(`console error: ${message.text()}`);
+  });
+  page.on('pageerror', (error) => problems.push(`page error: ${error.message}`));
+  await openApp(page);
+});
+
+afterAll(async () => {
+  await browser?.close();
+});
+
+describe('the app', () => {
+  it('starts playing the default cape', async () => {
+    expect(await playing(page)).toBe(true);
+    await waitFrames(page, 5);
+    await expect.poll(() => page.locator('#stats').textContent()).toMatch(/core \d+\.\d+ ms/);
+  });
+
+  it('draws both views (not blank)', async () => {
+    await page.screenshot({ path: `${RESULTS}app.png` });
+    const pattern = await shot(page, '#pattern-pane', 'pattern');
+    const cape = await shot(page, '#cape-pane', 'cape');
+    expect(luminanceStdDev(pattern)).toBeGreaterThan(MIN_CONTENT_STDDEV);
+    expect(luminanceStdDev(cape)).toBeGreaterThan(MIN_CONTENT_STDDEV);
+  });
+
+  it('animates both views between two frames', async () => {
+    const pattern0 = await shot(page, '#pattern-pane');
+    const cape0 = await shot(page, '#cape-pane');
+    await waitFrames(page, 6);
+    await settle(page);
+    const pattern1 = await shot(page, '#pattern-pane');
+    const cape1 = await shot(page, '#cape-pane');
+    expect(meanAbsDiff(pattern0, pattern1)).toBeGreaterThan(MIN_CHANGE);
+    expect(meanAbsDiff(cape0, cape1)).toBeGreaterThan(MIN_CHANGE);
+  });
+
+  it('plays and pauses with Space', async () => {
+    await page.locator('.topbar').click(); // focus the page, not a control
+    expect(await playing(page)).toBe(true);
+    await page.keyboard.press('Space');
+    await expect.poll(() => playing(page)).toBe(false);
+    const stopped = await frame(page);
+    await page.waitForTimeout(600);
+    expect(await frame(page)).toBe(stopped);
+    await page.keyboard.press('Space');
+    await expect.poll(() => playing(page)).toBe(true);
+    await waitFrames(page, 2);
+  });
+
+  it('steps one frame with the step button', async () => {
+    await pause(page);
+    const before = await frame(page);
+    await page.locator('.timeline-step').click();
+    await expect.poll(() => frame(page)).toBe(before + 1);
+  });
+
+  it('changes the picture when a parameter changes in the panel', async () => {
+    await pause(page);
+    const pattern0 = await shot(page, '#pattern-pane', 'before-spacing');
+    const cape0 = await shot(page, '#cape-pane');
+    const input = page.locator('[data-field="emitters.0.spacing"] input');
+    await input.fill('0.18');
+    await input.press('Enter');
+    await settle(page);
+    await settle(page);
+    const pattern1 = await shot(page, '#pattern-pane', 'after-spacing');
+    const cape1 = await shot(page, '#cape-pane');
+    expect(meanAbsDiff(pattern0, pattern1)).toBeGreaterThan(MIN_CHANGE);
+    expect(meanAbsDiff(cape0, cape1)).toBeGreaterThan(MIN_CHANGE);
+    expect(await page.locator('.panel-error').isHidden()).toBe(true);
+  });
+
+  it('reports a value the core rejects and keeps the previous state', async () => {
+    await pause(page);
+    const seed = page.locator('[data-field="seed"] input');
+    const before = await seed.inputValue();
+    const cape0 = await shot(page, '#cape-pane');
+    await seed.fill('99999999999'); // above u32
+    await seed.press('Enter');
+    await settle(page);
+    const error = page.locator('.panel-error');
+    await expect.poll(() => error.isVisible()).toBe(true);
+    expect((await error.textContent())?.length).toBeGreaterThan(10);
+    await page.locator('.topbar').click(); // blur: the field shows the kept value again
+    await settle(page);
+    expect(await seed.inputValue()).toBe(before);
+    const cape1 = await shot(page, '#cape-pane');
+    expect(meanAbsDiff(cape0, cape1)).toBeLessThan(MIN_CHANGE);
+    await page.keyboard.press('Space');
+    await waitFrames(page, 2); // still alive
+  });
+
+  it('shows a notice for Export when it is unavailable, or opens it', async () => {
+    await page.locator('.panel-action', { hasText: 'Export' }).click();
+    await settle(page);
+    // Either the export dialog (issue 5) or a notice; never nothing, never an error.
+    await expect
+      .poll(async () => (await page.locator('.notice').count()) + (await page.locator('dialog[open], [role="dialog"]').count()))
+      .toBeGreaterThan(0);
+    await page.keyboard.press('Escape');
+  });
+
+  it('logged no console errors and no page errors', () => {
+    expect(problems).toEqual([]);
+  });
+
+  it('takes the README screenshot on request', async () => {
+    if (process.env.BILLOW_UPDATE_SCREENSHOT !== '1') return;
+    const docs = await browser.newPage({ viewport: { width: 1440, height: 860 }, deviceScaleFactor: 1 });
+    await openApp(docs);
+    await waitFrames(docs, 40);
+    await docs.keyboard.press('Space');
+    await settle(docs);
+    await docs.screenshot({ path: `${RESULTS}readme.png` });
+    expect(statSync(`${RESULTS}readme.png`).size).toBeLessThan(DOCS_SCREENSHOT_MAX_BYTES);
+    mkdirSync(fileURLToPath(new URL('.', `file://${DOCS_SCREENSHOT}`)), { recursive: true });
+    copyFileSync(`${RESULTS}readme.png`, DOCS_SCREENSHOT);
+    await docs.close();
+  });
+});
+
+describe('a browser without the features Billow needs', () => {
+  it('explains that WebGL2 is missing instead of showing a blank page', async () => {
+    const p = await browser.newPage();
+    await p.addInitScript(() => {
+      const proto = HTMLCanvasElement.prototype;
+      const original = Object.getOwnPropertyDescriptor(proto, 'getContext')?.value as (
+        this: HTMLCanvasElement,
+        ...args: unknown[]
+      ) => unknown;
+      Object.defineProperty(proto, 'getContext', {
+        value(this: HTMLCanvasElement, type: string, ...rest: unknown[]) {
+          return type === 'webgl2' ? null : original.call(this, type, ...rest);
+        },
+      });
+    });
+    await p.goto(inject('baseUrl'));
+    await p.waitForSelector('body[data-state="unsupported"]');
+    expect(await p.locator('.fatal h1').textContent()).toMatch(/WebGL2/);
+    await p.close();
+  });
+
+  it('explains that WebAssembly is missing', async () => {
+    const p = await browser.newPage();
+    await p.addInitScript(() => {
+      Reflect.deleteProperty(globalThis, 'WebAssembly');
+    });
+    await p.goto(inject('baseUrl'));
+    await p.waitForSelector('body[data-state="unsupported"]');
+    expect(await p.locator('.fatal h1').textContent()).toMatch(/WebAssembly/);
+    await p.close();
+  });
+});
