@@ -41,6 +41,7 @@ const CSS = `
   outline: 1px solid var(--accent); }
 .billow-export input[type=checkbox] { accent-color: var(--accent); flex: 0 0 auto !important; }
 .billow-export .hidden { display: none; }
+.billow-export .idle { visibility: hidden; }
 .billow-export .info { padding: 4px 8px; color: var(--muted); min-height: 16px; }
 .billow-export .info strong { color: var(--text); font-weight: 600; }
 .billow-export .error { color: var(--danger); }
@@ -106,10 +107,10 @@ export function openExportDialog(getParams: () => Params): void {
     loop: row('Loop (last frame = first)', loop),
     error: row('Max RMS error (% of largest offset)', errorBound),
     avatar: row('Include avatar', avatar),
-    quantize: row('16-bit morph targets', quantize),
+    quantize: row('Quantise morph targets', quantize),
   };
   const estimate = el('div', { className: 'info' });
-  const progressRow = el('div', { className: 'row hidden' });
+  const progressRow = el('div', { className: 'row idle' });
   const progress = el('progress', { max: 1, value: 0 });
   const phase = el('span', {});
   phase.style.flex = '0 0 auto';
@@ -185,7 +186,7 @@ export function openExportDialog(getParams: () => Params): void {
     for (const input of [format, start, frames, fps, loop, errorBound, avatar, quantize]) input.disabled = busy;
     exportButton.disabled = busy;
     cancelButton.disabled = !busy;
-    progressRow.classList.toggle('hidden', !busy);
+    progressRow.classList.toggle('idle', !busy);
   };
 
   exportButton.addEventListener('click', () => {
@@ -259,7 +260,7 @@ export function openExportDialog(getParams: () => Params): void {
 function describe(r: ExportResult): (string | HTMLElement)[] {
   const parts: (string | HTMLElement)[] = ['Actual size: ', el('strong', { textContent: formatBytes(r.byteLength) })];
   parts.push(` · ${r.vertexCount.toLocaleString()} vertices × ${r.frameCount} frames`);
-  if (r.format === 'compact') parts.push(` · K = ${r.morphTargets} basis shapes`);
+  if (r.format === 'compact') parts.push(` · K = ${r.components} basis shapes (+1 bias target)`);
   if (r.format === 'pc2') parts.push(' · exact positions');
   else {
     parts.push(el('br', {}), 'Error: RMS ', el('strong', { textContent: mm(r.error.rms) }), ', max ', el('strong', { textContent: mm(r.error.max) }));
