@@ -1,1 +1,82 @@
-fn main() {}
+//! One frame of the cape at 10k and 100k vertices with about 16, 64 and 256 peaks, beside the
+//! floor: a per-vertex sine displacement of the same vertices (the cheapest procedural wave).
+//!
+//! `cargo bench -p billow-core --bench frame`; `BENCHMARKS.md` records the table.
+
+use billow_core::{Animation, EmitterParams, Params, Template};
+use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
+use glam::Vec3;
+
+/// A scene whose emitters keep about `peaks` peaks on the default cape: streams falling from
+/// above the neckline, evenly spread across the pattern.
+pub fn scene(peaks: usize) -> Params {
+    let count = match peaks {
+        0..=24 => 2,
+        25..=96 => 4,
+        _ => 8,
+    };
+    let per_stream = peaks as f32 / count as f32;
+    // A stream crosses about 1.3 m of pattern and margin while it lives.
+    let spacing = 1.3 / per_stream;
+    let emitters = (0..count)
+        .map(|k| EmitterParams {
+            origin: [(k as f32 + 0.5) * 1.3 / count as f32, 1.15],
+            direction: [0.0, -1.0],
+            step: 0.006,
+            spacing,
+            height: [0.03, 0.06],
+            weight: [0.8 * spacing, 1.2 * spacing],
+            jitter: 0.3 * spacing,
+        })
+        .collect();
+    Params {
+        emitters,
+        ..Params::default()
+    }
+}
+
+/// The floor: Y = X + n · a·sin(k·p − ωt) per vertex.
+fn sine_floor(rest: &[Vec3], normals: &[Vec3], uvs: &[glam::Vec2], t: f32, out: &mut [f32]) {
+    for v in 0..rest.len() {
+        let phase = 20.0 * uvs[v].y - 0.3 * t;
+        let y = rest[v] + normals[v] * (0.04 * libm::sinf(phase));
+        out[3 * v..3 * v + 3].copy_from_slice(&y.to_array());
+    }
+}
+
+fn frame(c: &mut Criterion) {
+    let mut group = c.benchmark_group("frame");
+    group.sample_size(30);
+    for &vertices in &[10_000usize, 100_000] {
+        let template = Template::default_cape(vertices);
+        let n = template.vertex_count();
+        for &peaks in &[16usize, 64, 256] {
+            let mut animation = Animation::new(template.clone(), scene(peaks)).unwrap();
+            animation.step();
+            let live = animation.peaks().len();
+            group.bench_function(
+                BenchmarkId::new(format!("billow/{n}v"), format!("{peaks}p({live})")),
+                |b| b.iter(|| animation.step()),
+            );
+        }
+        let mut out = vec![0.0; 3 * n];
+        let mut t = 0.0;
+        group.bench_function(BenchmarkId::new(format!("sine-floor/{n}v"), ""), |b| {
+            b.iter(|| {
+                t += 1.0;
+                sine_floor(
+                    template.positions(),
+                    template.normals(),
+                    template.uvs(),
+                    t,
+                    &mut out,
+                );
+                black_box(&out);
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, frame);
+criterion_main!(benches);

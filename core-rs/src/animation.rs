@@ -38,7 +38,7 @@ impl From<ParamsError> for AnimationError {
 ///
 /// Frame 0 comes after `prerollFrames` frames of simulation, so the cloth is already in motion.
 /// Once running, [`Animation::step`] does not allocate.
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct Animation {
     template: Template,
     params: Params,
@@ -56,6 +56,17 @@ pub struct Animation {
     positions: Vec<f32>,
     normals: Vec<f32>,
     normal_acc: Vec<Vec3>,
+}
+
+impl fmt::Debug for Animation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Animation")
+            .field("vertices", &self.template.vertex_count())
+            .field("frame", &self.frame)
+            .field("peaks", &self.peaks.len())
+            .field("params", &self.params)
+            .finish()
+    }
 }
 
 impl Animation {

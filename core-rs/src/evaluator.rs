@@ -57,7 +57,7 @@ impl Evaluator {
 
     /// The bins a cell may reach: its bounding box within the pattern's, grown a little so that
     /// rounding in the clipped polygon never loses a vertex on its boundary.
-    fn bin_range(&self, poly: &[Vec2]) -> Option<(usize, usize, usize, usize)> {
+    fn bin_range(&self, poly: &[glam::DVec2]) -> Option<(usize, usize, usize, usize)> {
         if poly.is_empty() {
             return None;
         }
@@ -66,6 +66,14 @@ impl Evaluator {
             lo = lo.min(q);
             hi = hi.max(q);
         }
+        // Far outside the pattern f32 has no room; the pattern's box is what matters here.
+        let reach = self.bounds.grown(1.0);
+        let (mut lo, mut hi) = (
+            lo.clamp(reach.min.as_dvec2(), reach.max.as_dvec2())
+                .as_vec2(),
+            hi.clamp(reach.min.as_dvec2(), reach.max.as_dvec2())
+                .as_vec2(),
+        );
         let slack = 1e-4 * (self.bounds.max - self.bounds.min).length();
         lo -= Vec2::splat(slack);
         hi += Vec2::splat(slack);
@@ -172,8 +180,8 @@ fn paper_at(
     }
     if diagram.peak_inside_own_cell(i) {
         let mut exit: Option<(usize, f32)> = None;
-        for (slot, &j) in diagram.neighbours(i).iter().enumerate() {
-            if let Some(tau) = profile::exit_tau(pi, &peaks[j as usize], d) {
+        for (slot, bisector) in diagram.bisectors_of(i).iter().enumerate() {
+            if let Some(tau) = bisector.exit_tau(d) {
                 if exit.is_none_or(|(_, t)| tau < t) {
                     exit = Some((slot, tau));
                 }

@@ -227,7 +227,9 @@ fn check(field: impl Fn() -> String, path: &str, value: f64) -> Result<(), Param
         return Err(ParamsError::NotFinite { field: field() });
     }
     let l = field_limit(path);
-    if value < l.min || value > l.max {
+    // Compare at the fields' own precision, so that typing the limit itself is accepted.
+    let (min, max) = (l.min as f32 as f64, l.max as f32 as f64);
+    if value < min || value > max {
         return Err(ParamsError::OutOfRange {
             field: field(),
             value,
@@ -309,7 +311,7 @@ impl Default for Params {
             free_edge_distance: 0.15,
             free_edge_strength: 0.6,
             frame_rate: 30.0,
-            preroll_frames: 120,
+            preroll_frames: 240,
             profile: ProfileKind::Paper,
             resolution: 6000,
         }
@@ -351,8 +353,17 @@ impl Params {
 
     /// Reads parameters from JSON and validates them.
     pub fn from_json(json: &str) -> Result<Params, ParamsError> {
-        let params: Params = serde_json::from_str(json).map_err(|e| ParamsError::Json {
-            message: e.to_string(),
+        let de = &mut serde_json::Deserializer::from_str(json);
+        let params: Params = serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner();
+            ParamsError::Json {
+                message: if path == "." {
+                    inner.to_string()
+                } else {
+                    format!("{path}: {inner}")
+                },
+            }
         })?;
         params.validate()?;
         Ok(params)

@@ -6,10 +6,14 @@
 //! contributes are marked, and the evaluator falls back to brute force for rays that leave a cell
 //! through them. All buffers are kept between frames: building a diagram does not allocate once
 //! the buffers have grown to the scene's size.
+//!
+//! Polygons are computed in f64, relative to their peak, so that a peak far from the cloth does
+//! not blur the topology near it. The numbers the profile uses (bisectors, valleys) are f32, made
+//! by the same expressions as the oracle's.
 
 use crate::profile::{self, Valley};
 use crate::Peak;
-use glam::Vec2;
+use glam::{DVec2, Vec2};
 
 /// Tag of a cell edge that lies on the clip box rather than between two cells.
 pub const BOX_EDGE: u32 = u32::MAX;
@@ -54,6 +58,36 @@ impl Rect {
     }
 }
 
+/// The power bisector of a cell and one neighbour, relative to the cell's peak: the points
+/// s_i + q with 2·a·q = c, where a = s_j − s_i and c = |a|² − w_j² + w_i².
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Bisector {
+    /// s_j − s_i.
+    pub a: Vec2,
+    /// |a|² − w_j² + w_i².
+    pub c: f32,
+}
+
+impl Bisector {
+    /// The bisector of peaks i and j, computed exactly as [`profile::exit_tau`] does.
+    #[inline]
+    pub fn of(pi: &Peak, pj: &Peak) -> Bisector {
+        let a = pj.pos - pi.pos;
+        Bisector {
+            a,
+            c: a.length_squared() - pj.weight * pj.weight + pi.weight * pi.weight,
+        }
+    }
+
+    /// Where the ray s_i + τ·d crosses it, if the ray heads towards j; the same bits as
+    /// [`profile::exit_tau`].
+    #[inline]
+    pub fn exit_tau(&self, d: Vec2) -> Option<f32> {
+        let ad = self.a.dot(d);
+        (ad > 0.0).then(|| self.c / (2.0 * ad))
+    }
+}
+
 /// The power diagram of one frame's peaks.
 #[derive(Clone, Debug, Default)]
 pub struct PowerDiagram {
@@ -63,7 +97,7 @@ pub struct PowerDiagram {
     // Cell i's polygon is verts[cell_start[i]..cell_start[i + 1]], counter-clockwise; edge k runs
     // from vertex k to vertex k + 1 and tags[k] names the peak across it.
     cell_start: Vec<u32>,
-    verts: Vec<Vec2>,
+    verts: Vec<DVec2>,
     tags: Vec<u32>,
     peak_inside_own_cell: Vec<bool>,
     has_box_edge: Vec<bool>,
@@ -71,18 +105,19 @@ pub struct PowerDiagram {
     nb_start: Vec<u32>,
     nb: Vec<u32>,
     nb_valley: Vec<Valley>,
-    scratch_verts: [Vec<Vec2>; 2],
+    nb_bisector: Vec<Bisector>,
+    scratch_verts: [Vec<DVec2>; 2],
     scratch_tags: [Vec<u32>; 2],
 }
 
 /// Clips a convex polygon (relative to the cell's peak) by 2a·q ≤ c; the new edge gets `tag`.
 fn clip_half_plane(
-    verts: &[Vec2],
+    verts: &[DVec2],
     tags: &[u32],
-    a: Vec2,
-    c: f32,
+    a: DVec2,
+    c: f64,
     tag: u32,
-    out_verts: &mut Vec<Vec2>,
+    out_verts: &mut Vec<DVec2>,
     out_tags: &mut Vec<u32>,
 ) {
     out_verts.clear();
@@ -119,22 +154,22 @@ fn clip_half_plane(
 }
 
 /// Twice the signed area of a polygon.
-fn twice_area(poly: &[Vec2]) -> f32 {
+fn twice_area(poly: &[DVec2]) -> f64 {
     let n = poly.len();
     (0..n).map(|k| poly[k].perp_dot(poly[(k + 1) % n])).sum()
 }
 
 /// Clips a convex polygon to a rectangle (absolute coordinates).
-fn clip_to_rect(poly: &[Vec2], rect: &Rect, out: &mut Vec<Vec2>) {
+fn clip_to_rect(poly: &[DVec2], rect: &Rect, out: &mut Vec<DVec2>) {
     let mut cur = poly.to_vec();
     let mut tags = Vec::new();
     let mut out_tags = Vec::new();
     // Each side of the rectangle as 2a·p ≤ c.
     let sides = [
-        (Vec2::new(-0.5, 0.0), -rect.min.x),
-        (Vec2::new(0.5, 0.0), rect.max.x),
-        (Vec2::new(0.0, -0.5), -rect.min.y),
-        (Vec2::new(0.0, 0.5), rect.max.y),
+        (DVec2::new(-0.5, 0.0), -rect.min.x as f64),
+        (DVec2::new(0.5, 0.0), rect.max.x as f64),
+        (DVec2::new(0.0, -0.5), -rect.min.y as f64),
+        (DVec2::new(0.0, 0.5), rect.max.y as f64),
     ];
     for (a, c) in sides {
         if cur.is_empty() {
@@ -180,6 +215,7 @@ impl PowerDiagram {
         self.nb_start.clear();
         self.nb.clear();
         self.nb_valley.clear();
+        self.nb_bisector.clear();
 
         let [mut poly, mut next] = std::mem::take(&mut self.scratch_verts);
         let [mut poly_tags, mut next_tags] = std::mem::take(&mut self.scratch_tags);
@@ -190,13 +226,14 @@ impl PowerDiagram {
             let mut inside = true;
             poly.clear();
             poly_tags.clear();
+            let si = pi.pos.as_dvec2();
             if pi.is_finite() {
                 for corner in clip_box.corners() {
-                    poly.push(corner - pi.pos);
+                    poly.push(corner.as_dvec2() - si);
                     poly_tags.push(BOX_EDGE);
                 }
             }
-            let mut r2 = poly.iter().map(|q| q.length_squared()).fold(0.0, f32::max);
+            let mut r2 = poly.iter().map(|q| q.length_squared()).fold(0.0, f64::max);
             // Nearest-first in list order: streams are stored in spawn order, so list neighbours
             // are mostly space neighbours and the cell shrinks early, which makes the cheap
             // rejection below do most of the work.
@@ -210,12 +247,13 @@ impl PowerDiagram {
                     if !pj.is_finite() {
                         continue;
                     }
-                    let a = pj.pos - pi.pos;
-                    let c = a.length_squared() - pj.weight * pj.weight + pi.weight * pi.weight;
+                    let a = pj.pos.as_dvec2() - si;
+                    let (wi, wj) = (pi.weight as f64, pj.weight as f64);
+                    let c = a.length_squared() - wj * wj + wi * wi;
                     if c < 0.0 {
                         inside = false;
                     }
-                    if a == Vec2::ZERO {
+                    if a == DVec2::ZERO {
                         // Coincident peaks: the heavier takes the whole cell; a tie goes to the
                         // one listed first, as in the brute-force argmin.
                         if c < 0.0 || (c == 0.0 && j < i) {
@@ -230,13 +268,13 @@ impl PowerDiagram {
                     clip_half_plane(&poly, &poly_tags, a, c, j as u32, &mut next, &mut next_tags);
                     std::mem::swap(&mut poly, &mut next);
                     std::mem::swap(&mut poly_tags, &mut next_tags);
-                    r2 = poly.iter().map(|q| q.length_squared()).fold(0.0, f32::max);
+                    r2 = poly.iter().map(|q| q.length_squared()).fold(0.0, f64::max);
                 }
                 offset += 1;
             }
             self.peak_inside_own_cell.push(inside && !poly.is_empty());
             self.has_box_edge.push(poly_tags.contains(&BOX_EDGE));
-            self.verts.extend(poly.iter().map(|q| *q + pi.pos));
+            self.verts.extend(poly.iter().map(|q| *q + si));
             self.tags.extend_from_slice(&poly_tags);
         }
         self.cell_start.push(self.verts.len() as u32);
@@ -256,6 +294,8 @@ impl PowerDiagram {
                 valley.weight *= gain;
                 self.nb.push(j);
                 self.nb_valley.push(valley);
+                self.nb_bisector
+                    .push(Bisector::of(&peaks[i], &peaks[j as usize]));
             }
         }
         self.nb_start.push(self.nb.len() as u32);
@@ -274,7 +314,7 @@ impl PowerDiagram {
     }
 
     /// Cell i's polygon, counter-clockwise, clipped to the wide box (empty for a hidden peak).
-    pub fn cell(&self, i: usize) -> &[Vec2] {
+    pub fn cell(&self, i: usize) -> &[DVec2] {
         &self.verts[self.cell_start[i] as usize..self.cell_start[i + 1] as usize]
     }
 
@@ -283,7 +323,7 @@ impl PowerDiagram {
     }
 
     /// Cell i's polygon clipped to the pattern's bounding box.
-    pub fn cell_in_bounds(&self, i: usize) -> Vec<Vec2> {
+    pub fn cell_in_bounds(&self, i: usize) -> Vec<DVec2> {
         let mut out = Vec::new();
         if let Some(bounds) = self.bounds {
             clip_to_rect(self.cell(i), &bounds, &mut out);
@@ -299,6 +339,11 @@ impl PowerDiagram {
     /// The valleys between cell i and each of [`PowerDiagram::neighbours`]`(i)`, in that order.
     pub fn valleys_of(&self, i: usize) -> &[Valley] {
         &self.nb_valley[self.nb_start[i] as usize..self.nb_start[i + 1] as usize]
+    }
+
+    /// The bisectors between cell i and each of [`PowerDiagram::neighbours`]`(i)`, in that order.
+    pub fn bisectors_of(&self, i: usize) -> &[Bisector] {
+        &self.nb_bisector[self.nb_start[i] as usize..self.nb_start[i + 1] as usize]
     }
 
     /// True when peak i lies inside its own cell and every ray from it leaves the cell through a
@@ -338,7 +383,8 @@ impl PowerDiagram {
                 if tags[k] == BOX_EDGE || (tags[k] as usize) < i {
                     continue;
                 }
-                if let Some((a, b)) = clip_segment(poly[k], poly[(k + 1) % poly.len()], &bounds) {
+                let (a, b) = (poly[k].as_vec2(), poly[(k + 1) % poly.len()].as_vec2());
+                if let Some((a, b)) = clip_segment(a, b, &bounds) {
                     emit(a, b);
                 }
             }
@@ -357,20 +403,20 @@ impl PowerDiagram {
         if !live {
             return Ok(());
         }
-        let total: f32 = (0..self.cell_count())
+        let total: f64 = (0..self.cell_count())
             .map(|i| 0.5 * twice_area(&self.cell_in_bounds(i)))
             .sum();
-        let box_area = bounds.area();
+        let box_area = bounds.area() as f64;
         if (total - box_area).abs() > 1e-3 * box_area {
             return Err(format!("cell areas sum to {total}, the box has {box_area}"));
         }
         for i in 0..self.cell_count() {
-            if twice_area(self.cell(i)) < -1e-6 {
+            if twice_area(self.cell(i)) < -1e-9 {
                 return Err(format!("cell {i} is not counter-clockwise"));
             }
         }
         let size = bounds.max - bounds.min;
-        let tol = 1e-4 * size.length();
+        let tol = 1e-4 * size.length() as f64;
         for gy in 0..=24 {
             for gx in 0..=24 {
                 let p = bounds.min + size * Vec2::new(gx as f32 / 24.0, gy as f32 / 24.0);
@@ -382,7 +428,7 @@ impl PowerDiagram {
                             .unwrap_or(std::cmp::Ordering::Equal)
                     })
                     .expect("a live peak");
-                if !polygon_holds(self.cell(owner), p, tol) {
+                if !polygon_holds(self.cell(owner), p.as_dvec2(), tol) {
                     return Err(format!(
                         "sample {p} has least power distance to peak {owner}, whose cell does not hold it"
                     ));
@@ -394,7 +440,7 @@ impl PowerDiagram {
 }
 
 /// True when the convex counter-clockwise polygon holds `p`, within `tol`.
-fn polygon_holds(poly: &[Vec2], p: Vec2, tol: f32) -> bool {
+fn polygon_holds(poly: &[DVec2], p: DVec2, tol: f64) -> bool {
     let n = poly.len();
     if n < 3 {
         return false;

@@ -83,14 +83,7 @@ pub fn power(peak: &Peak, p: Vec2) -> f32 {
 /// cancellation of the absolute form.
 #[inline]
 pub fn exit_tau(pi: &Peak, pj: &Peak, d: Vec2) -> Option<f32> {
-    let a = pj.pos - pi.pos;
-    let ad = a.dot(d);
-    if ad > 0.0 {
-        let c = a.length_squared() - pj.weight * pj.weight + pi.weight * pi.weight;
-        Some(c / (2.0 * ad))
-    } else {
-        None
-    }
+    crate::power_diagram::Bisector::of(pi, pj).exit_tau(d)
 }
 
 /// The paper profile in the fan of cell i whose edge faces peak j (SPEC §4, errata reading):

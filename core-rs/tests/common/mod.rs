@@ -1,0 +1,66 @@
+//! Shared helpers for the integration tests.
+#![allow(dead_code)]
+#![allow(clippy::field_reassign_with_default)]
+
+use billow_core::{EmitterParams, Params, Peak};
+use glam::Vec2;
+
+/// A small, fixed-seed generator for test data (xorshift64*), independent of the core's.
+pub struct TestRng(pub u64);
+
+impl TestRng {
+    pub fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+/// Random peaks in [0, 1.3] × [0, 1.1].
+pub fn random_peaks(rng: &mut TestRng, count: usize) -> Vec<Peak> {
+    (0..count)
+        .map(|_| Peak {
+            pos: Vec2::new(rng.range(-0.1, 1.4) as f32, rng.range(-0.1, 1.2) as f32),
+            height: rng.range(0.02, 0.07) as f32,
+            weight: rng.range(0.05, 0.35) as f32,
+        })
+        .collect()
+}
+
+/// The default scene with one more emitter in the middle of the pattern, blowing sideways.
+pub fn scene_with_inner_emitter() -> Params {
+    let mut p = Params::default();
+    p.emitters.push(EmitterParams {
+        origin: [0.65, 0.55],
+        direction: [1.0, -0.3],
+        step: 0.005,
+        spacing: 0.25,
+        height: [0.03, 0.05],
+        weight: [0.15, 0.3],
+        jitter: 0.02,
+    });
+    p
+}
+
+/// A dense scene: many small crests.
+pub fn dense_scene() -> Params {
+    let emitters = (0..6)
+        .map(|k| EmitterParams {
+            origin: [0.1 + 0.22 * k as f32, 1.15],
+            direction: [0.2 * (k as f32 - 2.5), -1.0],
+            step: 0.007,
+            spacing: 0.12,
+            height: [0.02, 0.05],
+            weight: [0.05, 0.2],
+            jitter: 0.03,
+        })
+        .collect();
+    Params {
+        emitters,
+        ..Params::default()
+    }
+}
