@@ -132,7 +132,9 @@ describe('glb on synthetic frames', () => {
     const result = await exportAnimation(syntheticSource(), { format: 'glb', frameCount: F, fps: 24, loop: true });
     const loaded = await loadGlb(result.files[0].bytes);
     expect(loaded.animations[0].duration).toBeCloseTo(F / 24, 6);
-    expect((loaded.animations[0].userData as { loop?: boolean }).loop ?? (await animationExtras(result.files[0].bytes)).loop).toBe(true);
+    expect(loaded.animations[0].userData.loop).toBe(true);
+    expect((loaded.userData.billow as { loop: boolean; frameCount: number }).loop).toBe(true);
+    expect(glbJson(result.files[0].bytes).animations[0].extras).toEqual({ loop: true, fps: 24 });
     const bake = bakeFrames(syntheticSource(), { frameCount: 1 });
     // Just before the end the clip shows frame 0 again (loop closed), within the 16-bit rounding.
     expect(maxDistance(blendedPositions(loaded, F / 24 - 1e-7), bake.positions)).toBeLessThan(1e-4);
@@ -161,6 +163,8 @@ describe('glb on synthetic frames', () => {
     const bake = bakeFrames(syntheticSource(), { frameCount: 48 });
     expect(maxDistance(blendedPositions(loaded, 30 / 30), bake.positions.subarray(30 * 1800, 31 * 1800))).toBeLessThanOrEqual(result.error.max + 1e-6);
     expect(glbJson(result.files[0].bytes).meshes[0].extras.targetNames[0]).toBe('bias');
+    // A tight bound: quantisation must not push the measured error over it.
+    expect(result.error.rms).toBeLessThanOrEqual(result.error.bound!);
   });
 
   it('includes a valid avatar mesh when asked', async () => {
@@ -171,10 +175,6 @@ describe('glb on synthetic frames', () => {
     expect(loaded.scene.getObjectByName('Avatar')).toBeDefined();
   });
 });
-
-async function animationExtras(bytes: Uint8Array): Promise<{ loop?: boolean }> {
-  return glbJson(bytes).animations[0].extras ?? {};
-}
 
 function glbJson(bytes: Uint8Array) {
   // The glb's JSON chunk starts at byte 20 (12-byte header, 8-byte chunk header).

@@ -11,6 +11,19 @@ export interface FactorOffsetsOptions {
   absoluteError?: number;
   /** Never use more basis shapes than this (the bound may then be missed; `rms` tells). */
   maxComponents: number;
+  /**
+   * Keep exactly this many components instead of choosing by the bound (clamped to 1..F), e.g. to
+   * leave room in the error budget for quantisation.
+   */
+  components?: number;
+  /**
+   * Choose K for targets that will be stored rounded to this absolute step (metres) with their
+   * weights remapped to [0, 1] (write-compact-glb.ts): K is then the smallest with
+   * truncation² + rounding² ≤ bound², the rounding of each target counted as uniform noise of
+   * variance step²/12 per coordinate, scaled by its mean squared weight; the bias target adds one
+   * more at weight 1. A prediction: the encoder measures the real error afterwards.
+   */
+  roundingStep?: number;
   onProgress?: ProgressCallback;
   signal?: AbortSignal;
 }
@@ -30,8 +43,10 @@ export interface OffsetFactors {
   temporal: Float64Array;
   /** All singular values, largest first (length F). */
   singularValues: Float64Array;
-  /** Predicted RMS error of the kept components over all vertices × frames, metres. */
+  /** Predicted RMS error of the kept components over all vertices × frames, metres (truncation only). */
   rms: number;
+  /** K that the bound alone would need, without rounding (equals components without roundingStep). */
+  componentsWithoutRounding: number;
   /** The bound that K was chosen to meet, metres. */
   bound: number;
   /** Largest |offset| in the bake, metres. */
@@ -82,8 +97,28 @@ export function factorOffsets(
   for (let k = F - 1; k >= 0; k--) tail[k] = tail[k + 1] + energy[k];
   const samples = n * F;
   const limit = Math.max(1, Math.min(F, o.maxComponents));
-  let K = 1;
-  while (K < limit && Math.sqrt(tail[K] / samples) > bound) K++;
+  let plainK = 1;
+  while (plainK < limit && Math.sqrt(tail[plainK] / samples) > bound) plainK++;
+  let K = plainK;
+  if (o.components !== undefined) K = Math.max(1, Math.min(F, Math.round(o.components)));
+  else if (o.roundingStep !== undefined) {
+    // rounding[k] = predicted mean squared rounding error of k targets plus the bias target.
+    const perUnitWeight = (3 * o.roundingStep ** 2) / 12;
+    let rounding = perUnitWeight;
+    K = 0;
+    do {
+      let a = Infinity;
+      let b = -Infinity;
+      for (let j = 0; j < F; j++) {
+        a = Math.min(a, vectors[j * F + K]);
+        b = Math.max(b, vectors[j * F + K]);
+      }
+      let meanSquare = 0;
+      for (let j = 0; j < F; j++) meanSquare += b > a ? ((vectors[j * F + K] - a) / (b - a)) ** 2 / F : 0;
+      rounding += perUnitWeight * meanSquare;
+      K++;
+    } while (K < limit && tail[K] / samples + rounding > bound * bound);
+  }
 
   const basis = new Float64Array(K * n);
   const temporal = new Float64Array(K * F);
@@ -104,6 +139,7 @@ export function factorOffsets(
     temporal,
     singularValues: Float64Array.from(energy, Math.sqrt),
     rms: Math.sqrt(tail[K] / samples),
+    componentsWithoutRounding: plainK,
     bound,
     largestOffset,
   };

@@ -6,7 +6,6 @@ import { createCapeDocument } from './create-cape-document.js';
 import { encodeGlb } from './encode-glb.js';
 import { factorOffsets } from './factor-offsets.js';
 import type { OffsetFactors } from './factor-offsets.js';
-import { measureError } from './measure-error.js';
 import { dequantizeSnorm, quantizeSnorm } from './quantize-snorm.js';
 import { ExportCancelledError } from './types.js';
 import type { Bake, ExportError, ProgressCallback } from './types.js';
@@ -63,18 +62,34 @@ export interface CompactGlbOutput extends GlbOutput {
  */
 export async function writeCompactGlb(bake: Bake, options: Partial<WriteCompactGlbOptions> = {}): Promise<CompactGlbOutput> {
   const o = assignDefaults(WRITE_COMPACT_GLB_DEFAULTS, options);
-  const factors = factorOffsets(bake.offsets, bake.vertexCount, bake.frameCount, {
+  const factorOptions = {
     relativeError: o.relativeError,
     absoluteError: o.absoluteError,
     maxComponents: o.maxComponents,
-    onProgress: o.onProgress,
     signal: o.signal,
-  });
+    // 16-bit normalized targets hold [-1, 1] m in steps of 1/32767 m.
+    roundingStep: o.quantize ? 1 / 32767 : undefined,
+  };
+  let factors = factorOffsets(bake.offsets, bake.vertexCount, bake.frameCount, { ...factorOptions, onProgress: o.onProgress });
   if (o.signal?.aborted) throw new ExportCancelledError();
-  const layout = unitWeightLayout(bake, factors, o.normals);
+  let layout = unitWeightLayout(bake, factors, o.normals);
   let stored = storeTargets(layout, o.quantize);
   let error = reconstructionError(bake, layout, stored);
+  // The rounding prediction is a model; if the measured error misses the bound, spend a few more
+  // components, as long as the quantised file stays smaller than the float one (a quantised target
+  // takes half the bytes), else store floats at the K the bound alone needs.
+  for (let attempt = 0; stored.quantized && error.rms > factors.bound && attempt < 3; attempt++) {
+    const K = Math.min(bake.frameCount, factors.components + Math.max(1, Math.ceil(0.02 * factors.components)));
+    if (K === factors.components || K >= 2 * factors.componentsWithoutRounding) break;
+    if (o.signal?.aborted) throw new ExportCancelledError();
+    factors = factorOffsets(bake.offsets, bake.vertexCount, bake.frameCount, { ...factorOptions, components: K });
+    layout = unitWeightLayout(bake, factors, o.normals);
+    stored = storeTargets(layout, true);
+    error = reconstructionError(bake, layout, stored);
+  }
   if (stored.quantized && error.rms > factors.bound) {
+    factors = factorOffsets(bake.offsets, bake.vertexCount, bake.frameCount, { ...factorOptions, roundingStep: undefined });
+    layout = unitWeightLayout(bake, factors, o.normals);
     stored = storeTargets(layout, false);
     error = reconstructionError(bake, layout, stored);
   }
@@ -131,6 +146,7 @@ function unitWeightLayout(bake: Bake, factors: OffsetFactors, withNormals: boole
   const weights = new Float32Array(F * T);
   const names = ['bias'];
   for (let j = 0; j < F; j++) weights[j * T] = 1;
+  const normalProjections = withNormals ? projectNormalDeltas(bake, factors) : [];
   for (let k = 0; k < K; k++) {
     const track = factors.temporal.subarray(k * F, (k + 1) * F);
     let a = Infinity;
@@ -149,14 +165,7 @@ function unitWeightLayout(bake: Bake, factors: OffsetFactors, withNormals: boole
     for (let i = 0; i < n3; i++) biasP[i] += a * shape[i];
     positions.push(Float32Array.from(shape, (x) => x * range));
     if (withNormals) {
-      // Least-squares normal deltas for this track: the frames' normal deltas projected on v_k
-      // (the temporal rows are orthonormal, so the projection is the least-squares fit).
-      const nk = new Float64Array(n3);
-      for (let j = 0; j < F; j++) {
-        const w = track[j];
-        const nrm = bake.normals.subarray(j * n3, (j + 1) * n3);
-        for (let i = 0; i < n3; i++) nk[i] += w * (nrm[i] - bake.restNormals[i]);
-      }
+      const nk = normalProjections[k];
       for (let i = 0; i < n3; i++) biasN[i] += a * nk[i];
       normals.push(Float32Array.from(nk, (x) => x * range));
     }
@@ -167,6 +176,35 @@ function unitWeightLayout(bake: Bake, factors: OffsetFactors, withNormals: boole
   if (withNormals) normals.unshift(Float32Array.from(biasN));
   return { names, positions, normals: withNormals ? normals : undefined, weights };
 }
+
+/**
+ * Least-squares normal deltas for each weight track: the frames' normal deltas projected on v_k (the
+ * temporal rows are orthonormal, so the projection is the least-squares fit). K × F × 3n multiply-adds,
+ * done in vertex blocks so the K accumulators of a block stay in cache.
+ */
+function projectNormalDeltas(bake: Bake, factors: OffsetFactors): Float64Array[] {
+  const n3 = bake.vertexCount * 3;
+  const F = bake.frameCount;
+  const K = factors.components;
+  const out = Array.from({ length: K }, () => new Float64Array(n3));
+  const d = new Float64Array(BLOCK);
+  for (let c0 = 0; c0 < n3; c0 += BLOCK) {
+    const c1 = Math.min(n3, c0 + BLOCK);
+    for (let j = 0; j < F; j++) {
+      const nrm = bake.normals.subarray(j * n3, (j + 1) * n3);
+      for (let i = c0; i < c1; i++) d[i - c0] = nrm[i] - bake.restNormals[i];
+      for (let k = 0; k < K; k++) {
+        const w = factors.temporal[k * F + j];
+        const acc = out[k];
+        for (let i = c0; i < c1; i++) acc[i] += w * d[i - c0];
+      }
+    }
+  }
+  return out;
+}
+
+/** Floats per block of the blocked loops: 256 vertices; K blocks of it fit in a 2 MB cache. */
+const BLOCK = 768;
 
 /** The target arrays as written to the file. */
 interface StoredTargets {
@@ -191,18 +229,36 @@ function storeTargets(layout: UnitWeightLayout, quantize: boolean): StoredTarget
 
 function reconstructionError(bake: Bake, layout: UnitWeightLayout, stored: StoredTargets): ExportError {
   const n3 = bake.vertexCount * 3;
+  const F = bake.frameCount;
   const T = stored.positions.length;
-  // Exactly what a player adds up: the dequantised targets × the float32 weights.
+  // Exactly what a player adds up: the dequantised targets × the float32 weights. Blocked over
+  // vertices (like projectNormalDeltas) so the T target blocks stay in cache across frames.
   const targets = stored.positions.map((p) => (p instanceof Float32Array ? p : Float32Array.from(p, (c) => dequantizeSnorm(c, 16))));
-  return measureError(bake, (j, out) => {
-    out.set(bake.restPositions);
-    for (let t = 0; t < T; t++) {
-      const w = layout.weights[j * T + t];
-      if (w === 0) continue;
-      const target = targets[t];
-      for (let i = 0; i < n3; i++) out[i] += w * target[i];
+  const acc = new Float64Array(BLOCK);
+  let sum = 0;
+  let max = 0;
+  for (let c0 = 0; c0 < n3; c0 += BLOCK) {
+    const c1 = Math.min(n3, c0 + BLOCK);
+    for (let j = 0; j < F; j++) {
+      for (let i = c0; i < c1; i++) acc[i - c0] = bake.restPositions[i];
+      for (let t = 0; t < T; t++) {
+        const w = layout.weights[j * T + t];
+        if (w === 0) continue;
+        const target = targets[t];
+        for (let i = c0; i < c1; i++) acc[i - c0] += w * target[i];
+      }
+      const core = j * n3;
+      for (let i = c0; i < c1; i += 3) {
+        const dx = acc[i - c0] - bake.positions[core + i];
+        const dy = acc[i - c0 + 1] - bake.positions[core + i + 1];
+        const dz = acc[i - c0 + 2] - bake.positions[core + i + 2];
+        const e2 = dx * dx + dy * dy + dz * dz;
+        sum += e2;
+        if (e2 > max) max = e2;
+      }
     }
-  });
+  }
+  return { rms: Math.sqrt(sum / (bake.vertexCount * F)), max: Math.sqrt(max) };
 }
 
 function maxAbs(a: ArrayLike<number>): number {
