@@ -129,7 +129,7 @@ async function main(argv: string[]): Promise<void> {
     result.format === 'pc2'
       ? 'exact (the core\'s float32 positions)'
       : `RMS ${mm(result.error.rms)}, max ${mm(result.error.max)}${result.error.bound !== undefined ? ` (bound ${mm(result.error.bound)})` : ''}`;
-  const targets = result.morphTargets !== undefined ? `, ${result.morphTargets} morph targets${result.quantized ? ' (16-bit)' : ''}` : '';
+  const targets = result.morphTargets !== undefined ? `, ${result.morphTargets} morph targets${result.quantized ? ' (quantised)' : ''}` : '';
   for (let i = 0; i < paths.length; i++) console.log(`wrote ${paths[i]} (${result.files[i].bytes.length} bytes)`);
   console.log(
     `${result.format}: ${result.vertexCount} vertices, ${result.frameCount} frames at ${result.fps} fps${result.loop ? ', looping' : ''}` +
