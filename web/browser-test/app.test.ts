@@ -82,6 +82,29 @@ async function pause(p: Page): Promise<void> {
   await settle(p);
 }
 
+/** The peak colour of the editor (EDITOR_COLOURS.peak, #4ea1ff). */
+const PEAK_RGB = [0x4e, 0xa1, 0xff];
+
+/**
+ * The centre of a drawn peak: a 3×3 block of the peak colour with arms reaching 2 px further in all
+ * four directions. Peak centres are filled discs 7 px across (anti-aliased at their rim); the
+ * circles around them are 1.5 px lines, which can never fill that shape.
+ */
+function findPeakDot(image: Image): { x: number; y: number } | undefined {
+  const isPeak = (x: number, y: number): boolean => {
+    const i = 4 * (y * image.width + x);
+    return PEAK_RGB.every((c, k) => Math.abs(image.data[i + k] - c) <= 12);
+  };
+  for (let y = 2; y < image.height - 2; y++) {
+    for (let x = 2; x < image.width - 2; x++) {
+      let all = isPeak(x - 2, y) && isPeak(x + 2, y) && isPeak(x, y - 2) && isPeak(x, y + 2);
+      for (let dy = -1; dy <= 1 && all; dy++) for (let dx = -1; dx <= 1 && all; dx++) all = isPeak(x + dx, y + dy);
+      if (all) return { x, y };
+    }
+  }
+  return undefined;
+}
+
 beforeAll(async () => {
   mkdirSync(RESULTS, { recursive: true });
   browser = await chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS });
@@ -159,6 +182,25 @@ describe('the app', () => {
     expect(await page.locator('.panel-error').isHidden()).toBe(true);
   });
 
+  it('shows a peak\'s height and weight when the pointer is over it', async () => {
+    await pause(page);
+    const box = await page.locator('#pattern-pane').boundingBox();
+    if (!box) throw new Error('no pattern pane');
+    const image = await shot(page, '#pattern-pane', 'hover-before');
+    const dot = findPeakDot(image);
+    expect(dot, 'a peak centre is drawn').toBeDefined();
+    if (!dot) return;
+    await page.mouse.move(box.x + dot.x, box.y + dot.y);
+    const tooltip = page.locator('#pattern-tooltip');
+    await expect.poll(() => tooltip.isVisible()).toBe(true);
+    const text = (await tooltip.textContent()) ?? '';
+    expect(text).toMatch(/Height\s*-?\d+\.\d cm/);
+    expect(text).toMatch(/Weight\s*\d+\.\d cm/);
+    await shot(page, '#pattern-pane', 'hover');
+    await page.mouse.move(box.x + 5, box.y + box.height - 5);
+    await expect.poll(() => tooltip.isVisible()).toBe(false);
+  });
+
   it('reports a value the core rejects and keeps the previous state', async () => {
     await pause(page);
     const seed = page.locator('[data-field="seed"] input');
@@ -186,7 +228,32 @@ describe('the app', () => {
     await expect
       .poll(async () => (await page.locator('.notice').count()) + (await page.locator('dialog[open], [role="dialog"]').count()))
       .toBeGreaterThan(0);
+    await page.screenshot({ path: `${RESULTS}export.png` });
     await page.keyboard.press('Escape');
+    await expect.poll(() => page.locator('[role="dialog"]').count()).toBe(0);
+  });
+
+  it('resizes both views with the window', async () => {
+    await page.setViewportSize({ width: 1100, height: 700 });
+    await settle(page);
+    await settle(page);
+    for (const id of ['pattern', 'cape']) {
+      const sizes = await page.evaluate((paneId) => {
+        const pane = document.getElementById(`${paneId}-pane`);
+        const canvas = document.getElementById(`${paneId}-canvas`) as HTMLCanvasElement | null;
+        return pane && canvas
+          ? { pane: [pane.clientWidth, pane.clientHeight], canvas: [canvas.width, canvas.height], ratio: devicePixelRatio }
+          : undefined;
+      }, id);
+      expect(sizes).toBeDefined();
+      if (!sizes) continue;
+      // The drawing buffer follows the pane (at the device pixel ratio), so nothing is stretched.
+      expect(sizes.canvas[0]).toBe(Math.round(sizes.pane[0] * sizes.ratio));
+      expect(sizes.canvas[1]).toBe(Math.round(sizes.pane[1] * sizes.ratio));
+    }
+    expect(luminanceStdDev(await shot(page, '#cape-pane', 'resized-cape'))).toBeGreaterThan(MIN_CONTENT_STDDEV);
+    await page.setViewportSize({ width: 1440, height: 860 });
+    await settle(page);
   });
 
   it('logged no console errors and no page errors', () => {

@@ -284,23 +284,31 @@ export class PatternEditor {
     }
     ctx.stroke();
 
+    // Circles first, centres last: a later circle's fill must not veil an earlier peak's centre.
     const peaks = frame.peaks;
     const hoveredPeak = this.hovered?.kind === 'peak' ? this.hovered.index : -1;
     for (let i = 0, n = 0; i + 4 < peaks.length; i += 5, n++) {
-      const x = t.toScreenX(peaks[i]);
-      const y = t.toScreenY(peaks[i + 1]);
-      const r = Math.max(0, t.toScreenLength(peaks[i + 3]));
-      const hovered = n === hoveredPeak;
       ctx.beginPath();
-      ctx.arc(x, y, r, 0, Math.PI * 2);
+      ctx.arc(t.toScreenX(peaks[i]), t.toScreenY(peaks[i + 1]), Math.max(0, t.toScreenLength(peaks[i + 3])), 0, Math.PI * 2);
       ctx.fillStyle = EDITOR_COLOURS.peakFill;
       ctx.fill();
-      ctx.lineWidth = hovered ? 2.5 : 1.5;
-      ctx.strokeStyle = hovered ? EDITOR_COLOURS.hover : EDITOR_COLOURS.peak;
+      ctx.lineWidth = 1.5;
+      ctx.strokeStyle = EDITOR_COLOURS.peak;
       ctx.stroke();
+    }
+    for (let i = 0, n = 0; i + 4 < peaks.length; i += 5, n++) {
+      const x = t.toScreenX(peaks[i]);
+      const y = t.toScreenY(peaks[i + 1]);
+      if (n === hoveredPeak) {
+        ctx.beginPath();
+        ctx.arc(x, y, Math.max(0, t.toScreenLength(peaks[i + 3])), 0, Math.PI * 2);
+        ctx.lineWidth = 2.5;
+        ctx.strokeStyle = EDITOR_COLOURS.hover;
+        ctx.stroke();
+      }
       ctx.beginPath();
-      ctx.arc(x, y, hovered ? 5 : 3.5, 0, Math.PI * 2);
-      ctx.fillStyle = hovered ? EDITOR_COLOURS.hover : EDITOR_COLOURS.peak;
+      ctx.arc(x, y, n === hoveredPeak ? 5 : 3.5, 0, Math.PI * 2);
+      ctx.fillStyle = n === hoveredPeak ? EDITOR_COLOURS.hover : EDITOR_COLOURS.peak;
       ctx.fill();
       this.hits.addCircle(x, y, PEAK_HOVER_RADIUS_PX, { kind: 'peak', index: n }, 0);
     }
@@ -367,9 +375,10 @@ export class PatternEditor {
     const candidates = [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5];
     const metres = candidates.find((m) => t.toScreenLength(m) >= 60) ?? 5;
     const px = t.toScreenLength(metres);
-    const x1 = t.width - 16;
+    // Top right: the legend takes the bottom left, and narrow panes have no room beside it.
+    const x1 = t.width - 14;
     const x0 = x1 - px;
-    const y = t.height - 16;
+    const y = 30;
     ctx.strokeStyle = EDITOR_COLOURS.text;
     ctx.lineWidth = 1.5;
     ctx.beginPath();

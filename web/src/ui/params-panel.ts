@@ -17,6 +17,12 @@ export interface ParamsPanelOptions {
   describe?: DescribeOptions;
 }
 
+/**
+ * Fields applied when the slider is released rather than on every tick: each change rebuilds the
+ * template (mesh + geodesic pinning), which at high resolutions takes longer than a frame.
+ */
+const APPLY_ON_RELEASE = new Set(['resolution']);
+
 interface Binding {
   field: FieldSpec;
   proxy: { value: number | boolean | string };
@@ -112,7 +118,9 @@ export class ParamsPanel {
       const folder = folderFor(field.group);
       const proxy = { value: readField(params, field) };
       const controller = this.addController(folder, field, proxy);
-      controller.onChange((value: number | boolean | string) => this.edit(field, value));
+      const apply = (value: number | boolean | string): void => this.edit(field, value);
+      if (APPLY_ON_RELEASE.has(field.limitKey)) controller.onFinishChange(apply);
+      else controller.onChange(apply);
       this.bindings.push({ field, proxy, controller });
     }
     for (const [group, folder] of folders) {

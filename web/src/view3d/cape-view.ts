@@ -55,7 +55,7 @@ export class CapeView {
     this.scene.fog = new Fog(BACKGROUND, 6, 14);
 
     // Seen from behind and to the side: the cape hangs behind the avatar (−z).
-    this.camera.position.set(-2.1, 1.55, -3.0);
+    this.camera.position.set(-2.45, 1.5, -2.05);
     this.controls = new OrbitControls(this.camera, canvas);
     this.controls.target.set(0, 1.0, 0);
     this.controls.enableDamping = true;

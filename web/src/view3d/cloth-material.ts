@@ -23,7 +23,7 @@ export function createClothMaterial(options: Partial<ClothMaterialOptions> = {})
     color: outside,
     roughness: 0.78,
     metalness: 0,
-    sheen: 0.6,
+    sheen: 0.35,
     sheenRoughness: 0.55,
     sheenColor: new Color('#ffd9d0'),
     side: DoubleSide,
