@@ -155,7 +155,8 @@ async function writeAtomically(paths: string[], contents: Uint8Array[]): Promise
 
 main(process.argv.slice(2)).catch((error: unknown) => {
   const known = error instanceof UsageError || error instanceof RecipeError || error instanceof BillowError || error instanceof ExportInputError;
-  console.error(`bake: ${known ? (error as Error).message : (error as Error).stack ?? String(error)}`);
+  const e = error instanceof Error ? error : new Error(String(error));
+  console.error(`bake: ${known ? e.message : (e.stack ?? e.message)}`);
   if (error instanceof UsageError && /required|expected exactly|unknown|Unknown option/.test(error.message)) console.error(`\n${USAGE}`);
   process.exitCode = 1;
 });

@@ -162,7 +162,7 @@ describe('glb on synthetic frames', () => {
     // And the clip still reproduces the frames: the bias target carries the weights' offsets.
     const bake = bakeFrames(syntheticSource(), { frameCount: 48 });
     expect(maxDistance(blendedPositions(loaded, 30 / 30), bake.positions.subarray(30 * 1800, 31 * 1800))).toBeLessThanOrEqual(result.error.max + 1e-6);
-    expect(glbJson(result.files[0].bytes).meshes[0].extras.targetNames[0]).toBe('bias');
+    expect(glbJson(result.files[0].bytes).meshes[0].extras?.targetNames?.[0]).toBe('bias');
     // A tight bound: quantisation must not push the measured error over it.
     expect(result.error.rms).toBeLessThanOrEqual(result.error.bound!);
   });
@@ -176,10 +176,16 @@ describe('glb on synthetic frames', () => {
   });
 });
 
-function glbJson(bytes: Uint8Array) {
+/** The parts of a glb's JSON these tests read. */
+interface GlbJson {
+  animations: { extras?: Record<string, unknown> }[];
+  meshes: { extras?: { targetNames?: string[] } }[];
+}
+
+function glbJson(bytes: Uint8Array): GlbJson {
   // The glb's JSON chunk starts at byte 20 (12-byte header, 8-byte chunk header).
   const length = new DataView(bytes.buffer, bytes.byteOffset).getUint32(12, true);
-  return JSON.parse(new TextDecoder().decode(bytes.subarray(20, 20 + length)));
+  return JSON.parse(new TextDecoder().decode(bytes.subarray(20, 20 + length))) as GlbJson;
 }
 
 describe('capsuleMesh', () => {

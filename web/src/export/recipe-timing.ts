@@ -12,6 +12,6 @@ export function recipeTiming(params: Record<string, unknown> | undefined): Recip
   const loop = params?.loop;
   let looping = false;
   if (typeof loop === 'boolean') looping = loop;
-  else if (loop && typeof loop === 'object' && 'enabled' in loop) looping = Boolean((loop as { enabled: unknown }).enabled);
+  else if (loop && typeof loop === 'object' && 'enabled' in loop) looping = Boolean(loop.enabled);
   return { fps: typeof fps === 'number' && fps > 0 ? fps : 30, loop: looping };
 }

@@ -110,7 +110,7 @@ export async function writeCompactGlb(bake: Bake, options: Partial<WriteCompactG
     primitive.addTarget(target);
   }
   if (stored.quantized) document.createExtension(KHRMeshQuantization).setRequired(true);
-  mesh.setWeights(new Array(T).fill(0)).setExtras({ targetNames: names });
+  mesh.setWeights(new Array<number>(T).fill(0)).setExtras({ targetNames: names });
 
   const keys = bake.loop ? F + 1 : F;
   const weights = new Float32Array(keys * T);

@@ -82,7 +82,7 @@ export async function writeGlb(bake: Bake, options: Partial<WriteGlbOptions> = {
   }
 
   if (quantized) document.createExtension(KHRMeshQuantization).setRequired(true);
-  mesh.setWeights(new Array(F).fill(0)).setExtras({ targetNames: names });
+  mesh.setWeights(new Array<number>(F).fill(0)).setExtras({ targetNames: names });
 
   const keys = bake.loop ? F + 1 : F;
   // 0/1 weights are exact as UNSIGNED_BYTE normalized: 4× smaller than floats at no cost.
