@@ -266,8 +266,9 @@ function describe(r: ExportResult): (string | HTMLElement)[] {
     parts.push(el('br', {}), 'Error: RMS ', el('strong', { textContent: mm(r.error.rms) }), ', max ', el('strong', { textContent: mm(r.error.max) }));
     if (r.error.bound !== undefined) parts.push(` (bound ${mm(r.error.bound)})`);
   }
-  if (r.format === 'compact' && r.morphTargets !== undefined && r.morphTargets > 256) {
-    parts.push(el('br', {}), el('span', { className: 'error', textContent: 'Over 256 morph targets: the motion barely compresses; some mobile GPUs will not play it.' }));
+  if (r.morphTargets !== undefined && r.morphTargets > 256) {
+    const advice = r.format === 'compact' ? 'the motion barely compresses' : 'try the compact format';
+    parts.push(el('br', {}), el('span', { className: 'error', textContent: `${r.morphTargets} morph targets: ${advice}; some engines and mobile GPUs stop at 256.` }));
   }
   return parts;
 }
