@@ -2,7 +2,7 @@
 // (Khronos glTF-Validator: 0 errors, 0 warnings), reads back in three.js to the core's frames, and bad
 // input fails clearly without leaving a file behind.
 import { execFile } from 'node:child_process';
-import { mkdtemp, readdir, readFile, rm } from 'node:fs/promises';
+import { mkdtemp, readdir, readFile, rm, writeFile } from 'node:fs/promises';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import { promisify } from 'node:util';
@@ -148,6 +148,22 @@ describe('bake --format pc2 on the default scene', () => {
     const obj = await readFile(join(dir, 'cape.obj'), 'utf8');
     expect(obj.split('\n').filter((l) => l.startsWith('v ')).length).toBe(n);
     expect(obj.split('\n').filter((l) => l.startsWith('f ')).length).toBe(core.triangleCount);
+  });
+});
+
+describe('bake recipes', () => {
+  it('reads a params JSON file holding only some fields, and --resolution overrides it', async () => {
+    const file = join(dir, 'params.json');
+    await writeFile(file, JSON.stringify({ seed: 7, resolution: 1500 }));
+    const out = await bake(file, '--format', 'pc2', '--frames', '2', '--resolution', '2000', '-o', join(dir, 'small.pc2'));
+    expect(out.code).toBe(0);
+    const expected = new Billow({ ...defaultParams(), seed: 7, resolution: 2000 });
+    expect(out.stdout).toContain(`${expected.vertexCount} vertices, 2 frames`);
+    expect(expected.vertexCount).not.toBe(core.vertexCount);
+    expected.dispose();
+    await rm(join(dir, 'small.pc2'));
+    await rm(join(dir, 'small.obj'));
+    await rm(file);
   });
 });
 
