@@ -18,7 +18,7 @@ const FORMATS: { value: ExportFormat; label: string }[] = [
 const PHASES: Record<ExportProgress['phase'], string> = {
   bake: 'Baking frames',
   factor: 'Factoring (SVD)',
-  encode: 'Encoding',
+  encode: 'Encoding and measuring the error',
 };
 
 const STYLE_ID = 'billow-export-dialog-style';
@@ -202,7 +202,12 @@ export function openExportDialog(getParams: () => Params): void {
       export: s,
       onProgress: (p) => {
         // The bake is most of the time for glb and pc2; factoring dominates for compact.
-        const share = s.format === 'compact' ? { bake: [0, 0.4], factor: [0.4, 0.9], encode: [0.9, 1] } : { bake: [0, 0.8], factor: [0.8, 0.8], encode: [0.8, 1] };
+        // Shares of the time per phase, from bench:export (240 frames of the default cape).
+        const share = {
+          glb: { bake: [0, 0.25], factor: [0.25, 0.25], encode: [0.25, 1] },
+          compact: { bake: [0, 0.05], factor: [0.05, 0.2], encode: [0.2, 1] },
+          pc2: { bake: [0, 0.8], factor: [0.8, 0.8], encode: [0.8, 1] },
+        }[s.format];
         const [a, b] = share[p.phase];
         progress.value = a + ((b - a) * p.done) / Math.max(1, p.total);
         phase.textContent = PHASES[p.phase];

@@ -72,9 +72,12 @@ export async function writeCompactGlb(bake: Bake, options: Partial<WriteCompactG
   };
   let factors = factorOffsets(bake.offsets, bake.vertexCount, bake.frameCount, { ...factorOptions, onProgress: o.onProgress });
   if (o.signal?.aborted) throw new ExportCancelledError();
-  let layout = unitWeightLayout(bake, factors, o.normals);
+  // Encoding progress in percent: normal projection 0–45, error measurement 45–90, writing 90–100.
+  const progress = (stage: 0 | 1) => (fraction: number) =>
+    o.onProgress?.({ phase: 'encode', done: Math.round(45 * stage + 45 * fraction), total: 100 });
+  let layout = unitWeightLayout(bake, factors, o.normals, progress(0));
   let stored = storeTargets(layout, o.quantize);
-  let error = reconstructionError(bake, layout, stored);
+  let error = reconstructionError(bake, layout, stored, progress(1));
   // The rounding prediction is a model; if the measured error misses the bound, spend a few more
   // components, as long as the quantised file stays smaller than the float one (a quantised target
   // takes half the bytes), else store floats at the K the bound alone needs.
@@ -83,15 +86,15 @@ export async function writeCompactGlb(bake: Bake, options: Partial<WriteCompactG
     if (K === factors.components || K >= 2 * factors.componentsWithoutRounding) break;
     if (o.signal?.aborted) throw new ExportCancelledError();
     factors = factorOffsets(bake.offsets, bake.vertexCount, bake.frameCount, { ...factorOptions, components: K });
-    layout = unitWeightLayout(bake, factors, o.normals);
+    layout = unitWeightLayout(bake, factors, o.normals, progress(0));
     stored = storeTargets(layout, true);
-    error = reconstructionError(bake, layout, stored);
+    error = reconstructionError(bake, layout, stored, progress(1));
   }
   if (stored.quantized && error.rms > factors.bound) {
     factors = factorOffsets(bake.offsets, bake.vertexCount, bake.frameCount, { ...factorOptions, roundingStep: undefined });
-    layout = unitWeightLayout(bake, factors, o.normals);
+    layout = unitWeightLayout(bake, factors, o.normals, progress(0));
     stored = storeTargets(layout, false);
-    error = reconstructionError(bake, layout, stored);
+    error = reconstructionError(bake, layout, stored, progress(1));
   }
   error.bound = factors.bound;
   if (o.signal?.aborted) throw new ExportCancelledError();
@@ -116,9 +119,9 @@ export async function writeCompactGlb(bake: Bake, options: Partial<WriteCompactG
   const weights = new Float32Array(keys * T);
   for (let i = 0; i < keys; i++) weights.set(layout.weights.subarray((i % F) * T, (i % F + 1) * T), i * T);
   addWeightsAnimation(document, cape, weights, T, { fps: bake.fps, loop: bake.loop });
-  o.onProgress?.({ phase: 'encode', done: 1, total: 2 });
+  o.onProgress?.({ phase: 'encode', done: 90, total: 100 });
   const bytes = await encodeGlb(document);
-  o.onProgress?.({ phase: 'encode', done: 2, total: 2 });
+  o.onProgress?.({ phase: 'encode', done: 100, total: 100 });
   return { bytes, morphTargets: T, quantized: stored.quantized, error, components: factors.components, largestOffset: factors.largestOffset };
 }
 
@@ -133,7 +136,7 @@ interface UnitWeightLayout {
   weights: Float32Array;
 }
 
-function unitWeightLayout(bake: Bake, factors: OffsetFactors, withNormals: boolean): UnitWeightLayout {
+function unitWeightLayout(bake: Bake, factors: OffsetFactors, withNormals: boolean, tick?: (fraction: number) => void): UnitWeightLayout {
   const n = bake.vertexCount;
   const n3 = n * 3;
   const F = bake.frameCount;
@@ -146,7 +149,7 @@ function unitWeightLayout(bake: Bake, factors: OffsetFactors, withNormals: boole
   const weights = new Float32Array(F * T);
   const names = ['bias'];
   for (let j = 0; j < F; j++) weights[j * T] = 1;
-  const normalProjections = withNormals ? projectNormalDeltas(bake, factors) : [];
+  const normalProjections = withNormals ? projectNormalDeltas(bake, factors, tick) : [];
   for (let k = 0; k < K; k++) {
     const track = factors.temporal.subarray(k * F, (k + 1) * F);
     let a = Infinity;
@@ -182,18 +185,32 @@ function unitWeightLayout(bake: Bake, factors: OffsetFactors, withNormals: boole
  * temporal rows are orthonormal, so the projection is the least-squares fit). K × F × 3n multiply-adds,
  * done in vertex blocks so the K accumulators of a block stay in cache.
  */
-function projectNormalDeltas(bake: Bake, factors: OffsetFactors): Float64Array[] {
+function projectNormalDeltas(bake: Bake, factors: OffsetFactors, tick?: (fraction: number) => void): Float64Array[] {
   const n3 = bake.vertexCount * 3;
   const F = bake.frameCount;
   const K = factors.components;
   const out = Array.from({ length: K }, () => new Float64Array(n3));
   const d = new Float64Array(BLOCK);
   for (let c0 = 0; c0 < n3; c0 += BLOCK) {
+    if (c0 % (BLOCK * 8) === 0) tick?.(c0 / n3);
     const c1 = Math.min(n3, c0 + BLOCK);
     for (let j = 0; j < F; j++) {
       const nrm = bake.normals.subarray(j * n3, (j + 1) * n3);
       for (let i = c0; i < c1; i++) d[i - c0] = nrm[i] - bake.restNormals[i];
-      for (let k = 0; k < K; k++) {
+      let k = 0;
+      // Four tracks per pass: each delta is loaded once for four multiply-adds.
+      for (; k + 3 < K; k += 4) {
+        const [w0, w1, w2, w3] = [factors.temporal[k * F + j], factors.temporal[(k + 1) * F + j], factors.temporal[(k + 2) * F + j], factors.temporal[(k + 3) * F + j]];
+        const [a0, a1, a2, a3] = [out[k], out[k + 1], out[k + 2], out[k + 3]];
+        for (let i = c0; i < c1; i++) {
+          const x = d[i - c0];
+          a0[i] += w0 * x;
+          a1[i] += w1 * x;
+          a2[i] += w2 * x;
+          a3[i] += w3 * x;
+        }
+      }
+      for (; k < K; k++) {
         const w = factors.temporal[k * F + j];
         const acc = out[k];
         for (let i = c0; i < c1; i++) acc[i] += w * d[i - c0];
@@ -227,7 +244,7 @@ function storeTargets(layout: UnitWeightLayout, quantize: boolean): StoredTarget
   return { positions, normals, quantized };
 }
 
-function reconstructionError(bake: Bake, layout: UnitWeightLayout, stored: StoredTargets): ExportError {
+function reconstructionError(bake: Bake, layout: UnitWeightLayout, stored: StoredTargets, tick?: (fraction: number) => void): ExportError {
   const n3 = bake.vertexCount * 3;
   const F = bake.frameCount;
   const T = stored.positions.length;
@@ -238,12 +255,19 @@ function reconstructionError(bake: Bake, layout: UnitWeightLayout, stored: Store
   let sum = 0;
   let max = 0;
   for (let c0 = 0; c0 < n3; c0 += BLOCK) {
+    if (c0 % (BLOCK * 8) === 0) tick?.(c0 / n3);
     const c1 = Math.min(n3, c0 + BLOCK);
     for (let j = 0; j < F; j++) {
       for (let i = c0; i < c1; i++) acc[i - c0] = bake.restPositions[i];
-      for (let t = 0; t < T; t++) {
+      let t = 0;
+      // Four targets per pass: the accumulator is loaded and stored once for four multiply-adds.
+      for (; t + 3 < T; t += 4) {
+        const [w0, w1, w2, w3] = [layout.weights[j * T + t], layout.weights[j * T + t + 1], layout.weights[j * T + t + 2], layout.weights[j * T + t + 3]];
+        const [t0, t1, t2, t3] = [targets[t], targets[t + 1], targets[t + 2], targets[t + 3]];
+        for (let i = c0; i < c1; i++) acc[i - c0] += w0 * t0[i] + w1 * t1[i] + w2 * t2[i] + w3 * t3[i];
+      }
+      for (; t < T; t++) {
         const w = layout.weights[j * T + t];
-        if (w === 0) continue;
         const target = targets[t];
         for (let i = c0; i < c1; i++) acc[i - c0] += w * target[i];
       }
