@@ -1,7 +1,8 @@
 // The headless bake: `npm run bake -- <link-or-params.json> --format glb|compact|pc2 --frames N
 // --fps F -o FILE [--resolution N]`. A thin layer over web/src/export (the same code the app's export
 // worker runs): parse arguments, load the core, read the recipe, export, write the files atomically.
-import { readFile, rename, rm, writeFile } from 'node:fs/promises';
+import { rmSync } from 'node:fs';
+import { readFile, rename, rm, stat, writeFile } from 'node:fs/promises';
 import { basename, dirname, extname, join } from 'node:path';
 import { parseArgs } from 'node:util';
 import { Billow, BillowError, defaultParams, loadCore } from '../web/src/core/billow.js';
@@ -82,6 +83,11 @@ async function main(argv: string[]): Promise<void> {
     throw new UsageError(`--error must be a percentage above 0 and at most 100 (got ${values.error})`);
   }
 
+  // Fail before a long bake, not after it.
+  const folder = dirname(output);
+  const folderOk = await stat(folder).then((st) => st.isDirectory(), () => false);
+  if (!folderOk) throw new UsageError(`the output folder ${folder} does not exist`);
+
   await loadCore().catch((error: Error) => {
     throw new UsageError(`cannot load the core (${error.message}); build it with \`npm run build:wasm\``);
   });
@@ -141,15 +147,28 @@ function mm(metres: number): string {
   return `${(metres * 1000).toPrecision(3)} mm`;
 }
 
+/** Temporary files being written, removed if the bake is interrupted (Ctrl-C) meanwhile. */
+const pending = new Set<string>();
+for (const signal of ['SIGINT', 'SIGTERM'] as const) {
+  process.on(signal, () => {
+    for (const temp of pending) rmSync(temp, { force: true });
+    console.error(`bake: interrupted (${signal}); nothing written`);
+    process.exit(130);
+  });
+}
+
 /** Writes every file to a temporary name first and renames only when all are written: no partial output. */
 async function writeAtomically(paths: string[], contents: Uint8Array[]): Promise<void> {
   const temps = paths.map((p) => join(dirname(p), `.${basename(p)}.${process.pid}.tmp`));
+  for (const temp of temps) pending.add(temp);
   try {
     for (let i = 0; i < paths.length; i++) await writeFile(temps[i], contents[i]);
     for (let i = 0; i < paths.length; i++) await rename(temps[i], paths[i]);
   } catch (error) {
     await Promise.all(temps.map((t) => rm(t, { force: true })));
     throw new UsageError(`cannot write ${paths.join(', ')}: ${(error as Error).message}`);
+  } finally {
+    for (const temp of temps) pending.delete(temp);
   }
 }
 

@@ -175,6 +175,12 @@ describe('bake with bad input', () => {
     ['a missing params file', ['no-such-params.json', '--format', 'glb', '--frames', '4'], /cannot read params file no-such-params.json: no such file/],
     ['invalid params', [recipeLink('http://localhost:5173/', { pinRadius: -1 }), '--format', 'glb', '--frames', '4'], /pinRadius/],
   ];
+  it('a missing output folder: says so before baking', async () => {
+    const out = await bake('http://localhost:5173/', '--format', 'glb', '--frames', '4', '-o', join(dir, 'no-such-folder', 'x.glb'));
+    expect(out.code).not.toBe(0);
+    expect(out.stderr).toMatch(/the output folder .*no-such-folder does not exist/);
+  });
+
   it.each(cases)('%s: clear message, non-zero exit, no file', async (_, args, message) => {
     const before = await readdir(dir);
     const file = join(dir, 'bad.glb');
