@@ -74,11 +74,12 @@ export class App {
     this.editor.setTemplate(this.billow);
 
     this.panel = new ParamsPanel(el.panel, this.params, paramLimits(), {
-      onChange: (next) => {
-        // Coalesced: sliders fire faster than frames, and a resolution change rebuilds the template.
-        this.pending = next;
-      },
-      actions: [{ label: 'Export…', run: () => void this.openExport() }],
+      onChange: (next) => this.requestParams(next),
+      actions: [
+        { label: 'Export…', run: () => void this.openExport(), primary: true },
+        { label: 'New seed', run: () => this.requestParams({ ...this.getParams(), seed: randomSeed() }) },
+        { label: 'Reset', run: () => this.requestParams(defaultParams()) },
+      ],
       describe: {
         pointRange: pointSliderRange(this.billow.patternBounds()),
         accepts: (p) => validateParams(p) === undefined,
@@ -102,6 +103,15 @@ export class App {
     this.stats.setVertexCount(this.billow.vertexCount);
     window.addEventListener('keydown', (e) => this.onKey(e));
     requestAnimationFrame(this.tick);
+  }
+
+  /**
+   * Asks for new parameters; they are applied on the next frame. Coalesced: sliders and drags fire
+   * faster than frames, and a resolution change rebuilds the template. Every edit (panel, and the
+   * editor's handles in issue 4) goes through here.
+   */
+  requestParams(next: Params): void {
+    this.pending = next;
   }
 
   /** The parameters of the running animation (what an export or a link must reproduce). */
@@ -266,6 +276,11 @@ export class App {
     this.capeView.dispose();
     this.billow.dispose();
   }
+}
+
+/** A fresh u32 seed. The seed then lives in Params, so the result is as reproducible as any other. */
+function randomSeed(): number {
+  return crypto.getRandomValues(new Uint32Array(1))[0];
 }
 
 function messageOf(error: unknown): string {

@@ -12,7 +12,7 @@ export interface ParamsPanelOptions {
   /** Called with the complete new Params after every edit. */
   onChange: (next: Params) => void;
   /** Extra buttons at the bottom of the panel (e.g. Export…). */
-  actions?: { label: string; run: () => void }[];
+  actions?: { label: string; run: () => void; primary?: boolean }[];
   /** How the fields are derived (slider range for points, which options the core accepts). */
   describe?: DescribeOptions;
 }
@@ -59,7 +59,7 @@ export class ParamsPanel {
       for (const action of options.actions) {
         const button = document.createElement('button');
         button.type = 'button';
-        button.className = 'panel-action';
+        button.className = action.primary ? 'panel-action panel-action-primary' : 'panel-action';
         button.textContent = action.label;
         button.addEventListener('click', () => {
           button.blur();

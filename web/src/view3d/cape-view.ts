@@ -14,7 +14,7 @@ import {
   SRGBColorSpace,
   WebGLRenderer,
 } from 'three';
-import type { Group } from 'three';
+import type { BufferGeometry, Group, Material, Object3D } from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import type { Billow } from '../core/billow';
 import { buildAvatar, lowestPoint } from './avatar';
@@ -54,17 +54,15 @@ export class CapeView {
     this.scene.background = new Color(BACKGROUND);
     this.scene.fog = new Fog(BACKGROUND, 6, 14);
 
-    // Seen from behind and to the side: the cape hangs behind the avatar (−z).
-    this.camera.position.set(-2.45, 1.5, -2.05);
     this.controls = new OrbitControls(this.camera, canvas);
-    this.controls.target.set(0, 1.0, 0);
+    this.resetCamera();
     this.controls.enableDamping = true;
     this.controls.dampingFactor = 0.12;
     this.controls.minDistance = 0.6;
     this.controls.maxDistance = 9;
     this.controls.maxPolarAngle = Math.PI * 0.495; // never below the ground
     this.controls.addEventListener('change', () => this.invalidate());
-    this.controls.update();
+    canvas.addEventListener('dblclick', () => this.resetCamera());
 
     this.addLights();
     this.cape = new CapeMesh(createClothMaterial());
@@ -73,6 +71,14 @@ export class CapeView {
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(container);
     this.resize();
+  }
+
+  /** The default view: from behind and to the side, since the cape hangs behind the avatar (−z). */
+  resetCamera(): void {
+    this.camera.position.set(-2.45, 1.5, -2.05);
+    this.controls.target.set(0, 1.0, 0);
+    this.controls.update();
+    this.invalidate();
   }
 
   private addLights(): void {
@@ -107,13 +113,19 @@ export class CapeView {
     const key = Array.from(capsules).join(',');
     if (key === this.capsulesKey) return;
     this.capsulesKey = key;
-    if (this.avatar) this.scene.remove(this.avatar);
+    if (this.avatar) {
+      this.scene.remove(this.avatar);
+      disposeTree(this.avatar);
+    }
     this.avatar = buildAvatar(capsules);
     this.scene.add(this.avatar);
 
     const groundY = lowestPoint(capsules);
     const old = this.scene.getObjectByName('ground');
-    if (old) this.scene.remove(old);
+    if (old) {
+      this.scene.remove(old);
+      disposeTree(old);
+    }
     const ground = new Mesh(
       new CircleGeometry(8, 96),
       new MeshStandardMaterial({ color: '#2a2d34', roughness: 0.95, metalness: 0 }),
@@ -175,4 +187,14 @@ export class CapeView {
     this.cape.dispose();
     this.renderer.dispose();
   }
+}
+
+/** Frees the GPU resources of a subtree that is no longer shown. */
+function disposeTree(root: Object3D): void {
+  root.traverse((object) => {
+    if (!(object instanceof Mesh)) return;
+    const mesh = object as Mesh<BufferGeometry, Material | Material[]>;
+    mesh.geometry.dispose();
+    for (const material of Array.isArray(mesh.material) ? mesh.material : [mesh.material]) material.dispose();
+  });
 }
