@@ -7,7 +7,7 @@
 // The wasm-bindgen CLI must match the version the binding crate pins (`=x.y.z` in
 // core-rs/wasm/Cargo.toml): a mismatched CLI produces glue that does not fit the module.
 // scripts/setup.mjs installs the target and the CLI when missing, then calls this script.
-import { spawnSync } from 'node:child_process';
+import { execFileSync, spawnSync } from 'node:child_process';
 import { existsSync, mkdirSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -15,7 +15,21 @@ import { pinnedWasmBindgenVersion, installedWasmBindgenVersion } from './toolcha
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '..');
 const outDir = join(root, 'web', 'pkg');
-const wasmFile = join(root, 'target', 'wasm32-unknown-unknown', 'release', 'billow_wasm.wasm');
+
+/** Where cargo puts build output: honours CARGO_TARGET_DIR and .cargo/config, like cargo itself. */
+function cargoTargetDir() {
+  try {
+    const metadata = execFileSync('cargo', ['metadata', '--format-version', '1', '--no-deps'], {
+      cwd: root,
+      encoding: 'utf8',
+      stdio: ['ignore', 'pipe', 'inherit'],
+      maxBuffer: 64 * 1024 * 1024,
+    });
+    return JSON.parse(metadata).target_directory;
+  } catch {
+    return process.env.CARGO_TARGET_DIR ? resolve(root, process.env.CARGO_TARGET_DIR) : join(root, 'target');
+  }
+}
 
 function run(cmd, args) {
   console.log(`> ${cmd} ${args.join(' ')}`);
@@ -38,6 +52,7 @@ if (installed !== pinned) {
 }
 
 run('cargo', ['build', '--release', '--target', 'wasm32-unknown-unknown', '-p', 'billow-wasm']);
+const wasmFile = join(cargoTargetDir(), 'wasm32-unknown-unknown', 'release', 'billow_wasm.wasm');
 if (!existsSync(wasmFile)) {
   console.error(`build-wasm: cargo did not produce ${wasmFile}`);
   process.exit(1);
