@@ -182,6 +182,22 @@ describe('the app', () => {
     expect(await page.locator('.panel-error').isHidden()).toBe(true);
   });
 
+  it('colours the cape by offset from the View panel, and back', async () => {
+    await pause(page);
+    const cape0 = await shot(page, '#cape-pane');
+    await page.locator('.billow-gui .lil-title', { hasText: 'View' }).click();
+    const toggle = page.locator('[data-field="view.offsetColours"] input');
+    await toggle.check();
+    await settle(page);
+    const heat = await shot(page, '#cape-pane', 'offset-colours');
+    expect(meanAbsDiff(cape0, heat)).toBeGreaterThan(MIN_CHANGE);
+    expect(await page.locator('#offset-legend').isVisible()).toBe(true);
+    await toggle.uncheck();
+    await settle(page);
+    expect(meanAbsDiff(cape0, await shot(page, '#cape-pane'))).toBeLessThan(MIN_CHANGE);
+    await page.locator('.billow-gui .lil-title', { hasText: 'View' }).click();
+  });
+
   it('shows a peak\'s height and weight when the pointer is over it', async () => {
     await pause(page);
     const box = await page.locator('#pattern-pane').boundingBox();

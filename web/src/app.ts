@@ -9,6 +9,9 @@ import { ParamsPanel } from './ui/params-panel';
 import { PlaybackClock } from './ui/playback-clock';
 import { Stats } from './ui/stats';
 import { Timeline } from './ui/timeline';
+import { createViewPanel } from './ui/view-panel';
+import type { ViewOptions } from './ui/view-panel';
+import { OFFSET_COLOUR_RANGE } from './view3d/cape-mesh';
 import { CapeView } from './view3d/cape-view';
 
 /** The export dialog (web/src/export/, issue 5), loaded on demand. */
@@ -33,6 +36,7 @@ export interface AppElements {
   panel: HTMLElement;
   timeline: HTMLElement;
   notices: HTMLElement;
+  offsetLegend: HTMLElement;
 }
 
 export class App {
@@ -84,6 +88,17 @@ export class App {
         pointRange: pointSliderRange(this.billow.patternBounds()),
         accepts: (p) => validateParams(p) === undefined,
       },
+    });
+
+    const range = `${Math.round(OFFSET_COLOUR_RANGE * 100)} cm`;
+    const ramp = document.createElement('i');
+    ramp.className = 'offset-ramp';
+    el.offsetLegend.replaceChildren(`in −${range}`, ramp, `+${range} out`);
+    createViewPanel(el.panel, (view: ViewOptions) => {
+      this.editor.setLayers(view);
+      this.capeView.cape.setShowOffsets(view.offsetColours, this.billow);
+      this.capeView.setDisplay({ showAvatar: view.showAvatar, shadows: view.shadows });
+      el.offsetLegend.hidden = !view.offsetColours;
     });
 
     this.timeline = new Timeline(el.timeline, {

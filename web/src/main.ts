@@ -32,6 +32,7 @@ async function main(): Promise<void> {
     panel: byId('panel'),
     timeline: byId('timeline'),
     notices: byId('notices'),
+    offsetLegend: byId('offset-legend'),
   });
   document.body.dataset.state = 'ready';
 }

@@ -37,6 +37,25 @@ export const EDITOR_COLOURS = {
   text: '#c9ced8',
 };
 
+/** Which parts of the figure are drawn. Hidden parts cannot be hovered either. */
+export interface EditorLayers {
+  mesh: boolean;
+  pinning: boolean;
+  cells: boolean;
+  peaks: boolean;
+  valleys: boolean;
+  emitters: boolean;
+}
+
+export const EDITOR_LAYER_DEFAULTS: EditorLayers = {
+  mesh: true,
+  pinning: true,
+  cells: true,
+  peaks: true,
+  valleys: true,
+  emitters: true,
+};
+
 /** A drag that belongs to a kind of hit target (e.g. an emitter handle). */
 export interface DragHandler {
   start(target: HitTarget, at: ModelPoint): void;
@@ -65,6 +84,7 @@ interface FrameData {
 export class PatternEditor {
   readonly transform = new ViewTransform();
   readonly hits = new HitLayer();
+  private layers: EditorLayers = { ...EDITOR_LAYER_DEFAULTS };
   private readonly ctx: CanvasRenderingContext2D;
   private readonly staticLayer = document.createElement('canvas');
   private staticDirty = true;
@@ -92,6 +112,13 @@ export class PatternEditor {
     this.resizeObserver.observe(container);
     this.resize();
     this.bindInput();
+  }
+
+  /** Shows or hides parts of the figure. */
+  setLayers(layers: Partial<EditorLayers>): void {
+    this.layers = { ...this.layers, ...layers };
+    this.staticDirty = true;
+    this.dirty = true;
   }
 
   /** Lets a kind of hit target own pointer drags (issue 4's emitter handles). */
@@ -213,7 +240,7 @@ export class PatternEditor {
     // Pinned cloth (k < 1) is tinted: the cape cannot move there (SPEC §5).
     const { uvs, indices, deformability: k } = template;
     ctx.fillStyle = EDITOR_COLOURS.pinned;
-    for (let i = 0; i + 2 < indices.length; i += 3) {
+    for (let i = 0; this.layers.pinning && i + 2 < indices.length; i += 3) {
       const i0 = indices[i];
       const i1 = indices[i + 1];
       const i2 = indices[i + 2];
@@ -238,7 +265,7 @@ export class PatternEditor {
     }
     ctx.strokeStyle = EDITOR_COLOURS.wire;
     ctx.lineWidth = 0.75 * px;
-    ctx.stroke(wire);
+    if (this.layers.mesh) ctx.stroke(wire);
 
     ctx.strokeStyle = EDITOR_COLOURS.outline;
     ctx.lineWidth = 1.6 * px;
@@ -272,8 +299,15 @@ export class PatternEditor {
   private drawFrame(): void {
     const frame = this.frame;
     if (!frame) return;
-    const { ctx, transform: t } = this;
+    const { layers } = this;
+    if (layers.cells) this.drawCellEdges(frame);
+    if (layers.peaks) this.drawPeaks(frame);
+    if (layers.valleys) this.drawValleys(frame);
+    if (layers.emitters) frame.emitters.forEach((emitter, index) => this.drawEmitter(emitter, index, frame.frameRate));
+  }
 
+  private drawCellEdges(frame: FrameData): void {
+    const { ctx, transform: t } = this;
     ctx.lineWidth = 1.5;
     ctx.strokeStyle = EDITOR_COLOURS.cellEdge;
     ctx.beginPath();
@@ -283,7 +317,10 @@ export class PatternEditor {
       ctx.lineTo(t.toScreenX(edges[i + 2]), t.toScreenY(edges[i + 3]));
     }
     ctx.stroke();
+  }
 
+  private drawPeaks(frame: FrameData): void {
+    const { ctx, transform: t } = this;
     // Circles first, centres last: a later circle's fill must not veil an earlier peak's centre.
     const peaks = frame.peaks;
     const hoveredPeak = this.hovered?.kind === 'peak' ? this.hovered.index : -1;
@@ -312,7 +349,10 @@ export class PatternEditor {
       ctx.fill();
       this.hits.addCircle(x, y, PEAK_HOVER_RADIUS_PX, { kind: 'peak', index: n }, 0);
     }
+  }
 
+  private drawValleys(frame: FrameData): void {
+    const { ctx, transform: t } = this;
     const valleys = frame.valleys;
     ctx.fillStyle = EDITOR_COLOURS.valley;
     for (let i = 0; i + 3 < valleys.length; i += 4) {
@@ -320,8 +360,6 @@ export class PatternEditor {
       ctx.arc(t.toScreenX(valleys[i]), t.toScreenY(valleys[i + 1]), 2.5, 0, Math.PI * 2);
       ctx.fill();
     }
-
-    frame.emitters.forEach((emitter, index) => this.drawEmitter(emitter, index, frame.frameRate));
   }
 
   private drawEmitter(emitter: EmitterParams, index: number, frameRate: number): void {

@@ -37,6 +37,8 @@ export class CapeView {
   private avatar: Group | undefined;
   private capsulesKey = '';
   private dirty = true;
+  private keyLight: DirectionalLight | undefined;
+  private showAvatar = true;
   private readonly resizeObserver: ResizeObserver;
 
   constructor(
@@ -98,6 +100,7 @@ export class CapeView {
     key.shadow.normalBias = 0.02;
     key.shadow.radius = 4;
     this.scene.add(key);
+    this.keyLight = key;
 
     const fill = new DirectionalLight('#9fb4ff', 0.7);
     fill.position.set(3, 2, 1.5);
@@ -118,6 +121,7 @@ export class CapeView {
       disposeTree(this.avatar);
     }
     this.avatar = buildAvatar(capsules);
+    this.avatar.visible = this.showAvatar;
     this.scene.add(this.avatar);
 
     const groundY = lowestPoint(capsules);
@@ -143,6 +147,16 @@ export class CapeView {
     ring.receiveShadow = true;
     ground.add(ring);
     this.scene.add(ground);
+    this.invalidate();
+  }
+
+  /** Display options that are not part of the animation. */
+  setDisplay(options: { showAvatar?: boolean; shadows?: boolean }): void {
+    if (options.showAvatar !== undefined) {
+      this.showAvatar = options.showAvatar;
+      if (this.avatar) this.avatar.visible = options.showAvatar;
+    }
+    if (options.shadows !== undefined && this.keyLight) this.keyLight.castShadow = options.shadows;
     this.invalidate();
   }
 
