@@ -90,7 +90,8 @@ const PEAK_RGB = [0x4e, 0xa1, 0xff];
  * four directions. Peak centres are filled discs 7 px across (anti-aliased at their rim); the
  * circles around them are 1.5 px lines, which can never fill that shape.
  */
-function findPeakDot(image: Image): { x: number; y: number } | undefined {
+function findPeakDots(image: Image): { x: number; y: number }[] {
+  const found: { x: number; y: number }[] = [];
   const isPeak = (x: number, y: number): boolean => {
     const i = 4 * (y * image.width + x);
     return PEAK_RGB.every((c, k) => Math.abs(image.data[i + k] - c) <= 12);
@@ -99,10 +100,24 @@ function findPeakDot(image: Image): { x: number; y: number } | undefined {
     for (let x = 2; x < image.width - 2; x++) {
       let all = isPeak(x - 2, y) && isPeak(x + 2, y) && isPeak(x, y - 2) && isPeak(x, y + 2);
       for (let dy = -1; dy <= 1 && all; dy++) for (let dx = -1; dx <= 1 && all; dx++) all = isPeak(x + dx, y + dy);
-      if (all) return { x, y };
+      if (all && found.every((p) => Math.hypot(p.x - x, p.y - y) > 6)) found.push({ x, y });
     }
   }
-  return undefined;
+  return found;
+}
+
+/** Moves the pointer over drawn peak centres until the tooltip describes a peak. */
+async function hoverAPeak(p: Page, image: Image): Promise<boolean> {
+  const box = await p.locator('#pattern-pane').boundingBox();
+  if (!box) return false;
+  // An emitter handle above a peak wins the hover (it has the higher priority): try the next one.
+  for (const dot of findPeakDots(image)) {
+    await p.mouse.move(box.x + dot.x, box.y + dot.y);
+    await settle(p);
+    const text = await p.locator('#pattern-tooltip').textContent();
+    if ((await p.locator('#pattern-tooltip').isVisible()) && text?.startsWith('Peak')) return true;
+  }
+  return false;
 }
 
 beforeAll(async () => {
@@ -203,12 +218,9 @@ describe('the app', () => {
     const box = await page.locator('#pattern-pane').boundingBox();
     if (!box) throw new Error('no pattern pane');
     const image = await shot(page, '#pattern-pane', 'hover-before');
-    const dot = findPeakDot(image);
-    expect(dot, 'a peak centre is drawn').toBeDefined();
-    if (!dot) return;
-    await page.mouse.move(box.x + dot.x, box.y + dot.y);
+    expect(findPeakDots(image).length, 'peak centres are drawn').toBeGreaterThan(0);
+    expect(await hoverAPeak(page, image)).toBe(true);
     const tooltip = page.locator('#pattern-tooltip');
-    await expect.poll(() => tooltip.isVisible()).toBe(true);
     const text = (await tooltip.textContent()) ?? '';
     expect(text).toMatch(/Height\s*-?\d+\.\d cm/);
     expect(text).toMatch(/Weight\s*\d+\.\d cm/);
@@ -283,6 +295,8 @@ describe('the app', () => {
     await waitFrames(docs, 40);
     await docs.keyboard.press('Space');
     await settle(docs);
+    // Hover a peak so the screenshot shows its readout too.
+    await hoverAPeak(docs, await shot(docs, '#pattern-pane'));
     await docs.screenshot({ path: `${RESULTS}readme.png` });
     expect(statSync(`${RESULTS}readme.png`).size).toBeLessThan(DOCS_SCREENSHOT_MAX_BYTES);
     mkdirSync(fileURLToPath(new URL('.', `file://${DOCS_SCREENSHOT}`)), { recursive: true });

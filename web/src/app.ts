@@ -210,6 +210,20 @@ export class App {
     this.frameDirty = true;
   }
 
+  private loopFrames(): number {
+    const loop = this.params.loopFrames;
+    return typeof loop === 'number' && loop > 0 ? loop : 0;
+  }
+
+  /**
+   * The last frame playback shows before wrapping to 0. In a seamless loop of T frames, frame T is
+   * frame 0 again, so playback shows 0..T-1; otherwise it runs to the user's end frame.
+   */
+  private lastFrame(): number {
+    const loop = this.loopFrames();
+    return loop > 0 ? loop - 1 : this.end;
+  }
+
   private readonly tick = (now: number): void => {
     if (!this.running) return;
     requestAnimationFrame(this.tick);
@@ -226,8 +240,9 @@ export class App {
       const steps = this.clock.advance(dt);
       if (steps > 0) {
         this.coreCall(() => {
+          const last = this.lastFrame();
           for (let i = 0; i < steps; i++) {
-            if (this.billow.frame >= this.end) this.billow.seek(0);
+            if (this.billow.frame >= last) this.billow.seek(0);
             else this.billow.step();
           }
         });
@@ -242,7 +257,8 @@ export class App {
       this.editor.setFrame(this.billow, this.params.emitters, this.params.frameRate);
       this.timeline.show({
         frame: this.billow.frame,
-        end: this.end,
+        end: this.lastFrame(),
+        endLockedBy: this.loopFrames() > 0 ? 'Loop length' : undefined,
         frameRate: this.params.frameRate,
         playing: this.playing,
       });

@@ -55,6 +55,15 @@ const GROUP_OF: Record<string, string> = {
   freeEdgeStrength: 'Cape',
   profile: 'Cape',
   resolution: 'Cape',
+  collision: 'Cape',
+  loopFrames: 'Animation',
+  gustStrength: 'Motion',
+  gustPeriod: 'Motion',
+  wander: 'Motion',
+  growIn: 'Motion',
+  decay: 'Motion',
+  flutter: 'Motion',
+  flutterPeriod: 'Motion',
 };
 
 /** Known labels where camelCase → words would read badly. */
@@ -62,6 +71,7 @@ const LABELS: Record<string, string> = {
   prerollFrames: 'Preroll',
   freeEdgeDistance: 'Free-edge reach',
   freeEdgeStrength: 'Free-edge gain',
+  collision: 'Body collision',
 };
 
 /** 2-arrays that are points, not [min, max] pairs. */

@@ -112,7 +112,7 @@ export class ParamsPanel {
       return folder;
     };
     // Fixed folder order: what an artist reaches for first.
-    for (const group of ['Wind', 'Cape', 'Animation']) folderFor(group);
+    for (const group of ['Wind', 'Motion', 'Cape', 'Animation']) folderFor(group);
 
     for (const field of describeFields(params, this.limits, this.options.describe)) {
       const folder = folderFor(field.group);

@@ -12,6 +12,8 @@ export interface TimelineHandlers {
 export interface TimelineState {
   frame: number;
   end: number;
+  /** When a parameter fixes the end (a seamless loop), its name; the end field is then read-only. */
+  endLockedBy?: string | undefined;
   frameRate: number;
   playing: boolean;
 }
@@ -107,6 +109,10 @@ export class Timeline {
     this.counter.textContent = `${String(state.frame).padStart(digits, '0')} / ${state.end}`;
     this.time.textContent = `${(state.frame / state.frameRate).toFixed(2)} s`;
     if (document.activeElement !== this.end) this.end.value = String(state.end);
+    this.end.disabled = state.endLockedBy !== undefined;
+    this.end.title = state.endLockedBy
+      ? `Last frame of the seamless loop (set by ${state.endLockedBy})`
+      : 'Last frame: playback loops back to 0 after it';
   }
 }
 
