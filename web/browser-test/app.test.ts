@@ -261,6 +261,33 @@ describe('the app', () => {
     await expect.poll(() => page.locator('[role="dialog"]').count()).toBe(0);
   });
 
+  it('plays a seamless loop as frames 0..T-1 when Loop length is set', async () => {
+    const loop = page.locator('[data-field="loopFrames"] input');
+    if ((await loop.count()) === 0) return; // a core without seamless loops
+    await pause(page);
+    await loop.fill('12');
+    await loop.press('Enter');
+    await page.locator('.topbar').click();
+    await page.keyboard.press('Space');
+    await expect.poll(() => playing(page)).toBe(true);
+    const seen: number[] = [];
+    const deadline = Date.now() + 20_000;
+    // Until it has wrapped twice (SwiftShader is slow), record every frame shown.
+    while (Date.now() < deadline && seen.filter((f, i) => i > 0 && f < seen[i - 1]).length < 2) {
+      seen.push(await frame(page));
+      await page.waitForTimeout(50);
+    }
+    expect(Math.max(...seen)).toBeLessThanOrEqual(11); // frame 12 is frame 0: never shown twice
+    expect(seen.filter((f, i) => i > 0 && f < seen[i - 1]).length).toBeGreaterThanOrEqual(2);
+    expect(await page.locator('.timeline-end').isDisabled()).toBe(true);
+    await pause(page);
+    await loop.fill('0');
+    await loop.press('Enter');
+    await page.locator('.topbar').click();
+    await expect.poll(() => page.locator('.timeline-end').isDisabled()).toBe(false);
+    await page.keyboard.press('Space');
+  });
+
   it('resizes both views with the window', async () => {
     await page.setViewportSize({ width: 1100, height: 700 });
     await settle(page);
