@@ -1,12 +1,14 @@
 //! The per-frame pipeline: emitters → peaks → free-edge rule → power diagram → profile →
 //! deformability → positions and normals.
 
+use crate::body;
 use crate::deformability;
-use crate::emitter::{self, EmitterState, LivePeak};
+use crate::emitter::{self, Gusts, LivePeak};
 use crate::evaluator::Evaluator;
 use crate::free_edge::FreeEdge;
-use crate::params::{Params, ParamsError, MAX_PEAKS};
+use crate::params::{Params, ParamsError, ProfileKind, MAX_PEAKS};
 use crate::power_diagram::PowerDiagram;
+use crate::smooth;
 use crate::{Peak, Template};
 use glam::Vec3;
 use std::fmt;
@@ -36,20 +38,24 @@ impl From<ParamsError> for AnimationError {
 
 /// A cape animation: a template, parameters, and the state of the current frame.
 ///
-/// Frame 0 comes after `prerollFrames` frames of simulation, so the cloth is already in motion.
-/// Once running, [`Animation::step`] does not allocate.
+/// Frame 0 is `prerollFrames` frames into the wind, so the cloth is already in motion. Any frame
+/// can be computed directly ([`Animation::seek`]); once running, [`Animation::step`] does not
+/// allocate.
 #[derive(Clone)]
 pub struct Animation {
     template: Template,
     params: Params,
     geodesic: Vec<f32>,
+    rest_clearance: Vec<f32>,
     deformability: Vec<f32>,
     free_edge: FreeEdge,
+    gusts: Vec<Gusts>,
     evaluator: Evaluator,
-    states: Vec<EmitterState>,
     live: Vec<LivePeak>,
     frame: u32,
     peaks: Vec<Peak>,
+    powers: Vec<f32>,
+    life: Vec<f32>,
     diagram: PowerDiagram,
     field: Vec<f32>,
     offsets: Vec<f32>,
@@ -79,16 +85,28 @@ impl Animation {
             template.indices(),
             template.pinned(),
         );
+        let rest_clearance = if template.hangs_on_avatar() {
+            template
+                .positions()
+                .iter()
+                .map(|&p| body::body_distance(p))
+                .collect()
+        } else {
+            vec![f32::INFINITY; n]
+        };
         let evaluator = Evaluator::new(template.uvs(), template.bounds());
         let mut animation = Animation {
             deformability: Vec::new(),
             free_edge: FreeEdge::none(),
+            gusts: Vec::new(),
             geodesic,
+            rest_clearance,
             evaluator,
-            states: Vec::new(),
             live: Vec::with_capacity(MAX_PEAKS),
             frame: 0,
             peaks: Vec::with_capacity(MAX_PEAKS),
+            powers: Vec::with_capacity(MAX_PEAKS),
+            life: Vec::with_capacity(MAX_PEAKS),
             diagram: PowerDiagram::new(),
             field: vec![0.0; n],
             offsets: vec![0.0; n],
@@ -99,7 +117,6 @@ impl Animation {
             params,
         };
         animation.derive();
-        animation.restart();
         animation.evaluate();
         Ok(animation)
     }
@@ -128,6 +145,9 @@ impl Animation {
             self.params.free_edge_distance,
             self.params.free_edge_strength,
         );
+        self.gusts = (0..self.params.emitters.len())
+            .map(|i| Gusts::new(&self.params, i))
+            .collect();
     }
 
     /// Changes the parameters and re-evaluates the current frame number under them. On error
@@ -140,85 +160,81 @@ impl Animation {
         self.params = params;
         if rederive {
             self.derive();
+        } else {
+            self.gusts = (0..self.params.emitters.len())
+                .map(|i| Gusts::new(&self.params, i))
+                .collect();
         }
-        let frame = self.frame;
-        self.restart();
-        self.advance_to(frame);
         self.evaluate();
         Ok(())
     }
 
-    /// Back to the start of the pre-roll, then through it to frame 0 (peaks only).
-    fn restart(&mut self) {
-        self.states = (0..self.params.emitters.len())
-            .map(|i| EmitterState::new(self.params.seed, i))
-            .collect();
-        self.live.clear();
-        for _ in 0..self.params.preroll_frames {
-            self.advance_peaks();
-        }
-        self.frame = 0;
-    }
-
-    fn advance_peaks(&mut self) {
-        emitter::advance(
-            &self.params.emitters,
-            &mut self.states,
-            &mut self.live,
-            &self.template.bounds(),
-        );
-    }
-
-    fn advance_to(&mut self, frame: u32) {
-        while self.frame < frame {
-            self.advance_peaks();
-            self.frame += 1;
-        }
-    }
-
     /// Advances one frame and evaluates it.
     pub fn step(&mut self) {
-        self.advance_peaks();
         self.frame += 1;
         self.evaluate();
     }
 
-    /// Goes to `frame` and evaluates it (going back restarts from the pre-roll).
+    /// Goes to `frame` and evaluates it.
     pub fn seek(&mut self, frame: u32) {
-        if frame < self.frame {
-            self.restart();
-        }
-        self.advance_to(frame);
+        self.frame = frame;
         self.evaluate();
     }
 
-    /// Computes the current frame's field, offsets, positions and normals.
+    /// Computes the current frame's peaks, field, offsets, positions and normals.
     fn evaluate(&mut self) {
+        let bounds = self.template.bounds();
+        emitter::peaks_at(
+            &self.params,
+            &self.gusts,
+            &bounds,
+            self.frame,
+            &mut self.live,
+        );
         let free_edge = &self.free_edge;
+        let smooth = self.params.profile == ProfileKind::Smooth;
         self.peaks.clear();
-        self.peaks.extend(self.live.iter().map(|p| {
-            free_edge.adjust(Peak {
+        self.powers.clear();
+        self.life.clear();
+        for p in &self.live {
+            let peak = free_edge.adjust(Peak {
                 pos: p.pos,
                 height: p.height,
                 weight: p.weight,
-            })
-        }));
+            });
+            let power = if smooth {
+                // The weight before the free-edge rule: the rule widens crests near the edges
+                // but should not hand them their neighbours' territory.
+                let spacing = self.params.emitters[p.emitter as usize].spacing;
+                smooth::birth_power(p.weight, p.life, spacing)
+            } else {
+                peak.weight * peak.weight
+            };
+            self.peaks.push(peak);
+            self.powers.push(power);
+            self.life.push(p.life);
+        }
         let gain = |p| free_edge.valley_gain(p);
         self.diagram
-            .build(&self.peaks, self.template.bounds(), gain);
+            .build_with_powers(&self.peaks, &self.powers, bounds, gain);
         self.evaluator.evaluate(
             &self.diagram,
             self.template.uvs(),
             self.params.profile,
+            &self.life,
             &gain,
             &mut self.field,
         );
         let rest = self.template.positions();
         let normals = self.template.normals();
+        let collide = self.params.collision && self.template.hangs_on_avatar();
         for v in 0..rest.len() {
             let offset = self.deformability[v] * self.field[v];
+            let mut y = rest[v] + normals[v] * offset;
+            if collide && body::may_touch(self.rest_clearance[v], offset) {
+                y = body::push_out(y);
+            }
             self.offsets[v] = offset;
-            let y = rest[v] + normals[v] * offset;
             self.positions[3 * v..3 * v + 3].copy_from_slice(&y.to_array());
         }
         self.recompute_normals();
@@ -239,6 +255,12 @@ impl Animation {
             let unit = n.try_normalize().unwrap_or(self.template.normals()[v]);
             self.normals[3 * v..3 * v + 3].copy_from_slice(&unit.to_array());
         }
+    }
+
+    /// For debugging: the evaluator.
+    #[doc(hidden)]
+    pub fn evaluator(&self) -> &Evaluator {
+        &self.evaluator
     }
 
     /// The template.
@@ -276,6 +298,10 @@ impl Animation {
     /// The current frame's peaks as the profile sees them (after the free-edge rule).
     pub fn peaks(&self) -> &[Peak] {
         &self.peaks
+    }
+    /// Each current peak's life, 0 at birth and death, 1 in between.
+    pub fn life(&self) -> &[f32] {
+        &self.life
     }
     /// The current frame's peaks as simulated (before the free-edge rule), with their emitters.
     pub fn live_peaks(&self) -> &[LivePeak] {

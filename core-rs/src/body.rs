@@ -64,3 +64,70 @@ pub fn body_distance(p: Vec3) -> f32 {
         .map(|c| c.distance(p))
         .fold(f32::INFINITY, f32::min)
 }
+
+/// How close the cloth may come to the body proxy (metres).
+pub const CLEARANCE: f32 = 0.006;
+/// Over how much distance above the clearance the push-out eases in (metres).
+pub const EASE: f32 = 0.012;
+/// The radius of the smooth union of the capsules (metres).
+const BLEND: f32 = 0.03;
+
+/// Signed distance to the smooth union of the capsules (a polynomial smooth minimum): never
+/// above [`body_distance`], so keeping this positive keeps every point outside every capsule.
+pub fn smooth_body_distance(p: Vec3) -> f32 {
+    let mut d = f32::INFINITY;
+    for c in BODY {
+        let e = c.distance(p);
+        if d == f32::INFINITY {
+            d = e;
+        } else {
+            let h = (BLEND - (d - e).abs()).max(0.0) / BLEND;
+            d = d.min(e) - h * h * BLEND * 0.25;
+        }
+    }
+    d
+}
+
+/// A C¹ max(d, CLEARANCE) that eases in over [`EASE`]: it leaves every distance above
+/// CLEARANCE + EASE alone and lifts everything below to at least CLEARANCE without a crease.
+fn eased_distance(d: f32) -> f32 {
+    let lo = CLEARANCE - EASE;
+    let hi = CLEARANCE + EASE;
+    if d >= hi {
+        d
+    } else if d <= lo {
+        CLEARANCE
+    } else {
+        let u = d - lo;
+        CLEARANCE + u * u / (4.0 * EASE)
+    }
+}
+
+/// Moves `p` out along the body's distance gradient so that its distance becomes the eased
+/// distance: a smooth push-out, not a clamp. Points far from the body are returned unchanged.
+pub fn push_out(p: Vec3) -> Vec3 {
+    let target = eased_distance(smooth_body_distance(p));
+    let mut q = p;
+    // Two Newton steps towards the target distance: the proxy is curved, one can fall short.
+    for _ in 0..2 {
+        let d = smooth_body_distance(q);
+        if d >= target {
+            break;
+        }
+        let h = 1e-4;
+        let grad = Vec3::new(
+            smooth_body_distance(q + Vec3::X * h) - smooth_body_distance(q - Vec3::X * h),
+            smooth_body_distance(q + Vec3::Y * h) - smooth_body_distance(q - Vec3::Y * h),
+            smooth_body_distance(q + Vec3::Z * h) - smooth_body_distance(q - Vec3::Z * h),
+        );
+        let Some(n) = grad.try_normalize() else { break };
+        q += n * (target - d);
+    }
+    q
+}
+
+/// Whether a vertex at rest distance `rest` that moved by `offset` may need pushing: the distance
+/// is 1-Lipschitz, so one whose rest distance minus its offset stays above the ease is safe.
+pub fn may_touch(rest: f32, offset: f32) -> bool {
+    rest - offset.abs() < CLEARANCE + EASE + 1e-4
+}

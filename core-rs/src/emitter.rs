@@ -1,110 +1,248 @@
 //! Emitters and the streams of peaks they send across the cloth (SPEC §2).
+//!
+//! Our reading of SPEC §2. An emitter spawns a peak whenever its most recent one has travelled
+//! the spacing th from the origin; we take that moment exactly rather than rounding it up to the
+//! next frame, so consecutive peaks are exactly th apart. The stream is then a function of time
+//! that needs no history: peak k of an emitter has travelled u_k(t) = S(t) − k·th, where S(t) is
+//! the distance the wind has carried the stream by time t (σ·t, or its integral under gusts), and
+//! it is alive while 0 ≤ u_k ≤ L_k, L_k being the travel after which it has left the pattern's box
+//! by more than its weight (by its weight and a spacing with the smooth profile). Peak k's random draws come from a generator keyed by (seed, emitter,
+//! k), so any frame can be computed directly, seeking is exact, and a loop of T frames repeats
+//! to the bit (frame T is frame 0 because everything is a function of t mod T).
+//!
+//! Each peak's draws, in this order from SplitMix64 seeded by [`peak_seed`]: sideways jitter,
+//! height, weight, wander angle, flutter phase; each uniform.
 
-use crate::params::{EmitterParams, MAX_PEAKS};
+use crate::params::{EmitterParams, Params, ProfileKind};
 use crate::power_diagram::Rect;
 use crate::rng::SplitMix64;
 use glam::Vec2;
 
-/// A peak as the simulation keeps it: a [`crate::Peak`] plus where it came from and its age.
+/// A peak as the simulation makes it: a [`crate::Peak`] plus where it came from and its life.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LivePeak {
     /// Position in material space.
     pub pos: Vec2,
-    /// Height drawn at birth.
+    /// Height now (its drawn height times its life and flutter).
     pub height: f32,
-    /// Weight drawn at birth.
+    /// Weight now (its drawn weight times its flutter).
     pub weight: f32,
     /// Index of the emitter that spawned it.
     pub emitter: u16,
-    /// Frames since birth.
-    pub age: u32,
+    /// How far through its life the peak is: 0 at birth and death, 1 in between (grow-in and
+    /// decay ramps; 1 throughout when both are off).
+    pub life: f32,
+    /// Distance travelled since birth (metres).
+    pub travel: f32,
 }
 
-/// The running state of one emitter.
-#[derive(Clone, Debug)]
-pub struct EmitterState {
-    rng: SplitMix64,
-    /// Where the most recent peak is now, if it has spawned one.
-    last: Option<Vec2>,
+/// The seed of peak k of emitter `emitter` (a loop reuses the draws of k mod K).
+pub fn peak_seed(seed: u32, emitter: usize, k: i64) -> u64 {
+    let mut mixer = SplitMix64::new(((seed as u64) << 32) ^ ((emitter as u64) << 56) ^ 0x5851_F42D);
+    let base = mixer.next_u64();
+    base ^ (k as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
 }
 
-impl EmitterState {
-    /// Emitter `index` of a scene with `seed`: each has its own stream of draws.
-    pub fn new(seed: u32, index: usize) -> Self {
-        Self {
-            rng: SplitMix64::for_stream(seed, index as u32),
-            last: None,
+fn smoothstep(x: f32) -> f32 {
+    let x = x.clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
+}
+
+/// The gusts of one emitter: three sinusoids of seeded phase around the gust period, weights
+/// 0.6, 0.3 and 0.1 of the strength, at 1, 1.73 and 2.41 times the base frequency (integer
+/// multiples of 1/T in a loop, so that gusts repeat with it).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gusts {
+    terms: [(f32, f32, f32); 3], // (amplitude, angular frequency per frame, phase)
+}
+
+impl Gusts {
+    /// Gusts of `params` for emitter `index`.
+    pub fn new(params: &Params, index: usize) -> Gusts {
+        let mut rng = SplitMix64::for_stream(params.seed, 0x4000 + index as u32);
+        let base = 1.0 / params.gust_period.max(1.0);
+        let mut terms = [(0.0, 0.0, 0.0); 3];
+        for (m, (weight, ratio)) in [(0.6f32, 1.0f32), (0.3, 1.73), (0.1, 2.41)]
+            .into_iter()
+            .enumerate()
+        {
+            let mut f = base * ratio;
+            if params.loop_frames > 0 {
+                let t = params.loop_frames as f32;
+                f = (f * t).round().max(1.0) / t;
+            }
+            let phase = rng.range(0.0, core::f32::consts::TAU);
+            terms[m] = (
+                weight * params.gust_strength,
+                core::f32::consts::TAU * f,
+                phase,
+            );
         }
+        Gusts { terms }
+    }
+
+    /// ∫₀ᵗ (1 + g(τ)) dτ: time as the stream feels it. With no gusts, t.
+    pub fn wind_time(&self, t: f32) -> f32 {
+        let mut s = t;
+        for &(a, w, phase) in &self.terms {
+            if a != 0.0 && w > 0.0 {
+                s += a * (libm::cosf(phase) - libm::cosf(w * t + phase)) / w;
+            }
+        }
+        s
     }
 }
 
-/// One frame of the streams (SPEC §2): every peak moves by σ·d of its emitter; an emitter whose
-/// most recent peak is farther than th from its origin (or that has none) spawns a peak at the
-/// origin, shifted sideways by up to the jitter, with height and weight drawn uniformly from its
-/// ranges (draws in this order: jitter, height, weight); peaks that have left the pattern's box by
-/// more than their weight, and are moving away from it, are removed.
-///
-/// Removal waits for a peak to move away so that an emitter placed outside the box, pointing in,
-/// keeps its peaks until they arrive.
-pub fn advance(
-    emitters: &[EmitterParams],
-    states: &mut [EmitterState],
-    peaks: &mut Vec<LivePeak>,
+/// Where a ray from `o` along `d` has left the box grown by `margin`, if it ever meets it.
+fn exit_distance(o: Vec2, d: Vec2, bounds: &Rect, margin: f32) -> Option<f32> {
+    let b = bounds.grown(margin);
+    let (mut t0, mut t1) = (0.0f32, f32::INFINITY);
+    for axis in 0..2 {
+        let (o, d, lo, hi) = (o[axis], d[axis], b.min[axis], b.max[axis]);
+        if d == 0.0 {
+            if o < lo || o > hi {
+                return None;
+            }
+        } else {
+            let (a, c) = ((lo - o) / d, (hi - o) / d);
+            t0 = t0.max(a.min(c));
+            t1 = t1.min(a.max(c));
+        }
+    }
+    (t0 <= t1).then_some(t1)
+}
+
+/// The effective step of an emitter: its own, or in a loop the nearest that fits a whole number
+/// of spacings into the loop.
+pub fn effective_step(e: &EmitterParams, loop_frames: u32) -> f32 {
+    if loop_frames == 0 || e.step <= 0.0 {
+        return e.step;
+    }
+    let t = loop_frames as f32;
+    let waves = (e.step * t / e.spacing).round().max(1.0);
+    waves * e.spacing / t
+}
+
+/// Writes the peaks alive at frame `frame` into `out`, ordered by emitter, oldest first.
+pub fn peaks_at(
+    params: &Params,
+    gusts: &[Gusts],
     bounds: &Rect,
+    frame: u32,
+    out: &mut Vec<LivePeak>,
 ) {
-    for peak in peaks.iter_mut() {
-        let e = &emitters[peak.emitter as usize];
-        peak.pos += e.unit_direction() * e.step;
-        peak.age += 1;
+    out.clear();
+    let mut time = frame as u64 + params.preroll_frames as u64;
+    if params.loop_frames > 0 {
+        time %= params.loop_frames as u64;
     }
-    peaks.retain(|peak| {
-        let e = &emitters[peak.emitter as usize];
-        let nearest = peak.pos.clamp(bounds.min, bounds.max);
-        let outside = (peak.pos - nearest).length() > peak.weight;
-        let moving_away = (peak.pos - nearest).dot(e.unit_direction()) >= 0.0;
-        !(outside && moving_away)
+    let time = time as f32;
+    for (index, e) in params.emitters.iter().enumerate() {
+        let step = effective_step(e, params.loop_frames);
+        if step <= 0.0 {
+            // A still wind: one peak at the origin, for ever.
+            push_peak(params, e, index, 0, 0.0, 1.0, bounds, out);
+            continue;
+        }
+        let travelled = step * gusts[index].wind_time(time);
+        let reach = max_travel(e, bounds);
+        let first = ((travelled - reach) / e.spacing).ceil() as i64;
+        let last = (travelled / e.spacing).floor() as i64;
+        for k in first..=last {
+            let u = travelled - k as f32 * e.spacing;
+            if u >= 0.0 {
+                push_peak(params, e, index, k, u, step, bounds, out);
+            }
+        }
+    }
+}
+
+/// An upper bound of how far any peak of `e` travels before it is removed.
+fn max_travel(e: &EmitterParams, bounds: &Rect) -> f32 {
+    let half_diagonal = 0.5 * (bounds.max - bounds.min).length();
+    let centre = 0.5 * (bounds.min + bounds.max);
+    (Vec2::from(e.origin) - centre).length()
+        + half_diagonal
+        + e.weight[1]
+        + e.spacing
+        + e.jitter
+        + 0.01
+}
+
+#[allow(clippy::too_many_arguments)]
+fn push_peak(
+    params: &Params,
+    e: &EmitterParams,
+    index: usize,
+    k: i64,
+    u: f32,
+    step: f32,
+    bounds: &Rect,
+    out: &mut Vec<LivePeak>,
+) {
+    let key = if params.loop_frames > 0 && step > 0.0 {
+        let waves = (step * params.loop_frames as f32 / e.spacing)
+            .round()
+            .max(1.0) as i64;
+        k.rem_euclid(waves)
+    } else {
+        k
+    };
+    let mut rng = SplitMix64::new(peak_seed(params.seed, index, key));
+    let side = rng.range(-e.jitter, e.jitter);
+    let height = rng.range(e.height[0], e.height[1]);
+    let weight = rng.range(e.weight[0], e.weight[1]);
+    let wander = rng.range(-1.0, 1.0) * params.wander.to_radians();
+    let phase = rng.range(0.0, core::f32::consts::TAU);
+    let base = e.unit_direction();
+    let d = Vec2::from_angle(wander).rotate(base);
+    let origin = Vec2::from(e.origin) + base.perp() * side;
+    // The paper removes a peak once it has left the box by more than its weight. The smooth
+    // profile keeps it a spacing longer, so that its valley with the peak behind it has left the
+    // cloth too before it fades.
+    let margin = match params.profile {
+        ProfileKind::Paper => weight,
+        ProfileKind::Smooth => weight + e.spacing,
+    };
+    let Some(exit) = exit_distance(origin, d, bounds, margin) else {
+        return;
+    };
+    if step > 0.0 && u > exit {
+        return;
+    }
+    let frames = |n: f32| n * step.max(1e-9);
+    let grow = if params.grow_in > 0.0 {
+        smoothstep(u / frames(params.grow_in))
+    } else {
+        1.0
+    };
+    let decay = if params.decay > 0.0 && step > 0.0 {
+        smoothstep((exit - u) / frames(params.decay))
+    } else {
+        1.0
+    };
+    let life = grow * decay;
+    let flutter_phase = core::f32::consts::TAU * u / frames(params.flutter_period.max(1.0)) + phase;
+    let flutter = params.flutter * libm::sinf(flutter_phase);
+    out.push(LivePeak {
+        pos: origin + d * u,
+        height: height * life * (1.0 + flutter),
+        weight: weight * (1.0 + 0.5 * params.flutter * libm::sinf(flutter_phase + 1.9)),
+        emitter: index as u16,
+        life,
+        travel: u,
     });
-    for (index, (e, state)) in emitters.iter().zip(states.iter_mut()).enumerate() {
-        let d = e.unit_direction();
-        if let Some(last) = state.last.as_mut() {
-            *last += d * e.step;
-        }
-        let origin = Vec2::from(e.origin);
-        let due = state
-            .last
-            .is_none_or(|last| (last - origin).length() > e.spacing);
-        if due && peaks.len() < MAX_PEAKS {
-            let side = state.rng.range(-e.jitter, e.jitter);
-            let height = state.rng.range(e.height[0], e.height[1]);
-            let weight = state.rng.range(e.weight[0], e.weight[1]);
-            let pos = origin + d.perp() * side;
-            state.last = Some(pos);
-            peaks.push(LivePeak {
-                pos,
-                height,
-                weight,
-                emitter: index as u16,
-                age: 0,
-            });
-        }
-    }
 }
 
 /// An upper estimate of how many peaks the emitters keep alive at once on a pattern with this box.
 pub fn peak_budget(emitters: &[EmitterParams], bounds: &Rect) -> usize {
-    let half_diagonal = 0.5 * (bounds.max - bounds.min).length();
-    let centre = 0.5 * (bounds.min + bounds.max);
     emitters
         .iter()
         .map(|e| {
-            // A peak lives at most from its origin to beyond the far side of the box.
-            let reach =
-                (Vec2::from(e.origin) - centre).length() + half_diagonal + e.weight[1] + e.spacing;
-            let gap = e.spacing.max(e.step);
             if e.step <= 0.0 {
                 1
             } else {
-                (reach / gap).ceil() as usize + 1
+                (max_travel(e, bounds) / e.spacing).ceil() as usize + 2
             }
         })
         .sum()

@@ -1,82 +1,70 @@
 //! The per-frame field: m(p_v) at every template vertex, fast (SPEC §4).
 //!
-//! Agrees with the brute-force oracle [`crate::paper_displacement`] on every vertex (tested): it
-//! makes the same floating-point decisions, only over fewer candidates.
+//! For the paper profile it agrees with the brute-force oracle [`crate::paper_displacement`] on
+//! every vertex (tested): it makes the same floating-point decisions, only over fewer candidates.
 //!
 //! - **Cell lookup.** A uniform grid of bins over the pattern's box lists, per bin, the cells
 //!   whose bounding boxes reach it; a vertex compares power distances with those few peaks only,
 //!   so the cost per vertex does not grow with the number of peaks.
-//! - **Fan lookup.** The ray from the peak leaves its cell through an edge, so only the cell's
-//!   neighbours can be the exit. Where that is not guaranteed (a peak outside its own cell, or a
-//!   ray that reaches the diagram's wide clip box first) the vertex falls back to all peaks.
+//! - **Fan lookup** (paper profile). The ray from the peak leaves its cell through an edge, so
+//!   only the cell's neighbours can be the exit. Where that is not guaranteed (a peak outside its
+//!   own cell, or a ray that reaches the diagram's wide clip box first) the vertex falls back to
+//!   all peaks.
 
 use crate::power_diagram::{PowerDiagram, Rect};
 use crate::profile::{self, Valley};
+use crate::smooth::SmoothField;
 use crate::{Peak, ProfileKind};
 use glam::Vec2;
 
-/// Bins per side of the lookup grid.
+/// Bins per side of the lookup grids.
 const GRID: usize = 48;
 
-/// Evaluates the field over a fixed set of material-space points (the template's vertices).
+/// A uniform grid over a rectangle whose bins list the items whose boxes reach them. Filling it
+/// is a counting sort that does not allocate once grown; items are listed ascending.
 #[derive(Clone, Debug)]
-pub struct Evaluator {
+pub struct Bins {
     bounds: Rect,
     inv_bin: Vec2,
-    vertex_bin: Vec<u32>,
-    bin_start: Vec<u32>,
-    bin_cells: Vec<u32>,
-    bin_fill: Vec<u32>,
+    start: Vec<u32>,
+    items: Vec<u32>,
+    fill: Vec<u32>,
 }
 
-impl Evaluator {
-    /// An evaluator for the points `uvs`, which lie in `bounds`.
-    pub fn new(uvs: &[Vec2], bounds: Rect) -> Self {
+impl Bins {
+    /// An empty grid over `bounds`.
+    pub fn new(bounds: Rect) -> Self {
         let size = (bounds.max - bounds.min).max(Vec2::splat(1e-6));
-        let inv_bin = Vec2::splat(GRID as f32) / size;
-        let mut e = Evaluator {
+        Bins {
             bounds,
-            inv_bin,
-            vertex_bin: Vec::with_capacity(uvs.len()),
-            bin_start: vec![0; GRID * GRID + 1],
-            bin_cells: Vec::new(),
-            bin_fill: vec![0; GRID * GRID],
-        };
-        for &p in uvs {
-            let (bx, by) = e.bin_of(p);
-            e.vertex_bin.push((by * GRID + bx) as u32);
+            inv_bin: Vec2::splat(GRID as f32) / size,
+            start: vec![0; GRID * GRID + 1],
+            items: Vec::new(),
+            fill: vec![0; GRID * GRID],
         }
-        e
     }
 
-    fn bin_of(&self, p: Vec2) -> (usize, usize) {
+    /// The rectangle the grid covers.
+    pub fn bounds(&self) -> Rect {
+        self.bounds
+    }
+
+    fn cell_of(&self, p: Vec2) -> (usize, usize) {
         let q = ((p - self.bounds.min) * self.inv_bin)
             .clamp(Vec2::ZERO, Vec2::splat(GRID as f32 - 1.0));
         (q.x as usize, q.y as usize)
     }
 
-    /// The bins a cell may reach: its bounding box within the pattern's, grown a little so that
-    /// rounding in the clipped polygon never loses a vertex on its boundary.
-    fn bin_range(&self, poly: &[glam::DVec2]) -> Option<(usize, usize, usize, usize)> {
-        if poly.is_empty() {
-            return None;
-        }
-        let (mut lo, mut hi) = (poly[0], poly[0]);
-        for &q in poly {
-            lo = lo.min(q);
-            hi = hi.max(q);
-        }
-        // Far outside the pattern f32 has no room; the pattern's box is what matters here.
-        let reach = self.bounds.grown(1.0);
-        let (mut lo, mut hi) = (
-            lo.clamp(reach.min.as_dvec2(), reach.max.as_dvec2())
-                .as_vec2(),
-            hi.clamp(reach.min.as_dvec2(), reach.max.as_dvec2())
-                .as_vec2(),
-        );
-        let slack = 1e-4 * (self.bounds.max - self.bounds.min).length();
-        lo -= Vec2::splat(slack);
-        hi += Vec2::splat(slack);
+    /// The bin holding `p` (points outside go to the nearest bin).
+    pub fn bin_of(&self, p: Vec2) -> usize {
+        let (x, y) = self.cell_of(p);
+        y * GRID + x
+    }
+
+    fn range(&self, lo: Vec2, hi: Vec2) -> Option<(usize, usize, usize, usize)> {
+        // Slack so that rounding in an item's box never loses a point on its boundary.
+        let slack = Vec2::splat(1e-4 * (self.bounds.max - self.bounds.min).length());
+        let (lo, hi) = (lo - slack, hi + slack);
         if hi.x < self.bounds.min.x
             || hi.y < self.bounds.min.y
             || lo.x > self.bounds.max.x
@@ -84,39 +72,37 @@ impl Evaluator {
         {
             return None;
         }
-        let (x0, y0) = self.bin_of(lo);
-        let (x1, y1) = self.bin_of(hi);
+        let (x0, y0) = self.cell_of(lo);
+        let (x1, y1) = self.cell_of(hi);
         Some((x0, y0, x1, y1))
     }
 
-    /// Fills the bins from this frame's diagram (a counting sort; no allocation once grown).
-    fn locate(&mut self, diagram: &PowerDiagram) {
-        self.bin_fill.iter_mut().for_each(|c| *c = 0);
-        for i in 0..diagram.cell_count() {
-            if let Some((x0, y0, x1, y1)) = self.bin_range(diagram.cell(i)) {
+    /// Lists items 0..count in the bins their boxes `(min, max)` reach.
+    pub fn fill(&mut self, count: usize, bbox: impl Fn(usize) -> Option<(Vec2, Vec2)>) {
+        self.fill.iter_mut().for_each(|c| *c = 0);
+        for k in 0..count {
+            if let Some((x0, y0, x1, y1)) = bbox(k).and_then(|(lo, hi)| self.range(lo, hi)) {
                 for by in y0..=y1 {
                     for bx in x0..=x1 {
-                        self.bin_fill[by * GRID + bx] += 1;
+                        self.fill[by * GRID + bx] += 1;
                     }
                 }
             }
         }
         let mut total = 0u32;
         for b in 0..GRID * GRID {
-            self.bin_start[b] = total;
-            total += self.bin_fill[b];
-            self.bin_fill[b] = self.bin_start[b];
+            self.start[b] = total;
+            total += self.fill[b];
+            self.fill[b] = self.start[b];
         }
-        self.bin_start[GRID * GRID] = total;
-        self.bin_cells.resize(total as usize, 0);
-        // Cells are visited in ascending order, so every bin lists them ascending: ties between
-        // equal power distances go to the lower index, as in the oracle.
-        for i in 0..diagram.cell_count() {
-            if let Some((x0, y0, x1, y1)) = self.bin_range(diagram.cell(i)) {
+        self.start[GRID * GRID] = total;
+        self.items.resize(total as usize, 0);
+        for k in 0..count {
+            if let Some((x0, y0, x1, y1)) = bbox(k).and_then(|(lo, hi)| self.range(lo, hi)) {
                 for by in y0..=y1 {
                     for bx in x0..=x1 {
-                        let slot = &mut self.bin_fill[by * GRID + bx];
-                        self.bin_cells[*slot as usize] = i as u32;
+                        let slot = &mut self.fill[by * GRID + bx];
+                        self.items[*slot as usize] = k as u32;
                         *slot += 1;
                     }
                 }
@@ -124,28 +110,99 @@ impl Evaluator {
         }
     }
 
+    /// The items listed in bin `bin`, ascending.
+    pub fn items(&self, bin: usize) -> &[u32] {
+        &self.items[self.start[bin] as usize..self.start[bin + 1] as usize]
+    }
+}
+
+/// Evaluates the field over a fixed set of material-space points (the template's vertices).
+#[derive(Clone, Debug)]
+pub struct Evaluator {
+    cells: Bins,
+    vertex_bin: Vec<u32>,
+    /// The smooth profile's per-frame state.
+    pub smooth: SmoothField,
+}
+
+impl Evaluator {
+    /// An evaluator for the points `uvs`, which lie in `bounds`.
+    pub fn new(uvs: &[Vec2], bounds: Rect) -> Self {
+        let cells = Bins::new(bounds);
+        let vertex_bin = uvs.iter().map(|&p| cells.bin_of(p) as u32).collect();
+        Evaluator {
+            cells,
+            vertex_bin,
+            smooth: SmoothField::default(),
+        }
+    }
+
+    /// For debugging: the owner cell and bin of point `v`.
+    #[doc(hidden)]
+    pub fn owner_of(&self, diagram: &PowerDiagram, p: Vec2, v: usize) -> (usize, usize) {
+        let bin = self.vertex_bin[v] as usize;
+        let (peaks, powers) = (diagram.peaks(), diagram.powers());
+        let mut owner = u32::MAX;
+        let mut best = f32::INFINITY;
+        for &i in self.cells.items(bin) {
+            let pw = (p - peaks[i as usize].pos).length_squared() - powers[i as usize];
+            if owner == u32::MAX || pw < best {
+                best = pw;
+                owner = i;
+            }
+        }
+        (owner as usize, bin)
+    }
+
     /// Writes m(p_v) for every point into `out`.
     ///
-    /// `valley_gain` must be the function the diagram's valleys were built with.
+    /// `valley_gain` must be the function the diagram's valleys were built with; `life` holds each
+    /// peak's life (used by the smooth profile).
     pub fn evaluate(
         &mut self,
         diagram: &PowerDiagram,
         uvs: &[Vec2],
         profile_kind: ProfileKind,
+        life: &[f32],
         valley_gain: &impl Fn(Vec2) -> f32,
         out: &mut [f32],
     ) {
-        self.locate(diagram);
+        let bounds = self.cells.bounds();
+        self.cells.fill(diagram.cell_count(), |i| {
+            let poly = diagram.cell(i);
+            let first = poly.first()?;
+            let (mut lo, mut hi) = (*first, *first);
+            for &q in poly {
+                lo = lo.min(q);
+                hi = hi.max(q);
+            }
+            // Far outside the pattern f32 has no room; the pattern's box is what matters here.
+            let reach = bounds.grown(1.0);
+            let clamp = |v: glam::DVec2| {
+                v.clamp(reach.min.as_dvec2(), reach.max.as_dvec2())
+                    .as_vec2()
+            };
+            Some((clamp(lo), clamp(hi)))
+        });
+        if profile_kind == ProfileKind::Smooth {
+            self.smooth.prepare(diagram, life, bounds, valley_gain);
+        }
         let peaks = diagram.peaks();
+        let powers = diagram.powers();
         let clip_box = diagram.clip_box();
+        if profile_kind == ProfileKind::Smooth {
+            // The smooth profile needs no owner: it sums the crests that reach the point.
+            for (v, (&p, m)) in uvs.iter().zip(out.iter_mut()).enumerate() {
+                *m = self.smooth.value(p, self.vertex_bin[v] as usize);
+            }
+            return;
+        }
         for (v, (&p, m)) in uvs.iter().zip(out.iter_mut()).enumerate() {
             let bin = self.vertex_bin[v] as usize;
-            let candidates =
-                &self.bin_cells[self.bin_start[bin] as usize..self.bin_start[bin + 1] as usize];
             let mut owner = u32::MAX;
             let mut best = f32::INFINITY;
-            for &i in candidates {
-                let pw = profile::power(&peaks[i as usize], p);
+            for &i in self.cells.items(bin) {
+                let pw = (p - peaks[i as usize].pos).length_squared() - powers[i as usize];
                 if owner == u32::MAX || pw < best {
                     best = pw;
                     owner = i;
@@ -154,11 +211,7 @@ impl Evaluator {
             *m = if owner == u32::MAX {
                 0.0
             } else {
-                match profile_kind {
-                    ProfileKind::Paper => {
-                        paper_at(diagram, peaks, owner as usize, p, clip_box, valley_gain)
-                    }
-                }
+                paper_at(diagram, peaks, owner as usize, p, clip_box, valley_gain)
             };
         }
     }

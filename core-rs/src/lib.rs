@@ -37,8 +37,10 @@ pub mod evaluator;
 pub mod free_edge;
 pub mod params;
 pub mod power_diagram;
+pub mod presets;
 pub mod profile;
 pub mod rng;
+pub mod smooth;
 pub mod template;
 
 pub use animation::{Animation, AnimationError};

@@ -16,8 +16,11 @@ pub const MAX_PEAKS: usize = 1024;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "camelCase")]
 pub enum ProfileKind {
-    /// The paper's profile with the SPEC's errata reading; it has seams across fan rays.
+    /// Billow's seam-free profile (the default): continuous with continuous slope everywhere and
+    /// in time; see [`crate::smooth`].
     #[default]
+    Smooth,
+    /// The paper's profile with the SPEC's errata reading; it has seams across fan rays.
     Paper,
 }
 
@@ -45,7 +48,7 @@ pub struct EmitterParams {
 
 /// All parameters of an animation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields)]
+#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
 pub struct Params {
     /// Seed of every random draw; the same seed gives the same frames, bit for bit.
     pub seed: u32,
@@ -66,6 +69,25 @@ pub struct Params {
     pub profile: ProfileKind,
     /// Target vertex count of the default cape mesh.
     pub resolution: u32,
+    /// Gusts: how much the wind's speed varies, as a fraction of each emitter's step (0 = steady).
+    pub gust_strength: f32,
+    /// Gusts: the typical time between gusts, in frames.
+    pub gust_period: f32,
+    /// Each peak travels in its emitter's direction turned by up to this many degrees either way.
+    pub wander: f32,
+    /// Living peaks: frames over which a newborn peak grows from nothing (0 = born full).
+    pub grow_in: f32,
+    /// Living peaks: frames over which a peak fades before it leaves (0 = leaves full).
+    pub decay: f32,
+    /// Living peaks: how much heights (and half as much weights) flutter over a peak's life.
+    pub flutter: f32,
+    /// Living peaks: frames of one flutter cycle (at the emitter's step).
+    pub flutter_period: f32,
+    /// A seamless loop of this many frames (frame T is frame 0, bit for bit); 0 for none. Steps
+    /// are adjusted so that a whole number of spacings fits the loop.
+    pub loop_frames: u32,
+    /// Keep the cloth outside the avatar's body proxy (default cape only).
+    pub collision: bool,
 }
 
 /// The inclusive range a numeric field accepts, with a label for user interfaces.
@@ -134,6 +156,21 @@ pub const FIELD_LIMITS: &[FieldLimit] = &[
     limit("emitters[].height", -0.5, 0.5, 0.001, "Height", "m"),
     limit("emitters[].weight", 0.0, 3.0, 0.005, "Weight", "m"),
     limit("emitters[].jitter", 0.0, 1.0, 0.001, "Jitter", "m"),
+    limit("gustStrength", 0.0, 0.9, 0.01, "Gust strength", ""),
+    limit("gustPeriod", 10.0, 3000.0, 1.0, "Gust period", "frames"),
+    limit("wander", 0.0, 60.0, 0.5, "Wander", "°"),
+    limit("growIn", 0.0, 600.0, 1.0, "Grow in", "frames"),
+    limit("decay", 0.0, 600.0, 1.0, "Decay", "frames"),
+    limit("flutter", 0.0, 0.5, 0.01, "Flutter", ""),
+    limit(
+        "flutterPeriod",
+        4.0,
+        1000.0,
+        1.0,
+        "Flutter period",
+        "frames",
+    ),
+    limit("loopFrames", 0.0, 20000.0, 1.0, "Loop length", "frames"),
 ];
 
 /// Looks a field's limits up by path.
@@ -312,8 +349,17 @@ impl Default for Params {
             free_edge_strength: 0.6,
             frame_rate: 30.0,
             preroll_frames: 240,
-            profile: ProfileKind::Paper,
+            profile: ProfileKind::Smooth,
             resolution: 6000,
+            gust_strength: 0.3,
+            gust_period: 150.0,
+            wander: 6.0,
+            grow_in: 40.0,
+            decay: 30.0,
+            flutter: 0.1,
+            flutter_period: 45.0,
+            loop_frames: 0,
+            collision: true,
         }
     }
 }
@@ -348,6 +394,30 @@ impl Params {
             self.preroll_frames as f64,
         )?;
         check(|| "resolution".into(), "resolution", self.resolution as f64)?;
+        for (name, value) in [
+            ("gustStrength", self.gust_strength),
+            ("gustPeriod", self.gust_period),
+            ("wander", self.wander),
+            ("growIn", self.grow_in),
+            ("decay", self.decay),
+            ("flutter", self.flutter),
+            ("flutterPeriod", self.flutter_period),
+        ] {
+            check(|| name.into(), name, value as f64)?;
+        }
+        check(
+            || "loopFrames".into(),
+            "loopFrames",
+            self.loop_frames as f64,
+        )?;
+        if self.loop_frames > 0 && self.loop_frames < 2 {
+            return Err(ParamsError::OutOfRange {
+                field: "loopFrames".into(),
+                value: self.loop_frames as f64,
+                min: 2.0,
+                max: 20000.0,
+            });
+        }
         Ok(())
     }
 

@@ -69,13 +69,19 @@ pub struct Bisector {
 }
 
 impl Bisector {
-    /// The bisector of peaks i and j, computed exactly as [`profile::exit_tau`] does.
+    /// The bisector of peaks i and j, with power weights w² (SPEC §3).
     #[inline]
     pub fn of(pi: &Peak, pj: &Peak) -> Bisector {
-        let a = pj.pos - pi.pos;
+        Bisector::between(pi.pos, pi.weight * pi.weight, pj.pos, pj.weight * pj.weight)
+    }
+
+    /// The bisector of sites at `si`, `sj` with power weights ω_i, ω_j (π = |p − s|² − ω).
+    #[inline]
+    pub fn between(si: Vec2, wi2: f32, sj: Vec2, wj2: f32) -> Bisector {
+        let a = sj - si;
         Bisector {
             a,
-            c: a.length_squared() - pj.weight * pj.weight + pi.weight * pi.weight,
+            c: a.length_squared() - wj2 + wi2,
         }
     }
 
@@ -106,6 +112,8 @@ pub struct PowerDiagram {
     nb: Vec<u32>,
     nb_valley: Vec<Valley>,
     nb_bisector: Vec<Bisector>,
+    nb_edge_len: Vec<f32>,
+    powers: Vec<f32>,
     scratch_verts: [Vec<DVec2>; 2],
     scratch_tags: [Vec<u32>; 2],
 }
@@ -189,14 +197,35 @@ impl PowerDiagram {
         Self::default()
     }
 
-    /// Builds the diagram of `peaks` for a pattern whose bounding box is `bounds`.
+    /// Builds the diagram of `peaks` (power weights w²) for a pattern whose bounding box is
+    /// `bounds`.
     ///
     /// `valley_gain(pos)` scales the height and weight of the valley at `pos` (the free-edge rule;
     /// return 1 for none). Peaks with a non-finite field get an empty cell.
     pub fn build(&mut self, peaks: &[Peak], bounds: Rect, valley_gain: impl Fn(Vec2) -> f32) {
+        let mut powers = std::mem::take(&mut self.powers);
+        powers.clear();
+        powers.extend(peaks.iter().map(|p| p.weight * p.weight));
+        self.build_with_powers(peaks, &powers, bounds, valley_gain);
+        self.powers = powers;
+    }
+
+    /// As [`PowerDiagram::build`], with the power weight ω_i of each peak given (π_i(p) =
+    /// |p − s_i|² − ω_i; ω may be negative, which shrinks a cell towards nothing).
+    pub fn build_with_powers(
+        &mut self,
+        peaks: &[Peak],
+        powers: &[f32],
+        bounds: Rect,
+        valley_gain: impl Fn(Vec2) -> f32,
+    ) {
         let n = peaks.len();
         self.peaks.clear();
         self.peaks.extend_from_slice(peaks);
+        if powers.as_ptr() != self.powers.as_ptr() {
+            self.powers.clear();
+            self.powers.extend_from_slice(powers);
+        }
         self.bounds = Some(bounds);
         // Wide enough that cells near the cloth have the neighbours of the unclipped plane, and
         // holding every peak, so that rays start inside it.
@@ -216,6 +245,7 @@ impl PowerDiagram {
         self.nb.clear();
         self.nb_valley.clear();
         self.nb_bisector.clear();
+        self.nb_edge_len.clear();
 
         let [mut poly, mut next] = std::mem::take(&mut self.scratch_verts);
         let [mut poly_tags, mut next_tags] = std::mem::take(&mut self.scratch_tags);
@@ -248,8 +278,7 @@ impl PowerDiagram {
                         continue;
                     }
                     let a = pj.pos.as_dvec2() - si;
-                    let (wi, wj) = (pi.weight as f64, pj.weight as f64);
-                    let c = a.length_squared() - wj * wj + wi * wi;
+                    let c = a.length_squared() - powers[j] as f64 + powers[i] as f64;
                     if c < 0.0 {
                         inside = false;
                     }
@@ -288,14 +317,22 @@ impl PowerDiagram {
             cell_nb.sort_unstable();
             cell_nb.dedup();
             for &j in cell_nb.iter() {
-                let mut valley = profile::valley_between(&peaks[i], &peaks[j as usize]);
+                let (pi, pj) = (&peaks[i], &peaks[j as usize]);
+                let (wi2, wj2) = (powers[i], powers[j as usize]);
+                let mut valley = profile::valley_with_powers(pi, wi2, pj, wj2);
                 let gain = valley_gain(valley.pos);
                 valley.height *= gain;
                 valley.weight *= gain;
+                let (poly, tags) = (self.cell(i), self.cell_tags(i));
+                let len: f64 = (0..poly.len())
+                    .filter(|&k| tags[k] == j)
+                    .map(|k| (poly[(k + 1) % poly.len()] - poly[k]).length())
+                    .sum();
                 self.nb.push(j);
                 self.nb_valley.push(valley);
                 self.nb_bisector
-                    .push(Bisector::of(&peaks[i], &peaks[j as usize]));
+                    .push(Bisector::between(pi.pos, wi2, pj.pos, wj2));
+                self.nb_edge_len.push(len as f32);
             }
         }
         self.nb_start.push(self.nb.len() as u32);
@@ -339,6 +376,16 @@ impl PowerDiagram {
     /// The valleys between cell i and each of [`PowerDiagram::neighbours`]`(i)`, in that order.
     pub fn valleys_of(&self, i: usize) -> &[Valley] {
         &self.nb_valley[self.nb_start[i] as usize..self.nb_start[i + 1] as usize]
+    }
+
+    /// The length of the edge cell i shares with each of [`PowerDiagram::neighbours`]`(i)`.
+    pub fn edge_lengths_of(&self, i: usize) -> &[f32] {
+        &self.nb_edge_len[self.nb_start[i] as usize..self.nb_start[i + 1] as usize]
+    }
+
+    /// The power weight ω_i of each peak.
+    pub fn powers(&self) -> &[f32] {
+        &self.powers
     }
 
     /// The bisectors between cell i and each of [`PowerDiagram::neighbours`]`(i)`, in that order.
@@ -420,11 +467,12 @@ impl PowerDiagram {
         for gy in 0..=24 {
             for gx in 0..=24 {
                 let p = bounds.min + size * Vec2::new(gx as f32 / 24.0, gy as f32 / 24.0);
+                let pw = |i: usize| (p - self.peaks[i].pos).length_squared() - self.powers[i];
                 let owner = (0..self.peaks.len())
                     .filter(|&i| self.peaks[i].is_finite())
                     .min_by(|&a, &b| {
-                        profile::power(&self.peaks[a], p)
-                            .partial_cmp(&profile::power(&self.peaks[b], p))
+                        pw(a)
+                            .partial_cmp(&pw(b))
                             .unwrap_or(std::cmp::Ordering::Equal)
                     })
                     .expect("a live peak");

@@ -55,10 +55,16 @@ pub struct Valley {
 /// Coincident peaks have no line through them; their valley is put on peak i.
 #[inline]
 pub fn valley_between(pi: &Peak, pj: &Peak) -> Valley {
+    valley_with_powers(pi, pi.weight * pi.weight, pj, pj.weight * pj.weight)
+}
+
+/// The valley between peaks i and j whose power weights are ω_i, ω_j rather than w².
+#[inline]
+pub fn valley_with_powers(pi: &Peak, wi2: f32, pj: &Peak, wj2: f32) -> Valley {
     let a = pj.pos - pi.pos;
     let len2 = a.length_squared();
     let t = if len2 > 0.0 {
-        0.5 + (pi.weight * pi.weight - pj.weight * pj.weight) / (2.0 * len2)
+        0.5 + (wi2 - wj2) / (2.0 * len2)
     } else {
         0.0
     };

@@ -19,6 +19,7 @@ pub struct Template {
     pinned: Vec<bool>,
     loops: Vec<Vec<u32>>,
     bounds: Rect,
+    on_avatar: bool,
 }
 
 /// Why a mesh cannot be a template.
@@ -299,7 +300,9 @@ impl Template {
             .collect();
         let positions: Vec<Vec3> = uvs.iter().map(|&p| drape(p)).collect();
         let normals = vertex_normals(&positions, &indices);
-        Template::assemble(positions, normals, uvs, indices, pinned)
+        let mut template = Template::assemble(positions, normals, uvs, indices, pinned);
+        template.on_avatar = true;
+        template
     }
 
     /// A template from any triangle mesh: flat arrays of xyz positions, xyz normals (pointing away
@@ -423,6 +426,7 @@ impl Template {
             pinned,
             loops,
             bounds,
+            on_avatar: false,
         }
     }
 
@@ -458,6 +462,10 @@ impl Template {
     /// material space when the triangles do.
     pub fn boundary_loops(&self) -> &[Vec<u32>] {
         &self.loops
+    }
+    /// True for the default cape, which hangs on Billow's avatar (see [`crate::body`]).
+    pub fn hangs_on_avatar(&self) -> bool {
+        self.on_avatar
     }
     /// The pattern's bounding box in material space.
     pub fn bounds(&self) -> Rect {

@@ -7,7 +7,8 @@ mod common;
 use billow_core::{paper_displacement, Animation, Params, Template};
 
 fn check_scene(name: &str, mut params: Params, template: &Template, frames: u32) {
-    // The oracle knows nothing of the free-edge rule's valley gain: turn the rule off.
+    // The oracle is the paper profile and knows nothing of the free-edge rule's valley gain.
+    params.profile = billow_core::ProfileKind::Paper;
     params.free_edge_strength = 0.0;
     let mut animation = Animation::new(template.clone(), params).unwrap();
     for frame in 0..frames {

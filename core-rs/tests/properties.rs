@@ -61,7 +61,12 @@ fn params() -> impl Strategy<Value = Params> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+    // A fixed seed: the same cases on every run (a failure is a named regression, not a fluke).
+    #![proptest_config(ProptestConfig {
+        cases: 48,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0xB111_0F),
+        ..ProptestConfig::default()
+    })]
 
     /// Offsets are finite, bounded by the largest height times the free-edge gain (1 + S)², and
     /// pinned vertices stay exactly at rest.
@@ -87,8 +92,9 @@ proptest! {
 
     /// The paper profile meets itself across every shared cell edge (SPEC §4): just inside each of
     /// the two cells, away from the corners, the offsets agree to the profile's slope times the gap.
-    /// This holds where both peaks lie inside their own cells; a peak that its heavier neighbour
-    /// pushed out of its cell has its fan behind it, and the SPEC's formula then jumps there.
+    /// This holds where both peaks lie inside their own cells (here: 1 cm inside); a peak that its
+    /// heavier neighbour pushed out of its cell has its fan behind it, and one on its cell's edge
+    /// has rays that graze it, and the SPEC's formula then jumps there.
     #[test]
     fn paper_profile_is_continuous_across_cell_edges(seed in any::<u64>(), count in 2usize..30) {
         let mut rng = common::TestRng(seed | 1);
@@ -97,7 +103,13 @@ proptest! {
         let mut d = PowerDiagram::new();
         d.build(&peaks, bounds, |_| 1.0);
         let mut checked = 0;
-        let inside: Vec<bool> = (0..peaks.len()).map(|i| d.peak_inside_own_cell(i)).collect();
+        let depth = |i: usize| {
+            peaks.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, pj)| {
+                let a = pj.pos - peaks[i].pos;
+                (a.length_squared() - pj.weight * pj.weight + peaks[i].weight * peaks[i].weight) / (2.0 * a.length())
+            }).fold(f32::INFINITY, f32::min)
+        };
+        let inside: Vec<bool> = (0..peaks.len()).map(|i| depth(i) > 0.01).collect();
         d.edges_in_bounds(|a, b| {
             let e = b - a;
             if e.length() < 0.02 {

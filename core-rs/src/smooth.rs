@@ -1,0 +1,323 @@
+//! Billow's seam-free profile, the default (beyond the paper: no seams, no popping).
+//!
+//! The paper's look, kept: the peak's height at the peak, the valley's at the valley, the weight
+//! as the crest's radius, the power diagram as the partition. With d_i = p − s_i,
+//!
+//! m(p) = V(p) + Σ_i a_i(p) (C_i(p) − V(p)) / N(Σ_i a_i(p)),  a_i = κ_i · life_i · S(ρ_i(p))
+//!
+//! - **V**, the valley field: each valley b between neighbouring cells is a raised-cosine dip of
+//!   radius w_b, V = Σ h_b φ_b / N(Σ φ_b), φ_b = λ_b cos²(π|p − b| / 2w_b). Its presence λ_b fades
+//!   as a third cell closes in on it (smoothstep of the power-distance margin by which b stays
+//!   outside every other cell, over w_b²) and with its peaks' lives, so nothing appears or
+//!   vanishes when the diagram's topology changes.
+//! - **C_i**, the crest: h_i cos²(π|d_i| / 2w_i) within the weight.
+//! - **ρ_i**, how far towards the cell's edge p is: the 8-norm of the edge gauges
+//!   life_j (n_j·d_i)/δ_j (1 on the bisector with peak j, at distance δ_j) and of |d_i|/(1.5 w_i).
+//!   It is at least 1 across every bisector of a living neighbour and beyond the crest's disk, and
+//!   smooth elsewhere; a newborn's bisector enters it with the newborn's life, so births do not
+//!   cut crests abruptly, and the disk makes crests indifferent to faraway edges.
+//! - **S(ρ)** = cos²(πρ/2), 1 at the peak falling to 0 with zero slope at ρ = 1: the paper's
+//!   raised cosine from the peak's height to the valley's.
+//! - **κ_i**, the crest's visibility: smoothstep of how deep the peak lies inside its own cell
+//!   (over w_i/4). A peak pushed out of its cell by a heavier neighbour fades instead of jumping.
+//! - **N**, a C¹ max(1, ·): where crests or dips overlap they average instead of adding, so
+//!   |m| never exceeds the largest height.
+//!
+//! Every piece is C¹ in space, and each depends continuously on the peaks, so the field is C¹
+//! and moves smoothly in time. The partition uses power weights ω = w² − th²·(1 − life)² (with
+//! the weight before the free-edge rule): a newborn's cell starts upwind of it and grows in, and
+//! a dying peak's recedes.
+
+use crate::evaluator::Bins;
+use crate::power_diagram::{PowerDiagram, Rect};
+use crate::profile::half_cos_squared;
+use glam::Vec2;
+
+/// The exponent of the gauge's norm: larger keeps closer to the cell's polygon, smaller rounds
+/// its corners more. 8 is taken as three square roots.
+const Q: u32 = 8;
+/// Crest disk radius, in weights.
+const DISK: f32 = 1.5;
+/// Edges whose line is farther than this many disk radii from the peak are left out of its
+/// gauge: their term is below (1/3)⁸ ≈ 1.5·10⁻⁴ in the disk.
+const GAUGE_REACH: f32 = 3.0;
+
+/// The power weight of a peak in the smooth profile's partition: w² at full life, below it at
+/// birth and death, so that cells grow in and recede: ω = w² − th²·(1 − life)². At life 0 the
+/// bisector with the previous peak of the stream lies at the newborn.
+pub fn birth_power(weight: f32, life: f32, spacing: f32) -> f32 {
+    let fade = 1.0 - life;
+    weight * weight - spacing * spacing * fade * fade
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct Crest {
+    pos: Vec2,
+    height: f32,
+    inv_weight: f32,
+    inv_disk2: f32,
+    /// κ_i · life_i.
+    presence: f32,
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct Dip {
+    pos: Vec2,
+    /// Depth at full presence.
+    height: f32,
+    weight: f32,
+    inv_weight: f32,
+    /// How present the valley is, in [0, 1]: its weight in the field's average.
+    fade: f32,
+}
+
+/// A valley of the smooth profile, for drawing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SmoothValley {
+    /// Position.
+    pub pos: Vec2,
+    /// Depth (negative for a trough), after fades and the free-edge gain.
+    pub height: f32,
+    /// Radius.
+    pub weight: f32,
+}
+
+/// The smooth profile's per-frame state.
+#[derive(Clone, Debug, Default)]
+pub struct SmoothField {
+    crests: Vec<Crest>,
+    gauge_start: Vec<u32>,
+    gauge: Vec<Vec2>,
+    dips: Vec<Dip>,
+    dip_bins: Option<Bins>,
+    crest_bins: Option<Bins>,
+}
+
+fn smoothstep(x: f32) -> f32 {
+    let x = x.clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
+}
+
+/// A smooth (C¹) max(1, s): s/N(s) ≤ 1, and N = 1 while s ≤ 3/4.
+fn soft_max_one(s: f32) -> f32 {
+    const K: f32 = 0.25;
+    if s <= 1.0 - K {
+        1.0
+    } else if s >= 1.0 + K {
+        s
+    } else {
+        let u = s - 1.0 + K;
+        1.0 + u * u / (4.0 * K)
+    }
+}
+
+impl SmoothField {
+    /// Prepares a frame from its diagram; `life[i]` is peak i's life in [0, 1] and `valley_gain`
+    /// the free-edge rule's factor.
+    pub fn prepare(
+        &mut self,
+        diagram: &PowerDiagram,
+        life: &[f32],
+        bounds: Rect,
+        valley_gain: &impl Fn(Vec2) -> f32,
+    ) {
+        let peaks = diagram.peaks();
+        let powers = diagram.powers();
+        let n = peaks.len();
+        self.crests.clear();
+        self.gauge_start.clear();
+        self.gauge.clear();
+        for i in 0..n {
+            self.gauge_start.push(self.gauge.len() as u32);
+            let pi = peaks[i];
+            let disk = DISK * pi.weight;
+            let mut depth = f32::INFINITY;
+            if pi.is_finite() && pi.weight > 0.0 {
+                for (j, pj) in peaks.iter().enumerate() {
+                    if j == i || !pj.is_finite() {
+                        continue;
+                    }
+                    let a = pj.pos - pi.pos;
+                    let len = a.length();
+                    if len == 0.0 {
+                        if powers[j] >= powers[i] {
+                            depth = depth.min(0.0);
+                        }
+                        continue;
+                    }
+                    // Signed distance from the peak to the bisector, positive on its own side.
+                    let delta = (a.length_squared() - powers[j] + powers[i]) / (2.0 * len);
+                    depth = depth.min(delta);
+                    if delta > 0.0 && delta < GAUGE_REACH * disk && life[j] > 0.0 {
+                        self.gauge.push(a * (life[j] / (len * delta)));
+                    }
+                }
+            }
+            let visibility = if pi.weight > 0.0 && pi.is_finite() {
+                smoothstep(depth / (0.25 * pi.weight))
+            } else {
+                0.0
+            };
+            self.crests.push(Crest {
+                pos: pi.pos,
+                height: pi.height,
+                inv_weight: if pi.weight > 0.0 {
+                    1.0 / pi.weight
+                } else {
+                    0.0
+                },
+                inv_disk2: if disk > 0.0 { 1.0 / (disk * disk) } else { 0.0 },
+                presence: visibility * life[i],
+            });
+        }
+        self.gauge_start.push(self.gauge.len() as u32);
+
+        self.dips.clear();
+        for i in 0..n {
+            for (&j, v) in diagram.neighbours(i).iter().zip(diagram.valleys_of(i)) {
+                let j = j as usize;
+                if j < i {
+                    continue;
+                }
+                let raw_weight = 0.5 * (peaks[i].weight + peaks[j].weight);
+                // How clearly the valley lies on the boundary of cells i and j only: the least
+                // power-distance lead that any third cell would need to cover it. It falls to 0
+                // continuously as another cell closes in, whatever the topology does.
+                let own = (v.pos - peaks[i].pos).length_squared() - powers[i];
+                let mut margin = f32::INFINITY;
+                for (k, pk) in peaks.iter().enumerate() {
+                    if k != i && k != j && pk.is_finite() {
+                        margin = margin.min((v.pos - pk.pos).length_squared() - powers[k] - own);
+                    }
+                }
+                let scale = raw_weight * raw_weight;
+                let fade = if scale > 0.0 {
+                    smoothstep(margin / scale)
+                } else {
+                    0.0
+                };
+                let fade = fade * life[i] * life[j];
+                // The diagram's valley carries the free-edge gain already.
+                let gain = valley_gain(v.pos);
+                let height = -0.5 * (peaks[i].height + peaks[j].height) * gain;
+                let weight = raw_weight * gain;
+                if weight > 0.0 && fade > 0.0 {
+                    self.dips.push(Dip {
+                        pos: v.pos,
+                        height,
+                        weight,
+                        inv_weight: 1.0 / weight,
+                        fade,
+                    });
+                }
+            }
+        }
+        let bins = self.dip_bins.get_or_insert_with(|| Bins::new(bounds));
+        if bins.bounds() != bounds {
+            *bins = Bins::new(bounds);
+        }
+        let dips = &self.dips;
+        bins.fill(dips.len(), |k| {
+            let d = &dips[k];
+            Some((d.pos - Vec2::splat(d.weight), d.pos + Vec2::splat(d.weight)))
+        });
+        let bins = self.crest_bins.get_or_insert_with(|| Bins::new(bounds));
+        if bins.bounds() != bounds {
+            *bins = Bins::new(bounds);
+        }
+        let crests = &self.crests;
+        bins.fill(crests.len(), |k| {
+            let c = &crests[k];
+            if c.presence == 0.0 || c.inv_disk2 == 0.0 {
+                return None;
+            }
+            let r = Vec2::splat(1.0 / c.inv_disk2.sqrt());
+            Some((c.pos - r, c.pos + r))
+        });
+    }
+
+    /// The valleys of this frame.
+    pub fn valleys(&self) -> impl Iterator<Item = SmoothValley> + '_ {
+        self.dips.iter().map(|d| SmoothValley {
+            pos: d.pos,
+            height: d.height * d.fade,
+            weight: d.weight,
+        })
+    }
+
+    /// The valley field V at `p`, which lies in bin `bin`.
+    #[inline]
+    fn valley_field(&self, p: Vec2, bin: usize) -> f32 {
+        let bins = self.dip_bins.as_ref().expect("prepared");
+        let (mut sum, mut weighted) = (0.0f32, 0.0f32);
+        for &k in bins.items(bin) {
+            let d = &self.dips[k as usize];
+            let r2 = (p - d.pos).length_squared();
+            if r2 < d.weight * d.weight {
+                // A fading valley weighs less in the average, so it enters and leaves smoothly.
+                let phi = d.fade * half_cos_squared(r2.sqrt() * d.inv_weight);
+                sum += phi;
+                weighted += d.height * phi;
+            }
+        }
+        if sum == 0.0 {
+            0.0
+        } else {
+            weighted / soft_max_one(sum)
+        }
+    }
+
+    /// a_i(p) and C_i(p) for crest i at p (a_i = 0 outside its reach).
+    #[inline]
+    fn crest_at(&self, i: usize, p: Vec2) -> (f32, f32) {
+        let c = &self.crests[i];
+        let d = p - c.pos;
+        let d2 = d.length_squared();
+        let disk = d2 * c.inv_disk2;
+        if disk >= 1.0 {
+            return (0.0, 0.0);
+        }
+        let disk2 = disk * disk;
+        let mut acc = disk2 * disk2; // (|d| / disk)^8
+        for g in &self.gauge[self.gauge_start[i] as usize..self.gauge_start[i + 1] as usize] {
+            let x = g.dot(d);
+            if x > 0.0 {
+                let x2 = x * x;
+                let x4 = x2 * x2;
+                acc += x4 * x4;
+            }
+        }
+        if acc >= 1.0 {
+            return (0.0, 0.0);
+        }
+        const _: () = assert!(Q == 8, "the root below is three square roots");
+        let rho = acc.sqrt().sqrt().sqrt();
+        let r = d2.sqrt() * c.inv_weight;
+        let crest = if r < 1.0 {
+            c.height * half_cos_squared(r)
+        } else {
+            0.0
+        };
+        (c.presence * half_cos_squared(rho), crest)
+    }
+
+    /// m(p) for a point in lookup bin `bin` (the bins of [`Bins::new`] over the pattern's box).
+    #[inline]
+    pub fn value(&self, p: Vec2, bin: usize) -> f32 {
+        let v = self.valley_field(p, bin);
+        let bins = self.crest_bins.as_ref().expect("prepared");
+        let (mut total, mut pull) = (0.0f32, 0.0f32);
+        for &i in bins.items(bin) {
+            let (a, crest) = self.crest_at(i as usize, p);
+            if a > 0.0 {
+                total += a;
+                pull += a * (crest - v);
+            }
+        }
+        if total == 0.0 {
+            v
+        } else {
+            v + pull / soft_max_one(total)
+        }
+    }
+}

@@ -1,0 +1,164 @@
+//! The measures behind "no seams, no popping" (issue 6), computed on the default scene and the
+//! presets, printed, and asserted against their targets for the default (smooth) profile. The
+//! paper profile's figures are printed beside them. `cargo test --release --test metrics --
+//! --nocapture` shows the table.
+
+#![allow(clippy::field_reassign_with_default)]
+
+mod common;
+
+use billow_core::body::body_distance;
+use billow_core::presets::presets;
+use billow_core::{Animation, Params, ProfileKind, Template};
+use glam::Vec3;
+
+/// Largest |Δ_a − Δ_b| / |p_a − p_b| over the mesh edges and `frames` frames.
+fn seam_slope(params: &Params, vertices: usize, frames: u32) -> f32 {
+    let t = Template::default_cape(vertices);
+    let mut edges: Vec<(usize, usize, f32)> = Vec::new();
+    for tri in t.indices().chunks_exact(3) {
+        for k in 0..3 {
+            let (a, b) = (tri[k] as usize, tri[(k + 1) % 3] as usize);
+            if a < b {
+                edges.push((a, b, 1.0 / t.uvs()[a].distance(t.uvs()[b])));
+            }
+        }
+    }
+    let mut a = Animation::new(t, params.clone()).unwrap();
+    let mut worst = 0.0f32;
+    for _ in 0..frames {
+        let o = a.offsets();
+        for &(i, j, inv) in &edges {
+            worst = worst.max((o[i] - o[j]).abs() * inv);
+        }
+        a.step();
+    }
+    worst
+}
+
+/// max |Δ(t+1) − 2Δ(t) + Δ(t−1)| / max |Δ(t+1) − Δ(t)| over every vertex and `frames` frames.
+fn pop_ratio(params: &Params, vertices: usize, frames: u32) -> f32 {
+    let mut a = Animation::new(Template::default_cape(vertices), params.clone()).unwrap();
+    let mut prev2 = a.offsets().to_vec();
+    a.step();
+    let mut prev = a.offsets().to_vec();
+    let (mut first, mut second) = (0.0f32, 0.0f32);
+    for _ in 2..frames {
+        a.step();
+        let cur = a.offsets();
+        for v in 0..cur.len() {
+            first = first.max((cur[v] - prev[v]).abs());
+            second = second.max((cur[v] - 2.0 * prev[v] + prev2[v]).abs());
+        }
+        std::mem::swap(&mut prev2, &mut prev);
+        prev.copy_from_slice(cur);
+    }
+    second / first
+}
+
+fn travel_ratio(params: &Params) -> f32 {
+    params
+        .emitters
+        .iter()
+        .map(|e| std::f32::consts::TAU * e.step / e.spacing)
+        .fold(0.0, f32::max)
+}
+
+fn with_profile(params: &Params, profile: ProfileKind) -> Params {
+    Params {
+        profile,
+        ..params.clone()
+    }
+}
+
+#[test]
+fn seam_ratio_between_two_resolutions() {
+    // 240 frames at about 2,500 and 10,000 vertices: edges halve.
+    let default = Params::default();
+    let smooth = seam_slope(&default, 2500, 240);
+    let smooth_fine = seam_slope(&default, 10000, 240);
+    let paper = seam_slope(&with_profile(&default, ProfileKind::Paper), 2500, 240);
+    let paper_fine = seam_slope(&with_profile(&default, ProfileKind::Paper), 10000, 240);
+    println!(
+        "seam ratio fine/coarse: smooth {:.3} ({smooth:.3} → {smooth_fine:.3}), paper {:.3} ({paper:.3} → {paper_fine:.3})",
+        smooth_fine / smooth,
+        paper_fine / paper
+    );
+    // Target: a continuous field keeps the slope as edges halve (≤ 1.2); a jump doubles it.
+    assert!(
+        smooth_fine / smooth <= 1.2,
+        "smooth profile seam ratio {}",
+        smooth_fine / smooth
+    );
+}
+
+#[test]
+fn pop_ratio_on_the_default_scene_the_presets_and_an_inner_emitter() {
+    let mut scenes: Vec<(String, Params)> = presets()
+        .into_iter()
+        .map(|(n, p)| (n.to_string(), p))
+        .collect();
+    scenes.push(("inner emitter".into(), common::scene_with_inner_emitter()));
+    for (name, params) in scenes {
+        let target = 1.5 * travel_ratio(&params);
+        let smooth = pop_ratio(&params, 2500, 600);
+        let paper = pop_ratio(&with_profile(&params, ProfileKind::Paper), 2500, 600);
+        println!(
+            "pop ratio {name:>14}: smooth {smooth:.3}, paper {paper:.3}, target ≤ {target:.3}"
+        );
+        assert!(
+            smooth <= target,
+            "{name}: pop ratio {smooth} above {target}"
+        );
+    }
+}
+
+#[test]
+fn loops_repeat_to_the_bit() {
+    for (name, params) in presets() {
+        let params = Params {
+            loop_frames: 150,
+            ..params
+        };
+        let mut a = Animation::new(Template::default_cape(1500), params).unwrap();
+        let start = a.positions().to_vec();
+        a.seek(150);
+        let error = a
+            .positions()
+            .iter()
+            .zip(&start)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0f32, f32::max);
+        println!("loop error {name:>14}: {error}");
+        assert_eq!(
+            a.positions(),
+            &start[..],
+            "{name}: frame T differs from frame 0"
+        );
+        a.seek(151);
+        let next = a.positions().to_vec();
+        a.seek(1);
+        assert_eq!(a.positions(), &next[..]);
+    }
+}
+
+#[test]
+fn no_vertex_inside_the_body_on_any_frame_of_any_preset() {
+    for (name, params) in presets() {
+        let mut a = Animation::new(Template::default_cape(3000), params).unwrap();
+        let mut inside = 0;
+        let mut closest = f32::MAX;
+        for _ in 0..600 {
+            for p in a.positions().chunks_exact(3) {
+                let d = body_distance(Vec3::from_slice(p));
+                closest = closest.min(d);
+                if d < 0.0 {
+                    inside += 1;
+                }
+            }
+            a.step();
+        }
+        println!("inside the body {name:>14}: {inside} vertex-frames, closest {closest:.4} m");
+        assert_eq!(inside, 0, "{name}");
+    }
+}
