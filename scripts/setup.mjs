@@ -24,8 +24,10 @@ if (!capture('cargo', ['--version'])) {
   process.exit(1);
 }
 
-const targets = capture('rustup', ['target', 'list', '--installed']) ?? '';
-if (!targets.split('\n').includes('wasm32-unknown-unknown')) {
+const targets = capture('rustup', ['target', 'list', '--installed']);
+if (targets === undefined) {
+  console.warn('setup: rustup not found; assuming this Rust already has the wasm32-unknown-unknown target.');
+} else if (!targets.split('\n').includes('wasm32-unknown-unknown')) {
   run('rustup', ['target', 'add', 'wasm32-unknown-unknown']);
 }
 
@@ -33,7 +35,7 @@ if (!targets.split('\n').includes('wasm32-unknown-unknown')) {
 const components = [];
 if (!capture('cargo', ['fmt', '--version'])) components.push('rustfmt');
 if (!capture('cargo', ['clippy', '--version'])) components.push('clippy');
-if (components.length > 0) run('rustup', ['component', 'add', ...components]);
+if (components.length > 0 && targets !== undefined) run('rustup', ['component', 'add', ...components]);
 
 const pinned = pinnedWasmBindgenVersion(root);
 const installed = installedWasmBindgenVersion();

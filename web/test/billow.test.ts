@@ -68,8 +68,9 @@ describe('buffers', () => {
     const billow = new Billow(defaultParams());
     const n = billow.vertexCount;
     const t = billow.triangleCount;
-    expect(n).toBeGreaterThan(100);
-    expect(t).toBeGreaterThan(100);
+    // The default asks for ~6000 vertices; anything near the minimum resolution (100) is a wrong mesh.
+    expect(n).toBeGreaterThan(1000);
+    expect(t).toBeGreaterThan(1000);
     expect(billow.positions().length).toBe(3 * n);
     expect(billow.normals().length).toBe(3 * n);
     expect(billow.offsets().length).toBe(n);
@@ -115,6 +116,16 @@ describe('buffers', () => {
     billow.dispose();
   });
 
+  it('reuses the same view objects frame after frame (no allocation on the per-frame path)', () => {
+    const billow = new Billow(defaultParams());
+    const positions = billow.positions();
+    const normals = billow.normals();
+    billow.step();
+    expect(billow.positions()).toBe(positions);
+    expect(billow.normals()).toBe(normals);
+    billow.dispose();
+  });
+
   it('hands out views that follow a template rebuild (never a stale buffer)', () => {
     const billow = new Billow(defaultParams());
     const before = billow.vertexCount;
@@ -122,6 +133,12 @@ describe('buffers', () => {
     expect(billow.vertexCount).not.toBe(before);
     expect(billow.positions().length).toBe(3 * billow.vertexCount);
     expect(billow.normals().length).toBe(3 * billow.vertexCount);
+    // A larger template grows wasm memory, which detaches every older view.
+    billow.setParams({ ...billow.params, resolution: 40000 });
+    const view = billow.positions();
+    expect(view.length).toBe(3 * billow.vertexCount);
+    expect(view.byteLength).toBeGreaterThan(0);
+    expect(view.every(Number.isFinite)).toBe(true);
     billow.dispose();
   });
 });
