@@ -185,6 +185,11 @@ export class PatternEditor {
     this.hits.clear();
     this.drawFrame();
     this.drawScaleBar();
+    // Peaks move and come and go under a still pointer: hover what is under it now (drawn
+    // highlighted from the next frame on).
+    if (this.pointer && !this.pan && !this.drag) {
+      this.setHovered(this.hits.pick(this.pointer.x, this.pointer.y));
+    }
     this.updateTooltip();
   }
 
