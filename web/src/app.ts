@@ -205,6 +205,13 @@ export class App {
       }
     }
     this.capeView.setBody(this.billow.bodyCapsules());
+    // In a seamless loop of T frames, frame f shows what frame f mod T shows: bring the playhead
+    // into the loop without a visible change.
+    const loop = this.loopFrames();
+    if (loop > 0 && this.billow.frame >= loop) {
+      const frame = this.billow.frame % loop;
+      this.coreCall(() => this.billow.seek(frame));
+    }
     // Show the normalised values (e.g. a unit direction) unless another edit is already queued.
     if (!this.pending) this.panel.refresh(after);
     this.frameDirty = true;
