@@ -257,8 +257,7 @@ impl Animation {
         }
     }
 
-    /// For debugging: the evaluator.
-    #[doc(hidden)]
+    /// The evaluator, with the smooth profile's per-frame state (its valleys, for drawing).
     pub fn evaluator(&self) -> &Evaluator {
         &self.evaluator
     }

@@ -137,6 +137,12 @@ impl Evaluator {
         }
     }
 
+    /// For debugging: the lookup bin of point `v`.
+    #[doc(hidden)]
+    pub fn bin_of_vertex(&self, v: usize) -> usize {
+        self.vertex_bin[v] as usize
+    }
+
     /// For debugging: the owner cell and bin of point `v`.
     #[doc(hidden)]
     pub fn owner_of(&self, diagram: &PowerDiagram, p: Vec2, v: usize) -> (usize, usize) {

@@ -6,18 +6,21 @@
 //!
 //! g(p) = smoothstep(1 − δ(p)/D) (1 at the edge, 0 from D on).
 //!
-//! A peak at s moves outward by S·g·D/2 (along the direction from the inside to the nearest free
+//! A peak at s moves outward by S·g·D/4 (along the direction from the inside to the nearest free
 //! edge) and its height and weight are multiplied by 1 + S·g. A valley keeps its position (the
 //! partition puts it) and its height and weight are multiplied by 1 + S·g at the valley. Both δ
 //! and the outward direction are sampled once per template on a grid and interpolated
 //! bilinearly, so everything is continuous in the peak's position and nothing jumps when a peak
-//! crosses the distance D. Offsets are bounded by the largest height times (1 + S)².
+//! crosses the distance D. The direction field is blurred a little so that it turns smoothly
+//! around corners. Offsets are bounded by the largest height times (1 + S)².
 
 use crate::power_diagram::Rect;
 use crate::Peak;
 use glam::Vec2;
 
 const GRID: usize = 96;
+/// How far a peak at the edge moves outward, in units of strength × distance.
+const SHIFT: f32 = 0.25;
 
 /// The free-edge rule of one template and one (distance, strength).
 #[derive(Clone, Debug)]
@@ -108,6 +111,26 @@ impl FreeEdge {
                 outward.push(dir);
             }
         }
+        // Blur the directions: near a corner the nearest edge turns abruptly, and a peak pushed
+        // along a turning direction would sweep across the cloth.
+        if active {
+            let mut next = outward.clone();
+            for _ in 0..4 {
+                for gy in 0..GRID {
+                    for gx in 0..GRID {
+                        let mut sum = Vec2::ZERO;
+                        for (dx, dy) in [(0i32, 0i32), (1, 0), (-1, 0), (0, 1), (0, -1)] {
+                            let (x, y) = (gx as i32 + dx, gy as i32 + dy);
+                            if (0..GRID as i32).contains(&x) && (0..GRID as i32).contains(&y) {
+                                sum += outward[y as usize * GRID + x as usize];
+                            }
+                        }
+                        next[gy * GRID + gx] = sum.normalize_or_zero();
+                    }
+                }
+                std::mem::swap(&mut outward, &mut next);
+            }
+        }
         FreeEdge {
             origin: area.min,
             cell,
@@ -170,7 +193,7 @@ impl FreeEdge {
         let (_, out) = self.sample(peak.pos);
         let gain = 1.0 + self.strength * g;
         Peak {
-            pos: peak.pos + out.normalize_or_zero() * (0.5 * self.strength * g * self.distance),
+            pos: peak.pos + out.normalize_or_zero() * (SHIFT * self.strength * g * self.distance),
             height: peak.height * gain,
             weight: peak.weight * gain,
         }

@@ -301,6 +301,23 @@ impl SmoothField {
         (c.presence * half_cos_squared(rho), crest)
     }
 
+    /// For debugging: V, and each reaching crest's (index, a, C) at p.
+    #[doc(hidden)]
+    pub fn explain(&self, p: Vec2, bin: usize) -> (f32, Vec<(u32, f32, f32)>) {
+        let v = self.valley_field(p, bin);
+        let bins = self.crest_bins.as_ref().expect("prepared");
+        let crests = bins
+            .items(bin)
+            .iter()
+            .map(|&i| {
+                let (a, c) = self.crest_at(i as usize, p);
+                (i, a, c)
+            })
+            .filter(|x| x.1 > 0.0)
+            .collect();
+        (v, crests)
+    }
+
     /// m(p) for a point in lookup bin `bin` (the bins of [`Bins::new`] over the pattern's box).
     #[inline]
     pub fn value(&self, p: Vec2, bin: usize) -> f32 {

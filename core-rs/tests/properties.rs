@@ -64,7 +64,7 @@ proptest! {
     // A fixed seed: the same cases on every run (a failure is a named regression, not a fluke).
     #![proptest_config(ProptestConfig {
         cases: 48,
-        rng_seed: proptest::test_runner::RngSeed::Fixed(0xB111_0F),
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x00B1_110F),
         ..ProptestConfig::default()
     })]
 

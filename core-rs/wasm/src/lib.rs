@@ -7,14 +7,13 @@
 
 #![forbid(unsafe_code)]
 
-use billow_core::{body, Animation, Params, Template};
+use billow_core::{body, presets, Animation, Params, ProfileKind, Template};
 use wasm_bindgen::prelude::*;
 
 /// One cape animation: template, parameters and per-frame buffers.
 #[wasm_bindgen]
 pub struct BillowHandle {
     animation: Animation,
-    scratch: Vec<f32>,
 }
 
 fn parse(json: &str) -> Result<Params, JsError> {
@@ -30,10 +29,7 @@ impl BillowHandle {
         let template = Template::default_cape(params.resolution as usize);
         let animation =
             Animation::new(template, params).map_err(|e| JsError::new(&e.to_string()))?;
-        Ok(BillowHandle {
-            animation,
-            scratch: Vec::new(),
-        })
+        Ok(BillowHandle { animation })
     }
 
     /// Applies new parameters; on error the previous state stays. A new `resolution` rebuilds the
@@ -194,13 +190,23 @@ impl BillowHandle {
         out
     }
 
-    /// Valleys, stride 4: u, v, height, weight.
+    /// Valleys of the current profile, stride 4: u, v, height, weight.
     pub fn valleys(&self) -> Vec<f32> {
-        self.animation
-            .diagram()
-            .valleys()
-            .flat_map(|v| [v.pos.x, v.pos.y, v.height, v.weight])
-            .collect()
+        match self.animation.params().profile {
+            ProfileKind::Paper => self
+                .animation
+                .diagram()
+                .valleys()
+                .flat_map(|v| [v.pos.x, v.pos.y, v.height, v.weight])
+                .collect(),
+            ProfileKind::Smooth => self
+                .animation
+                .evaluator()
+                .smooth
+                .valleys()
+                .flat_map(|v| [v.pos.x, v.pos.y, v.height, v.weight])
+                .collect(),
+        }
     }
 
     /// 16 hex digits: FNV-1a 64 of the positions of frames 0..frames; the current frame stays.
@@ -223,6 +229,18 @@ impl BillowHandle {
 #[wasm_bindgen(js_name = defaultParamsJson)]
 pub fn default_params_json() -> String {
     Params::default().to_json()
+}
+
+/// The named presets: `[{"name": "...", "params": {...}}, ...]`.
+#[wasm_bindgen(js_name = presetsJson)]
+pub fn presets_json() -> String {
+    let list: Vec<serde_json::Value> = presets::presets()
+        .into_iter()
+        .map(|(name, params)| {
+            serde_json::json!({ "name": name, "params": serde_json::from_str::<serde_json::Value>(&params.to_json()).expect("params serialise") })
+        })
+        .collect();
+    serde_json::Value::Array(list).to_string()
 }
 
 /// `{"fields": {path: {min, max, step, label, unit}}}` for every numeric field.
