@@ -166,18 +166,13 @@ impl BillowHandle {
     }
 
     /// The current peaks after the free-edge rule, stride 5: u, v, height, weight, emitter.
-    pub fn peaks(&mut self) -> Vec<f32> {
-        self.scratch.clear();
-        for (p, live) in self
-            .animation
-            .peaks()
+    pub fn peaks(&self) -> Vec<f32> {
+        let a = &self.animation;
+        a.peaks()
             .iter()
-            .zip(self.animation.live_peaks())
-        {
-            self.scratch
-                .extend([p.pos.x, p.pos.y, p.height, p.weight, live.emitter as f32]);
-        }
-        self.scratch.clone()
+            .zip(a.live_peaks())
+            .flat_map(|(p, live)| [p.pos.x, p.pos.y, p.height, p.weight, live.emitter as f32])
+            .collect()
     }
 
     /// Power-diagram edges inside the pattern's box, stride 4: u0, v0, u1, v1.
