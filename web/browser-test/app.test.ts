@@ -229,6 +229,23 @@ describe('the app', () => {
     await expect.poll(() => tooltip.isVisible()).toBe(false);
   });
 
+  it('applies a preset wind from the panel', async () => {
+    await pause(page);
+    const spacing = page.locator('[data-field="emitters.0.spacing"] input');
+    const before = await spacing.inputValue();
+    const cape0 = await shot(page, '#cape-pane');
+    const options = await page.locator('.panel-preset-select option').allTextContents();
+    const gale = options.find((o) => /gale/i.test(o)) ?? options[options.length - 1];
+    await page.locator('.panel-preset-select').selectOption({ label: gale });
+    await settle(page);
+    await settle(page);
+    await page.screenshot({ path: `${RESULTS}preset.png` });
+    expect(meanAbsDiff(cape0, await shot(page, '#cape-pane'))).toBeGreaterThan(MIN_CHANGE);
+    expect(await spacing.inputValue()).not.toBe(before);
+    await page.locator('.panel-action', { hasText: 'Reset' }).click();
+    await settle(page);
+  });
+
   it('reports a value the core rejects and keeps the previous state', async () => {
     await pause(page);
     const seed = page.locator('[data-field="seed"] input');

@@ -1,7 +1,7 @@
 // The app: one Billow (the core) and the views of it. The app owns the playback state and is the
 // only place that calls into the core per frame; views receive the core and copy what they need
 // right away (wasm views are never kept across calls).
-import { Billow, BillowError, defaultParams, paramLimits, validateParams } from './core/billow';
+import { Billow, BillowError, defaultParams, paramLimits, presets, validateParams } from './core/billow';
 import type { Params } from './core/billow';
 import { PatternEditor } from './editor/pattern-editor';
 import { Notices } from './ui/notices';
@@ -77,7 +77,12 @@ export class App {
     this.editor.setFrame(this.billow, this.params.emitters, this.params.frameRate);
     this.editor.setTemplate(this.billow);
 
+    const winds = presets();
     this.panel = new ParamsPanel(el.panel, this.params, paramLimits(), {
+      presets: {
+        names: winds.map((p) => p.name),
+        choose: (index) => this.requestParams(structuredClone(winds[index].params)),
+      },
       onChange: (next) => this.requestParams(next),
       actions: [
         { label: 'Export…', run: () => void this.openExport(), primary: true },

@@ -3,7 +3,7 @@
 import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { beforeAll, describe, expect, it } from 'vitest';
-import { Billow, BillowError, defaultParams, paramLimits, validateParams } from '../src/core/billow';
+import { Billow, BillowError, defaultParams, paramLimits, presets, validateParams } from '../src/core/billow';
 import type { Params } from '../src/core/billow';
 import { loadTestCore } from './load-core';
 
@@ -150,6 +150,20 @@ describe('parameters', () => {
     const billow = new Billow(p);
     expect(billow.params).toEqual(p);
     billow.dispose();
+  });
+
+  it('offers named presets that are all valid and all different', () => {
+    const list = presets();
+    expect(list.length).toBeGreaterThanOrEqual(4); // issue 4 asks for at least four distinct winds
+    const hashes = new Set<string>();
+    for (const preset of list) {
+      expect(preset.name.length).toBeGreaterThan(0);
+      expect(validateParams(preset.params), preset.name).toBeUndefined();
+      const billow = new Billow(preset.params);
+      hashes.add(billow.frameHash(10));
+      billow.dispose();
+    }
+    expect(hashes.size).toBe(list.length);
   });
 
   it('describes a limit for every numeric top-level field', () => {

@@ -74,6 +74,13 @@ describe('describeFields', () => {
     expect(validateParams(next)).toBeUndefined();
   });
 
+  it('shows an angle without float noise', () => {
+    const angle = field('emitters.0.direction');
+    const tilted = structuredClone(params);
+    tilted.emitters[0].direction = [0.2, -1]; // atan2 = -78.690067…°
+    expect(readField(tilted, angle)).toBe(-78.69);
+  });
+
   it('reads back what it writes for every field', () => {
     for (const f of fields) {
       if (f.kind === 'enum' || f.kind === 'text' || f.kind === 'boolean') continue;

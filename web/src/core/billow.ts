@@ -14,6 +14,7 @@ import init, {
   defaultParamsJson,
   initSync,
   paramLimitsJson,
+  presetsJson,
   validateParamsJson,
 } from '../../pkg/billow_wasm.js';
 // Type only (erased): the Node branch of loadCore() reads the .wasm from disk.
@@ -161,6 +162,18 @@ export function defaultParams(): Params {
 export function paramLimits(): ParamLimits {
   requireCore();
   return JSON.parse(guarded(() => paramLimitsJson())) as ParamLimits;
+}
+
+/** A named wind from the core (e.g. "Gentle breeze"): complete Params, so it is a recipe like any other. */
+export interface Preset {
+  name: string;
+  params: Params;
+}
+
+/** The core's named presets, in its order (the first is the default scene). */
+export function presets(): Preset[] {
+  requireCore();
+  return JSON.parse(guarded(() => presetsJson())) as Preset[];
 }
 
 /** The core's message for invalid parameters (naming the field), or undefined when they are valid. */

@@ -206,7 +206,8 @@ export function readField(params: Params, field: FieldSpec): number | boolean | 
       return (value as number[])[1];
     case 'angle': {
       const [x, y] = value as number[];
-      return roundTo((Math.atan2(y, x) * 180) / Math.PI, 1e-6);
+      // Hundredths of a degree: finer than any slider step, without float noise on display.
+      return roundTo((Math.atan2(y, x) * 180) / Math.PI, 0.01);
     }
     default:
       return value as number | boolean | string;
@@ -261,5 +262,8 @@ function getAt(root: unknown, path: ParamPath): unknown {
 
 /** Rounds away float noise such as cos(90°) = 6e-17, which would read as a tilted direction. */
 function roundTo(x: number, quantum: number): number {
-  return Math.round(x / quantum) * quantum;
+  // Divide by the integer 1/quantum: the result is the double nearest the decimal (-78.69, not
+  // -78.69000000000001).
+  const perUnit = Math.round(1 / quantum);
+  return Math.round(x * perUnit) / perUnit;
 }

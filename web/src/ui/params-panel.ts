@@ -13,6 +13,8 @@ export interface ParamsPanelOptions {
   onChange: (next: Params) => void;
   /** Extra buttons at the bottom of the panel (e.g. Export…). */
   actions?: { label: string; run: () => void; primary?: boolean }[];
+  /** Named starting points; choosing one calls `choose` with its index. */
+  presets?: { names: string[]; choose: (index: number) => void };
   /** How the fields are derived (slider range for points, which options the core accepts). */
   describe?: DescribeOptions;
 }
@@ -52,6 +54,35 @@ export class ParamsPanel {
     this.errorBox.hidden = true;
     const children = this.gui.domElement.querySelector(':scope > .lil-children');
     children?.before(this.errorBox);
+    const header = document.createElement('div');
+    header.className = 'panel-header';
+
+    if (options.presets?.names.length) {
+      const { names, choose } = options.presets;
+      const row = document.createElement('label');
+      row.className = 'panel-presets';
+      const select = document.createElement('select');
+      select.className = 'panel-preset-select';
+      select.setAttribute('aria-label', 'Preset');
+      const placeholder = document.createElement('option');
+      placeholder.textContent = 'Choose a wind…';
+      placeholder.value = '';
+      select.append(placeholder);
+      names.forEach((name, index) => {
+        const option = document.createElement('option');
+        option.value = String(index);
+        option.textContent = name;
+        select.append(option);
+      });
+      select.addEventListener('change', () => {
+        if (select.value === '') return;
+        choose(Number(select.value));
+        select.value = '';
+        select.blur();
+      });
+      row.append('Preset', select);
+      header.append(row);
+    }
 
     if (options.actions?.length) {
       const bar = document.createElement('div');
@@ -67,8 +98,9 @@ export class ParamsPanel {
         });
         bar.append(button);
       }
-      this.errorBox.before(bar);
+      header.prepend(bar);
     }
+    this.errorBox.before(header);
 
     this.build(params);
   }
