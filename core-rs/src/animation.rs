@@ -53,6 +53,7 @@ pub struct Animation {
     evaluator: Evaluator,
     live: Vec<LivePeak>,
     frame: u32,
+    grid_spacing: f32,
     peaks: Vec<Peak>,
     powers: Vec<f32>,
     life: Vec<f32>,
@@ -104,6 +105,7 @@ impl Animation {
             evaluator,
             live: Vec::with_capacity(MAX_PEAKS),
             frame: 0,
+            grid_spacing: 0.0,
             peaks: Vec::with_capacity(MAX_PEAKS),
             powers: Vec::with_capacity(MAX_PEAKS),
             life: Vec::with_capacity(MAX_PEAKS),
@@ -148,6 +150,11 @@ impl Animation {
         self.gusts = (0..self.params.emitters.len())
             .map(|i| Gusts::new(&self.params, i))
             .collect();
+        self.grid_spacing = smooth::grid_spacing(
+            &self.params.emitters,
+            self.template.bounds(),
+            self.template.vertex_count(),
+        );
     }
 
     /// Changes the parameters and re-evaluates the current frame number under them. On error
@@ -164,6 +171,11 @@ impl Animation {
             self.gusts = (0..self.params.emitters.len())
                 .map(|i| Gusts::new(&self.params, i))
                 .collect();
+            self.grid_spacing = smooth::grid_spacing(
+                &self.params.emitters,
+                self.template.bounds(),
+                self.template.vertex_count(),
+            );
         }
         self.evaluate();
         Ok(())
@@ -222,6 +234,7 @@ impl Animation {
             self.template.uvs(),
             self.params.profile,
             &self.life,
+            self.grid_spacing,
             &gain,
             &mut self.field,
         );

@@ -121,6 +121,8 @@ impl Bins {
 pub struct Evaluator {
     cells: Bins,
     vertex_bin: Vec<u32>,
+    stencils: Vec<crate::smooth::Stencil>,
+    stencil_spacing: f32,
     /// The smooth profile's per-frame state.
     pub smooth: SmoothField,
 }
@@ -133,6 +135,8 @@ impl Evaluator {
         Evaluator {
             cells,
             vertex_bin,
+            stencils: Vec::new(),
+            stencil_spacing: 0.0,
             smooth: SmoothField::default(),
         }
     }
@@ -163,17 +167,34 @@ impl Evaluator {
     /// Writes m(p_v) for every point into `out`.
     ///
     /// `valley_gain` must be the function the diagram's valleys were built with; `life` holds each
-    /// peak's life (used by the smooth profile).
+    /// peak's life and `grid_spacing` the sampling grid's spacing (both for the smooth profile,
+    /// see [`crate::smooth::grid_spacing`]).
+    #[allow(clippy::too_many_arguments)]
     pub fn evaluate(
         &mut self,
         diagram: &PowerDiagram,
         uvs: &[Vec2],
         profile_kind: ProfileKind,
         life: &[f32],
+        grid_spacing: f32,
         valley_gain: &impl Fn(Vec2) -> f32,
         out: &mut [f32],
     ) {
         let bounds = self.cells.bounds();
+        if profile_kind == ProfileKind::Smooth {
+            // The smooth profile needs no owner: it samples its grid, read through per-point
+            // stencils made once per grid spacing.
+            if self.stencil_spacing != grid_spacing || self.stencils.len() != uvs.len() {
+                self.smooth.set_spacing(grid_spacing);
+                self.stencils = self.smooth.stencils(uvs, bounds);
+                self.stencil_spacing = grid_spacing;
+            }
+            self.smooth.prepare(diagram, life, bounds, valley_gain);
+            for (s, m) in self.stencils.iter().zip(out.iter_mut()) {
+                *m = self.smooth.value_by(s);
+            }
+            return;
+        }
         self.cells.fill(diagram.cell_count(), |i| {
             let poly = diagram.cell(i);
             let first = poly.first()?;
@@ -190,19 +211,9 @@ impl Evaluator {
             };
             Some((clamp(lo), clamp(hi)))
         });
-        if profile_kind == ProfileKind::Smooth {
-            self.smooth.prepare(diagram, life, bounds, valley_gain);
-        }
         let peaks = diagram.peaks();
         let powers = diagram.powers();
         let clip_box = diagram.clip_box();
-        if profile_kind == ProfileKind::Smooth {
-            // The smooth profile needs no owner: it sums the crests that reach the point.
-            for (v, (&p, m)) in uvs.iter().zip(out.iter_mut()).enumerate() {
-                *m = self.smooth.value(p, self.vertex_bin[v] as usize);
-            }
-            return;
-        }
         for (v, (&p, m)) in uvs.iter().zip(out.iter_mut()).enumerate() {
             let bin = self.vertex_bin[v] as usize;
             let mut owner = u32::MAX;

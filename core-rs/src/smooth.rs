@@ -12,7 +12,7 @@
 //!   vanishes when the diagram's topology changes.
 //! - **C_i**, the crest: h_i cos²(π|d_i| / 2w_i) within the weight.
 //! - **ρ_i**, how far towards the cell's edge p is: the 8-norm of the edge gauges
-//!   life_j (n_j·d_i)/δ_j (1 on the bisector with peak j, at distance δ_j) and of |d_i|/(1.5 w_i).
+//!   life_j (n_j·d_i)/δ_j (1 on the bisector with peak j, at distance δ_j) and of |d_i|/(1.25 w_i).
 //!   It is at least 1 across every bisector of a living neighbour and beyond the crest's disk, and
 //!   smooth elsewhere; a newborn's bisector enters it with the newborn's life, so births do not
 //!   cut crests abruptly, and the disk makes crests indifferent to faraway edges.
@@ -33,14 +33,11 @@ use crate::power_diagram::{PowerDiagram, Rect};
 use crate::profile::half_cos_squared;
 use glam::Vec2;
 
-/// The exponent of the gauge's norm: larger keeps closer to the cell's polygon, smaller rounds
-/// its corners more. 8 is taken as three square roots.
-const Q: u32 = 8;
 /// Crest disk radius, in weights.
-const DISK: f32 = 1.5;
+const DISK: f32 = 1.25;
 /// Edges whose line is farther than this many disk radii from the peak are left out of its
-/// gauge: their term is below (1/3)⁸ ≈ 1.5·10⁻⁴ in the disk.
-const GAUGE_REACH: f32 = 3.0;
+/// gauge: their term is below (1/2)⁸ ≈ 0.004 in the disk.
+const GAUGE_REACH: f32 = 2.0;
 
 /// The power weight of a peak in the smooth profile's partition: w² at full life, below it at
 /// birth and death, so that cells grow in and recede: ω = w² − th²·(1 − life)². At life 0 the
@@ -91,6 +88,68 @@ pub struct SmoothField {
     dips: Vec<Dip>,
     dip_bins: Option<Bins>,
     crest_bins: Option<Bins>,
+    grid: Grid,
+    spacing: f32,
+}
+
+/// The field sampled on a regular material-space grid, read back with Catmull-Rom bicubic
+/// interpolation (C¹, exact at the nodes). The spacing is fixed by the parameters (see
+/// [`grid_spacing`]), never by a frame, so that the grid does not shift under a moving field;
+/// the cost of a frame then grows with the pattern's detail, not with the mesh's vertex count.
+#[derive(Clone, Debug, Default)]
+struct Grid {
+    nx: usize,
+    values: Vec<f32>,
+}
+
+/// The grid over `bounds` at spacing h: its first node and its size, with margin nodes.
+fn grid_layout(bounds: Rect, h: f32) -> (Vec2, usize, usize) {
+    let size = bounds.max - bounds.min;
+    let nx = (size.x / h).ceil() as usize + 4;
+    let ny = (size.y / h).ceil() as usize + 4;
+    (bounds.min - Vec2::splat(1.5 * h), nx, ny)
+}
+
+/// Catmull-Rom weights for the four nodes around a point at fraction t of its cell.
+#[inline]
+fn catmull_rom(t: f32) -> [f32; 4] {
+    let t2 = t * t;
+    let t3 = t2 * t;
+    [
+        0.5 * (-t3 + 2.0 * t2 - t),
+        0.5 * (3.0 * t3 - 5.0 * t2 + 2.0),
+        0.5 * (-3.0 * t3 + 4.0 * t2 + t),
+        0.5 * (t3 - t2),
+    ]
+}
+
+/// Nodes per side at most (the finest spacing is the pattern's longer side / this).
+const GRID_MAX: f32 = 128.0;
+
+/// The sampling grid's spacing for these emitters on a pattern with this bounding box and
+/// vertex count: a third of the smallest crest radius the emitters draw (a raised cosine is then
+/// reproduced to about 10⁻³ of its height), but no finer than long side/128 nor than the mesh
+/// itself (half as many nodes as vertices), and no coarser than long side/8.
+pub fn grid_spacing(emitters: &[crate::EmitterParams], bounds: Rect, vertices: usize) -> f32 {
+    let size = bounds.max - bounds.min;
+    let long = size.max_element().max(1e-6);
+    let smallest = emitters
+        .iter()
+        .map(|e| e.weight[0].max(0.25 * e.weight[1]))
+        .fold(f32::INFINITY, f32::min);
+    let mesh = (2.0 * size.x * size.y / vertices.max(1) as f32).sqrt();
+    (smallest / 3.0)
+        .max(long / GRID_MAX)
+        .max(mesh)
+        .min(long / 8.0)
+}
+
+/// Where a point reads the grid: the first of its 4×4 nodes and the weights along each axis.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Stencil {
+    base: u32,
+    wx: [f32; 4],
+    wy: [f32; 4],
 }
 
 fn smoothstep(x: f32) -> f32 {
@@ -234,6 +293,69 @@ impl SmoothField {
             let r = Vec2::splat(1.0 / c.inv_disk2.sqrt());
             Some((c.pos - r, c.pos + r))
         });
+        self.sample(bounds);
+    }
+
+    /// Samples the field on the grid (with a node of margin for the bicubic stencil).
+    fn sample(&mut self, bounds: Rect) {
+        let h = if self.spacing > 0.0 {
+            self.spacing
+        } else {
+            (bounds.max - bounds.min).max_element() / 32.0
+        };
+        let (origin, nx, ny) = grid_layout(bounds, h);
+        let mut values = std::mem::take(&mut self.grid.values);
+        values.clear();
+        let bins = self.dip_bins.as_ref().expect("filled before sampling");
+        for gy in 0..ny {
+            for gx in 0..nx {
+                let p = origin + Vec2::new(gx as f32, gy as f32) * h;
+                values.push(self.value_at(p, bins.bin_of(p)));
+            }
+        }
+        self.grid = Grid { nx, values };
+    }
+
+    /// Sets the grid's spacing (see [`grid_spacing`]).
+    pub fn set_spacing(&mut self, h: f32) {
+        self.spacing = h;
+    }
+
+    /// The stencils of `points` on the grid this field samples over `bounds`.
+    pub fn stencils(&self, points: &[Vec2], bounds: Rect) -> Vec<Stencil> {
+        let h = if self.spacing > 0.0 {
+            self.spacing
+        } else {
+            (bounds.max - bounds.min).max_element() / 32.0
+        };
+        let (origin, nx, ny) = grid_layout(bounds, h);
+        points
+            .iter()
+            .map(|&p| {
+                let q = (p - origin) / h;
+                let x = (q.x.floor() as isize).clamp(1, nx as isize - 3) as usize;
+                let y = (q.y.floor() as isize).clamp(1, ny as isize - 3) as usize;
+                Stencil {
+                    base: ((y - 1) * nx + x - 1) as u32,
+                    wx: catmull_rom((q.x - x as f32).clamp(0.0, 1.0)),
+                    wy: catmull_rom((q.y - y as f32).clamp(0.0, 1.0)),
+                }
+            })
+            .collect()
+    }
+
+    /// m at a point through its stencil (made by [`SmoothField::stencils`] for this spacing).
+    #[inline]
+    pub fn value_by(&self, s: &Stencil) -> f32 {
+        let nx = self.grid.nx;
+        let v = &self.grid.values;
+        let mut m = 0.0;
+        for (j, wy) in s.wy.iter().enumerate() {
+            let k = s.base as usize + j * nx;
+            let row = &v[k..k + 4];
+            m += wy * (s.wx[0] * row[0] + s.wx[1] * row[1] + s.wx[2] * row[2] + s.wx[3] * row[3]);
+        }
+        m
     }
 
     /// The valleys of this frame.
@@ -285,12 +407,14 @@ impl SmoothField {
                 let x2 = x * x;
                 let x4 = x2 * x2;
                 acc += x4 * x4;
+                if acc >= 1.0 {
+                    return (0.0, 0.0);
+                }
             }
         }
-        if acc >= 1.0 {
-            return (0.0, 0.0);
-        }
-        const _: () = assert!(Q == 8, "the root below is three square roots");
+
+        // The gauge is an 8-norm: larger keeps closer to the cell's polygon, smaller rounds its
+        // corners more; 8 is three square roots.
         let rho = acc.sqrt().sqrt().sqrt();
         let r = d2.sqrt() * c.inv_weight;
         let crest = if r < 1.0 {
@@ -318,9 +442,10 @@ impl SmoothField {
         (v, crests)
     }
 
-    /// m(p) for a point in lookup bin `bin` (the bins of [`Bins::new`] over the pattern's box).
+    /// m(p) evaluated directly, for a point in lookup bin `bin` (the bins of [`Bins::new`] over
+    /// the pattern's box).
     #[inline]
-    pub fn value(&self, p: Vec2, bin: usize) -> f32 {
+    pub fn value_at(&self, p: Vec2, bin: usize) -> f32 {
         let v = self.valley_field(p, bin);
         let bins = self.crest_bins.as_ref().expect("prepared");
         let (mut total, mut pull) = (0.0f32, 0.0f32);
