@@ -241,6 +241,7 @@ impl Animation {
         let rest = self.template.positions();
         let normals = self.template.normals();
         let collide = self.params.collision && self.template.hangs_on_avatar();
+        let (positions, _) = self.positions.as_chunks_mut::<3>();
         for v in 0..rest.len() {
             let offset = self.deformability[v] * self.field[v];
             let mut y = rest[v] + normals[v] * offset;
@@ -248,7 +249,7 @@ impl Animation {
                 y = body::push_out(y);
             }
             self.offsets[v] = offset;
-            self.positions[3 * v..3 * v + 3].copy_from_slice(&y.to_array());
+            positions[v] = y.to_array();
         }
         self.recompute_normals();
     }
@@ -256,17 +257,19 @@ impl Animation {
     fn recompute_normals(&mut self) {
         let acc = &mut self.normal_acc;
         acc.iter_mut().for_each(|n| *n = Vec3::ZERO);
-        let pos = |i: u32| Vec3::from_slice(&self.positions[3 * i as usize..3 * i as usize + 3]);
-        for tri in self.template.indices().chunks_exact(3) {
-            let (a, b, c) = (pos(tri[0]), pos(tri[1]), pos(tri[2]));
-            let n = (b - a).cross(c - a);
-            acc[tri[0] as usize] += n;
-            acc[tri[1] as usize] += n;
-            acc[tri[2] as usize] += n;
+        let (pos, _) = self.positions.as_chunks::<3>();
+        let (tris, _) = self.template.indices().as_chunks::<3>();
+        for &[a, b, c] in tris {
+            let (a, b, c) = (a as usize, b as usize, c as usize);
+            let (pa, pb, pc) = (Vec3::from(pos[a]), Vec3::from(pos[b]), Vec3::from(pos[c]));
+            let n = (pb - pa).cross(pc - pa);
+            acc[a] += n;
+            acc[b] += n;
+            acc[c] += n;
         }
-        for (v, n) in acc.iter().enumerate() {
-            let unit = n.try_normalize().unwrap_or(self.template.normals()[v]);
-            self.normals[3 * v..3 * v + 3].copy_from_slice(&unit.to_array());
+        let (out, _) = self.normals.as_chunks_mut::<3>();
+        for ((o, n), rest) in out.iter_mut().zip(acc.iter()).zip(self.template.normals()) {
+            *o = n.try_normalize().unwrap_or(*rest).to_array();
         }
     }
 

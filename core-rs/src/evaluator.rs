@@ -17,7 +17,7 @@ use crate::smooth::SmoothField;
 use crate::{Peak, ProfileKind};
 use glam::Vec2;
 
-/// Bins per side of the lookup grids.
+/// Bins per side of the cell lookup grid.
 const GRID: usize = 48;
 
 /// A uniform grid over a rectangle whose bins list the items whose boxes reach them. Filling it
@@ -25,6 +25,7 @@ const GRID: usize = 48;
 #[derive(Clone, Debug)]
 pub struct Bins {
     bounds: Rect,
+    side: usize,
     inv_bin: Vec2,
     start: Vec<u32>,
     items: Vec<u32>,
@@ -32,16 +33,28 @@ pub struct Bins {
 }
 
 impl Bins {
-    /// An empty grid over `bounds`.
+    /// An empty grid of 48 × 48 bins over `bounds`.
     pub fn new(bounds: Rect) -> Self {
+        Self::with_side(bounds, GRID)
+    }
+
+    /// An empty grid of `side` × `side` bins over `bounds`.
+    pub fn with_side(bounds: Rect, side: usize) -> Self {
+        let side = side.max(1);
         let size = (bounds.max - bounds.min).max(Vec2::splat(1e-6));
         Bins {
             bounds,
-            inv_bin: Vec2::splat(GRID as f32) / size,
-            start: vec![0; GRID * GRID + 1],
+            side,
+            inv_bin: Vec2::splat(side as f32) / size,
+            start: vec![0; side * side + 1],
             items: Vec::new(),
-            fill: vec![0; GRID * GRID],
+            fill: vec![0; side * side],
         }
+    }
+
+    /// Bins per side.
+    pub fn side(&self) -> usize {
+        self.side
     }
 
     /// The rectangle the grid covers.
@@ -51,14 +64,14 @@ impl Bins {
 
     fn cell_of(&self, p: Vec2) -> (usize, usize) {
         let q = ((p - self.bounds.min) * self.inv_bin)
-            .clamp(Vec2::ZERO, Vec2::splat(GRID as f32 - 1.0));
+            .clamp(Vec2::ZERO, Vec2::splat(self.side as f32 - 1.0));
         (q.x as usize, q.y as usize)
     }
 
     /// The bin holding `p` (points outside go to the nearest bin).
     pub fn bin_of(&self, p: Vec2) -> usize {
         let (x, y) = self.cell_of(p);
-        y * GRID + x
+        y * self.side + x
     }
 
     fn range(&self, lo: Vec2, hi: Vec2) -> Option<(usize, usize, usize, usize)> {
@@ -84,24 +97,25 @@ impl Bins {
             if let Some((x0, y0, x1, y1)) = bbox(k).and_then(|(lo, hi)| self.range(lo, hi)) {
                 for by in y0..=y1 {
                     for bx in x0..=x1 {
-                        self.fill[by * GRID + bx] += 1;
+                        self.fill[by * self.side + bx] += 1;
                     }
                 }
             }
         }
         let mut total = 0u32;
-        for b in 0..GRID * GRID {
+        let bins = self.side * self.side;
+        for b in 0..bins {
             self.start[b] = total;
             total += self.fill[b];
             self.fill[b] = self.start[b];
         }
-        self.start[GRID * GRID] = total;
+        self.start[bins] = total;
         self.items.resize(total as usize, 0);
         for k in 0..count {
             if let Some((x0, y0, x1, y1)) = bbox(k).and_then(|(lo, hi)| self.range(lo, hi)) {
                 for by in y0..=y1 {
                     for bx in x0..=x1 {
-                        let slot = &mut self.fill[by * GRID + bx];
+                        let slot = &mut self.fill[by * self.side + bx];
                         self.items[*slot as usize] = k as u32;
                         *slot += 1;
                     }

@@ -252,7 +252,7 @@ impl fmt::Display for ParamsError {
                 "emitters: about {estimate} peaks would be alive at once (at most {MAX_PEAKS}); \
                  raise the spacing or remove an emitter"
             ),
-            ParamsError::Json { message } => write!(f, "parameters: {message}"),
+            ParamsError::Json { message } => write!(f, "{message}"),
         }
     }
 }
@@ -426,12 +426,18 @@ impl Params {
         let de = &mut serde_json::Deserializer::from_str(json);
         let params: Params = serde_path_to_error::deserialize(de).map_err(|e| {
             let path = e.path().to_string();
-            let inner = e.into_inner();
+            // serde_json's position ("at line 1 column 19") means nothing to someone editing a
+            // field: keep the path and the reason only.
+            let inner = e.into_inner().to_string();
+            let reason = match inner.rfind(" at line ") {
+                Some(cut) => inner[..cut].to_string(),
+                None => inner,
+            };
             ParamsError::Json {
                 message: if path == "." {
-                    inner.to_string()
+                    format!("parameters: {reason}")
                 } else {
-                    format!("{path}: {inner}")
+                    format!("{path}: {reason}")
                 },
             }
         })?;

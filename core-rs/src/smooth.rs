@@ -144,12 +144,14 @@ pub fn grid_spacing(emitters: &[crate::EmitterParams], bounds: Rect, vertices: u
         .min(long / 8.0)
 }
 
-/// Where a point reads the grid: the first of its 4×4 nodes and the weights along each axis.
+/// Where a point reads the grid: the first of its 4×4 nodes and where it lies in its cell (12
+/// bytes, so that a frame streams little memory; the weights are cheaper to recompute than to
+/// load).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Stencil {
     base: u32,
-    wx: [f32; 4],
-    wy: [f32; 4],
+    tx: f32,
+    ty: f32,
 }
 
 fn smoothstep(x: f32) -> f32 {
@@ -211,6 +213,10 @@ impl SmoothField {
                         self.gauge.push(a * (life[j] / (len * delta)));
                     }
                 }
+                // Nearest bisectors first (largest gauge vectors): points beyond one stop there.
+                let start = *self.gauge_start.last().expect("pushed above") as usize;
+                self.gauge[start..]
+                    .sort_unstable_by(|g, h| h.length_squared().total_cmp(&g.length_squared()));
             }
             let visibility = if pi.weight > 0.0 && pi.is_finite() {
                 smoothstep(depth / (0.25 * pi.weight))
@@ -271,18 +277,29 @@ impl SmoothField {
                 }
             }
         }
-        let bins = self.dip_bins.get_or_insert_with(|| Bins::new(bounds));
-        if bins.bounds() != bounds {
-            *bins = Bins::new(bounds);
+        // Bins about three grid spacings wide: small crests get fine bins.
+        let long = (bounds.max - bounds.min).max_element();
+        let side = if self.spacing > 0.0 {
+            ((long / (3.0 * self.spacing)).ceil() as usize).clamp(48, 128)
+        } else {
+            48
+        };
+        let bins = self
+            .dip_bins
+            .get_or_insert_with(|| Bins::with_side(bounds, side));
+        if bins.bounds() != bounds || bins.side() != side {
+            *bins = Bins::with_side(bounds, side);
         }
         let dips = &self.dips;
         bins.fill(dips.len(), |k| {
             let d = &dips[k];
             Some((d.pos - Vec2::splat(d.weight), d.pos + Vec2::splat(d.weight)))
         });
-        let bins = self.crest_bins.get_or_insert_with(|| Bins::new(bounds));
-        if bins.bounds() != bounds {
-            *bins = Bins::new(bounds);
+        let bins = self
+            .crest_bins
+            .get_or_insert_with(|| Bins::with_side(bounds, side));
+        if bins.bounds() != bounds || bins.side() != side {
+            *bins = Bins::with_side(bounds, side);
         }
         let crests = &self.crests;
         bins.fill(crests.len(), |k| {
@@ -337,8 +354,8 @@ impl SmoothField {
                 let y = (q.y.floor() as isize).clamp(1, ny as isize - 3) as usize;
                 Stencil {
                     base: ((y - 1) * nx + x - 1) as u32,
-                    wx: catmull_rom((q.x - x as f32).clamp(0.0, 1.0)),
-                    wy: catmull_rom((q.y - y as f32).clamp(0.0, 1.0)),
+                    tx: (q.x - x as f32).clamp(0.0, 1.0),
+                    ty: (q.y - y as f32).clamp(0.0, 1.0),
                 }
             })
             .collect()
@@ -349,11 +366,12 @@ impl SmoothField {
     pub fn value_by(&self, s: &Stencil) -> f32 {
         let nx = self.grid.nx;
         let v = &self.grid.values;
+        let (wx, wy) = (catmull_rom(s.tx), catmull_rom(s.ty));
         let mut m = 0.0;
-        for (j, wy) in s.wy.iter().enumerate() {
+        for (j, wy) in wy.iter().enumerate() {
             let k = s.base as usize + j * nx;
             let row = &v[k..k + 4];
-            m += wy * (s.wx[0] * row[0] + s.wx[1] * row[1] + s.wx[2] * row[2] + s.wx[3] * row[3]);
+            m += wy * (wx[0] * row[0] + wx[1] * row[1] + wx[2] * row[2] + wx[3] * row[3]);
         }
         m
     }

@@ -63,9 +63,10 @@ impl BillowHandle {
         self.animation.step();
     }
 
-    /// Goes to a frame.
-    pub fn seek(&mut self, frame: u32) {
-        self.animation.seek(frame);
+    /// Goes to a frame (a whole number from 0 to 2³² − 1).
+    pub fn seek(&mut self, frame: f64) -> Result<(), JsError> {
+        self.animation.seek(frame_number("seek", frame)?);
+        Ok(())
     }
 
     /// The current frame number.
@@ -206,8 +207,9 @@ impl BillowHandle {
 
     /// 16 hex digits: FNV-1a 64 of the positions of frames 0..frames; the current frame stays.
     #[wasm_bindgen(js_name = frameHash)]
-    pub fn frame_hash(&mut self, frames: u32) -> String {
-        format!("{:016x}", self.animation.frame_hash(frames))
+    pub fn frame_hash(&mut self, frames: f64) -> Result<String, JsError> {
+        let frames = frame_number("frameHash", frames)?;
+        Ok(format!("{:016x}", self.animation.frame_hash(frames)))
     }
 
     /// The avatar's body proxy, stride 7: ax, ay, az, bx, by, bz, radius.
@@ -217,6 +219,18 @@ impl BillowHandle {
             .iter()
             .flat_map(|c| [c.a.x, c.a.y, c.a.z, c.b.x, c.b.y, c.b.z, c.radius])
             .collect()
+    }
+}
+
+/// A frame number from JavaScript: a whole, non-negative number that fits 32 bits (wasm-bindgen
+/// would wrap −1 to 4294967295 silently).
+fn frame_number(what: &str, value: f64) -> Result<u32, JsError> {
+    if value.is_finite() && value >= 0.0 && value.fract() == 0.0 && value <= u32::MAX as f64 {
+        Ok(value as u32)
+    } else {
+        Err(JsError::new(&format!(
+            "{what}: {value} is not a frame number (a whole number from 0)"
+        )))
     }
 }
 
@@ -250,7 +264,9 @@ pub fn param_limits_json() -> String {
             )
         })
         .collect();
-    serde_json::json!({ "fields": fields }).to_string()
+    // Fields that are choices rather than numbers.
+    let choices = serde_json::json!({ "profile": ["smooth", "paper"], "collision": [true, false] });
+    serde_json::json!({ "fields": fields, "choices": choices }).to_string()
 }
 
 /// The error message for these parameters, or undefined when they are valid.
