@@ -1,9 +1,12 @@
-//! One frame of the cape at 10k and 100k vertices with about 16, 64 and 256 peaks, beside the
-//! floor: a per-vertex sine displacement of the same vertices (the cheapest procedural wave).
+//! One frame of the cape at 10k and 100k vertices with about 16, 64 and 256 peaks (the default,
+//! smooth profile; the paper profile at 64), beside the floor: a per-vertex sine displacement of
+//! the same vertices (the cheapest procedural wave), alone and with the same normal
+//! recomputation a frame does.
 //!
 //! `cargo bench -p billow-core --bench frame`; `BENCHMARKS.md` records the table.
 
-use billow_core::{Animation, EmitterParams, Params, Template};
+use billow_core::template::vertex_normals;
+use billow_core::{Animation, EmitterParams, Params, ProfileKind, Template};
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
 use glam::Vec3;
 
@@ -59,21 +62,40 @@ fn frame(c: &mut Criterion) {
                 |b| b.iter(|| animation.step()),
             );
         }
+        let mut paper = Animation::new(
+            template.clone(),
+            Params {
+                profile: ProfileKind::Paper,
+                ..scene(64)
+            },
+        )
+        .unwrap();
+        group.bench_function(BenchmarkId::new(format!("paper/{n}v"), "64p"), |b| {
+            b.iter(|| paper.step())
+        });
         let mut out = vec![0.0; 3 * n];
         let mut t = 0.0;
+        let (rest, normals, uvs) = (template.positions(), template.normals(), template.uvs());
         group.bench_function(BenchmarkId::new(format!("sine-floor/{n}v"), ""), |b| {
             b.iter(|| {
                 t += 1.0;
-                sine_floor(
-                    template.positions(),
-                    template.normals(),
-                    template.uvs(),
-                    t,
-                    &mut out,
-                );
+                sine_floor(rest, normals, uvs, t, &mut out);
                 black_box(&out);
             })
         });
+        // The floor with the same normal recomputation a frame does (it allocates its result).
+        group.bench_function(
+            BenchmarkId::new(format!("sine-floor+normals/{n}v"), ""),
+            |b| {
+                b.iter(|| {
+                    t += 1.0;
+                    sine_floor(rest, normals, uvs, t, &mut out);
+                    let (points, _) = out.as_chunks::<3>();
+                    let moved: Vec<Vec3> = points.iter().map(|p| Vec3::from(*p)).collect();
+                    black_box(vertex_normals(&moved, template.indices()));
+                })
+            },
+        );
     }
     group.finish();
 }

@@ -1,0 +1,51 @@
+#!/usr/bin/env node
+// Runs the core's criterion benchmark (one frame at 10k and 100k vertices with about 16, 64 and 256
+// peaks, beside a per-vertex sine displacement of the same vertices) and prints it as a table with
+// the ratios the targets are stated in. `npm run bench`.
+import { spawnSync } from 'node:child_process';
+import os from 'node:os';
+
+const run = spawnSync('cargo', ['bench', '-p', 'billow-core', '--bench', 'frame', '--', '--noplot'], {
+  encoding: 'utf8',
+  stdio: ['ignore', 'pipe', 'inherit'],
+});
+if (run.status !== 0) {
+  process.stderr.write(run.stdout ?? '');
+  console.error(`bench: cargo bench failed with status ${run.status}`);
+  process.exit(1);
+}
+
+const unit = { ps: 1e-6, ns: 1e-3, µs: 1, us: 1, ms: 1e3, s: 1e6 };
+const rows = new Map();
+let name = null;
+for (const line of run.stdout.split('\n')) {
+  const head = line.match(/^frame\/(\S+)/);
+  if (head) name = head[1];
+  const time = line.match(/time:\s+\[\S+ \S+ (\S+) (\S+) \S+ \S+\]/);
+  if (time && name) {
+    rows.set(name, Number(time[1]) * unit[time[2]]);
+    name = null;
+  }
+}
+
+const table = [];
+for (const [key, micros] of rows) {
+  const [kind, rest] = key.split('/');
+  if (kind !== 'billow' && kind !== 'paper') continue;
+  const [vertices, peaks] = rest.split('/');
+  const floor = rows.get(`sine-floor/${vertices}/`);
+  const floorNormals = rows.get(`sine-floor+normals/${vertices}/`);
+  const base = [...rows.entries()].find(([k]) => k.startsWith(`billow/${vertices}/16p`))?.[1];
+  table.push({
+    profile: kind === 'paper' ? 'paper' : 'smooth',
+    vertices,
+    peaks,
+    'frame ms': (micros / 1000).toFixed(3),
+    'sine ms': floor ? (floor / 1000).toFixed(3) : '?',
+    '× sine': floor ? (micros / floor).toFixed(2) : '?',
+    '× sine+normals': floorNormals ? (micros / floorNormals).toFixed(2) : '?',
+    '× 16 peaks': base && kind === 'billow' ? (micros / base).toFixed(2) : '',
+  });
+}
+console.log(`\n${os.cpus()[0]?.model ?? 'cpu'} × ${os.cpus().length}, ${new Date().toISOString().slice(0, 10)}`);
+console.table(table);
