@@ -1,0 +1,302 @@
+// Share links over the real core's defaults, limits and validation: what a link encodes is what
+// opens (exactly, at f32), and no link text (random, cut, edited by hand, hostile) can throw, produce
+// parameters the core rejects, or change a field without saying so.
+import fc from 'fast-check';
+import { beforeAll, describe, expect, it } from 'vitest';
+import { defaultParams, paramLimits, presets, validateParams } from '../src/core/billow';
+import type { EmitterParams, ParamLimits, Params } from '../src/core/billow';
+import { formatF32, parseDecimal } from '../src/links/format-number';
+import { decodeLink, encodeLink, fallBackOnError, MAX_EMITTERS } from '../src/links/link-codec';
+import type { DecodeLinkOptions } from '../src/links/link-codec';
+import { recipeLink } from '../src/export/read-recipe';
+import { loadTestCore } from './load-core';
+
+/** Fixed seeds: a failure reproduces exactly (fast-check prints the counterexample). */
+const SEED = 20_240_604;
+
+let defaults: Params;
+let limits: ParamLimits;
+let options: DecodeLinkOptions;
+
+beforeAll(() => {
+  loadTestCore();
+  defaults = defaultParams();
+  limits = paramLimits();
+  options = { defaults, limits, validate: validateParams };
+});
+
+/** Numbers as the core holds them: u32 fields exactly, all others as f32. */
+function asCore(value: unknown): unknown {
+  if (typeof value === 'number') return Number.isInteger(value) ? value : Math.fround(value);
+  if (Array.isArray(value)) return value.map(asCore);
+  if (value && typeof value === 'object') return Object.fromEntries(Object.entries(value).map(([k, v]) => [k, asCore(v)]));
+  return value;
+}
+
+describe('formatF32', () => {
+  it('prints the shortest decimal that gives back the same f32', () => {
+    expect(formatF32(0.006)).toBe('0.006');
+    expect(formatF32(Math.fround(0.1))).toBe('0.1');
+    expect(formatF32(4294967295)).toBe('4294967295'); // a u32 seed: whole numbers stay exact
+    expect(formatF32(-0)).toBe('0');
+    fc.assert(
+      fc.property(fc.float({ noNaN: true, noDefaultInfinity: true }), (x) => {
+        const text = formatF32(x);
+        expect(Math.fround(Number(text))).toBe(Math.fround(x) + 0);
+        // Fractions never need more than 9 significant digits (whole numbers print exactly).
+        if (!Number.isInteger(x)) expect(text.replace(/^-|\.|e.*$/g, '').replace(/^0+/, '').length).toBeLessThanOrEqual(9);
+      }),
+      { seed: SEED, numRuns: 5000 },
+    );
+  });
+
+  it('reads only plain decimals back', () => {
+    expect(parseDecimal('1e-3')).toBe(0.001);
+    for (const bad of ['', ' 1', '0x10', 'Infinity', 'NaN', '1,5', 'javascript:1', '1e999']) expect(parseDecimal(bad), bad).toBeUndefined();
+  });
+});
+
+// --- valid parameters, generated within the core's limits ----------------------------------------
+
+function limitOf(key: string): { min: number; max: number; step: number } {
+  const l = limits.fields[key];
+  if (!l) throw new Error(`no limit for ${key}`);
+  return l;
+}
+
+/** A number for a field: whole for whole-step fields (u32s, frame counts), else any f32 in range. */
+function numberFor(key: string): fc.Arbitrary<number> {
+  const { min, max, step } = limitOf(key);
+  if (Number.isInteger(step)) return fc.integer({ min, max });
+  // Mostly values on the slider grid (what users make), sometimes any f32 in range.
+  const grid = fc.integer({ min: Math.ceil(min / step), max: Math.floor(max / step) }).map((n) => Number((n * step).toPrecision(12)));
+  const any = fc.float({ min: Math.fround(min), max: Math.fround(max), noNaN: true }).map((x) => (Object.is(x, -0) ? 0 : x));
+  return fc.oneof(grid, any).filter((x) => Math.fround(x) >= Math.fround(min) && Math.fround(x) <= Math.fround(max));
+}
+
+function pairFor(key: string, ordered: boolean): fc.Arbitrary<[number, number]> {
+  return fc.tuple(numberFor(key), numberFor(key)).map(([a, b]) => (ordered && a > b ? [b, a] : [a, b]));
+}
+
+function emitterArb(): fc.Arbitrary<EmitterParams> {
+  const origin = fc.tuple(fc.float({ min: -1, max: 2, noNaN: true }), fc.float({ min: -1, max: 2, noNaN: true })).map(([u, v]) => [u + 0, v + 0] as [number, number]);
+  const direction = fc
+    .tuple(fc.float({ min: -1, max: 1, noNaN: true }), fc.float({ min: -1, max: 1, noNaN: true }))
+    .filter(([x, y]) => Math.hypot(x, y) > 1e-3)
+    .map(([x, y]) => [x + 0, y + 0] as [number, number]);
+  return fc.record({
+    origin,
+    direction,
+    step: numberFor('emitters[].step'),
+    spacing: numberFor('emitters[].spacing'),
+    height: pairFor('emitters[].height', true),
+    weight: pairFor('emitters[].weight', true),
+    jitter: numberFor('emitters[].jitter'),
+  });
+}
+
+/** Any valid Params: every field of the defaults, each within its limits. */
+function paramsArb(): fc.Arbitrary<Params> {
+  const fields: Record<string, fc.Arbitrary<unknown>> = {};
+  for (const [key, value] of Object.entries(defaults)) {
+    if (key === 'emitters') fields[key] = fc.array(emitterArb(), { minLength: 1, maxLength: MAX_EMITTERS });
+    else if (key === 'loopFrames') fields[key] = fc.oneof(fc.constant(0), fc.integer({ min: 2, max: limitOf(key).max }));
+    else if (key === 'profile') fields[key] = fc.constantFrom('smooth', 'paper');
+    else if (typeof value === 'boolean') fields[key] = fc.boolean();
+    else if (typeof value === 'number') fields[key] = numberFor(key);
+    else throw new Error(`the generator does not know ${key}; add it`);
+  }
+  return fc.record(fields) as unknown as fc.Arbitrary<Params>;
+}
+
+describe('encodeLink → decodeLink', () => {
+  it('is the identity over valid parameters (as the core holds them: f32)', () => {
+    fc.assert(
+      fc.property(paramsArb(), (p) => {
+        expect(validateParams(p)).toBeUndefined();
+        const hash = encodeLink(p);
+        const back = decodeLink(hash, options);
+        expect(back.notices).toEqual([]);
+        expect(back.format).toBe('v1');
+        expect(asCore(back.params)).toEqual(asCore(p));
+        // And the link is a fixed point: encoding what was decoded gives the same text.
+        expect(encodeLink(back.params)).toBe(hash);
+      }),
+      { seed: SEED, numRuns: 1500 },
+    );
+  }, 60_000);
+
+  it('gives back the same doubles for values the core printed (what the app holds)', () => {
+    for (const preset of presets()) {
+      const back = decodeLink(encodeLink(preset.params), options);
+      expect(back.notices).toEqual([]);
+      expect(back.params).toEqual(preset.params);
+    }
+  });
+
+  it('writes short, readable links', () => {
+    const hash = encodeLink(defaults);
+    expect(hash).toMatch(/^v=1&seed=1&/);
+    expect(hash).toContain('&pin=0.3&');
+    expect(hash).toContain('&e=o:0.38,1.2;d:0,-1;s:0.006;sp:0.32;h:0.035,0.06;w:0.2,0.3;j:0.04');
+    // Two emitters and every field in about 300 characters: fits a chat message.
+    expect(hash.length).toBeLessThan(400);
+  });
+
+  it('reads the legacy #p= recipes the export wrote', () => {
+    const p = { ...defaults, seed: 42 };
+    const hash = recipeLink('http://x/', p).split('#')[1];
+    const back = decodeLink(hash, options);
+    expect(back.format).toBe('json');
+    expect(back.notices).toEqual([]);
+    expect(back.params).toEqual(p);
+  });
+
+  it('opens the default scene, silently, for an empty hash', () => {
+    expect(decodeLink('', options)).toEqual({ params: defaults, notices: [], format: 'empty' });
+    expect(decodeLink('#', options).notices).toEqual([]);
+  });
+});
+
+describe('decodeLink on bad links', () => {
+  it('rejects one bad field, names it, and keeps every other field', () => {
+    const p = { ...defaults, seed: 7, pinRadius: 0.4 };
+    const hash = encodeLink(p);
+    const cases: [string, string, RegExp][] = [
+      ['pin=0.4', 'pin=9', /pinRadius/],
+      ['pin=0.4', 'pin=abc', /pinRadius/],
+      ['seed=7', 'seed=0.5', /seed/],
+      ['seed=7', 'seed=4294967296', /seed/],
+      ['profile=smooth', 'profile=%3Cimg%20src%3Dx%20onerror%3Dalert(1)%3E', /profile/],
+      ['collide=1', 'collide=javascript:alert(1)', /collision/],
+      ['loop=0', 'loop=1', /loopFrames/],
+      ['s:0.006', 's:-1', /emitters\[0\]\.step/],
+      ['h:0.035,0.06', 'h:0.06,0.035', /emitters\[0\]\.height/],
+      ['d:0,-1', 'd:0,0', /emitters\[0\]\.direction/],
+      ['o:0.38,1.2', 'o:0.38', /emitters\[0\]\.origin/],
+    ];
+    for (const [from, to, field] of cases) {
+      expect(hash, from).toContain(from);
+      const back = decodeLink(hash.replace(from, to), options);
+      expect(back.notices, to).toHaveLength(1);
+      expect(back.notices[0].field, to).toMatch(field);
+      expect(validateParams(back.params)).toBeUndefined();
+      // Only that field fell back: re-encoding differs from the original in at most that one token.
+      const before = hash.split(/[&;]/);
+      const after = encodeLink(back.params).split(/[&;]/);
+      expect(after.length).toBe(before.length);
+      const changed = before.filter((token, i) => token !== after[i]);
+      expect(changed.length, to).toBeLessThanOrEqual(1);
+    }
+  });
+
+  it('names unknown fields and versions, keeps the first of a duplicate, caps the emitters', () => {
+    const base = encodeLink(defaults);
+    expect(decodeLink(`${base}&zz=1`, options).notices.map((n) => n.field)).toEqual(['zz']);
+    expect(decodeLink(base.replace('v=1', 'v=2'), options).notices.map((n) => n.field)).toEqual(['v']);
+    const twice = decodeLink(`${base}&seed=9`, options);
+    expect(twice.params.seed).toBe(1);
+    expect(twice.notices.map((n) => n.field)).toEqual(['seed']);
+    const emitter = base.split('&').find((t) => t.startsWith('e='));
+    const many = decodeLink(`${base}${`&${emitter}`.repeat(10)}`, options);
+    expect(many.params.emitters).toHaveLength(MAX_EMITTERS);
+    expect(many.notices.map((n) => n.field)).toEqual(['emitters']);
+    expect(decodeLink('hello', options).notices.map((n) => n.field)).toEqual(['link']);
+  });
+
+  it('resets the field the core names when it cannot build the animation', () => {
+    const p = structuredClone(defaults);
+    p.emitters.push(structuredClone(p.emitters[0]));
+    const repaired = fallBackOnError(p, 'emitters: about 4000 peaks would be alive at once (at most 1024)', defaults);
+    expect(repaired.notice.field).toBe('emitters');
+    expect(repaired.params?.emitters).toEqual(defaults.emitters);
+    // Nothing left to reset: the caller falls back to the default scene.
+    expect(fallBackOnError(defaults, 'emitters: again', defaults).params).toBeUndefined();
+    expect(fallBackOnError(p, 'something without a field', defaults).params).toBeUndefined();
+  });
+
+  /** The test's own reading of a v1 hash: key → raw tokens, and emitter parts, first one wins. */
+  function tokens(hash: string): { top: Map<string, string>; emitters: Map<string, string>[] } {
+    const top = new Map<string, string>();
+    const emitters: Map<string, string>[] = [];
+    for (const part of hash.split('&')) {
+      const eq = part.indexOf('=');
+      const key = eq < 0 ? part : part.slice(0, eq);
+      const raw = eq < 0 ? '' : part.slice(eq + 1);
+      if (key === 'e') {
+        const parts = new Map<string, string>();
+        for (const sub of raw.split(';')) {
+          const colon = sub.indexOf(':');
+          const k = colon < 0 ? sub : sub.slice(0, colon);
+          if (!parts.has(k)) parts.set(k, colon < 0 ? '' : sub.slice(colon + 1));
+        }
+        emitters.push(parts);
+      } else if (!top.has(key)) top.set(key, raw);
+    }
+    return { top, emitters };
+  }
+
+  /** A token that says the same as `encoded` (numbers compared as the core reads them). */
+  function same(raw: string, encoded: string): boolean {
+    if (raw === encoded) return true;
+    let text: string;
+    try {
+      text = decodeURIComponent(raw);
+    } catch {
+      return false;
+    }
+    const a = text.split(',').map(parseDecimal);
+    const b = encoded.split(',').map(parseDecimal);
+    return a.length === b.length && a.every((x, i) => x !== undefined && b[i] !== undefined && asCore(x) === asCore(b[i]));
+  }
+
+  it('never throws on 10,000 random and mutated hashes, always gives valid parameters, and names every field it did not take', () => {
+    const valid = paramsArb().map(encodeLink);
+    const alphabet = fc.constantFrom(...'v=&;:,.-+e0123456789abcdefoshjwdpz%~#<>"\'/()x '.split(''), '%E0', '%ZZ', 'é', '\u0000', '<img src=x onerror=alert(1)>', 'javascript:alert(1)', 'NaN', '1e999', '&e=', '&v=1');
+    const noise = fc.array(alphabet, { maxLength: 12 }).map((xs) => xs.join(''));
+    const mutate = fc
+      .tuple(valid, fc.array(fc.tuple(fc.nat(), fc.nat({ max: 30 }), noise), { minLength: 1, maxLength: 4 }))
+      .map(([hash, edits]) => edits.reduce((h, [at, cut, insert]) => {
+        const i = at % (h.length + 1);
+        return h.slice(0, i) + insert + h.slice(i + cut);
+      }, hash));
+    const random = fc.oneof(fc.string({ maxLength: 200 }), fc.string({ unit: 'binary', maxLength: 200 }), noise.map((n) => `v=1&${n}`));
+    let mutated = 0;
+    fc.assert(
+      fc.property(fc.oneof({ arbitrary: mutate, weight: 4 }, { arbitrary: random, weight: 1 }), (hash) => {
+        const decoded = decodeLink(hash, options);
+        expect(validateParams(decoded.params)).toBeUndefined();
+        for (const n of decoded.notices) {
+          expect(typeof n.field).toBe('string');
+          expect(n.message.length).toBeGreaterThan(0);
+        }
+        if (decoded.format !== 'v1') return;
+        mutated++;
+        // Every field the hash spelled out but the result does not hold has a notice naming it.
+        const named = (field: string): boolean => decoded.notices.some((n) => n.field === field || n.field === 'link' || n.field === 'parameters' || field.startsWith(`${n.field}[`) || field.startsWith(`${n.field}.`));
+        const input = tokens(hash.replace(/^#/, ''));
+        const output = tokens(encodeLink(decoded.params));
+        for (const [key, raw] of input.top) {
+          const encoded = output.top.get(key);
+          if (key === 'v' || encoded === undefined) continue;
+          const field = Object.entries({ seed: 'seed', fps: 'frameRate', preroll: 'prerollFrames', loop: 'loopFrames', res: 'resolution', profile: 'profile', collide: 'collision', pin: 'pinRadius', edge: 'freeEdgeDistance', edgeGain: 'freeEdgeStrength', gust: 'gustStrength', gustPeriod: 'gustPeriod', wander: 'wander', grow: 'growIn', decay: 'decay', flutter: 'flutter', flutterPeriod: 'flutterPeriod' }).find(([k]) => k === key)?.[1] ?? key;
+          if (!same(raw, encoded)) expect(named(field), `${key}=${raw} became ${encoded} in ${hash}`).toBe(true);
+        }
+        if (input.emitters.length > 0) {
+          if (Math.min(input.emitters.length, MAX_EMITTERS) !== output.emitters.length) expect(named('emitters')).toBe(true);
+          input.emitters.slice(0, output.emitters.length).forEach((parts, i) => {
+            for (const [k, raw] of parts) {
+              const encoded = output.emitters[i].get(k);
+              if (encoded === undefined) continue;
+              const name = { o: 'origin', d: 'direction', s: 'step', sp: 'spacing', h: 'height', w: 'weight', j: 'jitter' }[k] ?? k;
+              if (!same(raw, encoded)) expect(named(`emitters[${i}].${name}`), `e[${i}] ${k}:${raw} became ${encoded} in ${hash}`).toBe(true);
+            }
+          });
+        }
+      }),
+      { seed: SEED, numRuns: 10_000 },
+    );
+    // Most cases are damaged real links, not noise the reader rejects at once.
+    expect(mutated).toBeGreaterThan(5000);
+  }, 120_000);
+});
