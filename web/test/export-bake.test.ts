@@ -7,8 +7,9 @@ import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import { promisify } from 'node:util';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { Billow, defaultParams, loadCore } from '../src/core/billow.js';
+import { Billow, defaultParams, loadCore, presets } from '../src/core/billow.js';
 import { recipeLink } from '../src/export/read-recipe.js';
+import { linkTo } from '../src/links/link-codec.js';
 import { blendedPositions, loadGlb, maxDistance, validateGlb } from './export-helpers.js';
 
 const run = promisify(execFile);
@@ -152,6 +153,24 @@ describe('bake --format pc2 on the default scene', () => {
 });
 
 describe('bake recipes', () => {
+  it('bakes a share link (#v=1) to exactly the frames the app shows for it', async () => {
+    // A preset with a small mesh: different from the default scene in every emitter, quick to bake.
+    const gale = presets().find((p) => p.name === 'Gale') ?? presets()[1];
+    const params = { ...gale.params, resolution: 1500 };
+    const out = await bake(linkTo('http://localhost:5173/', params), '--format', 'pc2', '--frames', '3', '-o', join(dir, 'link.pc2'));
+    expect(out.code, out.stderr).toBe(0);
+    const pc2 = new Uint8Array(await readFile(join(dir, 'link.pc2')));
+    const expected = new Billow(params);
+    const n = expected.vertexCount;
+    for (let j = 0; j < 3; j++, expected.step()) {
+      const stored = new Float32Array(pc2.slice(32 + j * n * 12, 32 + (j + 1) * n * 12).buffer);
+      expect(stored).toEqual(expected.positions());
+    }
+    expected.dispose();
+    await rm(join(dir, 'link.pc2'));
+    await rm(join(dir, 'link.obj'));
+  });
+
   it('reads a params JSON file holding only some fields, and --resolution overrides it', async () => {
     const file = join(dir, 'params.json');
     await writeFile(file, JSON.stringify({ seed: 7, resolution: 1500 }));
@@ -174,6 +193,7 @@ describe('bake with bad input', () => {
     ['zero frames', ['http://localhost:5173/', '--format', 'glb', '--frames', '0'], /--frames must be a whole number of at least 1/],
     ['a missing params file', ['no-such-params.json', '--format', 'glb', '--frames', '4'], /cannot read params file no-such-params.json: no such file/],
     ['invalid params', [recipeLink('http://localhost:5173/', { pinRadius: -1 }), '--format', 'glb', '--frames', '4'], /pinRadius/],
+    ['a share link with a bad field', ['http://localhost:5173/#v=1&pin=abc', '--format', 'glb', '--frames', '4'], /link is broken: pinRadius/],
   ];
   it('a missing output folder: says so before baking', async () => {
     const out = await bake('http://localhost:5173/', '--format', 'glb', '--frames', '4', '-o', join(dir, 'no-such-folder', 'x.glb'));

@@ -219,6 +219,12 @@ describe('readRecipe', () => {
     expect(readRecipe('{"resolution": 2000}', { defaults })).toEqual({ ...defaults, resolution: 2000 });
   });
 
+  it('reads share links (#v=1) as the app writes them', () => {
+    const shared = { ...defaults, seed: 42 };
+    expect(readRecipe('http://localhost:5173/#v=1&seed=42', { defaults })).toEqual(shared);
+    expect(() => readRecipe('http://localhost:5173/#v=1&seed=x', { defaults })).toThrow(/link is broken: seed/);
+  });
+
   it('names what is wrong with a broken link', () => {
     expect(() => readRecipe('http://localhost:5173/#p=eyJzZWVk', { defaults })).toThrow(RecipeError);
     expect(() => readRecipe('http://localhost:5173/#p=eyJzZWVk', { defaults })).toThrow(/cut short/);

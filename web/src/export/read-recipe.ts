@@ -1,3 +1,6 @@
+import type { Params } from '../core/billow.js';
+import { decodeLink, formatNotice } from '../links/link-codec.js';
+
 /** Options of {@link readRecipe}. */
 export interface ReadRecipeOptions {
   /** The default scene's parameters (e.g. the core's `defaultParams()`); fields the recipe omits come from here. */
@@ -11,21 +14,22 @@ export class RecipeError extends Error {
 
 /**
  * Reads a recipe, the parameters that determine an animation (SPEC §7), from either
- * - an app link: without a hash (`http://localhost:5173/`) it means the default scene; with
+ * - an app link: without a hash (`http://localhost:5173/`) it means the default scene; with the
+ *   share-link hash `#v=1&…` (web/src/links, docs/links.md) or the older
  *   `#p=<base64url of the params JSON>` those parameters; or
  * - the text of a params JSON file.
  *
  * Fields missing from the recipe take their default values; the core validates the result. This is
- * the one place that knows the link format, so the share-link format (issue 4) plugs in here.
+ * the one place the export reads links; the share-link codec itself lives in web/src/links.
  */
 export function readRecipe(input: string, options: ReadRecipeOptions): Record<string, unknown> {
   const text = input.trim();
-  if (/^[a-z][a-z0-9+.-]*:\/\//i.test(text)) return withDefaults(fromLink(text), options.defaults);
+  if (/^[a-z][a-z0-9+.-]*:\/\//i.test(text)) return withDefaults(fromLink(text, options.defaults), options.defaults);
   if (text.startsWith('{')) return withDefaults(parseJson(text, 'the params file'), options.defaults);
   throw new RecipeError('expected an app link (http://…) or a params JSON object');
 }
 
-function fromLink(link: string): Record<string, unknown> {
+function fromLink(link: string, defaults: Record<string, unknown>): Record<string, unknown> {
   let url: URL;
   try {
     url = new URL(link);
@@ -35,9 +39,18 @@ function fromLink(link: string): Record<string, unknown> {
   const hash = url.hash.replace(/^#/, '');
   if (hash === '') return {};
   const fields = new URLSearchParams(hash);
+  if (fields.has('v')) {
+    // A share link. The app falls back per field with a notice; a bake must reproduce the link
+    // exactly or not at all, so any such fallback is an error here.
+    const decoded = decodeLink(hash, { defaults: defaults as Params });
+    if (decoded.notices.length > 0) {
+      throw new RecipeError(`the link is broken: ${decoded.notices.map(formatNotice).join('; ')}`);
+    }
+    return decoded.params;
+  }
   const p = fields.get('p');
   if (p === null || p === '') {
-    throw new RecipeError(`the link's #${hash.slice(0, 40)} is not a Billow recipe (expected #p=<base64url params JSON>)`);
+    throw new RecipeError(`the link's #${hash.slice(0, 40)} is not a Billow recipe (expected #v=1&… or #p=<base64url params JSON>)`);
   }
   return parseJson(decodeBase64Url(p), 'the link');
 }
