@@ -30,9 +30,8 @@ for (const line of run.stdout.split('\n')) {
 
 const table = [];
 for (const [key, micros] of rows) {
-  const [kind, rest] = key.split('/');
+  const [kind, vertices, peaks] = key.split('/');
   if (kind !== 'billow' && kind !== 'paper') continue;
-  const [vertices, peaks] = rest.split('/');
   const floor = rows.get(`sine-floor/${vertices}/`);
   const floorNormals = rows.get(`sine-floor+normals/${vertices}/`);
   const base = [...rows.entries()].find(([k]) => k.startsWith(`billow/${vertices}/16p`))?.[1];
