@@ -17,7 +17,7 @@ import { uniqueEdges } from './wireframe';
 /** An emitter arrow is as long as the distance its peaks travel in this many seconds. */
 export const EMITTER_ARROW_SECONDS = 1;
 /** Shortest arrow drawn (px), so a calm emitter stays visible and grabbable. */
-const MIN_ARROW_PX = 18;
+export const MIN_ARROW_PX = 18;
 /** How close (px) the pointer must be to a peak's centre to hover it. */
 const PEAK_HOVER_RADIUS_PX = 10;
 
@@ -33,6 +33,7 @@ export const EDITOR_COLOURS = {
   peakFill: 'rgba(78,161,255,0.09)',
   valley: '#8cc4ff',
   emitter: '#3ddc84',
+  emitterSelected: '#b6ffd6',
   hover: '#ffffff',
   text: '#c9ced8',
 };
@@ -59,7 +60,8 @@ export const EDITOR_LAYER_DEFAULTS: EditorLayers = {
 /** A drag that belongs to a kind of hit target (e.g. an emitter handle). */
 export interface DragHandler {
   start(target: HitTarget, at: ModelPoint): void;
-  move(at: ModelPoint): void;
+  /** `event` carries the modifier keys (e.g. Shift snaps an angle). */
+  move(at: ModelPoint, event?: PointerEvent): void;
   end(): void;
   cursor: string;
 }
@@ -99,6 +101,8 @@ export class PatternEditor {
   private readonly dragHandlers = new Map<string, DragHandler>();
   private fitted = false;
   private readonly resizeObserver: ResizeObserver;
+  private selectedEmitter = -1;
+  private handlePositions: { origin: [number, number]; tip: [number, number] }[] = [];
 
   constructor(
     readonly canvas: HTMLCanvasElement,
@@ -124,6 +128,23 @@ export class PatternEditor {
   /** Lets a kind of hit target own pointer drags (issue 4's emitter handles). */
   setDragHandler(kind: string, handler: DragHandler): void {
     this.dragHandlers.set(kind, handler);
+  }
+
+  /** Marks one emitter as selected (drawn highlighted); -1 for none. */
+  setSelectedEmitter(index: number): void {
+    if (index === this.selectedEmitter) return;
+    this.selectedEmitter = index;
+    this.dirty = true;
+  }
+
+  /** The shortest arrow drawn, in metres at the current zoom. */
+  minArrowLength(): number {
+    return MIN_ARROW_PX / this.transform.scale;
+  }
+
+  /** Where each emitter's handles were last drawn, in CSS pixels from the canvas's top left. */
+  emitterHandles(): { origin: [number, number]; tip: [number, number] }[] {
+    return this.handlePositions.map((h) => ({ origin: [...h.origin], tip: [...h.tip] }));
   }
 
   /** Takes the template's pattern from the core (after construction or a template rebuild). */
@@ -183,6 +204,7 @@ export class PatternEditor {
     ctx.drawImage(this.staticLayer, 0, 0);
     ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
     this.hits.clear();
+    this.handlePositions = [];
     this.drawFrame();
     this.drawScaleBar();
     // Peaks move and come and go under a still pointer: hover what is under it now (drawn
@@ -381,9 +403,22 @@ export class PatternEditor {
     const y1 = y0 + uy * length;
     const head = 11;
     const hoveredHere = this.hovered?.index === index && this.hovered.kind.startsWith('emitter');
+    const hoveredPart = hoveredHere ? this.hovered?.kind : undefined;
+    const selected = index === this.selectedEmitter;
+    const colour = selected ? EDITOR_COLOURS.emitterSelected : EDITOR_COLOURS.emitter;
 
-    ctx.strokeStyle = EDITOR_COLOURS.emitter;
-    ctx.fillStyle = EDITOR_COLOURS.emitter;
+    if (selected) {
+      // A soft halo along the selected arrow, under it.
+      ctx.strokeStyle = 'rgba(61,220,132,0.28)';
+      ctx.lineWidth = 10;
+      ctx.lineCap = 'round';
+      ctx.beginPath();
+      ctx.moveTo(x0, y0);
+      ctx.lineTo(x1, y1);
+      ctx.stroke();
+    }
+    ctx.strokeStyle = colour;
+    ctx.fillStyle = hoveredPart === 'emitter-tip' ? EDITOR_COLOURS.hover : colour;
     ctx.lineWidth = hoveredHere ? 3.5 : 2.5;
     ctx.lineCap = 'round';
     ctx.beginPath();
@@ -397,20 +432,25 @@ export class PatternEditor {
     ctx.closePath();
     ctx.fill();
     ctx.beginPath();
-    ctx.arc(x0, y0, 5, 0, Math.PI * 2);
-    ctx.fillStyle = EDITOR_COLOURS.background;
+    ctx.arc(x0, y0, hoveredPart === 'emitter-origin' ? 6.5 : 5, 0, Math.PI * 2);
+    ctx.fillStyle = hoveredPart === 'emitter-origin' ? EDITOR_COLOURS.hover : EDITOR_COLOURS.background;
     ctx.fill();
     ctx.stroke();
 
-    ctx.fillStyle = EDITOR_COLOURS.emitter;
-    ctx.font = '600 11px system-ui, sans-serif';
+    ctx.fillStyle = colour;
+    ctx.font = selected ? '700 12px system-ui, sans-serif' : '600 11px system-ui, sans-serif';
     ctx.textAlign = 'left';
     ctx.textBaseline = 'middle';
     ctx.fillText(`E${index + 1}`, x0 + 9, y0 - 10);
 
-    // Handles for issue 4; above peaks so they win when both are under the pointer.
+    // Handles; above peaks so they win when both are under the pointer. The shaft moves the arrow
+    // like its base does, so a long arrow can be grabbed anywhere.
     this.hits.addCircle(x0, y0, 10, { kind: 'emitter-origin', index }, 10);
     this.hits.addCircle(x1, y1, 11, { kind: 'emitter-tip', index }, 11);
+    for (let along = 18; along < length - 18; along += 12) {
+      this.hits.addCircle(x0 + ux * along, y0 + uy * along, 6, { kind: 'emitter-origin', index }, 9);
+    }
+    this.handlePositions[index] = { origin: [x0, y0], tip: [x1, y1] };
   }
 
   private drawScaleBar(): void {
@@ -465,6 +505,7 @@ export class PatternEditor {
     const handler = target ? this.dragHandlers.get(target.kind) : undefined;
     if (target && handler) {
       this.drag = { pointerId: e.pointerId, handler };
+      this.setHovered(target);
       handler.start(target, this.transform.toModel(p.x, p.y));
     } else if (e.button === 0 || e.button === 1) {
       this.pan = { pointerId: e.pointerId, x: p.x, y: p.y };
@@ -480,7 +521,7 @@ export class PatternEditor {
     const p = this.local(e);
     this.pointer = p;
     if (this.drag?.pointerId === e.pointerId) {
-      this.drag.handler.move(this.transform.toModel(p.x, p.y));
+      this.drag.handler.move(this.transform.toModel(p.x, p.y), e);
       return;
     }
     if (this.pan?.pointerId === e.pointerId) {
