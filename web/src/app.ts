@@ -2,13 +2,19 @@
 // only place that calls into the core per frame; views receive the core and copy what they need
 // right away (wasm views are never kept across calls).
 import { Billow, BillowError, defaultParams, paramLimits, presets, validateParams } from './core/billow';
-import type { Params } from './core/billow';
+import type { ParamLimits, Params } from './core/billow';
+import { createEmitterDragHandlers } from './editor/emitter-handles';
 import { PatternEditor } from './editor/pattern-editor';
+import { decodeLink, encodeLink, fallBackOnError, formatNotice, MAX_EMITTERS } from './links/link-codec';
+import type { LinkNotice } from './links/link-codec';
+import { copyText, UrlSync } from './links/url-sync';
 import { Notices } from './ui/notices';
 import { ParamsPanel } from './ui/params-panel';
 import { PlaybackClock } from './ui/playback-clock';
+import { ShortcutsOverlay } from './ui/shortcuts-overlay';
 import { Stats } from './ui/stats';
 import { Timeline } from './ui/timeline';
+import { UndoStack } from './ui/undo-stack';
 import { createViewPanel } from './ui/view-panel';
 import type { ViewOptions } from './ui/view-panel';
 import { OFFSET_COLOUR_RANGE } from './view3d/cape-mesh';
@@ -25,6 +31,36 @@ const exportDialogLoaders = import.meta.glob<ExportDialogModule>('./export/expor
 
 /** Playback loops back to frame 0 after this many seconds unless the user sets another end. */
 const DEFAULT_LENGTH_SECONDS = 10;
+
+/** How far (m) a duplicated emitter sits from its original, so both arrows can be grabbed. */
+const DUPLICATE_OFFSET = 0.1;
+
+/** One requested edit, applied on the next frame. */
+interface Edit {
+  params: Params;
+  /** Edits of one gesture (drag, slider) share a group: one undo step. */
+  group?: string | undefined;
+  /** The gesture ended with this edit. */
+  endsGesture?: boolean;
+  /** False for undo/redo and Back: they move through the history instead of adding to it. */
+  record?: boolean;
+  /** A discrete jump (a preset): a new browser history entry, so Back returns to the scene before. */
+  push?: boolean;
+}
+
+/** The small hook the browser tests use (window.__billow); nothing else reads it. */
+export interface BillowTestHook {
+  /** The core's hash of frames 0..frames-1 of the running animation. */
+  frameHash(frames: number): string;
+  /** Where each emitter's handles are drawn, in CSS pixels from the pattern canvas's top left. */
+  emitterHandles(): { origin: [number, number]; tip: [number, number] }[];
+}
+
+declare global {
+  interface Window {
+    __billow?: BillowTestHook;
+  }
+}
 
 export interface AppElements {
   patternPane: HTMLElement;
@@ -51,17 +87,29 @@ export class App {
   private readonly clock = new PlaybackClock();
   private playing = true;
   private end: number;
-  private pending: Params | undefined;
+  private pending: Edit | undefined;
   private frameDirty = true;
   private lastTick = 0;
   private deformability: Float32Array;
   private running = true;
   private exporting = false;
+  private readonly defaults: Params;
+  private readonly limits: ParamLimits;
+  private readonly undo: UndoStack<Params>;
+  private readonly url = new UrlSync();
+  private readonly shortcuts: ShortcutsOverlay;
+  private selected = 0;
+  private gestureOpen = false;
 
   constructor(el: AppElements) {
     this.notices = new Notices(el.notices);
-    this.billow = new Billow(defaultParams());
+    this.defaults = defaultParams();
+    this.limits = paramLimits();
+    this.billow = this.openLink(location.hash);
     this.params = this.billow.params;
+    this.undo = new UndoStack(this.params);
+    this.url.write(encodeLink(this.params), 'replace');
+    this.shortcuts = new ShortcutsOverlay(document.body);
     this.clock.fps = this.params.frameRate;
     this.end = Math.round(DEFAULT_LENGTH_SECONDS * this.params.frameRate);
     this.deformability = this.billow.deformability();
@@ -76,16 +124,37 @@ export class App {
     this.editor = new PatternEditor(el.patternCanvas, el.patternPane, el.tooltip);
     this.editor.setFrame(this.billow, this.params.emitters, this.params.frameRate);
     this.editor.setTemplate(this.billow);
+    this.editor.setSelectedEmitter(this.selected);
+    const handles = createEmitterDragHandlers({
+      params: () => this.getParams(),
+      rules: () => ({ frameRate: this.params.frameRate, minArrowLength: this.editor.minArrowLength(), limits: this.limits }),
+      requestParams: (next, group) => this.requestParams(next, { group }),
+      endGesture: () => this.endGesture(),
+      select: (index) => this.select(index),
+    });
+    this.editor.setDragHandler('emitter-origin', handles.origin);
+    this.editor.setDragHandler('emitter-tip', handles.tip);
 
-    const winds = presets();
-    this.panel = new ParamsPanel(el.panel, this.params, paramLimits(), {
+    // Each preset is a link: choosing one opens its hash, as pasting the link would.
+    const winds = presets().map((p) => ({ name: p.name, hash: encodeLink(p.params) }));
+    this.panel = new ParamsPanel(el.panel, this.params, this.limits, {
       presets: {
         names: winds.map((p) => p.name),
-        choose: (index) => this.requestParams(structuredClone(winds[index].params)),
+        choose: (index) => this.openHash(winds[index].hash, { push: true }),
       },
-      onChange: (next) => this.requestParams(next),
+      onChange: (next, group) => this.requestParams(next, { group }),
+      onCommit: () => this.endGesture(),
+      emitters: {
+        add: () => this.addEmitter(),
+        duplicate: () => this.duplicateEmitter(),
+        remove: () => this.deleteEmitter(),
+        select: (index) => this.select(index),
+      },
       actions: [
         { label: 'Export…', run: () => void this.openExport(), primary: true },
+        { label: 'Copy link', run: () => void this.copyLink() },
+        { label: 'Undo', run: () => this.undoStep() },
+        { label: 'Redo', run: () => this.redoStep() },
         { label: 'New seed', run: () => this.requestParams({ ...this.getParams(), seed: randomSeed() }) },
         { label: 'Reset', run: () => this.requestParams(defaultParams()) },
       ],
@@ -121,17 +190,48 @@ export class App {
 
     this.stats = new Stats(el.stats);
     this.stats.setVertexCount(this.billow.vertexCount);
+    this.updateUndoButtons();
+    this.panel.setAction('Undo', { title: 'Undo (Ctrl+Z)' });
+    this.panel.setAction('Redo', { title: 'Redo (Ctrl+Shift+Z)' });
+    this.panel.setAction('Copy link', { title: 'Copy a link that reproduces this animation exactly' });
     window.addEventListener('keydown', (e) => this.onKey(e));
+    // A link pasted into the address bar, or Back/Forward over preset choices.
+    window.addEventListener('hashchange', () => {
+      const hash = location.hash.slice(1);
+      if (hash !== this.url.written) this.openHash(hash, {});
+    });
+    window.__billow = {
+      frameHash: (frames) => this.billow.frameHash(frames),
+      emitterHandles: () => this.editor.emitterHandles(),
+    };
     requestAnimationFrame(this.tick);
   }
 
   /**
    * Asks for new parameters; they are applied on the next frame. Coalesced: sliders and drags fire
-   * faster than frames, and a resolution change rebuilds the template. Every edit (panel, and the
-   * editor's handles in issue 4) goes through here.
+   * faster than frames, and a resolution change rebuilds the template. Every edit (panel, editor
+   * handles, presets, undo, links) goes through here. Edits with the same `group` form one undo
+   * step until endGesture().
    */
-  requestParams(next: Params): void {
-    this.pending = next;
+  requestParams(next: Params, options: Omit<Edit, 'params'> = {}): void {
+    // Replacing a queued edit that ended its gesture, or one of another gesture: that gesture is over.
+    const queued = this.pending;
+    if (queued && (queued.endsGesture || (queued.group !== undefined && queued.group !== options.group))) {
+      this.undo.endGroup();
+    }
+    this.pending = { ...options, params: next };
+    this.gestureOpen = options.group !== undefined;
+  }
+
+  /** The continuous edit (drag, slider) is over: its changes are one undo step, the URL is final. */
+  endGesture(): void {
+    if (this.pending) {
+      this.pending.endsGesture = true;
+    } else {
+      this.undo.endGroup();
+      this.url.flush();
+    }
+    this.gestureOpen = false;
   }
 
   /** The parameters of the running animation (what an export or a link must reproduce). */
@@ -174,7 +274,8 @@ export class App {
   }
 
   /** Applies new parameters; on rejection shows the core's message and keeps the previous state. */
-  private applyParams(next: Params): void {
+  private applyParams(edit: Edit): void {
+    const next = edit.params;
     const before = this.params;
     const vertexCount = this.billow.vertexCount;
     const triangleCount = this.billow.triangleCount;
@@ -185,6 +286,7 @@ export class App {
       const message = messageOf(error);
       this.panel.showError(`${message}. Kept the previous value.`);
       this.panel.refresh(before);
+      if (edit.endsGesture) this.undo.endGroup();
       return;
     } finally {
       this.stats.recordCore(performance.now() - t0);
@@ -193,6 +295,12 @@ export class App {
     const after = this.billow.params;
     this.params = after;
     this.clock.fps = after.frameRate;
+    if (edit.record !== false) this.undo.commit(after, edit.group);
+    if (edit.endsGesture) this.undo.endGroup();
+    this.updateUndoButtons();
+    const continuing = edit.group !== undefined && !edit.endsGesture && this.gestureOpen;
+    this.url.write(encodeLink(after), edit.push ? 'push' : continuing ? 'throttled' : 'replace');
+    if (this.selected >= after.emitters.length) this.select(after.emitters.length - 1);
     if (
       this.billow.vertexCount !== vertexCount ||
       this.billow.triangleCount !== triangleCount ||
@@ -218,8 +326,140 @@ export class App {
       this.coreCall(() => this.billow.seek(frame));
     }
     // Show the normalised values (e.g. a unit direction) unless another edit is already queued.
-    if (!this.pending) this.panel.refresh(after);
+    if (!this.pending) {
+      this.panel.refresh(after);
+      this.panel.focusEmitter(this.selected);
+    }
     this.frameDirty = true;
+  }
+
+  /**
+   * The animation a hash describes (at startup). Problems become one notice naming each field; the
+   * core's own objections to building it (e.g. too many peaks) reset the field they name.
+   */
+  private openLink(hash: string): Billow {
+    const link = decodeLink(hash, { defaults: this.defaults, limits: this.limits, validate: validateParams });
+    const notices = [...link.notices];
+    let params = link.params;
+    for (let attempt = 0; ; attempt++) {
+      try {
+        const billow = new Billow(params);
+        this.showLinkNotices(notices);
+        return billow;
+      } catch (error) {
+        const repaired = fallBackOnError(params, messageOf(error), this.defaults);
+        notices.push(repaired.notice);
+        if (!repaired.params || attempt >= 4) {
+          notices.push({ field: 'link', message: 'could not be opened; showing the default scene' });
+          this.showLinkNotices(notices);
+          return new Billow(structuredClone(this.defaults));
+        }
+        params = repaired.params;
+      }
+    }
+  }
+
+  /** Opens a hash in the running app (a preset, a pasted link, Back): one undo step. */
+  private openHash(hash: string, options: { push?: boolean }): void {
+    const link = decodeLink(hash, { defaults: this.defaults, limits: this.limits, validate: validateParams });
+    this.showLinkNotices(link.notices);
+    this.requestParams(link.params, { push: options.push === true });
+  }
+
+  private showLinkNotices(notices: LinkNotice[]): void {
+    if (notices.length === 0) return;
+    const lines = notices.slice(0, 12).map((n) => `• ${formatNotice(n)}`);
+    if (notices.length > 12) lines.push(`• … and ${notices.length - 12} more`);
+    // Text only (Notices uses textContent): a link is untrusted input.
+    this.notices.show(`Parts of this link could not be used; those fields take their defaults:\n${lines.join('\n')}`, 'error', 0);
+  }
+
+  private async copyLink(): Promise<void> {
+    const link = `${location.href.replace(/#.*$/, '')}#${encodeLink(this.pending?.params ?? this.params)}`;
+    this.url.flush();
+    const ok = await copyText(link);
+    if (ok) {
+      this.panel.setAction('Copy link', { text: 'Copied ✓' });
+      setTimeout(() => this.panel.setAction('Copy link', { text: 'Copy link' }), 1600);
+      this.notices.show('Link copied: it opens this exact animation.', 'info', 2500);
+    } else {
+      this.notices.show('Could not copy; copy the address bar instead, it holds the same link.', 'error');
+    }
+  }
+
+  private undoStep(): void {
+    this.url.flush();
+    const state = this.undo.undo();
+    if (state) this.requestParams(structuredClone(state), { record: false });
+    else this.notices.show('Nothing to undo.', 'info', 1500);
+    this.updateUndoButtons();
+  }
+
+  private redoStep(): void {
+    const state = this.undo.redo();
+    if (state) this.requestParams(structuredClone(state), { record: false });
+    else this.notices.show('Nothing to redo.', 'info', 1500);
+    this.updateUndoButtons();
+  }
+
+  private updateUndoButtons(): void {
+    this.panel?.setAction('Undo', { disabled: !this.undo.canUndo });
+    this.panel?.setAction('Redo', { disabled: !this.undo.canRedo });
+  }
+
+  /** The emitters as they will be after any queued edit (so quick key presses build on each other). */
+  private latest(): Params {
+    return structuredClone(this.pending?.params ?? this.params);
+  }
+
+  private select(index: number): void {
+    this.selected = Math.max(0, index);
+    this.editor.setSelectedEmitter(this.selected);
+    this.panel?.focusEmitter(this.selected);
+  }
+
+  private addEmitter(): void {
+    const p = this.latest();
+    if (p.emitters.length >= MAX_EMITTERS) {
+      this.notices.show(`A scene has at most ${MAX_EMITTERS} emitters.`, 'info');
+      return;
+    }
+    const emitter = structuredClone(this.defaults.emitters[0]);
+    // Above the middle of the pattern, moved along until no other arrow starts there.
+    const [minU, , maxU] = this.billow.patternBounds();
+    let u = (minU + maxU) / 2;
+    const taken = (x: number): boolean => p.emitters.some((e) => Math.hypot(e.origin[0] - x, e.origin[1] - emitter.origin[1]) < 0.05);
+    for (let i = 0; i < MAX_EMITTERS && taken(u); i++) u += DUPLICATE_OFFSET;
+    emitter.origin = [roundMm(u), emitter.origin[1]];
+    p.emitters.push(emitter);
+    this.select(p.emitters.length - 1);
+    this.requestParams(p);
+  }
+
+  private duplicateEmitter(): void {
+    const p = this.latest();
+    if (p.emitters.length >= MAX_EMITTERS) {
+      this.notices.show(`A scene has at most ${MAX_EMITTERS} emitters.`, 'info');
+      return;
+    }
+    const source = p.emitters[Math.min(this.selected, p.emitters.length - 1)];
+    const copy = structuredClone(source);
+    copy.origin = [roundMm(source.origin[0] + DUPLICATE_OFFSET), source.origin[1]];
+    p.emitters.push(copy);
+    this.select(p.emitters.length - 1);
+    this.requestParams(p);
+  }
+
+  private deleteEmitter(): void {
+    const p = this.latest();
+    if (p.emitters.length <= 1) {
+      this.notices.show('A scene needs at least one emitter, so the last one stays.', 'info');
+      return;
+    }
+    const index = Math.min(this.selected, p.emitters.length - 1);
+    p.emitters.splice(index, 1);
+    this.select(Math.min(index, p.emitters.length - 1));
+    this.requestParams(p);
   }
 
   private loopFrames(): number {
@@ -243,9 +483,9 @@ export class App {
     this.lastTick = now;
 
     if (this.pending) {
-      const next = this.pending;
+      const edit = this.pending;
       this.pending = undefined;
-      this.applyParams(next);
+      this.applyParams(edit);
     }
 
     if (this.playing) {
@@ -283,14 +523,46 @@ export class App {
   };
 
   private onKey(e: KeyboardEvent): void {
-    if (e.defaultPrevented || e.ctrlKey || e.metaKey || e.altKey) return;
+    if (e.defaultPrevented) return;
+    // Typing in a field keeps every key, including the field's own Ctrl+Z.
     if (isTextEntry(e.target)) return;
+    if (this.shortcuts.isOpen) {
+      if (e.key === 'Escape' || e.key === '?') {
+        e.preventDefault();
+        this.shortcuts.close();
+      }
+      return;
+    }
+    // Ctrl on Windows and Linux, Cmd on macOS.
+    if ((e.ctrlKey || e.metaKey) && !e.altKey) {
+      const key = e.key.toLowerCase();
+      if (key === 'z') {
+        e.preventDefault();
+        if (e.shiftKey) this.redoStep();
+        else this.undoStep();
+      } else if (key === 'y' && !e.shiftKey) {
+        e.preventDefault();
+        this.redoStep();
+      }
+      return;
+    }
+    if (e.ctrlKey || e.metaKey || e.altKey) return;
     if (e.code === 'Space') {
       e.preventDefault();
       if (!e.repeat) this.setPlaying(!this.playing);
     } else if ((e.key === 'ArrowRight' || e.key === 'ArrowLeft') && !isRange(e.target)) {
       e.preventDefault();
-      this.stepBy(e.key === 'ArrowRight' ? 1 : -1);
+      this.stepBy((e.key === 'ArrowRight' ? 1 : -1) * (e.shiftKey ? 10 : 1));
+    } else if (e.key === 'Delete' || e.key === 'Backspace') {
+      e.preventDefault();
+      if (!e.repeat) this.deleteEmitter();
+    } else if (e.key === '?') {
+      e.preventDefault();
+      this.shortcuts.open();
+    } else if ((e.key === 'a' || e.key === 'A') && !e.repeat) {
+      this.addEmitter();
+    } else if ((e.key === 'd' || e.key === 'D') && !e.repeat) {
+      this.duplicateEmitter();
     }
   }
 
@@ -324,6 +596,11 @@ export class App {
 /** A fresh u32 seed. The seed then lives in Params, so the result is as reproducible as any other. */
 function randomSeed(): number {
   return crypto.getRandomValues(new Uint32Array(1))[0];
+}
+
+/** Metres to the millimetre, so a new emitter's origin reads cleanly in a link. */
+function roundMm(x: number): number {
+  return Math.round(x * 1000) / 1000;
 }
 
 function messageOf(error: unknown): string {

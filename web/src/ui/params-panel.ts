@@ -9,8 +9,15 @@ import { describeFields, readField, writeField } from './param-fields';
 import type { DescribeOptions, FieldSpec } from './param-fields';
 
 export interface ParamsPanelOptions {
-  /** Called with the complete new Params after every edit. */
-  onChange: (next: Params) => void;
+  /**
+   * Called with the complete new Params after every edit. Changes of one continuous edit (a slider
+   * drag, typing into a box) share `group`, the field's id; `onCommit` marks its end.
+   */
+  onChange: (next: Params, group?: string) => void;
+  /** A continuous edit finished (slider released, box left or Enter). */
+  onCommit?: () => void;
+  /** The emitter bar: the selected emitter and buttons to add, duplicate and delete emitters. */
+  emitters?: { add: () => void; duplicate: () => void; remove: () => void; select: (index: number) => void };
   /** Extra buttons at the bottom of the panel (e.g. Export…). */
   actions?: { label: string; run: () => void; primary?: boolean }[];
   /** Named starting points; choosing one calls `choose` with its index. */
@@ -37,6 +44,12 @@ export class ParamsPanel {
   private bindings: Binding[] = [];
   private values: Params;
   private structureKey = '';
+  private folders = new Map<string, GUI>();
+  private selectedEmitter = 0;
+  /** Set while the panel opens folders itself, so that does not count as the user selecting. */
+  private focusing = false;
+  private readonly actionButtons = new Map<string, HTMLButtonElement>();
+  private emitterLabel: HTMLElement | undefined;
 
   constructor(
     container: HTMLElement,
@@ -96,9 +109,36 @@ export class ParamsPanel {
           button.blur();
           action.run();
         });
+        this.actionButtons.set(action.label, button);
         bar.append(button);
       }
       header.prepend(bar);
+    }
+
+    if (options.emitters) {
+      const { add, duplicate, remove } = options.emitters;
+      const bar = document.createElement('div');
+      bar.className = 'panel-emitters';
+      this.emitterLabel = document.createElement('span');
+      this.emitterLabel.className = 'panel-emitter-label';
+      bar.append(this.emitterLabel);
+      for (const [label, title, run, name] of [
+        ['Add', 'Add an emitter (A)', add, 'add'],
+        ['Duplicate', 'Duplicate the selected emitter (D)', duplicate, 'duplicate'],
+        ['Delete', 'Delete the selected emitter (Delete)', remove, 'delete'],
+      ] as const) {
+        const button = document.createElement('button');
+        button.type = 'button';
+        button.className = `panel-action panel-emitter-${name}`;
+        button.textContent = label;
+        button.title = title;
+        button.addEventListener('click', () => {
+          button.blur();
+          run();
+        });
+        bar.append(button);
+      }
+      header.append(bar);
     }
     this.errorBox.before(header);
 
@@ -121,6 +161,37 @@ export class ParamsPanel {
     }
   }
 
+  /** Enables or disables an action button, optionally with a new label (e.g. "Copied"). */
+  setAction(label: string, state: { disabled?: boolean; text?: string; title?: string }): void {
+    const button = this.actionButtons.get(label);
+    if (!button) return;
+    if (state.disabled !== undefined) button.disabled = state.disabled;
+    if (state.text !== undefined) button.textContent = state.text;
+    if (state.title !== undefined) button.title = state.title;
+  }
+
+  /**
+   * Shows the selected emitter's parameters: its folder opens (and is marked), the other emitters'
+   * folders close.
+   */
+  focusEmitter(index: number): void {
+    this.selectedEmitter = index;
+    if (this.emitterLabel) this.emitterLabel.textContent = `Emitter E${index + 1}`;
+    this.focusing = true;
+    try {
+      for (const [group, folder] of this.folders) {
+        const match = /^Wind\/Emitter (\d+)$/.exec(group);
+        if (!match) continue;
+        const mine = Number(match[1]) - 1 === index;
+        folder.domElement.classList.toggle('is-selected', mine);
+        if (mine) folder.open();
+        else folder.close();
+      }
+    } finally {
+      this.focusing = false;
+    }
+  }
+
   /** Shows the core's message (it names the field); `undefined` clears it. */
   showError(message: string | undefined): void {
     this.errorBox.hidden = message === undefined;
@@ -134,6 +205,7 @@ export class ParamsPanel {
     this.structureKey = structureKeyOf(params);
     this.bindings = [];
     const folders = new Map<string, GUI>();
+    this.folders = folders;
     const folderFor = (group: string): GUI => {
       const existing = folders.get(group);
       if (existing) return existing;
@@ -150,16 +222,27 @@ export class ParamsPanel {
       const folder = folderFor(field.group);
       const proxy = { value: readField(params, field) };
       const controller = this.addController(folder, field, proxy);
-      const apply = (value: number | boolean | string): void => this.edit(field, value);
-      if (APPLY_ON_RELEASE.has(field.limitKey)) controller.onFinishChange(apply);
-      else controller.onChange(apply);
+      if (APPLY_ON_RELEASE.has(field.limitKey)) {
+        controller.onFinishChange((value: number | boolean | string) => this.edit(field, value));
+      } else {
+        controller.onChange((value: number | boolean | string) => this.edit(field, value, field.id));
+        controller.onFinishChange(() => this.options.onCommit?.());
+      }
       this.bindings.push({ field, proxy, controller });
     }
     for (const [group, folder] of folders) {
       if (folder.controllers.length === 0 && folder.folders.length === 0) folder.destroy();
-      // Emitters after the first start folded so the whole panel fits on a laptop screen.
-      else if (/^Wind\/Emitter [2-9]/.test(group)) folder.close();
+      const emitter = /^Wind\/Emitter (\d+)$/.exec(group);
+      if (emitter) {
+        // Opening an emitter's folder selects that emitter, as clicking its arrow does.
+        const index = Number(emitter[1]) - 1;
+        folder.onOpenClose((changed) => {
+          if (!this.focusing && !changed._closed) this.options.emitters?.select(index);
+        });
+      }
     }
+    // Only the selected emitter starts open, so the whole panel fits on a laptop screen.
+    this.focusEmitter(Math.min(this.selectedEmitter, params.emitters.length - 1));
   }
 
   private addController(folder: GUI, field: FieldSpec, proxy: Binding['proxy']): Controller {
@@ -183,7 +266,7 @@ export class ParamsPanel {
     return controller;
   }
 
-  private edit(field: FieldSpec, value: number | boolean | string): void {
+  private edit(field: FieldSpec, value: number | boolean | string, group?: string): void {
     if (typeof value === 'number' && !Number.isFinite(value)) return;
     this.values = writeField(this.values, field, value);
     // A pair edit may have moved the other end: show it.
@@ -192,7 +275,7 @@ export class ParamsPanel {
       b.proxy.value = readField(this.values, b.field);
       b.controller.updateDisplay();
     }
-    this.options.onChange(structuredClone(this.values));
+    this.options.onChange(structuredClone(this.values), group);
   }
 
   dispose(): void {
