@@ -180,6 +180,29 @@ describe('editing emitters and sharing links', () => {
     await page.close();
   });
 
+  it('makes one continuous slider drag one undo step', async () => {
+    const { page, problems } = await open();
+    await pause(page);
+    const before = await stableUrl(page);
+    const slider = await page.locator('[data-field="emitters.0.spacing"] .lil-slider').boundingBox();
+    if (!slider) throw new Error('no spacing slider');
+    const y = slider.y + slider.height / 2;
+    await page.mouse.move(slider.x + slider.width * 0.2, y);
+    await page.mouse.down();
+    for (let i = 1; i <= 6; i++) {
+      await page.mouse.move(slider.x + slider.width * (0.2 + 0.1 * i), y);
+      await settle(page);
+    }
+    await page.mouse.up();
+    const after = await stableUrl(page);
+    expect(after).not.toBe(before);
+    await page.locator('.topbar').click();
+    await page.keyboard.press('Control+z');
+    await expect.poll(() => stableUrl(page)).toBe(before);
+    expect(problems).toEqual([]);
+    await page.close();
+  });
+
   it('makes a preset one step: its link in the URL, undone by Ctrl+Z', async () => {
     const { page, problems } = await open();
     await pause(page);
