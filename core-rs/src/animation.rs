@@ -147,6 +147,11 @@ impl Animation {
             self.params.free_edge_distance,
             self.params.free_edge_strength,
         );
+        self.derive_wind();
+    }
+
+    /// Per-emitter state that depends on the parameters (cheap: no per-vertex work).
+    fn derive_wind(&mut self) {
         self.gusts = (0..self.params.emitters.len())
             .map(|i| Gusts::new(&self.params, i))
             .collect();
@@ -168,14 +173,7 @@ impl Animation {
         if rederive {
             self.derive();
         } else {
-            self.gusts = (0..self.params.emitters.len())
-                .map(|i| Gusts::new(&self.params, i))
-                .collect();
-            self.grid_spacing = smooth::grid_spacing(
-                &self.params.emitters,
-                self.template.bounds(),
-                self.template.vertex_count(),
-            );
+            self.derive_wind();
         }
         self.evaluate();
         Ok(())

@@ -155,29 +155,6 @@ impl Evaluator {
         }
     }
 
-    /// For debugging: the lookup bin of point `v`.
-    #[doc(hidden)]
-    pub fn bin_of_vertex(&self, v: usize) -> usize {
-        self.vertex_bin[v] as usize
-    }
-
-    /// For debugging: the owner cell and bin of point `v`.
-    #[doc(hidden)]
-    pub fn owner_of(&self, diagram: &PowerDiagram, p: Vec2, v: usize) -> (usize, usize) {
-        let bin = self.vertex_bin[v] as usize;
-        let (peaks, powers) = (diagram.peaks(), diagram.powers());
-        let mut owner = u32::MAX;
-        let mut best = f32::INFINITY;
-        for &i in self.cells.items(bin) {
-            let pw = (p - peaks[i as usize].pos).length_squared() - powers[i as usize];
-            if owner == u32::MAX || pw < best {
-                best = pw;
-                owner = i;
-            }
-        }
-        (owner as usize, bin)
-    }
-
     /// Writes m(p_v) for every point into `out`.
     ///
     /// `valley_gain` must be the function the diagram's valleys were built with; `life` holds each
@@ -284,22 +261,11 @@ fn paper_at(
     paper_brute_force(peaks, i, d, valley_gain)
 }
 
-/// The fan search over every peak, as in the oracle.
+/// The fan search over every peak, as in the oracle, with the free-edge gain on the valley.
 fn paper_brute_force(peaks: &[Peak], i: usize, d: Vec2, valley_gain: &impl Fn(Vec2) -> f32) -> f32 {
     let pi = &peaks[i];
-    let mut exit: Option<(usize, f32)> = None;
-    for (j, pj) in peaks.iter().enumerate() {
-        if j == i || !pj.is_finite() {
-            continue;
-        }
-        if let Some(tau) = profile::exit_tau(pi, pj, d) {
-            if exit.is_none_or(|(_, t)| tau < t) {
-                exit = Some((j, tau));
-            }
-        }
-    }
-    match exit {
-        Some((j, _)) => {
+    match profile::exit_neighbour(peaks, i, d) {
+        Some(j) => {
             let mut valley: Valley = profile::valley_between(pi, &peaks[j]);
             let gain = valley_gain(valley.pos);
             valley.height *= gain;

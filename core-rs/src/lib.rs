@@ -106,19 +106,8 @@ pub fn paper_displacement(peaks: &[Peak], p: Vec2) -> f32 {
     if d == Vec2::ZERO {
         return pi.height;
     }
-    let mut exit: Option<(usize, f32)> = None;
-    for (j, pj) in peaks.iter().enumerate() {
-        if j == i || !pj.is_finite() {
-            continue;
-        }
-        if let Some(tau) = profile::exit_tau(pi, pj, d) {
-            if exit.is_none_or(|(_, t)| tau < t) {
-                exit = Some((j, tau));
-            }
-        }
-    }
-    match exit {
-        Some((j, _)) => {
+    match profile::exit_neighbour(peaks, i, d) {
+        Some(j) => {
             let valley = profile::valley_between(pi, &peaks[j]);
             profile::paper_fan(pi, peaks[j].pos, &valley, d)
         }

@@ -92,6 +92,25 @@ pub fn exit_tau(pi: &Peak, pj: &Peak, d: Vec2) -> Option<f32> {
     crate::power_diagram::Bisector::of(pi, pj).exit_tau(d)
 }
 
+/// The peak across the edge through which the ray from peak i along `d` leaves its cell (the
+/// smallest τ_j of SPEC §4 over every other finite peak; ties go to the one listed first), or
+/// None for a free fan.
+pub fn exit_neighbour(peaks: &[Peak], i: usize, d: Vec2) -> Option<usize> {
+    let pi = &peaks[i];
+    let mut exit: Option<(usize, f32)> = None;
+    for (j, pj) in peaks.iter().enumerate() {
+        if j == i || !pj.is_finite() {
+            continue;
+        }
+        if let Some(tau) = exit_tau(pi, pj, d) {
+            if exit.is_none_or(|(_, t)| tau < t) {
+                exit = Some((j, tau));
+            }
+        }
+    }
+    exit.map(|(j, _)| j)
+}
+
 /// The paper profile in the fan of cell i whose edge faces peak j (SPEC §4, errata reading):
 /// m = u_b + f(u_t − u_b, D, x).
 #[inline]

@@ -159,6 +159,18 @@ fn smoothstep(x: f32) -> f32 {
     x * x * (3.0 - 2.0 * x)
 }
 
+/// The bins in `slot`, made anew only when their box or size changed (so a frame does not
+/// allocate).
+fn reuse_bins(slot: &mut Option<Bins>, bounds: Rect, side: usize) -> &mut Bins {
+    if slot
+        .as_ref()
+        .is_none_or(|b| b.bounds() != bounds || b.side() != side)
+    {
+        *slot = Some(Bins::with_side(bounds, side));
+    }
+    slot.as_mut().expect("just made")
+}
+
 /// A smooth (C¹) max(1, s): s/N(s) ≤ 1, and N = 1 while s ≤ 3/4.
 fn soft_max_one(s: f32) -> f32 {
     const K: f32 = 0.25;
@@ -284,23 +296,13 @@ impl SmoothField {
         } else {
             48
         };
-        let bins = self
-            .dip_bins
-            .get_or_insert_with(|| Bins::with_side(bounds, side));
-        if bins.bounds() != bounds || bins.side() != side {
-            *bins = Bins::with_side(bounds, side);
-        }
+        let bins = reuse_bins(&mut self.dip_bins, bounds, side);
         let dips = &self.dips;
         bins.fill(dips.len(), |k| {
             let d = &dips[k];
             Some((d.pos - Vec2::splat(d.weight), d.pos + Vec2::splat(d.weight)))
         });
-        let bins = self
-            .crest_bins
-            .get_or_insert_with(|| Bins::with_side(bounds, side));
-        if bins.bounds() != bounds || bins.side() != side {
-            *bins = Bins::with_side(bounds, side);
-        }
+        let bins = reuse_bins(&mut self.crest_bins, bounds, side);
         let crests = &self.crests;
         bins.fill(crests.len(), |k| {
             let c = &crests[k];
@@ -441,23 +443,6 @@ impl SmoothField {
             0.0
         };
         (c.presence * half_cos_squared(rho), crest)
-    }
-
-    /// For debugging: V, and each reaching crest's (index, a, C) at p.
-    #[doc(hidden)]
-    pub fn explain(&self, p: Vec2, bin: usize) -> (f32, Vec<(u32, f32, f32)>) {
-        let v = self.valley_field(p, bin);
-        let bins = self.crest_bins.as_ref().expect("prepared");
-        let crests = bins
-            .items(bin)
-            .iter()
-            .map(|&i| {
-                let (a, c) = self.crest_at(i as usize, p);
-                (i, a, c)
-            })
-            .filter(|x| x.1 > 0.0)
-            .collect();
-        (v, crests)
     }
 
     /// m(p) evaluated directly, for a point in lookup bin `bin` (the bins of [`Bins::new`] over
