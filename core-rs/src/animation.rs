@@ -7,7 +7,7 @@ use crate::emitter::{self, Gusts, LivePeak};
 use crate::evaluator::Evaluator;
 use crate::free_edge::FreeEdge;
 use crate::params::{Params, ParamsError, ProfileKind, MAX_PEAKS};
-use crate::power_diagram::PowerDiagram;
+use crate::power_diagram::{PowerDiagram, Rect};
 use crate::smooth;
 use crate::{Peak, Template};
 use glam::Vec3;
@@ -63,6 +63,17 @@ pub struct Animation {
     positions: Vec<f32>,
     normals: Vec<f32>,
     normal_acc: Vec<Vec3>,
+}
+
+/// Validates `params` for a pattern whose bounding box is `bounds`: every field, and that the
+/// emitters keep no more than [`MAX_PEAKS`] peaks alive on it.
+pub fn check_params(params: &Params, bounds: Rect) -> Result<(), ParamsError> {
+    params.validate()?;
+    let estimate = emitter::peak_budget(&params.emitters, &bounds);
+    if estimate > MAX_PEAKS {
+        return Err(ParamsError::TooManyPeaks { estimate });
+    }
+    Ok(())
 }
 
 impl fmt::Debug for Animation {
@@ -124,12 +135,7 @@ impl Animation {
     }
 
     fn check(template: &Template, params: &Params) -> Result<(), ParamsError> {
-        params.validate()?;
-        let estimate = emitter::peak_budget(&params.emitters, &template.bounds());
-        if estimate > MAX_PEAKS {
-            return Err(ParamsError::TooManyPeaks { estimate });
-        }
-        Ok(())
+        check_params(params, template.bounds())
     }
 
     /// Per-template state that depends on the parameters.

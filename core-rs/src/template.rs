@@ -125,6 +125,14 @@ pub mod pattern {
     /// Horizontal centre of the pattern.
     pub const CENTRE: f32 = 0.5 * HEM;
 
+    /// The pattern's bounding box (what [`super::Template::default_cape`]'s `bounds()` gives).
+    pub fn bounds() -> crate::power_diagram::Rect {
+        crate::power_diagram::Rect {
+            min: glam::Vec2::ZERO,
+            max: glam::Vec2::new(HEM, LENGTH),
+        }
+    }
+
     /// The neckline's v at u (between its corners).
     pub fn neckline(u: f32) -> f32 {
         let s = (u - CENTRE) / (0.5 * NECKLINE);

@@ -7,6 +7,8 @@
 
 #![forbid(unsafe_code)]
 
+use billow_core::animation::check_params;
+use billow_core::template::pattern;
 use billow_core::{body, presets, Animation, Params, ProfileKind, Template};
 use wasm_bindgen::prelude::*;
 
@@ -252,7 +254,10 @@ pub fn presets_json() -> String {
     serde_json::Value::Array(list).to_string()
 }
 
-/// `{"fields": {path: {min, max, step, label, unit}}}` for every numeric field.
+/// Fields that hold whole numbers.
+const INTEGER_FIELDS: &[&str] = &["seed", "prerollFrames", "resolution", "loopFrames"];
+
+/// `{"fields": {path: {min, max, step, label, unit, integer}}, "choices": {...}}`.
 #[wasm_bindgen(js_name = paramLimitsJson)]
 pub fn param_limits_json() -> String {
     let fields: serde_json::Map<String, serde_json::Value> = billow_core::FIELD_LIMITS
@@ -260,7 +265,7 @@ pub fn param_limits_json() -> String {
         .map(|l| {
             (
                 l.path.to_string(),
-                serde_json::json!({"min": l.min, "max": l.max, "step": l.step, "label": l.label, "unit": l.unit}),
+                serde_json::json!({"min": l.min, "max": l.max, "step": l.step, "label": l.label, "unit": l.unit, "integer": INTEGER_FIELDS.contains(&l.path)}),
             )
         })
         .collect();
@@ -269,8 +274,18 @@ pub fn param_limits_json() -> String {
     serde_json::json!({ "fields": fields, "choices": choices }).to_string()
 }
 
-/// The error message for these parameters, or undefined when they are valid.
+/// The error message for these parameters on the default cape, or undefined when they are valid
+/// (every field, and the peak budget).
 #[wasm_bindgen(js_name = validateParamsJson)]
 pub fn validate_params_json(json: &str) -> Option<String> {
-    Params::from_json(json).err().map(|e| e.to_string())
+    Params::from_json(json)
+        .and_then(|p| check_params(&p, pattern::bounds()))
+        .err()
+        .map(|e| e.to_string())
+}
+
+/// The most emitters a scene may have.
+#[wasm_bindgen(js_name = maxEmitters)]
+pub fn max_emitters() -> u32 {
+    billow_core::params::MAX_EMITTERS as u32
 }
