@@ -15,7 +15,7 @@ import type { ExportFormat, ExportResult } from '../web/src/export/types.js';
 const USAGE = `usage: npm run bake -- <link-or-params.json> --format glb|compact|pc2 --frames N -o FILE
        [--fps F] [--start S] [--resolution N] [--error PERCENT] [--loop | --no-loop] [--avatar] [--no-quantize]
 
-  <link-or-params.json>  an app link (http://localhost:5173/ = the default scene, …/#p=… a recipe)
+  <link-or-params.json>  an app link (http://localhost:5173/ = the default scene, …/#v=1&… as copied from the app)
                          or a params JSON file
   --format     glb (one morph target per frame), compact (SVD basis), pc2 (point cache + .obj beside it)
   --frames     number of frames to export (>= 1)
