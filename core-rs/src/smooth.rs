@@ -35,9 +35,9 @@ use glam::Vec2;
 
 /// Crest disk radius, in weights.
 const DISK: f32 = 1.25;
-/// Edges whose line is farther than this many disk radii from the peak are left out of its
-/// gauge: their term is below (1/2)⁸ ≈ 0.004 in the disk.
-const GAUGE_REACH: f32 = 2.0;
+/// Bisectors farther than this many disk radii from the peak are left out of its gauge; they fade
+/// out from one disk radius on (beyond the disk the crest is cut by the disk anyway).
+const GAUGE_REACH: f32 = 1.5;
 
 /// The power weight of a peak in the smooth profile's partition: w² at full life, below it at
 /// birth and death, so that cells grow in and recede: ω = w² − th²·(1 − life)². At life 0 the
@@ -222,7 +222,10 @@ impl SmoothField {
                     let delta = (a.length_squared() - powers[j] + powers[i]) / (2.0 * len);
                     depth = depth.min(delta);
                     if delta > 0.0 && delta < GAUGE_REACH * disk && life[j] > 0.0 {
-                        self.gauge.push(a * (life[j] / (len * delta)));
+                        // Bisectors fade out of the gauge between one and GAUGE_REACH disk radii,
+                        // so one leaving its reach changes nothing.
+                        let reach = 1.0 - smoothstep((delta / disk - 1.0) / (GAUGE_REACH - 1.0));
+                        self.gauge.push(a * (life[j] * reach / (len * delta)));
                     }
                 }
                 // Nearest bisectors first (largest gauge vectors): points beyond one stop there.
