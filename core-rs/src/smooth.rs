@@ -124,11 +124,11 @@ fn catmull_rom(t: f32) -> [f32; 4] {
 }
 
 /// Nodes per side at most (the finest spacing is the pattern's longer side / this).
-const GRID_MAX: f32 = 128.0;
+const GRID_MAX: f32 = 64.0;
 
 /// The sampling grid's spacing for these emitters on a pattern with this bounding box and
 /// vertex count: a third of the smallest crest radius the emitters draw (a raised cosine is then
-/// reproduced to about 10⁻³ of its height), but no finer than long side/128 nor than the mesh
+/// reproduced to about 10⁻³ of its height), but no finer than long side/64 nor than the mesh
 /// itself (half as many nodes as vertices), and no coarser than long side/8.
 pub fn grid_spacing(emitters: &[crate::EmitterParams], bounds: Rect, vertices: usize) -> f32 {
     let size = bounds.max - bounds.min;
