@@ -15,6 +15,7 @@
 
 use crate::params::{EmitterParams, Params, ProfileKind};
 use crate::power_diagram::Rect;
+use crate::profile::smoothstep;
 use crate::rng::SplitMix64;
 use glam::Vec2;
 
@@ -41,11 +42,6 @@ pub fn peak_seed(seed: u32, emitter: usize, k: i64) -> u64 {
     let mut mixer = SplitMix64::new(((seed as u64) << 32) ^ ((emitter as u64) << 56) ^ 0x5851_F42D);
     let base = mixer.next_u64();
     base ^ (k as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
-}
-
-fn smoothstep(x: f32) -> f32 {
-    let x = x.clamp(0.0, 1.0);
-    x * x * (3.0 - 2.0 * x)
 }
 
 /// The gusts of one emitter: three sinusoids of seeded phase around the gust period, weights

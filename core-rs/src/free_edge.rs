@@ -15,6 +15,7 @@
 //! around corners. Offsets are bounded by the largest height times (1 + S)².
 
 use crate::power_diagram::Rect;
+use crate::profile::smoothstep;
 use crate::Peak;
 use glam::Vec2;
 
@@ -31,11 +32,6 @@ pub struct FreeEdge {
     strength: f32,
     delta: Vec<f32>,
     outward: Vec<Vec2>,
-}
-
-fn smoothstep(x: f32) -> f32 {
-    let x = x.clamp(0.0, 1.0);
-    x * x * (3.0 - 2.0 * x)
 }
 
 /// Point-in-polygon by crossings (even-odd over all loops).

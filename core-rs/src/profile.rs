@@ -38,6 +38,13 @@ pub fn half_cos_squared(x: f32) -> f32 {
     c * c
 }
 
+/// 3x² − 2x³ on [0, 1], 0 below and 1 above: a C¹ ramp.
+#[inline]
+pub fn smoothstep(x: f32) -> f32 {
+    let x = x.clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
+}
+
 /// A valley between two neighbouring cells (SPEC §3).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Valley {

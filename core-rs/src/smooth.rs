@@ -30,7 +30,7 @@
 
 use crate::evaluator::Bins;
 use crate::power_diagram::{PowerDiagram, Rect};
-use crate::profile::half_cos_squared;
+use crate::profile::{half_cos_squared, smoothstep};
 use glam::Vec2;
 
 /// Crest disk radius, in weights.
@@ -152,11 +152,6 @@ pub struct Stencil {
     base: u32,
     tx: f32,
     ty: f32,
-}
-
-fn smoothstep(x: f32) -> f32 {
-    let x = x.clamp(0.0, 1.0);
-    x * x * (3.0 - 2.0 * x)
 }
 
 /// The bins in `slot`, made anew only when their box or size changed (so a frame does not
