@@ -18,8 +18,10 @@
 //!   cut crests abruptly, and the disk makes crests indifferent to faraway edges.
 //! - **S(ρ)** = cos²(πρ/2), 1 at the peak falling to 0 with zero slope at ρ = 1: the paper's
 //!   raised cosine from the peak's height to the valley's.
-//! - **κ_i**, the crest's visibility: smoothstep of how deep the peak lies inside its own cell
-//!   (over w_i/4). A peak pushed out of its cell by a heavier neighbour fades instead of jumping.
+//! - **κ_i**, the crest's visibility: smoothstep of the power-distance lead by which the peak
+//!   stays inside its own cell (min over j of π_j(s_i) − π_i(s_i), over w_i²/2). A peak that a
+//!   heavier neighbour overtakes fades instead of jumping; the lead changes slowly even when two
+//!   peaks pass close, where the distance to their bisector would run off.
 //! - **N**, a C¹ max(1, ·): where crests or dips overlap they average instead of adding, so
 //!   |m| never exceeds the largest height.
 //!
@@ -199,7 +201,7 @@ impl SmoothField {
             self.gauge_start.push(self.gauge.len() as u32);
             let pi = peaks[i];
             let disk = DISK * pi.weight;
-            let mut depth = f32::INFINITY;
+            let mut margin = f32::INFINITY;
             if pi.is_finite() && pi.weight > 0.0 {
                 for (j, pj) in peaks.iter().enumerate() {
                     if j == i || !pj.is_finite() {
@@ -208,14 +210,13 @@ impl SmoothField {
                     let a = pj.pos - pi.pos;
                     let len = a.length();
                     if len == 0.0 {
-                        if powers[j] >= powers[i] {
-                            depth = depth.min(0.0);
-                        }
+                        margin = margin.min(powers[i] - powers[j]);
                         continue;
                     }
                     // Signed distance from the peak to the bisector, positive on its own side.
-                    let delta = (a.length_squared() - powers[j] + powers[i]) / (2.0 * len);
-                    depth = depth.min(delta);
+                    let lead = a.length_squared() - powers[j] + powers[i];
+                    margin = margin.min(lead);
+                    let delta = lead / (2.0 * len);
                     if delta > 0.0 && delta < GAUGE_REACH * disk && life[j] > 0.0 {
                         // Bisectors fade out of the gauge between one and GAUGE_REACH disk radii,
                         // so one leaving its reach changes nothing.
@@ -229,7 +230,7 @@ impl SmoothField {
                     .sort_unstable_by(|g, h| h.length_squared().total_cmp(&g.length_squared()));
             }
             let visibility = if pi.weight > 0.0 && pi.is_finite() {
-                smoothstep(depth / (0.25 * pi.weight))
+                smoothstep(margin / (0.5 * pi.weight * pi.weight))
             } else {
                 0.0
             };

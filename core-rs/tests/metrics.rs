@@ -109,12 +109,12 @@ fn pop_ratio_on_the_default_scene_the_presets_and_an_inner_emitter() {
         // The target (1.5 × 2π·step/spacing) is not met yet: the smooth profile's
         // crest-to-valley transitions and births are sharper than a sinusoid of one spacing.
         // This guards what is achieved: below the paper profile's pops everywhere.
+        assert!(smooth < paper, "{name}: pop ratio {smooth}, paper {paper}");
         if name == "inner emitter" {
-            // Known gap: a stream crossing others makes crests swallow each other in the power
-            // diagram faster than the profile can fade them; reported, not yet guarded.
+            // A stream crossing others: crests still overtake each other in the power diagram
+            // faster than the fades follow; guarded only against the paper profile.
             continue;
         }
-        assert!(smooth < paper, "{name}: pop ratio {smooth}, paper {paper}");
         assert!(smooth <= 0.8, "{name}: pop ratio {smooth} regressed");
     }
 }
