@@ -9,6 +9,7 @@ use crate::free_edge::FreeEdge;
 use crate::params::{Params, ParamsError, ProfileKind, MAX_PEAKS};
 use crate::power_diagram::{PowerDiagram, Rect};
 use crate::smooth;
+use crate::template::accumulate_face_normals;
 use crate::{Peak, Template};
 use glam::Vec3;
 use std::fmt;
@@ -262,15 +263,7 @@ impl Animation {
         let acc = &mut self.normal_acc;
         acc.iter_mut().for_each(|n| *n = Vec3::ZERO);
         let (pos, _) = self.positions.as_chunks::<3>();
-        let (tris, _) = self.template.indices().as_chunks::<3>();
-        for &[a, b, c] in tris {
-            let (a, b, c) = (a as usize, b as usize, c as usize);
-            let (pa, pb, pc) = (Vec3::from(pos[a]), Vec3::from(pos[b]), Vec3::from(pos[c]));
-            let n = (pb - pa).cross(pc - pa);
-            acc[a] += n;
-            acc[b] += n;
-            acc[c] += n;
-        }
+        accumulate_face_normals(|v| Vec3::from(pos[v]), self.template.indices(), acc);
         let (out, _) = self.normals.as_chunks_mut::<3>();
         for ((o, n), rest) in out.iter_mut().zip(acc.iter()).zip(self.template.normals()) {
             *o = n.try_normalize().unwrap_or(*rest).to_array();

@@ -376,40 +376,24 @@ impl Params {
         for (i, e) in self.emitters.iter().enumerate() {
             e.validate(i)?;
         }
-        check(|| "pinRadius".into(), "pinRadius", self.pin_radius as f64)?;
-        check(
-            || "freeEdgeDistance".into(),
-            "freeEdgeDistance",
-            self.free_edge_distance as f64,
-        )?;
-        check(
-            || "freeEdgeStrength".into(),
-            "freeEdgeStrength",
-            self.free_edge_strength as f64,
-        )?;
-        check(|| "frameRate".into(), "frameRate", self.frame_rate as f64)?;
-        check(
-            || "prerollFrames".into(),
-            "prerollFrames",
-            self.preroll_frames as f64,
-        )?;
-        check(|| "resolution".into(), "resolution", self.resolution as f64)?;
         for (name, value) in [
-            ("gustStrength", self.gust_strength),
-            ("gustPeriod", self.gust_period),
-            ("wander", self.wander),
-            ("growIn", self.grow_in),
-            ("decay", self.decay),
-            ("flutter", self.flutter),
-            ("flutterPeriod", self.flutter_period),
+            ("pinRadius", self.pin_radius as f64),
+            ("freeEdgeDistance", self.free_edge_distance as f64),
+            ("freeEdgeStrength", self.free_edge_strength as f64),
+            ("frameRate", self.frame_rate as f64),
+            ("prerollFrames", self.preroll_frames as f64),
+            ("resolution", self.resolution as f64),
+            ("gustStrength", self.gust_strength as f64),
+            ("gustPeriod", self.gust_period as f64),
+            ("wander", self.wander as f64),
+            ("growIn", self.grow_in as f64),
+            ("decay", self.decay as f64),
+            ("flutter", self.flutter as f64),
+            ("flutterPeriod", self.flutter_period as f64),
+            ("loopFrames", self.loop_frames as f64),
         ] {
-            check(|| name.into(), name, value as f64)?;
+            check(|| name.into(), name, value)?;
         }
-        check(
-            || "loopFrames".into(),
-            "loopFrames",
-            self.loop_frames as f64,
-        )?;
         if self.loop_frames > 0 && self.loop_frames < 2 {
             return Err(ParamsError::OutOfRange {
                 field: "loopFrames".into(),

@@ -508,14 +508,27 @@ impl Template {
 /// a valid mesh).
 pub fn vertex_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
     let mut acc = vec![Vec3::ZERO; positions.len()];
-    for tri in indices.chunks_exact(3) {
-        let (a, b, c) = (tri[0] as usize, tri[1] as usize, tri[2] as usize);
-        let n = (positions[b] - positions[a]).cross(positions[c] - positions[a]);
+    accumulate_face_normals(|v| positions[v], indices, &mut acc);
+    acc.into_iter().map(|n| n.normalize_or(Vec3::Z)).collect()
+}
+
+/// Adds each triangle's area-weighted normal to its three vertices' entries in `acc` (which the
+/// caller zeroes); `position(v)` gives vertex v. Shared by the template and every frame.
+#[inline]
+pub fn accumulate_face_normals(
+    position: impl Fn(usize) -> Vec3,
+    indices: &[u32],
+    acc: &mut [Vec3],
+) {
+    let (tris, _) = indices.as_chunks::<3>();
+    for &[a, b, c] in tris {
+        let (a, b, c) = (a as usize, b as usize, c as usize);
+        let (pa, pb, pc) = (position(a), position(b), position(c));
+        let n = (pb - pa).cross(pc - pa);
         acc[a] += n;
         acc[b] += n;
         acc[c] += n;
     }
-    acc.into_iter().map(|n| n.normalize_or(Vec3::Z)).collect()
 }
 
 /// Chains the edges that belong to one triangle only into loops, longest first.
