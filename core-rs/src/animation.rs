@@ -11,7 +11,7 @@ use crate::power_diagram::{PowerDiagram, Rect};
 use crate::smooth;
 use crate::template::accumulate_face_normals;
 use crate::{Peak, Template};
-use glam::Vec3;
+use glam::{Vec3, Vec3A};
 use std::fmt;
 
 /// Why an animation could not be made.
@@ -63,7 +63,7 @@ pub struct Animation {
     offsets: Vec<f32>,
     positions: Vec<f32>,
     normals: Vec<f32>,
-    normal_acc: Vec<Vec3>,
+    normal_acc: Vec<Vec3A>,
 }
 
 /// Validates `params` for a pattern whose bounding box is `bounds`: every field, and that the
@@ -126,7 +126,7 @@ impl Animation {
             offsets: vec![0.0; n],
             positions: vec![0.0; 3 * n],
             normals: vec![0.0; 3 * n],
-            normal_acc: vec![Vec3::ZERO; n],
+            normal_acc: vec![Vec3A::ZERO; n],
             template,
             params,
         };
@@ -232,6 +232,14 @@ impl Animation {
             self.life.push(p.life);
         }
         let gain = |p| free_edge.valley_gain(p);
+        // The smooth profile reads no valley farther out than its radius (at most the widest
+        // peak's, with the free-edge gain) beyond the grid, which reaches two spacings past
+        // the pattern: cells need not go farther.
+        let reach = smooth.then(|| {
+            let widest = self.peaks.iter().map(|p| p.weight).fold(0.0, f32::max);
+            2.0 * widest * (1.0 + self.params.free_edge_strength.max(0.0)) + 3.0 * self.grid_spacing
+        });
+        self.diagram.set_reach(reach);
         self.diagram
             .build_with_powers(&self.peaks, &self.powers, bounds, gain);
         self.evaluator.evaluate(
@@ -261,12 +269,12 @@ impl Animation {
 
     fn recompute_normals(&mut self) {
         let acc = &mut self.normal_acc;
-        acc.iter_mut().for_each(|n| *n = Vec3::ZERO);
+        acc.iter_mut().for_each(|n| *n = Vec3A::ZERO);
         let (pos, _) = self.positions.as_chunks::<3>();
-        accumulate_face_normals(|v| Vec3::from(pos[v]), self.template.indices(), acc);
+        accumulate_face_normals(|v| Vec3A::from(pos[v]), self.template.indices(), acc);
         let (out, _) = self.normals.as_chunks_mut::<3>();
         for ((o, n), rest) in out.iter_mut().zip(acc.iter()).zip(self.template.normals()) {
-            *o = n.try_normalize().unwrap_or(*rest).to_array();
+            *o = Vec3::from(*n).try_normalize().unwrap_or(*rest).to_array();
         }
     }
 

@@ -22,9 +22,10 @@
 //! ```
 //!
 //! Modules, from the bottom up: [`rng`] (the seeded generator), [`params`], [`emitter`] (peaks
-//! and their streams), [`power_diagram`] (cells and valleys), [`profile`] (the displacement
-//! formula), [`evaluator`] (the accelerated per-vertex field), [`free_edge`], [`deformability`]
-//! (pinning), [`template`] (the cape mesh), [`animation`] (the per-frame pipeline).
+//! and their streams), [`peak_grid`] (peaks binned by position), [`power_diagram`] (cells and
+//! valleys), [`profile`] (the displacement formula), [`smooth`] (the seam-free default profile),
+//! [`evaluator`] (the accelerated per-vertex field), [`free_edge`], [`deformability`] (pinning),
+//! [`template`] (the cape mesh), [`animation`] (the per-frame pipeline).
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -36,6 +37,7 @@ pub mod emitter;
 pub mod evaluator;
 pub mod free_edge;
 pub mod params;
+pub mod peak_grid;
 pub mod power_diagram;
 pub mod presets;
 pub mod profile;

@@ -11,6 +11,7 @@
 //! not blur the topology near it. The numbers the profile uses (bisectors, valleys) are f32, made
 //! by the same expressions as the oracle's.
 
+use crate::peak_grid::PeakGrid;
 use crate::profile::{self, Valley};
 use crate::Peak;
 use glam::{DVec2, Vec2};
@@ -116,6 +117,9 @@ pub struct PowerDiagram {
     powers: Vec<f32>,
     scratch_verts: [Vec<DVec2>; 2],
     scratch_tags: [Vec<u32>; 2],
+    grid: PeakGrid,
+    max_power: f32,
+    reach: Option<f32>,
 }
 
 /// Clips a convex polygon (relative to the cell's peak) by 2a·q ≤ c; the new edge gets `tag`.
@@ -131,10 +135,14 @@ fn clip_half_plane(
     out_verts.clear();
     out_tags.clear();
     let n = verts.len();
+    if n == 0 {
+        return;
+    }
+    // Each vertex's side once, carried to the next edge.
+    let mut gc = 2.0 * a.dot(verts[0]) - c;
     for k in 0..n {
         let cur = verts[k];
-        let nxt = verts[(k + 1) % n];
-        let gc = 2.0 * a.dot(cur) - c;
+        let nxt = if k + 1 < n { verts[k + 1] } else { verts[0] };
         let gn = 2.0 * a.dot(nxt) - c;
         let crossing = || cur + (nxt - cur) * (gc / (gc - gn));
         match (gc <= 0.0, gn <= 0.0) {
@@ -154,11 +162,20 @@ fn clip_half_plane(
             }
             (false, false) => {}
         }
+        gc = gn;
     }
     if out_verts.len() < 3 {
         out_verts.clear();
         out_tags.clear();
     }
+}
+
+/// The corners (min, max) of a polygon's bounding box.
+fn bounding_box(poly: &[DVec2]) -> (DVec2, DVec2) {
+    poly.iter().fold(
+        (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+        |(lo, hi), &q| (lo.min(q), hi.max(q)),
+    )
 }
 
 /// Twice the signed area of a polygon.
@@ -197,6 +214,14 @@ impl PowerDiagram {
         Self::default()
     }
 
+    /// Clips the cells of the next builds to the pattern's box grown by `reach` instead of the
+    /// wide box that holds every peak (`None`, the default). Neighbours whose shared edge lies
+    /// farther out are then missing: right for a profile that looks no farther than `reach`
+    /// beyond the pattern (the smooth profile), wrong for the paper profile's rays.
+    pub fn set_reach(&mut self, reach: Option<f32>) {
+        self.reach = reach;
+    }
+
     /// Builds the diagram of `peaks` (power weights w²) for a pattern whose bounding box is
     /// `bounds`.
     ///
@@ -227,14 +252,20 @@ impl PowerDiagram {
             self.powers.extend_from_slice(powers);
         }
         self.bounds = Some(bounds);
-        // Wide enough that cells near the cloth have the neighbours of the unclipped plane, and
-        // holding every peak, so that rays start inside it.
-        let size = bounds.max - bounds.min;
-        let mut clip_box = bounds.grown(2.0 * size.x.max(size.y).max(1.0));
-        for p in peaks.iter().filter(|p| p.is_finite()) {
-            clip_box.min = clip_box.min.min(p.pos - Vec2::ONE);
-            clip_box.max = clip_box.max.max(p.pos + Vec2::ONE);
-        }
+        let clip_box = match self.reach {
+            Some(reach) => bounds.grown(reach.max(0.0)),
+            None => {
+                // Wide enough that cells near the cloth have the neighbours of the unclipped
+                // plane, and holding every peak, so that rays start inside it.
+                let size = bounds.max - bounds.min;
+                let mut clip_box = bounds.grown(2.0 * size.x.max(size.y).max(1.0));
+                for p in peaks.iter().filter(|p| p.is_finite()) {
+                    clip_box.min = clip_box.min.min(p.pos - Vec2::ONE);
+                    clip_box.max = clip_box.max.max(p.pos + Vec2::ONE);
+                }
+                clip_box
+            }
+        };
         self.clip_box = Some(clip_box);
         self.cell_start.clear();
         self.verts.clear();
@@ -247,6 +278,15 @@ impl PowerDiagram {
         self.nb_bisector.clear();
         self.nb_edge_len.clear();
 
+        let grid = &mut self.grid;
+        grid.build(peaks);
+        self.max_power = peaks
+            .iter()
+            .zip(powers)
+            .filter(|(p, _)| p.is_finite())
+            .map(|(_, &w)| w)
+            .fold(f32::NEG_INFINITY, f32::max);
+        let max_power = self.max_power as f64;
         let [mut poly, mut next] = std::mem::take(&mut self.scratch_verts);
         let [mut poly_tags, mut next_tags] = std::mem::take(&mut self.scratch_tags);
 
@@ -264,19 +304,23 @@ impl PowerDiagram {
                 }
             }
             let mut r2 = poly.iter().map(|q| q.length_squared()).fold(0.0, f64::max);
-            // Nearest-first in list order: streams are stored in spawn order, so list neighbours
-            // are mostly space neighbours and the cell shrinks early, which makes the cheap
-            // rejection below do most of the work.
-            let mut offset = 1usize;
-            while !poly.is_empty() && (offset <= i || i + offset < n) {
-                for j in [i.wrapping_sub(offset), i + offset] {
-                    if j >= n || poly.is_empty() {
-                        continue;
+            let mut bbox = bounding_box(&poly);
+            // Nearest peaks first, so that the cell shrinks early; a peak at distance d cannot cut
+            // the disk |q| ≤ R that holds the cell once d² − 2dR ≥ ω_max − ω_i, so the search stops
+            // at d = R + √(R² + ω_max − ω_i).
+            let spare = max_power - powers[i] as f64;
+            for ring in 0..grid.rings() {
+                let r = r2.sqrt();
+                if poly.is_empty()
+                    || (grid.ring_distance(pi.pos, ring) as f64) >= r + (r2 + spare).max(0.0).sqrt()
+                {
+                    break;
+                }
+                grid.ring(pi.pos, ring, |j| {
+                    if j == i || poly.is_empty() {
+                        return;
                     }
                     let pj = peaks[j];
-                    if !pj.is_finite() {
-                        continue;
-                    }
                     let a = pj.pos.as_dvec2() - si;
                     let c = a.length_squared() - powers[j] as f64 + powers[i] as f64;
                     if c < 0.0 {
@@ -288,18 +332,26 @@ impl PowerDiagram {
                         if c < 0.0 || (c == 0.0 && j < i) {
                             poly.clear();
                         }
-                        continue;
+                        return;
                     }
-                    // The half-plane holds the disk |q| ≤ R around the peak: nothing to cut.
+                    // The half-plane holds the disk |q| ≤ R around the peak, or at least every
+                    // corner of the cell: nothing to cut.
                     if c >= 0.0 && 4.0 * a.length_squared() * r2 <= c * c {
-                        continue;
+                        return;
+                    }
+                    let corner =
+                        (a.x * bbox.0.x).max(a.x * bbox.1.x) + (a.y * bbox.0.y).max(a.y * bbox.1.y);
+                    if 2.0 * corner - c < -1e-9 * (1.0 + c.abs())
+                        || poly.iter().all(|q| 2.0 * a.dot(*q) - c <= 0.0)
+                    {
+                        return;
                     }
                     clip_half_plane(&poly, &poly_tags, a, c, j as u32, &mut next, &mut next_tags);
                     std::mem::swap(&mut poly, &mut next);
                     std::mem::swap(&mut poly_tags, &mut next_tags);
                     r2 = poly.iter().map(|q| q.length_squared()).fold(0.0, f64::max);
-                }
-                offset += 1;
+                    bbox = bounding_box(&poly);
+                });
             }
             self.peak_inside_own_cell.push(inside && !poly.is_empty());
             self.has_box_edge.push(poly_tags.contains(&BOX_EDGE));
@@ -336,8 +388,19 @@ impl PowerDiagram {
             }
         }
         self.nb_start.push(self.nb.len() as u32);
+
         self.scratch_verts = [poly, next];
         self.scratch_tags = [poly_tags, next_tags];
+    }
+
+    /// The peaks binned by position (built with the diagram), for neighbourhood queries.
+    pub fn peak_grid(&self) -> &PeakGrid {
+        &self.grid
+    }
+
+    /// The largest power weight ω of a finite peak (−∞ with none).
+    pub fn max_power(&self) -> f32 {
+        self.max_power
     }
 
     /// The peaks the diagram was built from.

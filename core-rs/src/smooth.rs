@@ -102,6 +102,8 @@ pub struct SmoothField {
 struct Grid {
     nx: usize,
     values: Vec<f32>,
+    /// Which nodes some stencil reads (the others stay 0: the pattern is not its bounding box).
+    read: Vec<bool>,
 }
 
 /// The grid over `bounds` at spacing h: its first node and its size, with margin nodes.
@@ -193,6 +195,8 @@ impl SmoothField {
     ) {
         let peaks = diagram.peaks();
         let powers = diagram.powers();
+        let grid = diagram.peak_grid();
+        let max_power = diagram.max_power();
         let n = peaks.len();
         self.crests.clear();
         self.gauge_start.clear();
@@ -203,31 +207,44 @@ impl SmoothField {
             let disk = DISK * pi.weight;
             let mut margin = f32::INFINITY;
             if pi.is_finite() && pi.weight > 0.0 {
-                for (j, pj) in peaks.iter().enumerate() {
-                    if j == i || !pj.is_finite() {
-                        continue;
+                // Farther peaks neither enter the gauge (their bisector lies beyond its reach)
+                // nor the visibility (their lead is past its fade).
+                let reach = GAUGE_REACH * disk;
+                let spare = (max_power - powers[i]).max(0.0);
+                let radius = (reach + (reach * reach + spare).sqrt())
+                    .max((0.5 * pi.weight * pi.weight + spare).sqrt());
+                let gauge = &mut self.gauge;
+                grid.within(pi.pos, radius, |j| {
+                    let pj = peaks[j];
+                    if j == i {
+                        return;
                     }
                     let a = pj.pos - pi.pos;
                     let len = a.length();
                     if len == 0.0 {
                         margin = margin.min(powers[i] - powers[j]);
-                        continue;
+                        return;
                     }
                     // Signed distance from the peak to the bisector, positive on its own side.
                     let lead = a.length_squared() - powers[j] + powers[i];
                     margin = margin.min(lead);
                     let delta = lead / (2.0 * len);
-                    if delta > 0.0 && delta < GAUGE_REACH * disk && life[j] > 0.0 {
+                    if delta > 0.0 && delta < reach && life[j] > 0.0 {
                         // Bisectors fade out of the gauge between one and GAUGE_REACH disk radii,
                         // so one leaving its reach changes nothing.
-                        let reach = 1.0 - smoothstep((delta / disk - 1.0) / (GAUGE_REACH - 1.0));
-                        self.gauge.push(a * (life[j] * reach / (len * delta)));
+                        let fade = 1.0 - smoothstep((delta / disk - 1.0) / (GAUGE_REACH - 1.0));
+                        gauge.push(a * (life[j] * fade / (len * delta)));
                     }
-                }
+                });
                 // Nearest bisectors first (largest gauge vectors): points beyond one stop there.
+                // Ties are broken by the vectors themselves, so the order is the peaks' only.
                 let start = *self.gauge_start.last().expect("pushed above") as usize;
-                self.gauge[start..]
-                    .sort_unstable_by(|g, h| h.length_squared().total_cmp(&g.length_squared()));
+                self.gauge[start..].sort_unstable_by(|g, h| {
+                    h.length_squared()
+                        .total_cmp(&g.length_squared())
+                        .then(g.x.total_cmp(&h.x))
+                        .then(g.y.total_cmp(&h.y))
+                });
             }
             let visibility = if pi.weight > 0.0 && pi.is_finite() {
                 smoothstep(margin / (0.5 * pi.weight * pi.weight))
@@ -260,13 +277,16 @@ impl SmoothField {
                 // power-distance lead that any third cell would need to cover it. It falls to 0
                 // continuously as another cell closes in, whatever the topology does.
                 let own = (v.pos - peaks[i].pos).length_squared() - powers[i];
-                let mut margin = f32::INFINITY;
-                for (k, pk) in peaks.iter().enumerate() {
-                    if k != i && k != j && pk.is_finite() {
-                        margin = margin.min((v.pos - pk.pos).length_squared() - powers[k] - own);
-                    }
-                }
                 let scale = raw_weight * raw_weight;
+                // Farther peaks have a lead past the fade.
+                let radius = (own + scale + max_power).max(0.0).sqrt();
+                let mut margin = f32::INFINITY;
+                grid.within(v.pos, radius, |k| {
+                    if k != i && k != j {
+                        margin =
+                            margin.min((v.pos - peaks[k].pos).length_squared() - powers[k] - own);
+                    }
+                });
                 let fade = if scale > 0.0 {
                     smoothstep(margin / scale)
                 } else {
@@ -314,7 +334,8 @@ impl SmoothField {
         self.sample(bounds);
     }
 
-    /// Samples the field on the grid (with a node of margin for the bicubic stencil).
+    /// Samples the field on the grid (with a node of margin for the bicubic stencil), at the
+    /// nodes some stencil reads (all of them before any stencil was made).
     fn sample(&mut self, bounds: Rect) {
         let h = if self.spacing > 0.0 {
             self.spacing
@@ -325,13 +346,21 @@ impl SmoothField {
         let mut values = std::mem::take(&mut self.grid.values);
         values.clear();
         let bins = self.dip_bins.as_ref().expect("filled before sampling");
+        let read = &self.grid.read;
+        let all = read.len() != nx * ny;
         for gy in 0..ny {
             for gx in 0..nx {
-                let p = origin + Vec2::new(gx as f32, gy as f32) * h;
-                values.push(self.value_at(p, bins.bin_of(p)));
+                let value = if all || read[gy * nx + gx] {
+                    let p = origin + Vec2::new(gx as f32, gy as f32) * h;
+                    self.value_at(p, bins.bin_of(p))
+                } else {
+                    0.0
+                };
+                values.push(value);
             }
         }
-        self.grid = Grid { nx, values };
+        self.grid.nx = nx;
+        self.grid.values = values;
     }
 
     /// Sets the grid's spacing (see [`grid_spacing`]).
@@ -339,15 +368,16 @@ impl SmoothField {
         self.spacing = h;
     }
 
-    /// The stencils of `points` on the grid this field samples over `bounds`.
-    pub fn stencils(&self, points: &[Vec2], bounds: Rect) -> Vec<Stencil> {
+    /// The stencils of `points` on the grid this field samples over `bounds`; from then on only
+    /// the nodes they read are sampled.
+    pub fn stencils(&mut self, points: &[Vec2], bounds: Rect) -> Vec<Stencil> {
         let h = if self.spacing > 0.0 {
             self.spacing
         } else {
             (bounds.max - bounds.min).max_element() / 32.0
         };
         let (origin, nx, ny) = grid_layout(bounds, h);
-        points
+        let stencils: Vec<Stencil> = points
             .iter()
             .map(|&p| {
                 let q = (p - origin) / h;
@@ -359,7 +389,16 @@ impl SmoothField {
                     ty: (q.y - y as f32).clamp(0.0, 1.0),
                 }
             })
-            .collect()
+            .collect();
+        let mut read = vec![false; nx * ny];
+        for s in &stencils {
+            for j in 0..4 {
+                let row = s.base as usize + j * nx;
+                read[row..row + 4].iter_mut().for_each(|r| *r = true);
+            }
+        }
+        self.grid.read = read;
+        stencils
     }
 
     /// m at a point through its stencil (made by [`SmoothField::stencils`] for this spacing).

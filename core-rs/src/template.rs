@@ -2,7 +2,7 @@
 //! (SPEC §1).
 
 use crate::power_diagram::Rect;
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec3A};
 use spade::{
     AngleLimit, ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation,
 };
@@ -301,6 +301,12 @@ impl Template {
         for i in indices.iter_mut() {
             *i = remap[*i as usize];
         }
+        // Triangles in the vertices' order too, so that a frame's normal pass walks memory
+        // forwards instead of jumping across it.
+        let (tris, _) = indices.as_chunks::<3>();
+        let mut tris = tris.to_vec();
+        tris.sort_by_key(|t| *t.iter().min().expect("three"));
+        let indices: Vec<u32> = tris.into_iter().flatten().collect();
         let neck_pts: Vec<Vec2> = outline[neck.clone()].to_vec();
         let pinned: Vec<bool> = uvs
             .iter()
@@ -507,18 +513,20 @@ impl Template {
 /// Area-weighted vertex normals of a triangle mesh (unit length; the fallback `+z` never occurs on
 /// a valid mesh).
 pub fn vertex_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
-    let mut acc = vec![Vec3::ZERO; positions.len()];
-    accumulate_face_normals(|v| positions[v], indices, &mut acc);
-    acc.into_iter().map(|n| n.normalize_or(Vec3::Z)).collect()
+    let mut acc = vec![Vec3A::ZERO; positions.len()];
+    accumulate_face_normals(|v| positions[v].into(), indices, &mut acc);
+    acc.into_iter()
+        .map(|n| Vec3::from(n).normalize_or(Vec3::Z))
+        .collect()
 }
 
 /// Adds each triangle's area-weighted normal to its three vertices' entries in `acc` (which the
 /// caller zeroes); `position(v)` gives vertex v. Shared by the template and every frame.
 #[inline]
 pub fn accumulate_face_normals(
-    position: impl Fn(usize) -> Vec3,
+    position: impl Fn(usize) -> Vec3A,
     indices: &[u32],
-    acc: &mut [Vec3],
+    acc: &mut [Vec3A],
 ) {
     let (tris, _) = indices.as_chunks::<3>();
     for &[a, b, c] in tris {

@@ -79,3 +79,55 @@ fn free_edge_rule_moves_and_raises_peaks_near_the_hem() {
     }
     assert!(raised > 0, "no peak came near a free edge in 200 frames");
 }
+
+#[test]
+fn smooth_field_is_the_same_with_cells_clipped_near_the_pattern() {
+    // The animation clips the smooth profile's cells to the pattern's box grown by twice the
+    // widest peak plus three grid spacings; neighbours it loses must change nothing.
+    use billow_core::evaluator::Evaluator;
+    use billow_core::PowerDiagram;
+    let template = Template::default_cape(1500);
+    let bounds = template.bounds();
+    let mut rng = common::TestRng(0x5eed);
+    for round in 0..40 {
+        let mut peaks = common::random_peaks(&mut rng, 4 + round * 3);
+        // Some far outside the pattern too.
+        for p in peaks.iter_mut().step_by(5) {
+            p.pos = p.pos * 2.5 - glam::Vec2::splat(0.8);
+        }
+        let life: Vec<f32> = peaks.iter().map(|_| rng.range(0.0, 1.0) as f32).collect();
+        let powers: Vec<f32> = peaks
+            .iter()
+            .zip(&life)
+            .map(|(p, &l)| billow_core::smooth::birth_power(p.weight, l, 0.3))
+            .collect();
+        let h = billow_core::smooth::grid_spacing(
+            &billow_core::Params::default().emitters,
+            bounds,
+            template.vertex_count(),
+        );
+        let widest = peaks.iter().map(|p| p.weight).fold(0.0, f32::max);
+        let field = |reach: Option<f32>| {
+            let mut diagram = PowerDiagram::new();
+            diagram.set_reach(reach);
+            diagram.build_with_powers(&peaks, &powers, bounds, |_| 1.0);
+            let mut evaluator = Evaluator::new(template.uvs(), bounds);
+            let mut out = vec![0.0; template.vertex_count()];
+            evaluator.evaluate(
+                &diagram,
+                template.uvs(),
+                billow_core::ProfileKind::Smooth,
+                &life,
+                h,
+                &|_| 1.0,
+                &mut out,
+            );
+            out
+        };
+        assert_eq!(
+            field(None),
+            field(Some(2.0 * widest + 3.0 * h)),
+            "round {round}"
+        );
+    }
+}

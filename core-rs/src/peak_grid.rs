@@ -1,0 +1,258 @@
+//! The peaks binned by position, so that per-peak work (the power diagram's cells, the smooth
+//! profile's gauges and fades) visits the peaks near a point instead of all of them: building a
+//! frame then grows with the number of peaks, not with its square.
+//!
+//! Filling is a counting sort into buffers kept between frames (no allocation once grown). Peaks
+//! are listed ascending in each bin, and queries visit bins in a fixed order, so results do not
+//! depend on anything but the peaks.
+
+use crate::Peak;
+use glam::Vec2;
+
+/// Most bins per side.
+const MAX_SIDE: usize = 64;
+
+/// A uniform grid of square bins over the finite peaks' bounding box, about one peak per bin.
+#[derive(Clone, Debug, Default)]
+pub struct PeakGrid {
+    origin: Vec2,
+    bin: f32,
+    nx: usize,
+    ny: usize,
+    start: Vec<u32>,
+    items: Vec<u32>,
+    fill: Vec<u32>,
+}
+
+impl PeakGrid {
+    /// An empty grid; call [`PeakGrid::build`].
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Bins `peaks` (those with a non-finite field are left out).
+    pub fn build(&mut self, peaks: &[Peak]) {
+        let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
+        let mut count = 0usize;
+        for p in peaks.iter().filter(|p| p.is_finite()) {
+            lo = lo.min(p.pos);
+            hi = hi.max(p.pos);
+            count += 1;
+        }
+        if count == 0 {
+            lo = Vec2::ZERO;
+            hi = Vec2::ZERO;
+        }
+        let size = (hi - lo).max(Vec2::splat(1e-6));
+        // About one peak per bin, no more than MAX_SIDE bins along the longer side.
+        let bin = (size.x * size.y / count.max(1) as f32)
+            .sqrt()
+            .max(size.max_element() / MAX_SIDE as f32)
+            .max(1e-6);
+        self.origin = lo;
+        self.bin = bin;
+        self.nx = ((size.x / bin) as usize + 1).min(MAX_SIDE + 1);
+        self.ny = ((size.y / bin) as usize + 1).min(MAX_SIDE + 1);
+        let bins = self.nx * self.ny;
+        self.fill.clear();
+        self.fill.resize(bins, 0);
+        for p in peaks.iter().filter(|p| p.is_finite()) {
+            let b = self.bin_of(p.pos);
+            self.fill[b] += 1;
+        }
+        self.start.clear();
+        let mut total = 0u32;
+        for f in self.fill.iter_mut() {
+            self.start.push(total);
+            total += *f;
+            *f = total - *f;
+        }
+        self.start.push(total);
+        self.items.clear();
+        self.items.resize(total as usize, 0);
+        for (k, p) in peaks.iter().enumerate().filter(|(_, p)| p.is_finite()) {
+            let b = self.bin_of(p.pos);
+            self.items[self.fill[b] as usize] = k as u32;
+            self.fill[b] += 1;
+        }
+    }
+
+    fn coords(&self, p: Vec2) -> (usize, usize) {
+        let q = ((p - self.origin) / self.bin).max(Vec2::ZERO);
+        (
+            (q.x as usize).min(self.nx - 1),
+            (q.y as usize).min(self.ny - 1),
+        )
+    }
+
+    fn bin_of(&self, p: Vec2) -> usize {
+        let (x, y) = self.coords(p);
+        y * self.nx + x
+    }
+
+    /// Calls `f` for every peak within `radius` of `p` (and some a little farther), bins in a
+    /// fixed order.
+    pub fn within(&self, p: Vec2, radius: f32, mut f: impl FnMut(usize)) {
+        if self.start.is_empty() || !p.is_finite() {
+            return;
+        }
+        let r = Vec2::splat(radius.max(0.0) * (1.0 + 1e-4) + 1e-6 * self.bin);
+        let (lo, hi) = (p - r, p + r);
+        let far = self.origin + Vec2::new(self.nx as f32, self.ny as f32) * self.bin;
+        if hi.x < self.origin.x || hi.y < self.origin.y || lo.x > far.x || lo.y > far.y {
+            return;
+        }
+        let (x0, y0) = self.coords(lo);
+        let (x1, y1) = self.coords(hi);
+        for y in y0..=y1 {
+            // Bins x0..=x1 of row y are consecutive in the lists.
+            let (first, last) = (y * self.nx + x0, y * self.nx + x1);
+            for &k in &self.items[self.start[first] as usize..self.start[last + 1] as usize] {
+                f(k as usize);
+            }
+        }
+    }
+
+    /// How many rings of bins [`PeakGrid::ring`] has around any point: ring k is the bins at
+    /// k bins' distance (Chebyshev) from the one holding the point.
+    pub fn rings(&self) -> usize {
+        if self.start.is_empty() {
+            0
+        } else {
+            self.nx.max(self.ny)
+        }
+    }
+
+    /// A lower bound on the distance from `p` to every peak in rings k and beyond.
+    pub fn ring_distance(&self, p: Vec2, k: usize) -> f32 {
+        if k == 0 || self.start.is_empty() {
+            return 0.0;
+        }
+        let (cx, cy) = self.coords(p);
+        // Where p sits in its bin, so that the bound holds for points outside the grid too.
+        let lo = self.origin + Vec2::new(cx as f32, cy as f32) * self.bin;
+        let inner = (p - lo)
+            .min(lo + Vec2::splat(self.bin) - p)
+            .min_element()
+            .max(0.0);
+        inner + (k - 1) as f32 * self.bin
+    }
+
+    /// Calls `f` for every peak in ring k around `p` (see [`PeakGrid::rings`]), in a fixed order.
+    pub fn ring(&self, p: Vec2, k: usize, mut f: impl FnMut(usize)) {
+        if self.start.is_empty() {
+            return;
+        }
+        let (cx, cy) = self.coords(p);
+        let (x0, x1) = (cx as isize - k as isize, cx as isize + k as isize);
+        let (y0, y1) = (cy as isize - k as isize, cy as isize + k as isize);
+        let (lo, hi) = (x0.max(0) as usize, x1.min(self.nx as isize - 1) as usize);
+        let mut span = |y: usize, a: usize, b: usize| {
+            // Bins a..=b of row y are consecutive in the lists.
+            let (first, last) = (y * self.nx + a, y * self.nx + b);
+            for &j in &self.items[self.start[first] as usize..self.start[last + 1] as usize] {
+                f(j as usize);
+            }
+        };
+        for y in y0.max(0)..=y1.min(self.ny as isize - 1) {
+            let y = y as usize;
+            if y as isize == y0 || y as isize == y1 {
+                span(y, lo, hi);
+            } else {
+                // Inside rows only their two ends belong to the ring.
+                if x0 >= 0 {
+                    span(y, x0 as usize, x0 as usize);
+                }
+                if x1 < self.nx as isize && x1 != x0 {
+                    span(y, x1 as usize, x1 as usize);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn peaks(n: usize) -> Vec<Peak> {
+        let mut s = 12345u64;
+        (0..n)
+            .map(|_| {
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let x = (s >> 40) as f32 / (1u64 << 24) as f32;
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let y = (s >> 40) as f32 / (1u64 << 24) as f32;
+                Peak {
+                    pos: Vec2::new(1.5 * x - 0.1, 1.2 * y - 0.1),
+                    height: 0.05,
+                    weight: 0.2,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn within_finds_every_peak_in_the_disk() {
+        let ps = peaks(300);
+        let mut grid = PeakGrid::new();
+        grid.build(&ps);
+        for (q, r) in [
+            (Vec2::new(0.5, 0.5), 0.1),
+            (Vec2::new(-0.3, 0.2), 0.25),
+            (Vec2::new(1.0, 2.0), 1.0),
+            (Vec2::new(0.7, 0.4), 0.0),
+        ] {
+            let mut found = vec![];
+            grid.within(q, r, |k| found.push(k));
+            for (k, p) in ps.iter().enumerate() {
+                if p.pos.distance(q) <= r {
+                    assert!(found.contains(&k), "peak {k} missing at {q:?} r {r}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn rings_visit_every_peak_once_nearest_first() {
+        let ps = peaks(200);
+        let mut grid = PeakGrid::new();
+        grid.build(&ps);
+        for q in [
+            Vec2::new(0.3, 0.9),
+            Vec2::new(-2.0, 0.5),
+            Vec2::new(5.0, 5.0),
+        ] {
+            let mut seen = vec![0; ps.len()];
+            let mut bound = 0.0f32;
+            for k in 0..grid.rings() {
+                let d = grid.ring_distance(q, k);
+                assert!(d >= bound);
+                bound = d;
+                grid.ring(q, k, |j| {
+                    assert!(ps[j].pos.distance(q) >= bound - 1e-5);
+                    seen[j] += 1;
+                });
+            }
+            assert!(seen.iter().all(|&c| c == 1));
+        }
+    }
+
+    #[test]
+    fn non_finite_peaks_are_left_out() {
+        let mut ps = peaks(10);
+        ps[3].pos = Vec2::new(f32::NAN, 0.0);
+        let mut grid = PeakGrid::new();
+        grid.build(&ps);
+        let mut found = vec![];
+        for k in 0..grid.rings() {
+            grid.ring(Vec2::ZERO, k, |j| found.push(j));
+        }
+        assert_eq!(found.len(), 9);
+        assert!(!found.contains(&3));
+    }
+}
