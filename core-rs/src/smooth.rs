@@ -308,10 +308,11 @@ impl SmoothField {
                 }
             }
         }
-        // Bins about three grid spacings wide: small crests get fine bins.
+        // Bins about one grid spacing wide: small crests get fine bins, and a node looks at
+        // little more than the crests and valleys that reach it.
         let long = (bounds.max - bounds.min).max_element();
         let side = if self.spacing > 0.0 {
-            ((long / (3.0 * self.spacing)).ceil() as usize).clamp(48, 128)
+            ((long / self.spacing).ceil() as usize).clamp(48, 128)
         } else {
             48
         };
