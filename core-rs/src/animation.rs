@@ -232,14 +232,6 @@ impl Animation {
             self.life.push(p.life);
         }
         let gain = |p| free_edge.valley_gain(p);
-        // The smooth profile reads no valley farther out than its radius (at most the widest
-        // peak's, with the free-edge gain) beyond the grid, which reaches two spacings past
-        // the pattern: cells need not go farther.
-        let reach = smooth.then(|| {
-            let widest = self.peaks.iter().map(|p| p.weight).fold(0.0, f32::max);
-            2.0 * widest * (1.0 + self.params.free_edge_strength.max(0.0)) + 3.0 * self.grid_spacing
-        });
-        self.diagram.set_reach(reach);
         self.diagram
             .build_with_powers(&self.peaks, &self.powers, bounds, gain);
         self.evaluator.evaluate(

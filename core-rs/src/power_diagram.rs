@@ -119,7 +119,6 @@ pub struct PowerDiagram {
     scratch_tags: [Vec<u32>; 2],
     grid: PeakGrid,
     max_power: f32,
-    reach: Option<f32>,
 }
 
 /// Clips a convex polygon (relative to the cell's peak) by 2a·q ≤ c; the new edge gets `tag`.
@@ -214,14 +213,6 @@ impl PowerDiagram {
         Self::default()
     }
 
-    /// Clips the cells of the next builds to the pattern's box grown by `reach` instead of the
-    /// wide box that holds every peak (`None`, the default). Neighbours whose shared edge lies
-    /// farther out are then missing: right for a profile that looks no farther than `reach`
-    /// beyond the pattern (the smooth profile), wrong for the paper profile's rays.
-    pub fn set_reach(&mut self, reach: Option<f32>) {
-        self.reach = reach;
-    }
-
     /// Builds the diagram of `peaks` (power weights w²) for a pattern whose bounding box is
     /// `bounds`.
     ///
@@ -252,20 +243,14 @@ impl PowerDiagram {
             self.powers.extend_from_slice(powers);
         }
         self.bounds = Some(bounds);
-        let clip_box = match self.reach {
-            Some(reach) => bounds.grown(reach.max(0.0)),
-            None => {
-                // Wide enough that cells near the cloth have the neighbours of the unclipped
-                // plane, and holding every peak, so that rays start inside it.
-                let size = bounds.max - bounds.min;
-                let mut clip_box = bounds.grown(2.0 * size.x.max(size.y).max(1.0));
-                for p in peaks.iter().filter(|p| p.is_finite()) {
-                    clip_box.min = clip_box.min.min(p.pos - Vec2::ONE);
-                    clip_box.max = clip_box.max.max(p.pos + Vec2::ONE);
-                }
-                clip_box
-            }
-        };
+        // Wide enough that cells near the cloth have the neighbours of the unclipped plane, and
+        // holding every peak, so that rays start inside it.
+        let size = bounds.max - bounds.min;
+        let mut clip_box = bounds.grown(2.0 * size.x.max(size.y).max(1.0));
+        for p in peaks.iter().filter(|p| p.is_finite()) {
+            clip_box.min = clip_box.min.min(p.pos - Vec2::ONE);
+            clip_box.max = clip_box.max.max(p.pos + Vec2::ONE);
+        }
         self.clip_box = Some(clip_box);
         self.cell_start.clear();
         self.verts.clear();
