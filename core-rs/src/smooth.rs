@@ -5,23 +5,31 @@
 //!
 //! m(p) = V(p) + Σ_i a_i(p) (C_i(p) − V(p)) / N(Σ_i a_i(p)),  a_i = κ_i · life_i · S(ρ_i(p))
 //!
-//! - **V**, the valley field: each valley b between neighbouring cells is a raised-cosine dip of
-//!   radius w_b, V = Σ h_b φ_b / N(Σ φ_b), φ_b = λ_b cos²(π|p − b| / 2w_b). Its presence λ_b fades
-//!   as a third cell closes in on it (smoothstep of the power-distance margin by which b stays
-//!   outside every other cell, over w_b²) and with its peaks' lives, so nothing appears or
-//!   vanishes when the diagram's topology changes.
+//! - **Covers.** A peak k *covers* a point (a valley, another peak) by how far inside its cell
+//!   the point lies: the cover leaves smoothstep(lead / scale) of it, where lead is the
+//!   power-distance margin π_k − π_own by which the point stays out of k's cell — and a peak
+//!   covers only as much as it has lived, so a newborn takes nothing away at once:
+//!   cover = s + (1 − life_k)(1 − s). Covers multiply (a smooth min), so nothing kinks when two
+//!   covering peaks take turns.
+//! - **V**, the valley field: each valley b between neighbouring cells (and, while a cell grows
+//!   in or recedes, between its neighbours, whose valley it has not yet taken over) is a
+//!   raised-cosine dip of radius w_b, V = Σ h_b φ_b / N(Σ φ_b), φ_b = λ_b cos²(π|p − b| / 2w_b).
+//!   Its presence λ_b is its peaks' lives times the covers of every other peak (scale w_b²), so
+//!   nothing appears or vanishes when the diagram's topology changes.
 //! - **C_i**, the crest: h_i cos²(π|d_i| / 2w_i) within the weight.
 //! - **ρ_i**, how far towards the cell's edge p is: the 8-norm of the edge gauges
-//!   life_j (n_j·d_i)/δ_j (1 on the bisector with peak j, at distance δ_j) and of |d_i|/(1.25 w_i).
-//!   It is at least 1 across every bisector of a living neighbour and beyond the crest's disk, and
-//!   smooth elsewhere; a newborn's bisector enters it with the newborn's life, so births do not
-//!   cut crests abruptly, and the disk makes crests indifferent to faraway edges.
+//!   life_j c_j (n_j·d_i)/δ_j (1 on the bisector with peak j, at distance δ_j) and of
+//!   |d_i|/(1.25 w_i). It is at least 1 across every bisector of a living neighbour and beyond
+//!   the crest's disk, and smooth elsewhere; a newborn's bisector enters it with the newborn's
+//!   life, a bisector that closes in on the peak itself fades out (c_j, the cover's smoothstep),
+//!   so crests are never cut to nothing and let go, and the disk makes crests indifferent to
+//!   faraway edges.
 //! - **S(ρ)** = cos²(πρ/2), 1 at the peak falling to 0 with zero slope at ρ = 1: the paper's
 //!   raised cosine from the peak's height to the valley's.
-//! - **κ_i**, the crest's visibility: smoothstep of the power-distance lead by which the peak
-//!   stays inside its own cell (min over j of π_j(s_i) − π_i(s_i), over w_i²/2). A peak that a
-//!   heavier neighbour overtakes fades instead of jumping; the lead changes slowly even when two
-//!   peaks pass close, where the distance to their bisector would run off.
+//! - **κ_i**, the crest's visibility: the covers of every other peak over the peak itself (scale
+//!   w_i²/2). A peak that a heavier neighbour overtakes fades instead of jumping; the lead
+//!   changes slowly even when two peaks pass close, where the distance to their bisector would
+//!   run off.
 //! - **N**, a C¹ max(1, ·): where crests or dips overlap they average instead of adding, so
 //!   |m| never exceeds the largest height.
 //!
@@ -32,7 +40,7 @@
 
 use crate::evaluator::Bins;
 use crate::power_diagram::{PowerDiagram, Rect};
-use crate::profile::{half_cos_squared, smoothstep};
+use crate::profile::{half_cos_squared, smoothstep, valley_with_powers};
 use glam::Vec2;
 
 /// Crest disk radius, in weights.
@@ -88,6 +96,7 @@ pub struct SmoothField {
     gauge_start: Vec<u32>,
     gauge: Vec<Vec2>,
     dips: Vec<Dip>,
+    pairs: Vec<(u32, u32)>,
     dip_bins: Option<Bins>,
     crest_bins: Option<Bins>,
     grid: Grid,
@@ -170,6 +179,15 @@ fn reuse_bins(slot: &mut Option<Bins>, bounds: Rect, side: usize) -> &mut Bins {
     slot.as_mut().expect("just made")
 }
 
+/// How much a cover leaves of what it covers: smoothstep of the power-distance lead (in units
+/// of its fade) by which a peak of life `life` stays out of it. A newborn covers nothing yet, so
+/// that a birth takes nothing away at once; at full life this is exactly the smoothstep.
+#[inline]
+fn cover(lead: f32, life: f32) -> f32 {
+    let s = smoothstep(lead);
+    s + (1.0 - life) * (1.0 - s)
+}
+
 /// A smooth (C¹) max(1, s): s/N(s) ≤ 1, and N = 1 while s ≤ 3/4.
 fn soft_max_one(s: f32) -> f32 {
     const K: f32 = 0.25;
@@ -205,8 +223,9 @@ impl SmoothField {
             self.gauge_start.push(self.gauge.len() as u32);
             let pi = peaks[i];
             let disk = DISK * pi.weight;
-            let mut margin = f32::INFINITY;
+            let mut visibility = 1.0f32;
             if pi.is_finite() && pi.weight > 0.0 {
+                let fade_scale = 0.5 * pi.weight * pi.weight;
                 // Farther peaks neither enter the gauge (their bisector lies beyond its reach)
                 // nor the visibility (their lead is past its fade).
                 let reach = GAUGE_REACH * disk;
@@ -221,19 +240,22 @@ impl SmoothField {
                     }
                     let a = pj.pos - pi.pos;
                     let len = a.length();
+                    // The power-distance lead by which the peak stays out of j's cell.
+                    let lead = a.length_squared() - powers[j] + powers[i];
+                    visibility *= cover(lead / fade_scale, life[j]);
                     if len == 0.0 {
-                        margin = margin.min(powers[i] - powers[j]);
                         return;
                     }
-                    // Signed distance from the peak to the bisector, positive on its own side.
-                    let lead = a.length_squared() - powers[j] + powers[i];
-                    margin = margin.min(lead);
                     let delta = lead / (2.0 * len);
                     if delta > 0.0 && delta < reach && life[j] > 0.0 {
                         // Bisectors fade out of the gauge between one and GAUGE_REACH disk radii,
                         // so one leaving its reach changes nothing.
                         let fade = 1.0 - smoothstep((delta / disk - 1.0) / (GAUGE_REACH - 1.0));
-                        gauge.push(a * (life[j] * fade / (len * delta)));
+                        // A bisector that reaches the peak itself fades out of the gauge first
+                        // (as the peak's visibility does), so that it never cuts the crest to
+                        // nothing and then lets go: a growing neighbour may sweep over a peak.
+                        let close = smoothstep(lead / fade_scale);
+                        gauge.push(a * (life[j] * fade * close / (len * delta)));
                     }
                 });
                 // Nearest bisectors first (largest gauge vectors): points beyond one stop there.
@@ -246,11 +268,9 @@ impl SmoothField {
                         .then(g.y.total_cmp(&h.y))
                 });
             }
-            let visibility = if pi.weight > 0.0 && pi.is_finite() {
-                smoothstep(margin / (0.5 * pi.weight * pi.weight))
-            } else {
-                0.0
-            };
+            if !(pi.weight > 0.0 && pi.is_finite()) {
+                visibility = 0.0;
+            }
             self.crests.push(Crest {
                 pos: pi.pos,
                 height: pi.height,
@@ -265,47 +285,65 @@ impl SmoothField {
         }
         self.gauge_start.push(self.gauge.len() as u32);
 
-        self.dips.clear();
-        for i in 0..n {
-            for (&j, v) in diagram.neighbours(i).iter().zip(diagram.valleys_of(i)) {
-                let j = j as usize;
-                if j < i {
-                    continue;
+        // The valleys: between neighbouring cells, and between the neighbours of a cell that is
+        // still growing in (or receding), which keep their valley until it has grown: a birth
+        // then takes nothing away at once, wherever it happens.
+        let pairs = &mut self.pairs;
+        pairs.clear();
+        for (i, &life_i) in life.iter().enumerate().take(n) {
+            let nb = diagram.neighbours(i);
+            for &j in nb {
+                if j as usize > i {
+                    pairs.push((i as u32, j));
                 }
-                let raw_weight = 0.5 * (peaks[i].weight + peaks[j].weight);
-                // How clearly the valley lies on the boundary of cells i and j only: the least
-                // power-distance lead that any third cell would need to cover it. It falls to 0
-                // continuously as another cell closes in, whatever the topology does.
-                let own = (v.pos - peaks[i].pos).length_squared() - powers[i];
-                let scale = raw_weight * raw_weight;
-                // Farther peaks have a lead past the fade.
-                let radius = (own + scale + max_power).max(0.0).sqrt();
-                let mut margin = f32::INFINITY;
-                grid.within(v.pos, radius, |k| {
-                    if k != i && k != j {
-                        margin =
-                            margin.min((v.pos - peaks[k].pos).length_squared() - powers[k] - own);
+            }
+            if life_i < 1.0 {
+                for (a, &j) in nb.iter().enumerate() {
+                    for &k in &nb[a + 1..] {
+                        pairs.push((j.min(k), j.max(k)));
                     }
-                });
-                let fade = if scale > 0.0 {
-                    smoothstep(margin / scale)
-                } else {
-                    0.0
-                };
-                let fade = fade * life[i] * life[j];
-                // The diagram's valley carries the free-edge gain already.
-                let gain = valley_gain(v.pos);
-                let height = -0.5 * (peaks[i].height + peaks[j].height) * gain;
-                let weight = raw_weight * gain;
-                if weight > 0.0 && fade > 0.0 {
-                    self.dips.push(Dip {
-                        pos: v.pos,
-                        height,
-                        weight,
-                        inv_weight: 1.0 / weight,
-                        fade,
-                    });
                 }
+            }
+        }
+        pairs.sort_unstable();
+        pairs.dedup();
+        self.dips.clear();
+        for &(i, j) in pairs.iter() {
+            let (i, j) = (i as usize, j as usize);
+            let v = valley_with_powers(&peaks[i], powers[i], &peaks[j], powers[j]);
+            let raw_weight = 0.5 * (peaks[i].weight + peaks[j].weight);
+            // How clearly the valley lies on the boundary of cells i and j only: the covers of
+            // every third peak (see the module's doc). It falls to 0 continuously as another
+            // cell closes in, whatever the topology does.
+            let own = (v.pos - peaks[i].pos).length_squared() - powers[i];
+            let scale = raw_weight * raw_weight;
+            if scale.is_nan() || scale <= 0.0 || !v.pos.is_finite() {
+                continue;
+            }
+            // Farther peaks have a lead past the fade.
+            let radius = (own + scale + max_power).max(0.0).sqrt();
+            let mut fade = life[i] * life[j];
+            if fade == 0.0 {
+                continue;
+            }
+            grid.within(v.pos, radius, |k| {
+                // Once covered, nothing brings it back.
+                if k != i && k != j && fade > 0.0 {
+                    let margin = (v.pos - peaks[k].pos).length_squared() - powers[k] - own;
+                    fade *= cover(margin / scale, life[k]);
+                }
+            });
+            let gain = valley_gain(v.pos);
+            let height = -0.5 * (peaks[i].height + peaks[j].height) * gain;
+            let weight = raw_weight * gain;
+            if weight > 0.0 && fade > 0.0 {
+                self.dips.push(Dip {
+                    pos: v.pos,
+                    height,
+                    weight,
+                    inv_weight: 1.0 / weight,
+                    fade,
+                });
             }
         }
         // Bins about one grid spacing wide: small crests get fine bins, and a node looks at

@@ -107,14 +107,11 @@ fn pop_ratio_on_the_default_scene_the_presets_and_an_inner_emitter() {
             "pop ratio {name:>14}: smooth {smooth:.3}, paper {paper:.3}, issue target ≤ {target:.3}"
         );
         // The issue's target (1.5 × 2π·step/spacing) is not met yet: the smooth profile's
-        // crest-to-valley transitions and births are sharper than a sinusoid of one spacing.
-        // This guards what is achieved: below the paper profile's pops everywhere.
+        // crest-to-valley transitions are sharper than a sinusoid of one spacing where weights
+        // differ, gusts blow or the free-edge rule acts, and crossing streams still overtake
+        // each other fast. This guards what is achieved: below the paper profile's pops
+        // everywhere, and no frame-to-frame jump (a jump makes the ratio about 1).
         assert!(smooth < paper, "{name}: pop ratio {smooth}, paper {paper}");
-        if name == "inner emitter" {
-            // A stream crossing others: crests still overtake each other in the power diagram
-            // faster than the fades follow; guarded only against the paper profile.
-            continue;
-        }
         assert!(smooth <= 0.8, "{name}: pop ratio {smooth} regressed");
     }
 }
