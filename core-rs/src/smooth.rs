@@ -113,6 +113,22 @@ struct Grid {
     values: Vec<f32>,
     /// Which nodes some stencil reads (the others stay 0: the pattern is not its bounding box).
     read: Vec<bool>,
+    /// The cells some stencil reads, by their first node.
+    cells: Vec<u32>,
+    /// Per cell (indexed by its first node), the bicubic's coefficients: c[4k + m] of ty^k tx^m.
+    coeffs: Vec<[f32; 16]>,
+}
+
+/// The coefficients of the Catmull-Rom cubic through p (t = 0 at p[1], 1 at p[2]) in powers
+/// of t: the same polynomial as the Catmull-Rom weights of the four nodes.
+#[inline]
+fn catmull_rom_coefficients(p: [f32; 4]) -> [f32; 4] {
+    [
+        p[1],
+        0.5 * (p[2] - p[0]),
+        p[0] - 2.5 * p[1] + 2.0 * p[2] - 0.5 * p[3],
+        0.5 * (3.0 * (p[1] - p[2]) + p[3] - p[0]),
+    ]
 }
 
 /// The grid over `bounds` at spacing h: its first node and its size, with margin nodes.
@@ -121,19 +137,6 @@ fn grid_layout(bounds: Rect, h: f32) -> (Vec2, usize, usize) {
     let nx = (size.x / h).ceil() as usize + 4;
     let ny = (size.y / h).ceil() as usize + 4;
     (bounds.min - Vec2::splat(1.5 * h), nx, ny)
-}
-
-/// Catmull-Rom weights for the four nodes around a point at fraction t of its cell.
-#[inline]
-fn catmull_rom(t: f32) -> [f32; 4] {
-    let t2 = t * t;
-    let t3 = t2 * t;
-    [
-        0.5 * (-t3 + 2.0 * t2 - t),
-        0.5 * (3.0 * t3 - 5.0 * t2 + 2.0),
-        0.5 * (-3.0 * t3 + 4.0 * t2 + t),
-        0.5 * (t3 - t2),
-    ]
 }
 
 /// Nodes per side at most (the finest spacing is the pattern's longer side / this).
@@ -290,6 +293,11 @@ impl SmoothField {
         // then takes nothing away at once, wherever it happens.
         let pairs = &mut self.pairs;
         pairs.clear();
+        let reach = bounds.grown(
+            3.0 * self
+                .spacing
+                .max((bounds.max - bounds.min).max_element() / 32.0),
+        );
         for (i, &life_i) in life.iter().enumerate().take(n) {
             let nb = diagram.neighbours(i);
             for &j in nb {
@@ -323,7 +331,11 @@ impl SmoothField {
             // Farther peaks have a lead past the fade.
             let radius = (own + scale + max_power).max(0.0).sqrt();
             let mut fade = life[i] * life[j];
-            if fade == 0.0 {
+            let gain = valley_gain(v.pos);
+            let weight = raw_weight * gain;
+            // A dip that reaches no grid node changes nothing (the nodes lie within three
+            // spacings of the pattern's box).
+            if fade == 0.0 || reach.distance(v.pos) >= weight {
                 continue;
             }
             grid.within(v.pos, radius, |k| {
@@ -333,9 +345,7 @@ impl SmoothField {
                     fade *= cover(margin / scale, life[k]);
                 }
             });
-            let gain = valley_gain(v.pos);
             let height = -0.5 * (peaks[i].height + peaks[j].height) * gain;
-            let weight = raw_weight * gain;
             if weight > 0.0 && fade > 0.0 {
                 self.dips.push(Dip {
                     pos: v.pos,
@@ -399,7 +409,32 @@ impl SmoothField {
             }
         }
         self.grid.nx = nx;
-        self.grid.values = values;
+        // Each read cell's bicubic in powers of (tx, ty): a vertex then evaluates two Horner
+        // schemes instead of weighting sixteen nodes.
+        let grid = &mut self.grid;
+        if grid.coeffs.len() == values.len() {
+            for &base in &grid.cells {
+                let base = base as usize;
+                let rows: [[f32; 4]; 4] = std::array::from_fn(|j| {
+                    let k = base + j * nx;
+                    catmull_rom_coefficients([
+                        values[k],
+                        values[k + 1],
+                        values[k + 2],
+                        values[k + 3],
+                    ])
+                });
+                let c = &mut grid.coeffs[base];
+                for m in 0..4 {
+                    let col =
+                        catmull_rom_coefficients([rows[0][m], rows[1][m], rows[2][m], rows[3][m]]);
+                    for k in 0..4 {
+                        c[4 * k + m] = col[k];
+                    }
+                }
+            }
+        }
+        grid.values = values;
     }
 
     /// Sets the grid's spacing (see [`grid_spacing`]).
@@ -436,23 +471,22 @@ impl SmoothField {
                 read[row..row + 4].iter_mut().for_each(|r| *r = true);
             }
         }
+        let mut cells: Vec<u32> = stencils.iter().map(|s| s.base).collect();
+        cells.sort_unstable();
+        cells.dedup();
         self.grid.read = read;
+        self.grid.cells = cells;
+        self.grid.coeffs = vec![[0.0; 16]; nx * ny];
         stencils
     }
 
     /// m at a point through its stencil (made by [`SmoothField::stencils`] for this spacing).
     #[inline]
     pub fn value_by(&self, s: &Stencil) -> f32 {
-        let nx = self.grid.nx;
-        let v = &self.grid.values;
-        let (wx, wy) = (catmull_rom(s.tx), catmull_rom(s.ty));
-        let mut m = 0.0;
-        for (j, wy) in wy.iter().enumerate() {
-            let k = s.base as usize + j * nx;
-            let row = &v[k..k + 4];
-            m += wy * (wx[0] * row[0] + wx[1] * row[1] + wx[2] * row[2] + wx[3] * row[3]);
-        }
-        m
+        let c = &self.grid.coeffs[s.base as usize];
+        let (x, y) = (s.tx, s.ty);
+        let row = |k: usize| ((c[4 * k + 3] * x + c[4 * k + 2]) * x + c[4 * k + 1]) * x + c[4 * k];
+        ((row(3) * y + row(2)) * y + row(1)) * y + row(0)
     }
 
     /// The valleys of this frame.
@@ -541,5 +575,46 @@ impl SmoothField {
         } else {
             v + pull / soft_max_one(total)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Catmull-Rom weights for the four nodes around a point at fraction t of its cell.
+    #[inline]
+    fn catmull_rom(t: f32) -> [f32; 4] {
+        let t2 = t * t;
+        let t3 = t2 * t;
+        [
+            0.5 * (-t3 + 2.0 * t2 - t),
+            0.5 * (3.0 * t3 - 5.0 * t2 + 2.0),
+            0.5 * (-3.0 * t3 + 4.0 * t2 + t),
+            0.5 * (t3 - t2),
+        ]
+    }
+
+    #[test]
+    fn cell_coefficients_are_the_catmull_rom_weights() {
+        let mut seed = 7u32;
+        let mut next = || {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (seed >> 8) as f32 / (1u32 << 24) as f32
+        };
+        for _ in 0..1000 {
+            let p = [next() - 0.5, next() - 0.5, next() - 0.5, next() - 0.5];
+            let t = next();
+            let w = catmull_rom(t);
+            let by_weights: f32 = (0..4).map(|k| w[k] * p[k]).sum();
+            let c = catmull_rom_coefficients(p);
+            let by_powers = ((c[3] * t + c[2]) * t + c[1]) * t + c[0];
+            assert!((by_weights - by_powers).abs() < 1e-6, "{p:?} at {t}");
+        }
+        // Exact at the nodes.
+        let p = [0.3, -0.7, 0.2, 0.9];
+        let c = catmull_rom_coefficients(p);
+        assert_eq!(c[0], p[1]);
+        assert!((c.iter().sum::<f32>() - p[2]).abs() < 1e-6);
     }
 }
