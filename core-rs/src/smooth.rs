@@ -160,9 +160,9 @@ pub fn grid_spacing(emitters: &[crate::EmitterParams], bounds: Rect, vertices: u
         .min(long / 8.0)
 }
 
-/// Where a point reads the grid: the first of its 4×4 nodes and where it lies in its cell (12
-/// bytes, so that a frame streams little memory; the weights are cheaper to recompute than to
-/// load).
+/// Where a point reads the grid: its cell (by the first of the cell's 4×4 nodes, which also
+/// indexes the cell's bicubic) and where it lies in the cell (12 bytes, so that a frame streams
+/// little memory).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Stencil {
     base: u32,
@@ -293,7 +293,7 @@ impl SmoothField {
         // then takes nothing away at once, wherever it happens.
         let pairs = &mut self.pairs;
         pairs.clear();
-        let reach = bounds.grown(
+        let grid_area = bounds.grown(
             3.0 * self
                 .spacing
                 .max((bounds.max - bounds.min).max_element() / 32.0),
@@ -335,7 +335,7 @@ impl SmoothField {
             let weight = raw_weight * gain;
             // A dip that reaches no grid node changes nothing (the nodes lie within three
             // spacings of the pattern's box).
-            if fade == 0.0 || reach.distance(v.pos) >= weight {
+            if fade == 0.0 || grid_area.distance(v.pos) >= weight {
                 continue;
             }
             grid.within(v.pos, radius, |k| {
