@@ -6,37 +6,12 @@
 //! `cargo bench -p billow-core --bench frame`; `BENCHMARKS.md` records the table.
 
 use billow_core::template::vertex_normals;
-use billow_core::{Animation, EmitterParams, Params, ProfileKind, Template};
+mod common;
+
+use billow_core::{Animation, Params, ProfileKind, Template};
+use common::scene;
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
 use glam::Vec3;
-
-/// A scene whose emitters keep about `peaks` peaks on the default cape: streams falling from
-/// above the neckline, evenly spread across the pattern.
-pub fn scene(peaks: usize) -> Params {
-    let count = match peaks {
-        0..=24 => 2,
-        25..=96 => 4,
-        _ => 8,
-    };
-    let per_stream = peaks as f32 / count as f32;
-    // A stream crosses about 1.3 m of pattern and margin while it lives.
-    let spacing = 1.3 / per_stream;
-    let emitters = (0..count)
-        .map(|k| EmitterParams {
-            origin: [(k as f32 + 0.5) * 1.3 / count as f32, 1.15],
-            direction: [0.0, -1.0],
-            step: 0.006,
-            spacing,
-            height: [0.03, 0.06],
-            weight: [0.8 * spacing, 1.2 * spacing],
-            jitter: 0.3 * spacing,
-        })
-        .collect();
-    Params {
-        emitters,
-        ..Params::default()
-    }
-}
 
 /// The floor: Y = X + n · a·sin(k·p − ωt) per vertex.
 fn sine_floor(rest: &[Vec3], normals: &[Vec3], uvs: &[glam::Vec2], t: f32, out: &mut [f32]) {

@@ -1,12 +1,16 @@
 //! Where the pop ratio (issue 6) comes from: the measure of `tests/metrics.rs` on a scene, with the
 //! vertex and frame of the largest second difference, and the same scene with one feature off at
 //! a time, and with every feature off (gusts, wander, flutter, free edge, collision) and births
-//! upwind of the cloth. `cargo run --release -p billow-core --example pop_probe [preset name] [--inner]
-//! [--trace]`; `--inner` adds the metrics' emitter in the middle of the pattern, `--trace` prints
-//! the worst vertex's offsets and nearby peaks around the worst frame.
+//! upwind of the cloth. `cargo run --release -p billow-core --example pop_probe [preset name]
+//! [--inner] [--trace]`; `--inner` adds the metrics' emitter in the middle of the pattern
+//! (`tests/common`, included by path), `--trace` prints the worst vertex's offsets and nearby
+//! peaks around the worst frame.
+
+#[path = "../tests/common/mod.rs"]
+mod common;
 
 use billow_core::presets::presets;
-use billow_core::{Animation, EmitterParams, Params, Template};
+use billow_core::{Animation, Params, Template};
 
 const VERTICES: usize = 2500;
 const FRAMES: u32 = 600;
@@ -84,15 +88,7 @@ fn main() {
         std::process::exit(2);
     };
     if args.iter().any(|a| a == "--inner") {
-        base.emitters.push(EmitterParams {
-            origin: [0.65, 0.55],
-            direction: [1.0, -0.3],
-            step: 0.005,
-            spacing: 0.25,
-            height: [0.03, 0.05],
-            weight: [0.15, 0.3],
-            jitter: 0.02,
-        });
+        base.emitters.push(common::inner_emitter());
     }
     let ideal = base
         .emitters

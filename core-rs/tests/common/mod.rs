@@ -31,10 +31,9 @@ pub fn random_peaks(rng: &mut TestRng, count: usize) -> Vec<Peak> {
         .collect()
 }
 
-/// The default scene with one more emitter in the middle of the pattern, blowing sideways.
-pub fn scene_with_inner_emitter() -> Params {
-    let mut p = Params::default();
-    p.emitters.push(EmitterParams {
+/// An emitter in the middle of the pattern, blowing sideways across the default streams.
+pub fn inner_emitter() -> EmitterParams {
+    EmitterParams {
         origin: [0.65, 0.55],
         direction: [1.0, -0.3],
         step: 0.005,
@@ -42,7 +41,13 @@ pub fn scene_with_inner_emitter() -> Params {
         height: [0.03, 0.05],
         weight: [0.15, 0.3],
         jitter: 0.02,
-    });
+    }
+}
+
+/// The default scene with [`inner_emitter`] added.
+pub fn scene_with_inner_emitter() -> Params {
+    let mut p = Params::default();
+    p.emitters.push(inner_emitter());
     p
 }
 
