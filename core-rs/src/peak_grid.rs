@@ -90,6 +90,14 @@ impl PeakGrid {
         y * self.nx + x
     }
 
+    /// Calls `f` for the peaks in bins x0..=x1 of row y, which are consecutive in the lists.
+    fn visit_span(&self, y: usize, x0: usize, x1: usize, f: &mut impl FnMut(usize)) {
+        let (first, last) = (y * self.nx + x0, y * self.nx + x1);
+        for &k in &self.items[self.start[first] as usize..self.start[last + 1] as usize] {
+            f(k as usize);
+        }
+    }
+
     /// Calls `f` for every peak within `radius` of `p` (and some a little farther), bins in a
     /// fixed order.
     pub fn within(&self, p: Vec2, radius: f32, mut f: impl FnMut(usize)) {
@@ -105,11 +113,7 @@ impl PeakGrid {
         let (x0, y0) = self.coords(lo);
         let (x1, y1) = self.coords(hi);
         for y in y0..=y1 {
-            // Bins x0..=x1 of row y are consecutive in the lists.
-            let (first, last) = (y * self.nx + x0, y * self.nx + x1);
-            for &k in &self.items[self.start[first] as usize..self.start[last + 1] as usize] {
-                f(k as usize);
-            }
+            self.visit_span(y, x0, x1, &mut f);
         }
     }
 
@@ -147,24 +151,17 @@ impl PeakGrid {
         let (x0, x1) = (cx as isize - k as isize, cx as isize + k as isize);
         let (y0, y1) = (cy as isize - k as isize, cy as isize + k as isize);
         let (lo, hi) = (x0.max(0) as usize, x1.min(self.nx as isize - 1) as usize);
-        let mut span = |y: usize, a: usize, b: usize| {
-            // Bins a..=b of row y are consecutive in the lists.
-            let (first, last) = (y * self.nx + a, y * self.nx + b);
-            for &j in &self.items[self.start[first] as usize..self.start[last + 1] as usize] {
-                f(j as usize);
-            }
-        };
         for y in y0.max(0)..=y1.min(self.ny as isize - 1) {
             let y = y as usize;
             if y as isize == y0 || y as isize == y1 {
-                span(y, lo, hi);
+                self.visit_span(y, lo, hi, &mut f);
             } else {
                 // Inside rows only their two ends belong to the ring.
                 if x0 >= 0 {
-                    span(y, x0 as usize, x0 as usize);
+                    self.visit_span(y, x0 as usize, x0 as usize, &mut f);
                 }
                 if x1 < self.nx as isize && x1 != x0 {
-                    span(y, x1 as usize, x1 as usize);
+                    self.visit_span(y, x1 as usize, x1 as usize, &mut f);
                 }
             }
         }
