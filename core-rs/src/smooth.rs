@@ -233,8 +233,8 @@ impl SmoothField {
                 // nor the visibility (their lead is past its fade).
                 let reach = GAUGE_REACH * disk;
                 let spare = (max_power - powers[i]).max(0.0);
-                let radius = (reach + (reach * reach + spare).sqrt())
-                    .max((0.5 * pi.weight * pi.weight + spare).sqrt());
+                let radius =
+                    (reach + (reach * reach + spare).sqrt()).max((fade_scale + spare).sqrt());
                 let gauge = &mut self.gauge;
                 grid.within(pi.pos, radius, |j| {
                     let pj = peaks[j];
@@ -291,13 +291,9 @@ impl SmoothField {
         // The valleys: between neighbouring cells, and between the neighbours of a cell that is
         // still growing in (or receding), which keep their valley until it has grown: a birth
         // then takes nothing away at once, wherever it happens.
+        let grid_area = bounds.grown(3.0 * self.step(bounds));
         let pairs = &mut self.pairs;
         pairs.clear();
-        let grid_area = bounds.grown(
-            3.0 * self
-                .spacing
-                .max((bounds.max - bounds.min).max_element() / 32.0),
-        );
         for (i, &life_i) in life.iter().enumerate().take(n) {
             let nb = diagram.neighbours(i);
             for &j in nb {
@@ -386,11 +382,7 @@ impl SmoothField {
     /// Samples the field on the grid (with a node of margin for the bicubic stencil), at the
     /// nodes some stencil reads (all of them before any stencil was made).
     fn sample(&mut self, bounds: Rect) {
-        let h = if self.spacing > 0.0 {
-            self.spacing
-        } else {
-            (bounds.max - bounds.min).max_element() / 32.0
-        };
+        let h = self.step(bounds);
         let (origin, nx, ny) = grid_layout(bounds, h);
         let mut values = std::mem::take(&mut self.grid.values);
         values.clear();
@@ -437,6 +429,15 @@ impl SmoothField {
         grid.values = values;
     }
 
+    /// The grid's spacing: the one set, or a 32nd of the pattern's longer side before any was.
+    fn step(&self, bounds: Rect) -> f32 {
+        if self.spacing > 0.0 {
+            self.spacing
+        } else {
+            (bounds.max - bounds.min).max_element() / 32.0
+        }
+    }
+
     /// Sets the grid's spacing (see [`grid_spacing`]).
     pub fn set_spacing(&mut self, h: f32) {
         self.spacing = h;
@@ -445,11 +446,7 @@ impl SmoothField {
     /// The stencils of `points` on the grid this field samples over `bounds`; from then on only
     /// the nodes they read are sampled.
     pub fn stencils(&mut self, points: &[Vec2], bounds: Rect) -> Vec<Stencil> {
-        let h = if self.spacing > 0.0 {
-            self.spacing
-        } else {
-            (bounds.max - bounds.min).max_element() / 32.0
-        };
+        let h = self.step(bounds);
         let (origin, nx, ny) = grid_layout(bounds, h);
         let stencils: Vec<Stencil> = points
             .iter()
@@ -464,16 +461,16 @@ impl SmoothField {
                 }
             })
             .collect();
-        let mut read = vec![false; nx * ny];
-        for s in &stencils {
-            for j in 0..4 {
-                let row = s.base as usize + j * nx;
-                read[row..row + 4].iter_mut().for_each(|r| *r = true);
-            }
-        }
         let mut cells: Vec<u32> = stencils.iter().map(|s| s.base).collect();
         cells.sort_unstable();
         cells.dedup();
+        let mut read = vec![false; nx * ny];
+        for &base in &cells {
+            for j in 0..4 {
+                let row = base as usize + j * nx;
+                read[row..row + 4].iter_mut().for_each(|r| *r = true);
+            }
+        }
         self.grid.read = read;
         self.grid.cells = cells;
         self.grid.coeffs = vec![[0.0; 16]; nx * ny];
