@@ -1,5 +1,6 @@
 //! One frame of the cape at 10k and 100k vertices with about 16, 64 and 256 peaks (the default,
-//! smooth profile; the paper profile at 64), beside the floor: a per-vertex sine displacement of
+//! smooth profile with smoothing in time; without it at 16 and 256; the paper profile at 64),
+//! beside the floor: a per-vertex sine displacement of
 //! the same vertices (the cheapest procedural wave), alone and with the same normal
 //! recomputation a frame does.
 //!
@@ -34,6 +35,20 @@ fn frame(c: &mut Criterion) {
             let live = animation.peaks().len();
             group.bench_function(
                 BenchmarkId::new(format!("billow/{n}v"), format!("{peaks}p({live})")),
+                |b| b.iter(|| animation.step()),
+            );
+        }
+        // The same frames without smoothing in time: the profile's own cost.
+        for &peaks in &[16usize, 256] {
+            let params = Params {
+                time_smoothing: 0.0,
+                ..scene(peaks)
+            };
+            let mut animation = Animation::new(template.clone(), params).unwrap();
+            animation.step();
+            let live = animation.peaks().len();
+            group.bench_function(
+                BenchmarkId::new(format!("unsmoothed/{n}v"), format!("{peaks}p({live})")),
                 |b| b.iter(|| animation.step()),
             );
         }

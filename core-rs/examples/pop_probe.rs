@@ -2,9 +2,10 @@
 //! vertex and frame of the largest second difference, and the same scene with one feature off at
 //! a time, and with every feature off (gusts, wander, flutter, free edge, collision) and births
 //! upwind of the cloth. `cargo run --release -p billow-core --example pop_probe [preset name]
-//! [--inner] [--trace]`; `--inner` adds the metrics' emitter in the middle of the pattern
-//! (`tests/common`, included by path), `--trace` prints the worst vertex's offsets and nearby
-//! peaks around the worst frame.
+//! [--inner] [--raw] [--trace]`; `--inner` adds the metrics' emitter in the middle of the pattern
+//! (`tests/common`, included by path), `--raw` turns smoothing in time off in every variant (the
+//! profile alone), `--trace` prints the worst vertex's offsets and nearby peaks around the worst
+//! frame.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -101,6 +102,9 @@ fn main() {
     if args.iter().any(|a| a == "--inner") {
         base.emitters.push(common::inner_emitter());
     }
+    if args.iter().any(|a| a == "--raw") {
+        base.time_smoothing = 0.0;
+    }
     let ideal = base
         .emitters
         .iter()
@@ -160,6 +164,13 @@ fn main() {
             "no collision",
             Params {
                 collision: false,
+                ..base.clone()
+            },
+        ),
+        (
+            "no smoothing",
+            Params {
+                time_smoothing: 0.0,
                 ..base.clone()
             },
         ),

@@ -6,7 +6,8 @@
 //! Red is outward, blue inward, white zero (±6 cm); grey is outside the pattern. The paper
 //! profile's seams are the straight cuts from each peak to its cell's corners. The field is drawn
 //! through a template whose vertices are the pixels (so without pinning and without the free-edge
-//! rule, which needs the cape's own boundary); the peaks are the default scene's.
+//! rule, which needs the cape's own boundary, and without smoothing in time: the profiles alone);
+//! the peaks are the default scene's.
 
 use billow_core::{Animation, Params, ProfileKind, Template};
 
@@ -132,6 +133,7 @@ fn main() {
             profile,
             pin_radius: 0.0,
             free_edge_strength: 0.0,
+            time_smoothing: 0.0,
             ..Params::default()
         };
         let mut animation = Animation::new(pixels.clone(), params).expect("default params");

@@ -8,8 +8,9 @@ use crate::evaluator::Evaluator;
 use crate::free_edge::FreeEdge;
 use crate::params::{Params, ParamsError, ProfileKind, MAX_PEAKS};
 use crate::power_diagram::{PowerDiagram, Rect};
-use crate::smooth;
+use crate::smooth::{self, SmoothValley};
 use crate::template::accumulate_face_normals;
+use crate::temporal::{self, TemporalFilter};
 use crate::{Peak, Template};
 use glam::{Vec3, Vec3A};
 use std::fmt;
@@ -42,6 +43,11 @@ impl From<ParamsError> for AnimationError {
 /// Frame 0 is `prerollFrames` frames into the wind, so the cloth is already in motion. Any frame
 /// can be computed directly ([`Animation::seek`]); once running, [`Animation::step`] does not
 /// allocate.
+///
+/// With smoothing in time (`timeSmoothing` > 0) the field of frame t is the bell-shaped average
+/// of the raw fields of frames t − 3r to t + 3r ([`crate::temporal`]): a step computes one new
+/// raw frame, 3r frames ahead, and a seek computes all 6r + 1 of them. The peaks, cells and
+/// valleys read here are always those of the frame shown.
 #[derive(Clone)]
 pub struct Animation {
     template: Template,
@@ -52,18 +58,43 @@ pub struct Animation {
     free_edge: FreeEdge,
     gusts: Vec<Gusts>,
     evaluator: Evaluator,
-    live: Vec<LivePeak>,
     frame: u32,
     grid_spacing: f32,
-    peaks: Vec<Peak>,
-    powers: Vec<f32>,
-    life: Vec<f32>,
-    diagram: PowerDiagram,
+    /// The peaks, partition and valleys of the raw frames from the one shown to the newest:
+    /// frame f in slot f mod (3r + 1).
+    frames: Vec<FrameState>,
+    filter: TemporalFilter,
+    /// The newest raw field (smoothing on only).
+    raw: Vec<f32>,
     field: Vec<f32>,
     offsets: Vec<f32>,
     positions: Vec<f32>,
     normals: Vec<f32>,
     normal_acc: Vec<Vec3A>,
+}
+
+/// One raw frame's peaks, partition and valleys.
+#[derive(Clone, Debug, Default)]
+struct FrameState {
+    live: Vec<LivePeak>,
+    peaks: Vec<Peak>,
+    powers: Vec<f32>,
+    life: Vec<f32>,
+    diagram: PowerDiagram,
+    valleys: Vec<SmoothValley>,
+}
+
+impl FrameState {
+    fn with_capacity(peaks: usize) -> FrameState {
+        FrameState {
+            live: Vec::with_capacity(peaks),
+            peaks: Vec::with_capacity(peaks),
+            powers: Vec::with_capacity(peaks),
+            life: Vec::with_capacity(peaks),
+            diagram: PowerDiagram::new(),
+            valleys: Vec::with_capacity(4 * peaks),
+        }
+    }
 }
 
 /// Validates `params` for a pattern whose bounding box is `bounds`: every field, and that the
@@ -82,7 +113,7 @@ impl fmt::Debug for Animation {
         f.debug_struct("Animation")
             .field("vertices", &self.template.vertex_count())
             .field("frame", &self.frame)
-            .field("peaks", &self.peaks.len())
+            .field("peaks", &self.peaks().len())
             .field("params", &self.params)
             .finish()
     }
@@ -115,13 +146,11 @@ impl Animation {
             geodesic,
             rest_clearance,
             evaluator,
-            live: Vec::with_capacity(MAX_PEAKS),
             frame: 0,
             grid_spacing: 0.0,
-            peaks: Vec::with_capacity(MAX_PEAKS),
-            powers: Vec::with_capacity(MAX_PEAKS),
-            life: Vec::with_capacity(MAX_PEAKS),
-            diagram: PowerDiagram::new(),
+            frames: Vec::new(),
+            filter: TemporalFilter::default(),
+            raw: vec![0.0; n],
             field: vec![0.0; n],
             offsets: vec![0.0; n],
             positions: vec![0.0; 3 * n],
@@ -131,7 +160,7 @@ impl Animation {
             params,
         };
         animation.derive();
-        animation.evaluate();
+        animation.seek(0);
         Ok(animation)
     }
 
@@ -167,6 +196,26 @@ impl Animation {
             self.template.bounds(),
             self.template.vertex_count(),
         );
+        let radius = temporal::radius_for(self.params.time_smoothing, self.wave_period());
+        if radius != self.filter.radius() || self.frames.is_empty() {
+            self.filter = TemporalFilter::new(radius, self.template.vertex_count());
+            let slots = self.filter.lag() + 1;
+            self.frames.truncate(slots);
+            self.frames
+                .resize_with(slots, || FrameState::with_capacity(MAX_PEAKS));
+        }
+    }
+
+    /// Frames one wave of the fastest emitter takes to pass (spacing / step, with a loop's
+    /// adjusted steps); infinite when no wind blows.
+    fn wave_period(&self) -> f32 {
+        let fastest = self
+            .params
+            .emitters
+            .iter()
+            .map(|e| emitter::effective_step(e, self.params.loop_frames) / e.spacing)
+            .fold(0.0f32, f32::max);
+        1.0 / fastest
     }
 
     /// Changes the parameters and re-evaluates the current frame number under them. On error
@@ -182,38 +231,49 @@ impl Animation {
         } else {
             self.derive_wind();
         }
-        self.evaluate();
+        self.seek(self.frame);
         Ok(())
     }
 
     /// Advances one frame and evaluates it.
     pub fn step(&mut self) {
         self.frame += 1;
-        self.evaluate();
+        if self.filter.radius() == 0 {
+            self.evaluate_raw(self.frame as i64, false);
+        } else {
+            self.evaluate_raw(self.frame as i64 + self.filter.lag() as i64, true);
+        }
+        self.finish();
     }
 
     /// Goes to `frame` and evaluates it.
     pub fn seek(&mut self, frame: u32) {
         self.frame = frame;
-        self.evaluate();
+        if self.filter.radius() == 0 {
+            self.evaluate_raw(frame as i64, false);
+        } else {
+            self.filter.reset();
+            let lag = self.filter.lag() as i64;
+            for f in frame as i64 - lag..=frame as i64 + lag {
+                self.evaluate_raw(f, true);
+            }
+        }
+        self.finish();
     }
 
-    /// Computes the current frame's peaks, field, offsets, positions and normals.
-    fn evaluate(&mut self) {
+    /// Computes raw frame `frame`'s peaks, partition and field: into the filter when `smoothed`,
+    /// else into the field.
+    fn evaluate_raw(&mut self, frame: i64, smoothed: bool) {
         let bounds = self.template.bounds();
-        emitter::peaks_at(
-            &self.params,
-            &self.gusts,
-            &bounds,
-            self.frame,
-            &mut self.live,
-        );
+        let slot = frame.rem_euclid(self.frames.len() as i64) as usize;
+        let state = &mut self.frames[slot];
+        emitter::peaks_at(&self.params, &self.gusts, &bounds, frame, &mut state.live);
         let free_edge = &self.free_edge;
         let smooth = self.params.profile == ProfileKind::Smooth;
-        self.peaks.clear();
-        self.powers.clear();
-        self.life.clear();
-        for p in &self.live {
+        state.peaks.clear();
+        state.powers.clear();
+        state.life.clear();
+        for p in &state.live {
             let peak = free_edge.adjust(Peak {
                 pos: p.pos,
                 height: p.height,
@@ -227,28 +287,54 @@ impl Animation {
             } else {
                 peak.weight * peak.weight
             };
-            self.peaks.push(peak);
-            self.powers.push(power);
-            self.life.push(p.life);
+            state.peaks.push(peak);
+            state.powers.push(power);
+            state.life.push(p.life);
         }
         let gain = |p| free_edge.valley_gain(p);
         if smooth {
             // The smooth profile makes its own valleys.
-            self.diagram
-                .build_partition(&self.peaks, &self.powers, bounds);
+            state
+                .diagram
+                .build_partition(&state.peaks, &state.powers, bounds);
         } else {
-            self.diagram
-                .build_with_powers(&self.peaks, &self.powers, bounds, gain);
+            state
+                .diagram
+                .build_with_powers(&state.peaks, &state.powers, bounds, gain);
         }
+        let out = if smoothed {
+            &mut self.raw
+        } else {
+            &mut self.field
+        };
         self.evaluator.evaluate(
-            &self.diagram,
+            &state.diagram,
             self.template.uvs(),
             self.params.profile,
-            &self.life,
+            &state.life,
             self.grid_spacing,
             &gain,
-            &mut self.field,
+            out,
         );
+        state.valleys.clear();
+        if smooth {
+            state.valleys.extend(self.evaluator.smooth.valleys());
+        } else {
+            state
+                .valleys
+                .extend(state.diagram.valleys().map(|v| SmoothValley {
+                    pos: v.pos,
+                    height: v.height,
+                    weight: v.weight,
+                }));
+        }
+        if smoothed {
+            self.filter.push(&self.raw, &mut self.field);
+        }
+    }
+
+    /// Turns the current field into offsets, positions and normals.
+    fn finish(&mut self) {
         let rest = self.template.positions();
         let normals = self.template.normals();
         let collide = self.params.collision && self.template.hangs_on_avatar();
@@ -276,9 +362,9 @@ impl Animation {
         }
     }
 
-    /// The evaluator, with the smooth profile's per-frame state (its valleys, for drawing).
-    pub fn evaluator(&self) -> &Evaluator {
-        &self.evaluator
+    /// The peaks, partition and valleys of the frame shown.
+    fn shown(&self) -> &FrameState {
+        &self.frames[self.frame as usize % self.frames.len()]
     }
 
     /// The template.
@@ -315,19 +401,29 @@ impl Animation {
     }
     /// The current frame's peaks as the profile sees them (after the free-edge rule).
     pub fn peaks(&self) -> &[Peak] {
-        &self.peaks
+        &self.shown().peaks
     }
     /// Each current peak's life, 0 at birth and death, 1 in between.
     pub fn life(&self) -> &[f32] {
-        &self.life
+        &self.shown().life
     }
     /// The current frame's peaks as simulated (before the free-edge rule), with their emitters.
     pub fn live_peaks(&self) -> &[LivePeak] {
-        &self.live
+        &self.shown().live
     }
-    /// The current frame's power diagram: cells, neighbours and valleys.
+    /// The current frame's power diagram: cells and neighbours (and, with the paper profile,
+    /// valleys).
     pub fn diagram(&self) -> &PowerDiagram {
-        &self.diagram
+        &self.shown().diagram
+    }
+    /// The current frame's valleys as the profile makes them (for drawing).
+    pub fn valleys(&self) -> &[SmoothValley] {
+        &self.shown().valleys
+    }
+    /// The box radius r of the smoothing in time (0 when off): frame t averages frames t − 3r to
+    /// t + 3r.
+    pub fn smoothing_radius(&self) -> usize {
+        self.filter.radius()
     }
 
     /// FNV-1a (64-bit) of the positions of frames 0 to `frames` − 1, as little-endian f32 bits;

@@ -119,18 +119,19 @@ pub fn effective_step(e: &EmitterParams, loop_frames: u32) -> f32 {
     waves * e.spacing / t
 }
 
-/// Writes the peaks alive at frame `frame` into `out`, ordered by emitter, oldest first.
+/// Writes the peaks alive at frame `frame` into `out`, ordered by emitter, oldest first. Frames
+/// before 0 (which smoothing in time reads) go on back into the pre-roll and beyond.
 pub fn peaks_at(
     params: &Params,
     gusts: &[Gusts],
     bounds: &Rect,
-    frame: u32,
+    frame: i64,
     out: &mut Vec<LivePeak>,
 ) {
     out.clear();
-    let mut time = frame as u64 + params.preroll_frames as u64;
+    let mut time = frame + params.preroll_frames as i64;
     if params.loop_frames > 0 {
-        time %= params.loop_frames as u64;
+        time = time.rem_euclid(params.loop_frames as i64);
     }
     let time = time as f32;
     for (index, e) in params.emitters.iter().enumerate() {

@@ -44,6 +44,7 @@ pub mod profile;
 pub mod rng;
 pub mod smooth;
 pub mod template;
+pub mod temporal;
 
 pub use animation::{Animation, AnimationError};
 pub use params::{EmitterParams, Params, ParamsError, ProfileKind, FIELD_LIMITS};

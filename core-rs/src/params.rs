@@ -88,6 +88,10 @@ pub struct Params {
     pub loop_frames: u32,
     /// Keep the cloth outside the avatar's body proxy (default cape only).
     pub collision: bool,
+    /// Smoothing in time, as a fraction of the fastest emitter's wave period (spacing / step
+    /// frames): each vertex's field is averaged over the frames around it with a bell-shaped
+    /// kernel about this wide (σ), see [`crate::temporal`]. 0 turns it off (the profile as is).
+    pub time_smoothing: f32,
 }
 
 /// The inclusive range a numeric field accepts, with a label for user interfaces.
@@ -171,6 +175,14 @@ pub const FIELD_LIMITS: &[FieldLimit] = &[
         "frames",
     ),
     limit("loopFrames", 0.0, 20000.0, 1.0, "Loop length", "frames"),
+    limit(
+        "timeSmoothing",
+        0.0,
+        0.25,
+        0.01,
+        "Smoothing in time",
+        "periods",
+    ),
 ];
 
 /// Looks a field's limits up by path.
@@ -360,6 +372,7 @@ impl Default for Params {
             flutter_period: 45.0,
             loop_frames: 0,
             collision: true,
+            time_smoothing: 0.1,
         }
     }
 }
@@ -391,6 +404,7 @@ impl Params {
             ("flutter", self.flutter as f64),
             ("flutterPeriod", self.flutter_period as f64),
             ("loopFrames", self.loop_frames as f64),
+            ("timeSmoothing", self.time_smoothing as f64),
         ] {
             check(|| name.into(), name, value)?;
         }

@@ -10,6 +10,8 @@ fn check_scene(name: &str, mut params: Params, template: &Template, frames: u32)
     // The oracle is the paper profile and knows nothing of the free-edge rule's valley gain.
     params.profile = billow_core::ProfileKind::Paper;
     params.free_edge_strength = 0.0;
+    // Each frame's own field, not its average with its neighbours in time.
+    params.time_smoothing = 0.0;
     let mut animation = Animation::new(template.clone(), params).unwrap();
     for frame in 0..frames {
         let peaks = animation.peaks().to_vec();

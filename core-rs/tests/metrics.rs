@@ -36,24 +36,26 @@ fn seam_slope(params: &Params, vertices: usize, frames: u32) -> f32 {
     worst
 }
 
-/// max |Δ(t+1) − 2Δ(t) + Δ(t−1)| / max |Δ(t+1) − Δ(t)| over every vertex and `frames` frames.
-fn pop_ratio(params: &Params, vertices: usize, frames: u32) -> f32 {
+/// The pop ratio — max |Δ(t+1) − 2Δ(t) + Δ(t−1)| / max |Δ(t+1) − Δ(t)| over every vertex and
+/// `frames` frames — and the largest |Δ| (to see what smoothing costs the crests).
+fn pop_ratio(params: &Params, vertices: usize, frames: u32) -> (f32, f32) {
     let mut a = Animation::new(Template::default_cape(vertices), params.clone()).unwrap();
     let mut prev2 = a.offsets().to_vec();
     a.step();
     let mut prev = a.offsets().to_vec();
-    let (mut first, mut second) = (0.0f32, 0.0f32);
+    let (mut first, mut second, mut largest) = (0.0f32, 0.0f32, 0.0f32);
     for _ in 2..frames {
         a.step();
         let cur = a.offsets();
         for v in 0..cur.len() {
             first = first.max((cur[v] - prev[v]).abs());
             second = second.max((cur[v] - 2.0 * prev[v] + prev2[v]).abs());
+            largest = largest.max(cur[v].abs());
         }
         std::mem::swap(&mut prev2, &mut prev);
         prev.copy_from_slice(cur);
     }
-    second / first
+    (second / first, largest)
 }
 
 fn travel_ratio(params: &Params) -> f32 {
@@ -71,17 +73,35 @@ fn with_profile(params: &Params, profile: ProfileKind) -> Params {
     }
 }
 
+/// The paper's method as written: its profile, no smoothing in time.
+fn as_the_paper(params: &Params) -> Params {
+    Params {
+        profile: ProfileKind::Paper,
+        time_smoothing: 0.0,
+        ..params.clone()
+    }
+}
+
 #[test]
 fn seam_ratio_between_two_resolutions() {
     // 240 frames at about 2,500 and 10,000 vertices: edges halve.
     let default = Params::default();
     let smooth = seam_slope(&default, 2500, 240);
     let smooth_fine = seam_slope(&default, 10000, 240);
-    let paper = seam_slope(&with_profile(&default, ProfileKind::Paper), 2500, 240);
-    let paper_fine = seam_slope(&with_profile(&default, ProfileKind::Paper), 10000, 240);
+    let unsmoothed = Params {
+        time_smoothing: 0.0,
+        ..default.clone()
+    };
+    let alone = seam_slope(&unsmoothed, 2500, 240);
+    let alone_fine = seam_slope(&unsmoothed, 10000, 240);
+    let paper = seam_slope(&as_the_paper(&default), 2500, 240);
+    let paper_fine = seam_slope(&as_the_paper(&default), 10000, 240);
     println!(
-        "seam ratio fine/coarse: smooth {:.3} ({smooth:.3} → {smooth_fine:.3}), paper {:.3} ({paper:.3} → {paper_fine:.3})",
+        "seam ratio fine/coarse: default {:.3} ({smooth:.3} → {smooth_fine:.3}), smooth profile \
+         without smoothing in time {:.3} ({alone:.3} → {alone_fine:.3}), paper {:.3} ({paper:.3} → \
+         {paper_fine:.3})",
         smooth_fine / smooth,
+        alone_fine / alone,
         paper_fine / paper
     );
     // Target: a continuous field keeps the slope as edges halve (≤ 1.2); a jump doubles it.
@@ -89,6 +109,11 @@ fn seam_ratio_between_two_resolutions() {
         smooth_fine / smooth <= 1.2,
         "smooth profile seam ratio {}",
         smooth_fine / smooth
+    );
+    assert!(
+        alone_fine / alone <= 1.2,
+        "smooth profile without smoothing in time: seam ratio {}",
+        alone_fine / alone
     );
 }
 
@@ -101,18 +126,29 @@ fn pop_ratio_on_the_default_scene_the_presets_and_an_inner_emitter() {
     scenes.push(("inner emitter".into(), common::scene_with_inner_emitter()));
     for (name, params) in scenes {
         let target = 1.5 * travel_ratio(&params);
-        let smooth = pop_ratio(&params, 2500, 600);
-        let paper = pop_ratio(&with_profile(&params, ProfileKind::Paper), 2500, 600);
+        let (smooth, largest) = pop_ratio(&params, 2500, 600);
+        let unsmoothed = Params {
+            time_smoothing: 0.0,
+            ..params.clone()
+        };
+        let (profile_only, largest_unsmoothed) = pop_ratio(&unsmoothed, 2500, 600);
+        let (paper, _) = pop_ratio(&as_the_paper(&params), 2500, 600);
+        let (paper_smoothed, _) = pop_ratio(&with_profile(&params, ProfileKind::Paper), 2500, 600);
         println!(
-            "pop ratio {name:>14}: smooth {smooth:.3}, paper {paper:.3}, issue target ≤ {target:.3}"
+            "pop ratio {name:>14}: {smooth:.3} (target ≤ {target:.3}); without smoothing in time \
+             {profile_only:.3}; paper {paper:.3}, paper smoothed {paper_smoothed:.3}; \
+             largest offset {largest:.4} m ({largest_unsmoothed:.4} m unsmoothed)"
         );
-        // The issue's target (1.5 × 2π·step/spacing) is not met yet: the smooth profile's
-        // crest-to-valley transitions are sharper than a sinusoid of one spacing where weights
-        // differ, gusts blow or the free-edge rule acts, and crossing streams still overtake
-        // each other fast. This guards what is achieved: below the paper profile's pops
-        // everywhere, and no frame-to-frame jump (a jump makes the ratio about 1).
-        assert!(smooth < paper, "{name}: pop ratio {smooth}, paper {paper}");
-        assert!(smooth <= 0.8, "{name}: pop ratio {smooth} regressed");
+        assert!(
+            smooth <= target,
+            "{name}: pop ratio {smooth}, target {target}"
+        );
+        // The smooth profile alone, without smoothing in time, is already far from the paper's
+        // pops (a jump between frames makes the ratio about 1).
+        assert!(
+            profile_only < paper && profile_only <= 0.8,
+            "{name}: pop ratio without smoothing {profile_only}, paper {paper}"
+        );
     }
 }
 
@@ -142,6 +178,12 @@ fn loops_repeat_to_the_bit() {
         let next = a.positions().to_vec();
         a.seek(1);
         assert_eq!(a.positions(), &next[..]);
+        // Stepping there gives the same bits as seeking.
+        a.seek(0);
+        for _ in 0..150 {
+            a.step();
+        }
+        assert_eq!(a.positions(), &start[..], "{name}: stepped frame T");
     }
 }
 

@@ -5,6 +5,7 @@
 mod common;
 
 use billow_core::power_diagram::Rect;
+use billow_core::temporal::QUANTUM;
 use billow_core::{
     paper_displacement, Animation, EmitterParams, Params, Peak, PowerDiagram, Template,
 };
@@ -48,14 +49,16 @@ fn params() -> impl Strategy<Value = Params> {
         0.0f32..0.3,
         0.0f32..1.5,
         0u32..200,
+        0.0f32..0.25,
     )
-        .prop_map(|(emitters, seed, pin, fd, fs, pre)| Params {
+        .prop_map(|(emitters, seed, pin, fd, fs, pre, smoothing)| Params {
             seed,
             emitters,
             pin_radius: pin,
             free_edge_distance: fd,
             free_edge_strength: fs,
             preroll_frames: pre,
+            time_smoothing: smoothing,
             ..Params::default()
         })
 }
@@ -68,8 +71,8 @@ proptest! {
         ..ProptestConfig::default()
     })]
 
-    /// Offsets are finite, bounded by the largest height times the free-edge gain (1 + S)², and
-    /// pinned vertices stay exactly at rest.
+    /// Offsets are finite, bounded by the largest height times the free-edge gain (1 + S)² (plus
+    /// the half quantum smoothing in time may round by), and pinned vertices stay exactly at rest.
     #[test]
     fn frames_are_finite_bounded_and_pinned(params in params()) {
         let t = template();
@@ -80,7 +83,7 @@ proptest! {
             a.step();
             for (v, &o) in a.offsets().iter().enumerate() {
                 prop_assert!(o.is_finite());
-                prop_assert!(o.abs() <= hmax * gain * (1.0 + 1e-5) + 1e-9, "offset {} above {}", o, hmax * gain);
+                prop_assert!(o.abs() <= hmax * gain * (1.0 + 1e-5) + QUANTUM as f32, "offset {} above {}", o, hmax * gain);
                 if t.pinned()[v] {
                     let rest = t.positions()[v].to_array();
                     prop_assert_eq!(&a.positions()[3 * v..3 * v + 3], &rest[..]);

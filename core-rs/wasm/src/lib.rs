@@ -9,7 +9,7 @@
 
 use billow_core::animation::check_params;
 use billow_core::template::pattern;
-use billow_core::{body, presets, Animation, Params, ProfileKind, Template};
+use billow_core::{body, presets, Animation, Params, Template};
 use wasm_bindgen::prelude::*;
 
 /// One cape animation: template, parameters and per-frame buffers.
@@ -190,21 +190,11 @@ impl BillowHandle {
 
     /// Valleys of the current profile, stride 4: u, v, height, weight.
     pub fn valleys(&self) -> Vec<f32> {
-        match self.animation.params().profile {
-            ProfileKind::Paper => self
-                .animation
-                .diagram()
-                .valleys()
-                .flat_map(|v| [v.pos.x, v.pos.y, v.height, v.weight])
-                .collect(),
-            ProfileKind::Smooth => self
-                .animation
-                .evaluator()
-                .smooth
-                .valleys()
-                .flat_map(|v| [v.pos.x, v.pos.y, v.height, v.weight])
-                .collect(),
-        }
+        self.animation
+            .valleys()
+            .iter()
+            .flat_map(|v| [v.pos.x, v.pos.y, v.height, v.weight])
+            .collect()
     }
 
     /// 16 hex digits: FNV-1a 64 of the positions of frames 0..frames; the current frame stays.
