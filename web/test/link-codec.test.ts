@@ -152,6 +152,23 @@ describe('encodeLink → decodeLink', () => {
     expect(back.params).toEqual(p);
   });
 
+  it('keeps the meaning of links written before smoothing in time existed', () => {
+    // Every field is written, so a link without timeSmoothing predates it: it had none.
+    const old = encodeLink({ ...defaults, seed: 7 })
+      .split('&')
+      .filter((part) => !part.startsWith('timeSmooth='))
+      .join('&');
+    const back = decodeLink(old, options);
+    expect(back.notices).toEqual([]);
+    expect(back.params).toEqual({ ...defaults, seed: 7, timeSmoothing: 0 });
+    const olderRecipe: Params = { ...defaults, seed: 8 };
+    delete olderRecipe.timeSmoothing;
+    expect(decodeLink(recipeLink('http://x/', olderRecipe).split('#')[1], options).params.timeSmoothing).toBe(0);
+    // Links written now say what they use.
+    expect(encodeLink(defaults)).toContain('&timeSmooth=0.1&');
+    expect(decodeLink(encodeLink(defaults), options).params).toEqual(defaults);
+  });
+
   it('opens the default scene, silently, for an empty hash', () => {
     expect(decodeLink('', options)).toEqual({ params: defaults, notices: [], format: 'empty' });
     expect(decodeLink('#', options).notices).toEqual([]);
@@ -279,7 +296,7 @@ describe('decodeLink on bad links', () => {
         for (const [key, raw] of input.top) {
           const encoded = output.top.get(key);
           if (key === 'v' || encoded === undefined) continue;
-          const field = Object.entries({ seed: 'seed', fps: 'frameRate', preroll: 'prerollFrames', loop: 'loopFrames', res: 'resolution', profile: 'profile', collide: 'collision', pin: 'pinRadius', edge: 'freeEdgeDistance', edgeGain: 'freeEdgeStrength', gust: 'gustStrength', gustPeriod: 'gustPeriod', wander: 'wander', grow: 'growIn', decay: 'decay', flutter: 'flutter', flutterPeriod: 'flutterPeriod' }).find(([k]) => k === key)?.[1] ?? key;
+          const field = Object.entries({ seed: 'seed', fps: 'frameRate', preroll: 'prerollFrames', loop: 'loopFrames', res: 'resolution', profile: 'profile', collide: 'collision', pin: 'pinRadius', edge: 'freeEdgeDistance', edgeGain: 'freeEdgeStrength', gust: 'gustStrength', gustPeriod: 'gustPeriod', wander: 'wander', grow: 'growIn', decay: 'decay', flutter: 'flutter', flutterPeriod: 'flutterPeriod', timeSmooth: 'timeSmoothing' }).find(([k]) => k === key)?.[1] ?? key;
           if (!same(raw, encoded)) expect(named(field), `${key}=${raw} became ${encoded} in ${hash}`).toBe(true);
         }
         if (input.emitters.length > 0) {

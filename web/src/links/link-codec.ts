@@ -48,7 +48,17 @@ const KEYS: Record<string, string> = {
   decay: 'decay',
   flutter: 'flutter',
   flutterPeriod: 'flutterPeriod',
+  timeSmoothing: 'timeSmooth',
   emitters: 'e',
+};
+
+/**
+ * Fields added after links of version 1 were first written, with the value that gives the
+ * animation those links described. This app writes every field, so a version-1 link without one
+ * of these was written before it existed and keeps its meaning with this value, not the default.
+ */
+const ADDED_LATER: Record<string, unknown> = {
+  timeSmoothing: 0,
 };
 
 const EMITTER_KEYS: Record<string, string> = {
@@ -220,6 +230,8 @@ function readVersion1(entries: Entry[], options: DecodeLinkOptions, notices: Lin
     else notices.push({ field: name, message: `${checked.error}; used the default` });
   }
 
+  keepOlderMeaning(params, defaults, seen);
+
   if (emitterTokens.length > 0) {
     let tokens = emitterTokens;
     if (tokens.length > MAX_EMITTERS) {
@@ -323,7 +335,15 @@ function readJsonRecipe(raw: string, options: DecodeLinkOptions, notices: LinkNo
     if (checked.ok) params[name] = checked.value;
     else notices.push({ field: name, message: `${checked.error}; used the default` });
   }
+  keepOlderMeaning(params, defaults, new Set(Object.keys(value)));
   return params;
+}
+
+/** Sets the {@link ADDED_LATER} fields a link or recipe did not hold to their earlier behaviour. */
+function keepOlderMeaning(params: Params, defaults: Params, present: Set<string>): void {
+  for (const [name, before] of Object.entries(ADDED_LATER)) {
+    if (name in defaults && !present.has(name)) params[name] = before;
+  }
 }
 
 type Result = { ok: true; value: unknown } | { ok: false; error: string };

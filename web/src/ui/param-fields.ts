@@ -64,6 +64,7 @@ const GROUP_OF: Record<string, string> = {
   decay: 'Motion',
   flutter: 'Motion',
   flutterPeriod: 'Motion',
+  timeSmoothing: 'Motion',
 };
 
 /** Known labels where camelCase → words would read badly. */
