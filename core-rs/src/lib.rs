@@ -9,7 +9,8 @@
 //! where m is a signed field over the cape's material (pattern) space built from **peaks** that
 //! **emitters** send across the cloth, the **valleys** between neighbouring peaks in their
 //! **power diagram**, and a raised-cosine **profile**; k_v is the vertex's **deformability**, 0 at
-//! the pinned shoulders.
+//! the pinned shoulders. By default m is also smoothed in time: each vertex's field is averaged
+//! over the frames around t ([`temporal`]), so nothing turns faster than the wave.
 //!
 //! ```
 //! use billow_core::{Animation, Params, Template};
@@ -24,7 +25,7 @@
 //! Modules, from the bottom up: [`rng`] (the seeded generator), [`params`], [`emitter`] (peaks
 //! and their streams), [`peak_grid`] (peaks binned by position), [`power_diagram`] (cells and
 //! valleys), [`profile`] (the displacement formula), [`smooth`] (the seam-free default profile),
-//! [`evaluator`] (the accelerated per-vertex field), [`free_edge`], [`deformability`] (pinning),
+//! [`evaluator`] (the accelerated per-vertex field), [`temporal`] (smoothing in time), [`free_edge`], [`deformability`] (pinning),
 //! [`template`] (the cape mesh), [`animation`] (the per-frame pipeline).
 
 #![forbid(unsafe_code)]
