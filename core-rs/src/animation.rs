@@ -200,9 +200,11 @@ impl Animation {
         if radius != self.filter.radius() || self.frames.is_empty() {
             self.filter = TemporalFilter::new(radius, self.template.vertex_count());
             let slots = self.filter.lag() + 1;
+            // Room for the peaks the emitters can keep alive (slots grow if later ones need more).
+            let budget = emitter::peak_budget(&self.params.emitters, &self.template.bounds());
             self.frames.truncate(slots);
             self.frames
-                .resize_with(slots, || FrameState::with_capacity(MAX_PEAKS));
+                .resize_with(slots, || FrameState::with_capacity(budget.min(MAX_PEAKS)));
         }
     }
 
