@@ -34,8 +34,8 @@ pub struct TemporalFilter {
     raw: Vec<i32>,
     first: Vec<i32>,
     second: Vec<i32>,
-    /// The running sums per vertex. The third is an f64 holding an integer below 2⁵³, which f64
-    /// adds exactly (and converts to and from i32 four lanes at a time).
+    /// The running sums per vertex. The third can pass 2³¹; it is an f64 holding an integer
+    /// below 2⁵³, which f64 adds exactly (and, unlike i64, converts to a float in SIMD lanes).
     sum1: Vec<i32>,
     sum2: Vec<i32>,
     sum3: Vec<f64>,
