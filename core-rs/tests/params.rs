@@ -68,6 +68,8 @@ fn every_field_is_checked() {
     rejects(|v| v["profile"] = "wavy".into(), "profile");
     rejects(|v| v["bogus"] = 1.into(), "bogus");
     rejects(|v| v["seed"] = (-1).into(), "seed");
+    rejects(|v| v["timeSmoothing"] = 0.3.into(), "timeSmoothing");
+    rejects(|v| v["timeSmoothing"] = (-0.01).into(), "timeSmoothing");
 }
 
 #[test]
@@ -78,6 +80,14 @@ fn non_finite_and_typed_errors() {
         p.validate(),
         Err(ParamsError::NotFinite {
             field: "pinRadius".into()
+        })
+    );
+    let mut p = Params::default();
+    p.time_smoothing = f32::INFINITY;
+    assert_eq!(
+        p.validate(),
+        Err(ParamsError::NotFinite {
+            field: "timeSmoothing".into()
         })
     );
     let mut p = Params::default();
