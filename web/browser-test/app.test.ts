@@ -197,6 +197,29 @@ describe('the app', () => {
     expect(await page.locator('.panel-error').isHidden()).toBe(true);
   });
 
+  it('turns smoothing in time off from the panel: the cape changes, the overlays of the frame do not', async () => {
+    await pause(page);
+    await settle(page);
+    const pattern0 = await shot(page, '#pattern-pane', 'before-smoothing');
+    const cape0 = await shot(page, '#cape-pane');
+    const input = page.locator('[data-field="timeSmoothing"] input');
+    await input.fill('0');
+    await input.press('Enter');
+    await settle(page);
+    await settle(page);
+    const pattern1 = await shot(page, '#pattern-pane', 'after-smoothing');
+    const cape1 = await shot(page, '#cape-pane');
+    expect(meanAbsDiff(cape0, cape1)).toBeGreaterThan(MIN_CHANGE);
+    // The peaks, cells and valleys drawn are those of the frame shown, smoothed or not.
+    expect(meanAbsDiff(pattern0, pattern1)).toBeLessThan(0.01);
+    await expect.poll(() => page.evaluate(() => location.hash)).toContain('timeSmooth=0&');
+    await input.fill('0.1');
+    await input.press('Enter');
+    await settle(page);
+    await expect.poll(() => page.evaluate(() => location.hash)).toContain('timeSmooth=0.1&');
+    expect(await page.locator('.panel-error').isHidden()).toBe(true);
+  });
+
   it('colours the cape by offset from the View panel, and back', async () => {
     await pause(page);
     const cape0 = await shot(page, '#cape-pane');
