@@ -140,25 +140,26 @@ pub fn radius_for(fraction: f32, period: f32) -> usize {
     }
 }
 
+/// The weights the filter of box radius `radius` gives frames t − 3r … t + 3r, by direct
+/// convolution of three boxes (for reference: the filter itself never forms them).
+pub fn kernel(radius: usize) -> Vec<f64> {
+    let width = 2 * radius + 1;
+    let mut k = vec![1.0];
+    for _ in 0..3 {
+        let mut next = vec![0.0; k.len() + width - 1];
+        for (i, &x) in k.iter().enumerate() {
+            for j in 0..width {
+                next[i + j] += x / width as f64;
+            }
+        }
+        k = next;
+    }
+    k
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// The kernel by direct convolution of three boxes.
-    fn kernel(radius: usize) -> Vec<f64> {
-        let width = 2 * radius + 1;
-        let mut k = vec![1.0];
-        for _ in 0..3 {
-            let mut next = vec![0.0; k.len() + width - 1];
-            for (i, &x) in k.iter().enumerate() {
-                for j in 0..width {
-                    next[i + j] += x / width as f64;
-                }
-            }
-            k = next;
-        }
-        k
-    }
 
     fn signal(t: usize, v: usize) -> f32 {
         0.05 * ((t as f32) * 0.13 + v as f32).sin() + if t % 17 == 3 { 0.02 } else { 0.0 }

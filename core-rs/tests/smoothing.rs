@@ -2,23 +2,8 @@
 //! fields around the frame, and what the editor draws is the frame shown, not the raw frame
 //! computed ahead.
 
+use billow_core::temporal::kernel;
 use billow_core::{Animation, Params, Template};
-
-/// The three-box kernel of radius r by direct convolution (6r + 1 weights).
-fn kernel(radius: usize) -> Vec<f64> {
-    let width = 2 * radius + 1;
-    let mut k = vec![1.0];
-    for _ in 0..3 {
-        let mut next = vec![0.0; k.len() + width - 1];
-        for (i, &x) in k.iter().enumerate() {
-            for j in 0..width {
-                next[i + j] += x / width as f64;
-            }
-        }
-        k = next;
-    }
-    k
-}
 
 fn unsmoothed(params: &Params) -> Params {
     Params {
