@@ -393,7 +393,7 @@ impl Animation {
     pub fn offsets(&self) -> &[f32] {
         &self.offsets
     }
-    /// The field m_v before deformability (metres).
+    /// The field m_v before deformability (metres), smoothed in time when that is on.
     pub fn field(&self) -> &[f32] {
         &self.field
     }
