@@ -28,29 +28,42 @@ pub fn raised_cosine(a: f32, b: f32, c: f32) -> f32 {
 /// of cos θ to θ¹² on [0, π/2] is within 7e-9 of it, below f32's rounding.
 #[inline]
 pub fn half_cos_squared(x: f32) -> f32 {
-    let t = core::f32::consts::FRAC_PI_2 * x;
-    let z = t * t;
-    let c = 1.0
-        + z * (-1.0 / 2.0
-            + z * (1.0 / 24.0
-                + z * (-1.0 / 720.0
-                    + z * (1.0 / 40320.0 + z * (-1.0 / 3628800.0 + z * (1.0 / 479001600.0))))));
-    c * c
+    cos_squared_series(x)
 }
 
 /// [`half_cos_squared`] of four values at once, each lane bit for bit the same.
 #[inline]
 pub fn half_cos_squared_lanes(x: glam::Vec4) -> glam::Vec4 {
-    use glam::Vec4;
-    let t = core::f32::consts::FRAC_PI_2 * x;
+    cos_squared_series(x)
+}
+
+/// The Taylor series of cos θ to θ¹², in powers of θ².
+const COS_SERIES: [f32; 7] = [
+    1.0,
+    -1.0 / 2.0,
+    1.0 / 24.0,
+    -1.0 / 720.0,
+    1.0 / 40320.0,
+    -1.0 / 3628800.0,
+    1.0 / 479001600.0,
+];
+
+/// cos²(πx/2) from [`COS_SERIES`] in Horner form: the same operations in the same order for an
+/// f32 and for each lane of a Vec4.
+#[inline]
+fn cos_squared_series<T>(x: T) -> T
+where
+    T: Copy
+        + core::ops::Mul<Output = T>
+        + core::ops::Mul<f32, Output = T>
+        + core::ops::Add<f32, Output = T>,
+{
+    let t = x * core::f32::consts::FRAC_PI_2;
     let z = t * t;
-    let k = Vec4::splat;
-    let c = k(1.0)
-        + z * (k(-1.0 / 2.0)
-            + z * (k(1.0 / 24.0)
-                + z * (k(-1.0 / 720.0)
-                    + z * (k(1.0 / 40320.0)
-                        + z * (k(-1.0 / 3628800.0) + z * k(1.0 / 479001600.0))))));
+    let mut c = z * COS_SERIES[6] + COS_SERIES[5];
+    for &k in COS_SERIES[..5].iter().rev() {
+        c = z * c + k;
+    }
     c * c
 }
 
