@@ -316,11 +316,10 @@ impl PowerDiagram {
         for i in 0..n {
             self.cell_start.push(self.verts.len() as u32);
             let pi = peaks[i];
-            let wi = at[i].1;
+            let (si, wi) = at[i];
             let mut inside = true;
             poly.clear();
             poly_tags.clear();
-            let si = pi.pos.as_dvec2();
             if pi.is_finite() {
                 for corner in clip_box.corners() {
                     poly.push(corner.as_dvec2() - si);
@@ -332,7 +331,7 @@ impl PowerDiagram {
             // Nearest peaks first, so that the cell shrinks early; a peak at distance d cannot cut
             // the disk |q| ≤ R that holds the cell once d² − 2dR ≥ ω_max − ω_i, so the search stops
             // at d = R + √(R² + ω_max − ω_i).
-            let spare = max_power - powers[i] as f64;
+            let spare = max_power - wi;
             for ring in 0..grid.rings() {
                 let r = r2.sqrt();
                 if poly.is_empty()
