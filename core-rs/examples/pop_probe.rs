@@ -16,27 +16,10 @@ use billow_core::{Animation, Params, Template};
 const VERTICES: usize = 2500;
 const FRAMES: u32 = 600;
 
-/// (ratio, worst vertex, worst frame).
+/// (ratio, worst vertex, worst frame), the measure of `tests/metrics.rs`.
 fn pop(params: &Params) -> (f32, usize, u32) {
-    let mut a = Animation::new(Template::default_cape(VERTICES), params.clone()).unwrap();
-    let mut prev2 = a.offsets().to_vec();
-    a.step();
-    let mut prev = a.offsets().to_vec();
-    let (mut first, mut second, mut at, mut when) = (0.0f32, 0.0f32, 0, 0);
-    for f in 2..FRAMES {
-        a.step();
-        let cur = a.offsets();
-        for v in 0..cur.len() {
-            first = first.max((cur[v] - prev[v]).abs());
-            let s = (cur[v] - 2.0 * prev[v] + prev2[v]).abs();
-            if s > second {
-                (second, at, when) = (s, v, f);
-            }
-        }
-        std::mem::swap(&mut prev2, &mut prev);
-        prev.copy_from_slice(cur);
-    }
-    (second / first, at, when)
+    let p = common::pop(params, VERTICES, FRAMES);
+    (p.ratio, p.vertex, p.frame)
 }
 
 fn trace(params: &Params, vertex: usize, center: u32) {
@@ -105,11 +88,7 @@ fn main() {
     if args.iter().any(|a| a == "--raw") {
         base.time_smoothing = 0.0;
     }
-    let ideal = base
-        .emitters
-        .iter()
-        .map(|e| std::f32::consts::TAU * e.step / e.spacing)
-        .fold(0.0, f32::max);
+    let ideal = common::travel_ratio(&base);
     let uniform = equal_peaks(&base);
     let mut upwind = base.clone();
     for e in &mut upwind.emitters {

@@ -36,36 +36,6 @@ fn seam_slope(params: &Params, vertices: usize, frames: u32) -> f32 {
     worst
 }
 
-/// The pop ratio — max |Δ(t+1) − 2Δ(t) + Δ(t−1)| / max |Δ(t+1) − Δ(t)| over every vertex and
-/// `frames` frames — and the largest |Δ| (to see what smoothing costs the crests).
-fn pop_ratio(params: &Params, vertices: usize, frames: u32) -> (f32, f32) {
-    let mut a = Animation::new(Template::default_cape(vertices), params.clone()).unwrap();
-    let mut prev2 = a.offsets().to_vec();
-    a.step();
-    let mut prev = a.offsets().to_vec();
-    let (mut first, mut second, mut largest) = (0.0f32, 0.0f32, 0.0f32);
-    for _ in 2..frames {
-        a.step();
-        let cur = a.offsets();
-        for v in 0..cur.len() {
-            first = first.max((cur[v] - prev[v]).abs());
-            second = second.max((cur[v] - 2.0 * prev[v] + prev2[v]).abs());
-            largest = largest.max(cur[v].abs());
-        }
-        std::mem::swap(&mut prev2, &mut prev);
-        prev.copy_from_slice(cur);
-    }
-    (second / first, largest)
-}
-
-fn travel_ratio(params: &Params) -> f32 {
-    params
-        .emitters
-        .iter()
-        .map(|e| std::f32::consts::TAU * e.step / e.spacing)
-        .fold(0.0, f32::max)
-}
-
 fn with_profile(params: &Params, profile: ProfileKind) -> Params {
     Params {
         profile,
@@ -125,15 +95,19 @@ fn pop_ratio_on_the_default_scene_the_presets_and_an_inner_emitter() {
         .collect();
     scenes.push(("inner emitter".into(), common::scene_with_inner_emitter()));
     for (name, params) in scenes {
-        let target = 1.5 * travel_ratio(&params);
-        let (smooth, largest) = pop_ratio(&params, 2500, 600);
-        let unsmoothed = Params {
-            time_smoothing: 0.0,
-            ..params.clone()
-        };
-        let (profile_only, largest_unsmoothed) = pop_ratio(&unsmoothed, 2500, 600);
-        let (paper, _) = pop_ratio(&as_the_paper(&params), 2500, 600);
-        let (paper_smoothed, _) = pop_ratio(&with_profile(&params, ProfileKind::Paper), 2500, 600);
+        let target = 1.5 * common::travel_ratio(&params);
+        let pop = |p: &Params| common::pop(p, 2500, 600);
+        let (default, unsmoothed) = (
+            pop(&params),
+            pop(&Params {
+                time_smoothing: 0.0,
+                ..params.clone()
+            }),
+        );
+        let (smooth, largest) = (default.ratio, default.largest);
+        let (profile_only, largest_unsmoothed) = (unsmoothed.ratio, unsmoothed.largest);
+        let paper = pop(&as_the_paper(&params)).ratio;
+        let paper_smoothed = pop(&with_profile(&params, ProfileKind::Paper)).ratio;
         println!(
             "pop ratio {name:>14}: {smooth:.3} (target ≤ {target:.3}); without smoothing in time \
              {profile_only:.3}; paper {paper:.3}, paper smoothed {paper_smoothed:.3}; \

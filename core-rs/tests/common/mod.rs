@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 #![allow(clippy::field_reassign_with_default)]
 
-use billow_core::{EmitterParams, Params, Peak};
+use billow_core::{Animation, EmitterParams, Params, Peak, Template};
 use glam::Vec2;
 
 /// A small, fixed-seed generator for test data (xorshift64*), independent of the core's.
@@ -68,4 +68,54 @@ pub fn dense_scene() -> Params {
         emitters,
         ..Params::default()
     }
+}
+
+/// Issue 6's pop measure over frames 0 to `frames` − 1 of `params` on the default cape of about
+/// `vertices` vertices.
+pub struct Pop {
+    /// max |Δ(t+1) − 2Δ(t) + Δ(t−1)| / max |Δ(t+1) − Δ(t)| over every vertex's offset Δ.
+    pub ratio: f32,
+    /// The largest |Δ| (what smoothing costs the crests).
+    pub largest: f32,
+    /// The vertex and frame of the largest second difference.
+    pub vertex: usize,
+    pub frame: u32,
+}
+
+pub fn pop(params: &Params, vertices: usize, frames: u32) -> Pop {
+    let mut a = Animation::new(Template::default_cape(vertices), params.clone()).unwrap();
+    let mut prev2 = a.offsets().to_vec();
+    a.step();
+    let mut prev = a.offsets().to_vec();
+    let (mut first, mut second, mut largest) = (0.0f32, 0.0f32, 0.0f32);
+    let (mut vertex, mut frame) = (0, 0);
+    for f in 2..frames {
+        a.step();
+        let cur = a.offsets();
+        for v in 0..cur.len() {
+            first = first.max((cur[v] - prev[v]).abs());
+            let s = (cur[v] - 2.0 * prev[v] + prev2[v]).abs();
+            if s > second {
+                (second, vertex, frame) = (s, v, f);
+            }
+            largest = largest.max(cur[v].abs());
+        }
+        std::mem::swap(&mut prev2, &mut prev);
+        prev.copy_from_slice(cur);
+    }
+    Pop {
+        ratio: second / first,
+        largest,
+        vertex,
+        frame,
+    }
+}
+
+/// 2π·step/spacing of the fastest emitter: the pop ratio of a travelling sinusoid.
+pub fn travel_ratio(params: &Params) -> f32 {
+    params
+        .emitters
+        .iter()
+        .map(|e| std::f32::consts::TAU * e.step / e.spacing)
+        .fold(0.0, f32::max)
 }
