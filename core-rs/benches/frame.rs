@@ -29,14 +29,18 @@ fn frame(c: &mut Criterion) {
     for &vertices in &[10_000usize, 100_000] {
         let template = Template::default_cape(vertices);
         let n = template.vertex_count();
-        for &peaks in &[16usize, 64, 256] {
-            let mut animation = Animation::new(template.clone(), scene(peaks)).unwrap();
+        // One step of a bench scene, named by its kind and live peak count.
+        let mut bench_step = |kind: &str, peaks: usize, params: Params| {
+            let mut animation = Animation::new(template.clone(), params).unwrap();
             animation.step();
             let live = animation.peaks().len();
             group.bench_function(
-                BenchmarkId::new(format!("billow/{n}v"), format!("{peaks}p({live})")),
+                BenchmarkId::new(format!("{kind}/{n}v"), format!("{peaks}p({live})")),
                 |b| b.iter(|| animation.step()),
             );
+        };
+        for &peaks in &[16usize, 64, 256] {
+            bench_step("billow", peaks, scene(peaks));
         }
         // The same frames without smoothing in time: the profile's own cost.
         for &peaks in &[16usize, 256] {
@@ -44,13 +48,7 @@ fn frame(c: &mut Criterion) {
                 time_smoothing: 0.0,
                 ..scene(peaks)
             };
-            let mut animation = Animation::new(template.clone(), params).unwrap();
-            animation.step();
-            let live = animation.peaks().len();
-            group.bench_function(
-                BenchmarkId::new(format!("unsmoothed/{n}v"), format!("{peaks}p({live})")),
-                |b| b.iter(|| animation.step()),
-            );
+            bench_step("unsmoothed", peaks, params);
         }
         let mut paper = Animation::new(
             template.clone(),
