@@ -26,7 +26,6 @@ const LIMIT: i32 = 1 << 20;
 #[derive(Clone, Debug, Default)]
 pub struct TemporalFilter {
     radius: usize,
-    vertices: usize,
     /// Next slot of the rings (the oldest entry).
     head: usize,
     /// The last 2r + 1 inputs of the three boxes, `[slot][vertex]`: raw values in quanta, the
@@ -48,7 +47,6 @@ impl TemporalFilter {
         let ring = (2 * radius + 1) * vertices;
         TemporalFilter {
             radius,
-            vertices,
             head: 0,
             raw: vec![0; ring],
             first: vec![0; ring],
@@ -92,7 +90,7 @@ impl TemporalFilter {
     /// Adds the raw field of the next frame (one value per vertex) and writes into `out` the
     /// smoothed field of the frame [`TemporalFilter::lag`] pushes ago.
     pub fn push(&mut self, field: &[f32], out: &mut [f32]) {
-        let n = self.vertices;
+        let n = self.sum1.len();
         assert!(field.len() == n && out.len() == n);
         let width = 2 * self.radius + 1;
         let scale = QUANTUM / (width * width * width) as f64;
