@@ -1,4 +1,5 @@
-//! Steps a bench scene in a loop, for profilers: `frame_loop VERTICES PEAKS FRAMES`.
+//! Steps a bench scene in a loop, for profilers: `frame_loop VERTICES PEAKS FRAMES [--raw]`
+//! (`--raw`: smoothing in time off, the bench's "unsmoothed" rows).
 #[path = "../benches/common/mod.rs"]
 mod common;
 
@@ -7,12 +8,22 @@ use common::scene;
 use std::time::Instant;
 
 fn main() {
-    let a: Vec<usize> = std::env::args()
-        .skip(1)
-        .map(|s| s.parse().unwrap())
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let raw = args.iter().any(|a| a == "--raw");
+    let a: Vec<usize> = args
+        .iter()
+        .filter(|a| !a.starts_with("--"))
+        .map(|s| {
+            s.parse()
+                .expect("usage: frame_loop VERTICES PEAKS FRAMES [--raw]")
+        })
         .collect();
     let (v, p, f) = (a[0], a[1], a[2]);
-    let mut anim = Animation::new(Template::default_cape(v), scene(p)).unwrap();
+    let mut params = scene(p);
+    if raw {
+        params.time_smoothing = 0.0;
+    }
+    let mut anim = Animation::new(Template::default_cape(v), params).unwrap();
     anim.step();
     let t = Instant::now();
     for _ in 0..f {
