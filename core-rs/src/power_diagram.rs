@@ -142,7 +142,19 @@ fn may_cut(poly: &[DVec2], s: DVec2, spare: f64, lo: DVec2, hi: DVec2) -> bool {
     })
 }
 
-/// Clips a convex polygon (relative to the cell's peak) by 2a·q ≤ c; the new edge gets `tag`.
+/// What the candidate tests read of a cell being clipped: its largest |q|² (relative to its
+/// peak) and its bounding box.
+type Extent = (f64, (DVec2, DVec2));
+
+/// The extent of a polygon (0 and an empty box when it has no vertex).
+fn extent(poly: &[DVec2]) -> Extent {
+    let r2 = poly.iter().map(|q| q.length_squared()).fold(0.0, f64::max);
+    (r2, bounding_box(poly))
+}
+
+/// Clips a convex polygon (relative to the cell's peak) by 2a·q ≤ c into `out_*`, the new edge
+/// tagged `tag`. None, with `out_*` untouched, when no vertex lies outside (nothing to cut);
+/// else the clipped polygon's extent, found on the way.
 fn clip_half_plane(
     verts: &[DVec2],
     tags: &[u32],
@@ -151,43 +163,52 @@ fn clip_half_plane(
     tag: u32,
     out_verts: &mut Vec<DVec2>,
     out_tags: &mut Vec<u32>,
-) {
-    out_verts.clear();
-    out_tags.clear();
-    let n = verts.len();
-    if n == 0 {
-        return;
+) -> Option<Extent> {
+    let side = |q: DVec2| 2.0 * a.dot(q) - c;
+    if verts.iter().all(|&q| side(q) <= 0.0) {
+        return None;
     }
+    let n = verts.len();
+    // Each vertex gives at most two (one more in all for a convex polygon, but rounding may bend
+    // one): written by index, then cut to length, with no capacity check per vertex.
+    out_verts.resize(2 * n, DVec2::ZERO);
+    out_tags.resize(2 * n, 0);
+    let mut m = 0;
+    let (mut r2, mut lo, mut hi) = (0.0f64, DVec2::INFINITY, DVec2::NEG_INFINITY);
+    let mut put = |q: DVec2, t: u32| {
+        out_verts[m] = q;
+        out_tags[m] = t;
+        m += 1;
+        r2 = r2.max(q.length_squared());
+        lo = lo.min(q);
+        hi = hi.max(q);
+    };
     // Each vertex's side once, carried to the next edge.
-    let mut gc = 2.0 * a.dot(verts[0]) - c;
+    let mut gc = side(verts[0]);
     for k in 0..n {
         let cur = verts[k];
         let nxt = if k + 1 < n { verts[k + 1] } else { verts[0] };
-        let gn = 2.0 * a.dot(nxt) - c;
+        let gn = side(nxt);
         let crossing = || cur + (nxt - cur) * (gc / (gc - gn));
         match (gc <= 0.0, gn <= 0.0) {
-            (true, true) => {
-                out_verts.push(cur);
-                out_tags.push(tags[k]);
-            }
+            (true, true) => put(cur, tags[k]),
             (true, false) => {
-                out_verts.push(cur);
-                out_tags.push(tags[k]);
-                out_verts.push(crossing());
-                out_tags.push(tag);
+                put(cur, tags[k]);
+                put(crossing(), tag);
             }
-            (false, true) => {
-                out_verts.push(crossing());
-                out_tags.push(tags[k]);
-            }
+            (false, true) => put(crossing(), tags[k]),
             (false, false) => {}
         }
         gc = gn;
     }
-    if out_verts.len() < 3 {
+    if m < 3 {
         out_verts.clear();
         out_tags.clear();
+        return Some((0.0, (DVec2::INFINITY, DVec2::NEG_INFINITY)));
     }
+    out_verts.truncate(m);
+    out_tags.truncate(m);
+    Some((r2, (lo, hi)))
 }
 
 /// The corners (min, max) of a polygon's bounding box.
@@ -222,8 +243,9 @@ fn clip_to_rect(poly: &[DVec2], rect: &Rect, out: &mut Vec<DVec2>) {
         }
         tags.clear();
         tags.resize(cur.len(), 0);
-        clip_half_plane(&cur, &tags, a, c, 0, out, &mut out_tags);
-        std::mem::swap(&mut cur, out);
+        if clip_half_plane(&cur, &tags, a, c, 0, out, &mut out_tags).is_some() {
+            std::mem::swap(&mut cur, out);
+        }
     }
     *out = cur;
 }
@@ -326,8 +348,7 @@ impl PowerDiagram {
                     poly_tags.push(BOX_EDGE);
                 }
             }
-            let mut r2 = poly.iter().map(|q| q.length_squared()).fold(0.0, f64::max);
-            let mut bbox = bounding_box(&poly);
+            let (mut r2, mut bbox) = extent(&poly);
             // Nearest peaks first, so that the cell shrinks early; a peak at distance d cannot cut
             // the disk |q| ≤ R that holds the cell once d² − 2dR ≥ ω_max − ω_i, so the search stops
             // at d = R + √(R² + ω_max − ω_i).
@@ -375,16 +396,17 @@ impl PowerDiagram {
                     }
                     let corner =
                         (a.x * bbox.0.x).max(a.x * bbox.1.x) + (a.y * bbox.0.y).max(a.y * bbox.1.y);
-                    if 2.0 * corner - c < -1e-9 * (1.0 + c.abs())
-                        || poly.iter().all(|q| 2.0 * a.dot(*q) - c <= 0.0)
-                    {
+                    if 2.0 * corner - c < -1e-9 * (1.0 + c.abs()) {
                         return;
                     }
-                    clip_half_plane(&poly, &poly_tags, a, c, j as u32, &mut next, &mut next_tags);
-                    std::mem::swap(&mut poly, &mut next);
-                    std::mem::swap(&mut poly_tags, &mut next_tags);
-                    r2 = poly.iter().map(|q| q.length_squared()).fold(0.0, f64::max);
-                    bbox = bounding_box(&poly);
+                    let tag = j as u32;
+                    if let Some(e) =
+                        clip_half_plane(&poly, &poly_tags, a, c, tag, &mut next, &mut next_tags)
+                    {
+                        std::mem::swap(&mut poly, &mut next);
+                        std::mem::swap(&mut poly_tags, &mut next_tags);
+                        (r2, bbox) = e;
+                    }
                 });
             }
             self.peak_inside_own_cell.push(inside && !poly.is_empty());
