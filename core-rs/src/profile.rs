@@ -28,13 +28,16 @@ pub fn raised_cosine(a: f32, b: f32, c: f32) -> f32 {
 /// of cos θ to θ¹² on [0, π/2] is within 7e-9 of it, below f32's rounding.
 #[inline]
 pub fn half_cos_squared(x: f32) -> f32 {
-    cos_squared_series(x)
+    let t = x * core::f32::consts::FRAC_PI_2;
+    cos_squared_of_z(t * t)
 }
 
-/// [`half_cos_squared`] of four values at once, each lane bit for bit the same.
+/// cos²(πx/2) of four values at once, from x² (the series is in powers of x², so a caller
+/// holding a squared distance needs no square root): [`half_cos_squared`] up to the rounding of
+/// where the square is taken.
 #[inline]
-pub fn half_cos_squared_lanes(x: glam::Vec4) -> glam::Vec4 {
-    cos_squared_series(x)
+pub fn half_cos_squared_of_square_lanes(x2: glam::Vec4) -> glam::Vec4 {
+    cos_squared_of_z(x2 * (core::f32::consts::FRAC_PI_2 * core::f32::consts::FRAC_PI_2))
 }
 
 /// The Taylor series of cos θ to θ¹², in powers of θ².
@@ -48,18 +51,16 @@ const COS_SERIES: [f32; 7] = [
     1.0 / 479001600.0,
 ];
 
-/// cos²(πx/2) from [`COS_SERIES`] in Horner form: the same operations in the same order for an
-/// f32 and for each lane of a Vec4.
+/// cos²θ from z = θ², [`COS_SERIES`] in Horner form: the same operations in the same order for
+/// an f32 and for each lane of a Vec4.
 #[inline]
-fn cos_squared_series<T>(x: T) -> T
+fn cos_squared_of_z<T>(z: T) -> T
 where
     T: Copy
         + core::ops::Mul<Output = T>
         + core::ops::Mul<f32, Output = T>
         + core::ops::Add<f32, Output = T>,
 {
-    let t = x * core::f32::consts::FRAC_PI_2;
-    let z = t * t;
     let mut c = z * COS_SERIES[6] + COS_SERIES[5];
     for &k in COS_SERIES[..5].iter().rev() {
         c = z * c + k;

@@ -39,7 +39,7 @@
 //! a dying peak's recedes.
 
 use crate::power_diagram::{PowerDiagram, Rect};
-use crate::profile::{half_cos_squared_lanes, smoothstep, valley_with_powers};
+use crate::profile::{half_cos_squared_of_square_lanes, smoothstep, valley_with_powers};
 use glam::{Mat4, Vec2, Vec4};
 
 /// Crest disk radius, in weights.
@@ -60,7 +60,8 @@ pub fn birth_power(weight: f32, life: f32, spacing: f32) -> f32 {
 struct Crest {
     pos: Vec2,
     height: f32,
-    inv_weight: f32,
+    /// 1/w².
+    inv_weight2: f32,
     inv_disk2: f32,
     /// κ_i · life_i.
     presence: f32,
@@ -72,7 +73,8 @@ struct Dip {
     /// Depth at full presence.
     height: f32,
     weight: f32,
-    inv_weight: f32,
+    /// 1/w².
+    inv_weight2: f32,
     /// How present the valley is, in [0, 1]: its weight in the field's average.
     fade: f32,
 }
@@ -92,7 +94,8 @@ pub struct SmoothValley {
 #[derive(Clone, Debug, Default)]
 pub struct SmoothField {
     crests: Vec<Crest>,
-    /// Crest i's gauge vectors, nearest bisector first, are gauge[gauge_start[i]..][..].
+    /// Crest i's gauge vectors, in the order the peak grid visits their peaks (bins in a fixed
+    /// order, so it is the peaks' only), are gauge[gauge_start[i]..][..].
     gauge: Vec<Vec2>,
     gauge_start: Vec<u32>,
     dips: Vec<Dip>,
@@ -141,22 +144,50 @@ fn disk_rows(
     // Saturating casts: a span beyond the grid on either side is empty, NaN clamps to 0.
     const SLACK: f32 = 1e-3;
     let span = |lo: f32, hi: f32, n: usize| {
-        let (lo, hi) = ((lo / h - SLACK).ceil(), (hi / h + SLACK).floor());
-        if hi < 0.0 || lo > (n - 1) as f32 {
-            0..0
-        } else {
-            (lo.max(0.0) as usize)..((hi.max(0.0) as usize).min(n - 1) + 1)
-        }
+        let lo = ceil(lo - SLACK).max(0);
+        let hi = floor(hi + SLACK).min(n as i32 - 1);
+        lo as usize..(hi + 1).max(lo) as usize
     };
-    let (r2, q) = (radius * radius, c - origin);
-    for gy in span(q.y - radius, q.y + radius, ny) {
-        let y = origin.y + gy as f32 * h;
-        let dy2 = (y - c.y) * (y - c.y);
+    // In spacings from the first node, with a margin over rounding (the span only has to hold
+    // every node of the disk: the callers weigh each node by its own distance).
+    let inv_h = 1.0 / h;
+    let (q, r) = ((c - origin) * inv_h, radius * inv_h);
+    let r2 = r * r * (1.0 + 1e-5);
+    for gy in span(q.y - r, q.y + r, ny) {
+        let dy = gy as u32 as f32 - q.y;
+        let dy2 = dy * dy;
         if dy2 >= r2 {
             continue;
         }
         let half = (r2 - dy2).sqrt();
-        f(y, gy, span(q.x - half, q.x + half, nx));
+        f(
+            origin.y + gy as f32 * h,
+            gy,
+            span(q.x - half, q.x + half, nx),
+        );
+    }
+}
+
+/// ⌊x⌋ as an i32, saturating (NaN → 0): the grid's row spans take two per row, and without
+/// SSE4.1 `f32::floor` is a library call.
+#[inline]
+fn floor(x: f32) -> i32 {
+    let t = x as i32;
+    if t as f32 > x {
+        t.saturating_sub(1)
+    } else {
+        t
+    }
+}
+
+/// ⌈x⌉ as an i32, as [`floor`].
+#[inline]
+fn ceil(x: f32) -> i32 {
+    let t = x as i32;
+    if (t as f32) < x {
+        t.saturating_add(1)
+    } else {
+        t
     }
 }
 
@@ -297,15 +328,6 @@ impl SmoothField {
                         gauge.push(a * (life[j] * fade * close / (len * delta)));
                     }
                 });
-                // Nearest bisectors first (largest gauge vectors): points beyond one stop there.
-                // Ties are broken by the vectors themselves, so the order is the peaks' only.
-                let start = *self.gauge_start.last().expect("pushed above") as usize;
-                self.gauge[start..].sort_unstable_by(|g, h| {
-                    h.length_squared()
-                        .total_cmp(&g.length_squared())
-                        .then(g.x.total_cmp(&h.x))
-                        .then(g.y.total_cmp(&h.y))
-                });
             }
             if !(pi.weight > 0.0 && pi.is_finite()) {
                 visibility = 0.0;
@@ -313,8 +335,8 @@ impl SmoothField {
             self.crests.push(Crest {
                 pos: pi.pos,
                 height: pi.height,
-                inv_weight: if pi.weight > 0.0 {
-                    1.0 / pi.weight
+                inv_weight2: if pi.weight > 0.0 {
+                    1.0 / (pi.weight * pi.weight)
                 } else {
                     0.0
                 },
@@ -403,7 +425,7 @@ impl SmoothField {
                     pos: v.pos,
                     height,
                     weight,
-                    inv_weight: 1.0 / weight,
+                    inv_weight2: 1.0 / (weight * weight),
                     fade,
                 });
             }
@@ -448,19 +470,20 @@ impl SmoothField {
                 let (row, columns) = (gy * nx, read_columns(gy, columns));
                 let dy = y - d.pos.y;
                 let dy2 = Vec4::splat(dy * dy);
-                let end = Vec4::splat(columns.end as f32);
+                let end = Vec4::splat(columns.end as u32 as f32);
+                let mut column = Vec4::splat(columns.start as u32 as f32) + lane;
                 for gx in columns.step_by(LANES) {
                     let k = row + gx;
-                    let column = Vec4::splat(gx as f32) + lane;
                     let dx = (column * h + origin.x) - d.pos.x;
                     let r2 = dx * dx + dy2;
                     let inside = r2.cmplt(w2) & column.cmplt(end);
-                    let phi = d.fade * half_cos_squared_lanes(r2.sqrt() * d.inv_weight);
+                    let phi = d.fade * half_cos_squared_of_square_lanes(r2 * d.inv_weight2);
                     let phi = Vec4::select(inside, phi, Vec4::ZERO);
                     (Vec4::from_slice(&sum[k..k + LANES]) + phi)
                         .write_to_slice(&mut sum[k..k + LANES]);
                     (Vec4::from_slice(&pull[k..k + LANES]) + d.height * phi)
                         .write_to_slice(&mut pull[k..k + LANES]);
+                    column += Vec4::splat(LANES as f32);
                 }
             });
         }
@@ -483,10 +506,10 @@ impl SmoothField {
             let radius = c.inv_disk2.sqrt().recip();
             disk_rows(layout, h, c.pos, radius, |y, gy, columns| {
                 let (row, columns) = (gy * nx, read_columns(gy, columns));
-                let end = Vec4::splat(columns.end as f32);
+                let end = Vec4::splat(columns.end as u32 as f32);
+                let mut column = Vec4::splat(columns.start as u32 as f32) + lane;
                 for gx in columns.step_by(LANES) {
                     let k = row + gx;
-                    let column = Vec4::splat(gx as f32) + lane;
                     let (a, crest) = self.crest_lanes(i, column * h + origin.x, y);
                     let counts = a.cmpgt(Vec4::ZERO) & column.cmplt(end);
                     let v = Vec4::from_slice(&values[k..k + LANES]);
@@ -498,6 +521,7 @@ impl SmoothField {
                         .write_to_slice(&mut sum[k..k + LANES]);
                     (Vec4::from_slice(&pull[k..k + LANES]) + pulled)
                         .write_to_slice(&mut pull[k..k + LANES]);
+                    column += Vec4::splat(LANES as f32);
                 }
             });
         }
@@ -630,15 +654,15 @@ impl SmoothField {
         }
 
         // The gauge is an 8-norm: larger keeps closer to the cell's polygon, smaller rounds its
-        // corners more; 8 is three square roots.
-        let rho = acc.sqrt().sqrt().sqrt();
-        let r = d2.sqrt() * c.inv_weight;
+        // corners more; 8 is two square roots to the ρ² the cosine takes.
+        let rho2 = acc.sqrt().sqrt();
+        let r2 = d2 * c.inv_weight2;
         let crest = Vec4::select(
-            r.cmplt(Vec4::ONE),
-            c.height * half_cos_squared_lanes(r),
+            r2.cmplt(Vec4::ONE),
+            c.height * half_cos_squared_of_square_lanes(r2),
             Vec4::ZERO,
         );
-        let a = c.presence * half_cos_squared_lanes(rho);
+        let a = c.presence * half_cos_squared_of_square_lanes(rho2);
         (
             Vec4::select(live, a, Vec4::ZERO),
             Vec4::select(live, crest, Vec4::ZERO),
@@ -670,12 +694,14 @@ mod tests {
     }
 
     #[test]
-    fn the_lanes_cosine_is_the_scalar_one_bit_for_bit() {
+    fn the_cosine_of_a_square_is_the_scalar_cosine() {
         for k in 0..4000 {
-            let x = Vec4::new(0.0, 0.25, 0.5, 1.0) + Vec4::splat(k as f32 * 3e-4);
-            let lanes = half_cos_squared_lanes(x).to_array();
+            let x = Vec4::new(0.0, 0.25, 0.5, 0.75) + Vec4::splat(k as f32 * 6.25e-5);
+            let lanes = half_cos_squared_of_square_lanes(x * x).to_array();
             for (l, x) in x.to_array().into_iter().enumerate() {
-                assert_eq!(lanes[l].to_bits(), half_cos_squared(x).to_bits(), "at {x}");
+                let exact = libm::cos(std::f64::consts::FRAC_PI_2 * x as f64).powi(2);
+                assert!((lanes[l] as f64 - exact).abs() < 3e-7, "at {x}");
+                assert!((lanes[l] - half_cos_squared(x)).abs() < 3e-7, "at {x}");
             }
         }
     }
