@@ -127,10 +127,11 @@ impl PeakGrid {
         }
     }
 
-    /// A lower bound on the distance from `p` to every peak in rings k and beyond.
-    pub fn ring_distance(&self, p: Vec2, k: usize) -> f32 {
-        if k == 0 || self.start.is_empty() {
-            return 0.0;
+    /// Where `p` sits for the ring queries: its bin, and how far inside the bin it lies. Made
+    /// once per point, it is what [`PeakGrid::ring`] and the like take.
+    pub fn centre(&self, p: Vec2) -> RingCentre {
+        if self.start.is_empty() {
+            return RingCentre::default();
         }
         let (cx, cy) = self.coords(p);
         // Where p sits in its bin, so that the bound holds for points outside the grid too.
@@ -139,26 +140,40 @@ impl PeakGrid {
             .min(lo + Vec2::splat(self.bin) - p)
             .min_element()
             .max(0.0);
-        inner + (k - 1) as f32 * self.bin
+        RingCentre {
+            x: cx as isize,
+            y: cy as isize,
+            inner,
+        }
     }
 
-    /// Calls `f` for every peak in ring k around `p` (see [`PeakGrid::rings`]), in a fixed order.
-    pub fn ring(&self, p: Vec2, k: usize, f: impl FnMut(usize)) {
-        self.ring_sides(p, k, [true; 4], f);
+    /// A lower bound on the distance from the centre's point to every peak in rings k and
+    /// beyond.
+    pub fn ring_distance(&self, c: RingCentre, k: usize) -> f32 {
+        if k == 0 || self.start.is_empty() {
+            return 0.0;
+        }
+        c.inner + (k - 1) as f32 * self.bin
     }
 
-    /// The rectangles (min, max) that the four sides of ring k around `p` cover, in the order
-    /// [`PeakGrid::ring_sides`] takes them: the row below (k ≥ 1), the row above, the column on
-    /// the left between them, the one on the right. A side off the grid is an empty rectangle
-    /// (min > max); each is grown a little so that a peak binned by rounding lies inside.
-    pub fn ring_side_boxes(&self, p: Vec2, k: usize) -> [(Vec2, Vec2); 4] {
+    /// Calls `f` for every peak in ring k around the centre (see [`PeakGrid::rings`]), in a
+    /// fixed order.
+    pub fn ring(&self, c: RingCentre, k: usize, f: impl FnMut(usize)) {
+        self.ring_sides(c, k, [true; 4], f);
+    }
+
+    /// The rectangles (min, max) that the four sides of ring k around the centre cover, in the
+    /// order [`PeakGrid::ring_sides`] takes them: the row below (k ≥ 1), the row above, the
+    /// column on the left between them, the one on the right. A side off the grid is an empty
+    /// rectangle (min > max); each is grown a little so that a peak binned by rounding lies
+    /// inside.
+    pub fn ring_side_boxes(&self, c: RingCentre, k: usize) -> [(Vec2, Vec2); 4] {
         let empty = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
         if self.start.is_empty() {
             return [empty; 4];
         }
-        let (cx, cy) = self.coords(p);
-        let (x0, x1) = (cx as isize - k as isize, cx as isize + k as isize);
-        let (y0, y1) = (cy as isize - k as isize, cy as isize + k as isize);
+        let (x0, x1) = (c.x - k as isize, c.x + k as isize);
+        let (y0, y1) = (c.y - k as isize, c.y + k as isize);
         let (nx, ny) = (self.nx as isize, self.ny as isize);
         let slack = Vec2::splat(1e-3 * self.bin);
         // Bins [bx0, bx1] × [by0, by1], clamped to the grid.
@@ -196,13 +211,12 @@ impl PeakGrid {
 
     /// As [`PeakGrid::ring`], leaving out the sides whose flag in `sides` is false (in the order
     /// of [`PeakGrid::ring_side_boxes`]); the peaks visited come in the same order.
-    pub fn ring_sides(&self, p: Vec2, k: usize, sides: [bool; 4], mut f: impl FnMut(usize)) {
+    pub fn ring_sides(&self, c: RingCentre, k: usize, sides: [bool; 4], mut f: impl FnMut(usize)) {
         if self.start.is_empty() {
             return;
         }
-        let (cx, cy) = self.coords(p);
-        let (x0, x1) = (cx as isize - k as isize, cx as isize + k as isize);
-        let (y0, y1) = (cy as isize - k as isize, cy as isize + k as isize);
+        let (x0, x1) = (c.x - k as isize, c.x + k as isize);
+        let (y0, y1) = (c.y - k as isize, c.y + k as isize);
         let (nx, ny) = (self.nx as isize, self.ny as isize);
         let (lo, hi) = (x0.max(0) as usize, x1.min(nx - 1) as usize);
         // Rows ascending: the row below, the inside rows' two ends, the row above.
@@ -224,6 +238,15 @@ impl PeakGrid {
             self.visit_span(y1 as usize, lo, hi, &mut f);
         }
     }
+}
+
+/// A point's place for the ring queries of one [`PeakGrid`] (see [`PeakGrid::centre`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RingCentre {
+    x: isize,
+    y: isize,
+    /// The point's distance to its bin's nearest side (0 outside the grid).
+    inner: f32,
 }
 
 #[cfg(test)]
@@ -284,11 +307,12 @@ mod tests {
         ] {
             let mut seen = vec![0; ps.len()];
             let mut bound = 0.0f32;
+            let c = grid.centre(q);
             for k in 0..grid.rings() {
-                let d = grid.ring_distance(q, k);
+                let d = grid.ring_distance(c, k);
                 assert!(d >= bound);
                 bound = d;
-                grid.ring(q, k, |j| {
+                grid.ring(c, k, |j| {
                     assert!(ps[j].pos.distance(q) >= bound - 1e-5);
                     seen[j] += 1;
                 });
@@ -307,16 +331,17 @@ mod tests {
             Vec2::new(1.2, -0.05),
             Vec2::new(-2.0, 0.5),
         ] {
+            let c = grid.centre(q);
             for k in 0..grid.rings() {
                 let mut all = vec![];
-                grid.ring(q, k, |j| all.push(j));
-                let boxes = grid.ring_side_boxes(q, k);
+                grid.ring(c, k, |j| all.push(j));
+                let boxes = grid.ring_side_boxes(c, k);
                 let mut by_sides = vec![];
                 for side in 0..4 {
                     let mut only = [false; 4];
                     only[side] = true;
                     let (lo, hi) = boxes[side];
-                    grid.ring_sides(q, k, only, |j| {
+                    grid.ring_sides(c, k, only, |j| {
                         let p = ps[j].pos;
                         assert!(
                             p.cmpge(lo).all() && p.cmple(hi).all(),
@@ -331,7 +356,7 @@ mod tests {
                 b.sort_unstable();
                 assert_eq!(a, b);
                 let mut masked = vec![];
-                grid.ring_sides(q, k, [true, false, true, false], |j| masked.push(j));
+                grid.ring_sides(c, k, [true, false, true, false], |j| masked.push(j));
                 let kept: Vec<usize> = all.iter().copied().filter(|j| masked.contains(j)).collect();
                 assert_eq!(kept, masked);
             }
@@ -346,7 +371,7 @@ mod tests {
         grid.build(&ps);
         let mut found = vec![];
         for k in 0..grid.rings() {
-            grid.ring(Vec2::ZERO, k, |j| found.push(j));
+            grid.ring(grid.centre(Vec2::ZERO), k, |j| found.push(j));
         }
         assert_eq!(found.len(), 9);
         assert!(!found.contains(&3));

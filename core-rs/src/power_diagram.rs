@@ -169,16 +169,16 @@ fn clip_half_plane(
         return None;
     }
     let n = verts.len();
+    out_verts.clear();
+    out_tags.clear();
     // Each vertex gives at most two (one more in all for a convex polygon, but rounding may bend
-    // one): written by index, then cut to length, with no capacity check per vertex.
-    out_verts.resize(2 * n, DVec2::ZERO);
-    out_tags.resize(2 * n, 0);
-    let mut m = 0;
+    // one).
+    out_verts.reserve(2 * n);
+    out_tags.reserve(2 * n);
     let (mut r2, mut lo, mut hi) = (0.0f64, DVec2::INFINITY, DVec2::NEG_INFINITY);
     let mut put = |q: DVec2, t: u32| {
-        out_verts[m] = q;
-        out_tags[m] = t;
-        m += 1;
+        out_verts.push(q);
+        out_tags.push(t);
         r2 = r2.max(q.length_squared());
         lo = lo.min(q);
         hi = hi.max(q);
@@ -201,13 +201,11 @@ fn clip_half_plane(
         }
         gc = gn;
     }
-    if m < 3 {
+    if out_verts.len() < 3 {
         out_verts.clear();
         out_tags.clear();
         return Some((0.0, (DVec2::INFINITY, DVec2::NEG_INFINITY)));
     }
-    out_verts.truncate(m);
-    out_tags.truncate(m);
     Some((r2, (lo, hi)))
 }
 
@@ -353,17 +351,18 @@ impl PowerDiagram {
             // the disk |q| ≤ R that holds the cell once d² − 2dR ≥ ω_max − ω_i, so the search stops
             // at d = R + √(R² + ω_max − ω_i).
             let spare = max_power - wi;
+            let centre = grid.centre(pi.pos);
             for ring in 0..grid.rings() {
                 let r = r2.sqrt();
                 if poly.is_empty()
-                    || (grid.ring_distance(pi.pos, ring) as f64) >= r + (r2 + spare).max(0.0).sqrt()
+                    || (grid.ring_distance(centre, ring) as f64) >= r + (r2 + spare).max(0.0).sqrt()
                 {
                     break;
                 }
                 // Sides of the ring that no peak there could cut are left out: a wide cell's
                 // disk bound lets most peaks through.
                 let sides = if ring >= RING_SIDES_FROM {
-                    grid.ring_side_boxes(pi.pos, ring)
+                    grid.ring_side_boxes(centre, ring)
                         .map(|(lo, hi)| may_cut(&poly, si, spare, lo.as_dvec2(), hi.as_dvec2()))
                 } else {
                     [true; 4]
@@ -371,7 +370,7 @@ impl PowerDiagram {
                 if sides == [false; 4] {
                     continue;
                 }
-                grid.ring_sides(pi.pos, ring, sides, |j| {
+                grid.ring_sides(centre, ring, sides, |j| {
                     if j == i || poly.is_empty() {
                         return;
                     }
