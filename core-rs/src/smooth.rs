@@ -413,10 +413,13 @@ impl SmoothField {
                 continue;
             }
             grid.within(v.pos, radius, |k| {
-                // Once covered, nothing brings it back.
+                // Once covered, nothing brings it back; a margin past the fade covers nothing
+                // (a cover of exactly 1).
                 if k != i && k != j && fade > 0.0 {
                     let margin = (v.pos - peaks[k].pos).length_squared() - powers[k] - own;
-                    fade *= cover(margin / scale, life[k]);
+                    if margin < scale {
+                        fade *= cover(margin / scale, life[k]);
+                    }
                 }
             });
             let height = -0.5 * (peaks[i].height + peaks[j].height) * gain;
