@@ -46,7 +46,8 @@ impl From<ParamsError> for AnimationError {
 ///
 /// With smoothing in time (`timeSmoothing` > 0) the field of frame t is the bell-shaped average
 /// of the raw fields of frames t − 3r to t + 3r ([`crate::temporal`]): a step computes one new
-/// raw frame, 3r frames ahead, and a seek computes all 6r + 1 of them. The peaks, cells and
+/// raw frame, 3r frames ahead, and a seek computes all 6r + 1 of them (with the smooth profile,
+/// only at its sampling grid's nodes: the vertices read the frame shown). The peaks, cells and
 /// valleys read here are always those of the frame shown.
 #[derive(Clone)]
 pub struct Animation {
@@ -63,8 +64,13 @@ pub struct Animation {
     /// The peaks, partition and valleys of the raw frames from the one shown to the newest:
     /// frame f in slot f mod (3r + 1).
     frames: Vec<FrameState>,
+    /// Smoothing in time: of the grid's node values for the smooth profile (the field is linear
+    /// in them, and a grid has far fewer nodes than the mesh has vertices), of each vertex's
+    /// field for the paper's.
     filter: TemporalFilter,
-    /// The newest raw field (smoothing on only).
+    /// The smooth profile's node values smoothed in time, for the frame shown.
+    nodes: Vec<f32>,
+    /// The newest raw field (paper profile, smoothing on).
     raw: Vec<f32>,
     field: Vec<f32>,
     offsets: Vec<f32>,
@@ -150,6 +156,7 @@ impl Animation {
             grid_spacing: 0.0,
             frames: Vec::new(),
             filter: TemporalFilter::default(),
+            nodes: Vec::new(),
             raw: vec![0.0; n],
             field: vec![0.0; n],
             offsets: vec![0.0; n],
@@ -197,8 +204,20 @@ impl Animation {
             self.template.vertex_count(),
         );
         let radius = temporal::radius_for(self.params.time_smoothing, self.wave_period());
-        if radius != self.filter.radius() || self.frames.is_empty() {
-            self.filter = TemporalFilter::new(radius, self.template.vertex_count());
+        let values = if self.params.profile == ProfileKind::Smooth {
+            smooth::node_count(self.template.bounds(), self.grid_spacing)
+        } else {
+            self.template.vertex_count()
+        };
+        if radius != self.filter.radius()
+            || values != self.filter.value_count()
+            || self.frames.is_empty()
+        {
+            self.filter = TemporalFilter::new(radius, values);
+            self.nodes.clear();
+            if self.params.profile == ProfileKind::Smooth {
+                self.nodes.resize(values, 0.0);
+            }
             let slots = self.filter.lag() + 1;
             // Room for the peaks the emitters can keep alive (slots grow if later ones need more).
             let budget = emitter::peak_budget(&self.params.emitters, &self.template.bounds());
@@ -244,6 +263,7 @@ impl Animation {
             self.evaluate_raw(self.frame as i64, false);
         } else {
             self.evaluate_raw(self.frame as i64 + self.filter.lag() as i64, true);
+            self.read_smoothed();
         }
         self.finish();
     }
@@ -259,8 +279,21 @@ impl Animation {
             for f in frame as i64 - lag..=frame as i64 + lag {
                 self.evaluate_raw(f, true);
             }
+            self.read_smoothed();
         }
         self.finish();
+    }
+
+    /// With the smooth profile smoothed in time, reads the field of the frame shown from its
+    /// smoothed node values (the paper profile's filter wrote the field already).
+    fn read_smoothed(&mut self) {
+        if self.params.profile == ProfileKind::Smooth {
+            self.evaluator
+                .smooth
+                .node_values_mut()
+                .copy_from_slice(&self.nodes);
+            self.evaluator.read_smooth(&mut self.field);
+        }
     }
 
     /// Computes raw frame `frame`'s peaks, partition and field: into the filter when `smoothed`,
@@ -304,20 +337,36 @@ impl Animation {
                 .diagram
                 .build_with_powers(&state.peaks, &state.powers, bounds, gain);
         }
-        let out = if smoothed {
-            &mut self.raw
+        if smoothed && smooth {
+            // Only the grid's nodes: the frame shown reads the points from their average.
+            self.evaluator.sample_smooth(
+                &state.diagram,
+                self.template.uvs(),
+                &state.life,
+                self.grid_spacing,
+                &gain,
+            );
+            self.filter
+                .push(self.evaluator.smooth.node_values(), &mut self.nodes);
         } else {
-            &mut self.field
-        };
-        self.evaluator.evaluate(
-            &state.diagram,
-            self.template.uvs(),
-            self.params.profile,
-            &state.life,
-            self.grid_spacing,
-            &gain,
-            out,
-        );
+            let out = if smoothed {
+                &mut self.raw
+            } else {
+                &mut self.field
+            };
+            self.evaluator.evaluate(
+                &state.diagram,
+                self.template.uvs(),
+                self.params.profile,
+                &state.life,
+                self.grid_spacing,
+                &gain,
+                out,
+            );
+            if smoothed {
+                self.filter.push(&self.raw, &mut self.field);
+            }
+        }
         state.valleys.clear();
         if smooth {
             state.valleys.extend(self.evaluator.smooth.valleys());
@@ -329,9 +378,6 @@ impl Animation {
                     height: v.height,
                     weight: v.weight,
                 }));
-        }
-        if smoothed {
-            self.filter.push(&self.raw, &mut self.field);
         }
     }
 

@@ -163,17 +163,8 @@ impl Evaluator {
     ) {
         let bounds = self.cells.bounds();
         if profile_kind == ProfileKind::Smooth {
-            // The smooth profile needs no owner: it samples its grid, read through per-point
-            // stencils made once per grid spacing.
-            if self.stencil_spacing != grid_spacing || self.stencils.len() != uvs.len() {
-                self.smooth.set_spacing(grid_spacing);
-                self.stencils = self.smooth.stencils(uvs, bounds);
-                self.stencil_spacing = grid_spacing;
-            }
-            self.smooth.prepare(diagram, life, bounds, valley_gain);
-            for (s, m) in self.stencils.iter().zip(out.iter_mut()) {
-                *m = self.smooth.value_by(s);
-            }
+            self.sample_smooth(diagram, uvs, life, grid_spacing, valley_gain);
+            self.read_smooth(out);
             return;
         }
         self.cells.fill(diagram.cell_count(), |i| {
@@ -211,6 +202,37 @@ impl Evaluator {
             } else {
                 paper_at(diagram, peaks, owner as usize, p, clip_box, valley_gain)
             };
+        }
+    }
+}
+
+impl Evaluator {
+    /// The smooth profile's first half: samples the frame at the grid's nodes
+    /// (`self.smooth.node_values()`), making the points' stencils first if the grid spacing
+    /// changed. The smooth profile needs no owner cell: points read the grid.
+    pub fn sample_smooth(
+        &mut self,
+        diagram: &PowerDiagram,
+        uvs: &[Vec2],
+        life: &[f32],
+        grid_spacing: f32,
+        valley_gain: &impl Fn(Vec2) -> f32,
+    ) {
+        let bounds = self.cells.bounds();
+        if self.stencil_spacing != grid_spacing || self.stencils.len() != uvs.len() {
+            self.smooth.set_spacing(grid_spacing);
+            self.stencils = self.smooth.stencils(uvs, bounds);
+            self.stencil_spacing = grid_spacing;
+        }
+        self.smooth.prepare(diagram, life, bounds, valley_gain);
+    }
+
+    /// The smooth profile's second half: the field at every point from the node values as they
+    /// are now (sampled, or replaced by values smoothed in time).
+    pub fn read_smooth(&mut self, out: &mut [f32]) {
+        self.smooth.fit();
+        for (s, m) in self.stencils.iter().zip(out.iter_mut()) {
+            *m = self.smooth.value_by(s);
         }
     }
 }

@@ -211,6 +211,13 @@ fn grid_layout(bounds: Rect, h: f32) -> (Vec2, usize, usize) {
     (bounds.min - Vec2::splat(1.5 * h), nx, ny)
 }
 
+/// How many node values a field sampled over `bounds` at spacing h holds (see
+/// [`SmoothField::node_values`]).
+pub fn node_count(bounds: Rect, h: f32) -> usize {
+    let (_, nx, ny) = grid_layout(bounds, h);
+    nx * ny + LANES - 1
+}
+
 /// Nodes per side at most (the finest spacing is the pattern's longer side / this).
 const GRID_MAX: f32 = 64.0;
 
@@ -265,8 +272,9 @@ fn soft_max_one(s: f32) -> f32 {
 }
 
 impl SmoothField {
-    /// Prepares a frame from its diagram; `life[i]` is peak i's life in [0, 1] and `valley_gain`
-    /// the free-edge rule's factor.
+    /// Prepares a frame from its diagram and samples it at the grid's nodes
+    /// ([`SmoothField::node_values`]; [`SmoothField::fit`] then makes it readable); `life[i]` is
+    /// peak i's life in [0, 1] and `valley_gain` the free-edge rule's factor.
     pub fn prepare(
         &mut self,
         diagram: &PowerDiagram,
@@ -439,7 +447,7 @@ impl SmoothField {
     /// Samples the field on the grid (with a node of margin for the bicubic stencil). Each valley
     /// and each crest adds itself to the nodes within its reach, LANES nodes of a row at a time,
     /// in index order (so a node sums them in the same order whatever the layout); V first, since
-    /// the crests pull away from it. Only the cells some stencil reads get their bicubic.
+    /// the crests pull away from it.
     fn sample(&mut self, bounds: Rect) {
         let h = self.step(bounds);
         let layout = grid_layout(bounds, h);
@@ -535,25 +543,43 @@ impl SmoothField {
         }
         self.grid.sums = [sum, pull];
         self.grid.nx = nx;
-        // Each read cell's bicubic in powers of (tx, ty): a vertex then evaluates two Horner
-        // schemes instead of weighting sixteen nodes.
+        self.grid.values = values;
+    }
+
+    /// The field's values at the grid's nodes (and LANES − 1 zeros after the last), as the last
+    /// [`SmoothField::prepare`] sampled them: the field is linear in them, so smoothing them in
+    /// time smooths every point that reads the grid.
+    pub fn node_values(&self) -> &[f32] {
+        &self.grid.values
+    }
+
+    /// The node values, to replace (by values smoothed in time) before [`SmoothField::fit`].
+    pub fn node_values_mut(&mut self) -> &mut [f32] {
+        &mut self.grid.values
+    }
+
+    /// Turns the node values into each read cell's bicubic in powers of (tx, ty), which
+    /// [`SmoothField::value_by`] reads: a vertex then evaluates two Horner schemes instead of
+    /// weighting sixteen nodes.
+    pub fn fit(&mut self) {
         let grid = &mut self.grid;
-        if grid.coeffs.len() == nodes {
-            for &base in &grid.cells {
-                let base = base as usize;
-                // Lanes over the cell's rows, then (transposed) over its columns.
-                let row = |j: usize| Vec4::from_slice(&values[base + j * nx..base + j * nx + 4]);
-                let columns = |m: Mat4| [m.x_axis, m.y_axis, m.z_axis, m.w_axis];
-                let nodes = Mat4::from_cols(row(0), row(1), row(2), row(3)).transpose();
-                let [a, b, c, d] = catmull_rom_lanes(columns(nodes));
-                let c = catmull_rom_lanes(columns(Mat4::from_cols(a, b, c, d).transpose()));
-                let out = &mut grid.coeffs[base];
-                for (k, ck) in c.iter().enumerate() {
-                    ck.write_to_slice(&mut out[4 * k..4 * k + 4]);
-                }
+        let (nx, values) = (grid.nx, &grid.values);
+        if grid.coeffs.len() + LANES - 1 != values.len() {
+            return;
+        }
+        for &base in &grid.cells {
+            let base = base as usize;
+            // Lanes over the cell's rows, then (transposed) over its columns.
+            let row = |j: usize| Vec4::from_slice(&values[base + j * nx..base + j * nx + 4]);
+            let columns = |m: Mat4| [m.x_axis, m.y_axis, m.z_axis, m.w_axis];
+            let nodes = Mat4::from_cols(row(0), row(1), row(2), row(3)).transpose();
+            let [a, b, c, d] = catmull_rom_lanes(columns(nodes));
+            let c = catmull_rom_lanes(columns(Mat4::from_cols(a, b, c, d).transpose()));
+            let out = &mut grid.coeffs[base];
+            for (k, ck) in c.iter().enumerate() {
+                ck.write_to_slice(&mut out[4 * k..4 * k + 4]);
             }
         }
-        grid.values = values;
     }
 
     /// The grid's spacing: the one set, or a 32nd of the pattern's longer side before any was.

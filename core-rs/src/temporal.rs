@@ -1,12 +1,17 @@
-//! Smoothing in time: each vertex's field is averaged over the frames around it, so crests that
+//! Smoothing in time: the field is averaged over the frames around each one, so crests that
 //! change cells, peaks that are born or grow, and gusts never turn a corner faster than the wave
 //! itself does (issue 6's coherence in time).
+//!
+//! What is averaged is a list of values the field is linear in: for the smooth profile its
+//! sampling grid's nodes (a few thousand, however fine the mesh: the vertices then read the
+//! averaged grid, and a seek that needs 6r + 1 raw frames computes no vertex for them), for the
+//! paper profile each vertex's field.
 //!
 //! The filter is three box filters of 2r + 1 frames in a row, which makes a bell-shaped kernel
 //! over 6r + 1 frames (a piecewise quadratic close to a Gaussian of σ ≈ √(r(r + 1)) frames),
 //! centred on the frame shown: frame t's field is Σ K(j)·raw(t + j) for |j| ≤ 3r, with K ≥ 0
 //! summing to 1, so the result stays within the raw field's range (no overshoot). Each box keeps
-//! a running sum, so a step costs a few integer additions per vertex whatever r is.
+//! a running sum, so a step costs a few integer additions per value whatever r is.
 //!
 //! The sums are exact: raw values are rounded to [`QUANTUM`] (2⁻¹⁹ m, about 2 µm) and added as
 //! integers. So the state after [`TemporalFilter::reset`] and 6r + 1 pushes is the same, bit for
@@ -21,8 +26,8 @@ pub const MAX_RADIUS: usize = 16;
 /// boxes of at most 33 frames the second box's sum stays below 33² · 2²⁰ < 2³¹.
 const LIMIT: i32 = 1 << 20;
 
-/// Three running box sums per vertex over the last 2r + 1, then 2r + 1 first sums, then 2r + 1
-/// second sums of the raw field.
+/// Three running box sums per value over the last 2r + 1, then 2r + 1 first sums, then 2r + 1
+/// second sums of the raw values.
 #[derive(Clone, Debug, Default)]
 pub struct TemporalFilter {
     radius: usize,
@@ -33,7 +38,7 @@ pub struct TemporalFilter {
     raw: Vec<i32>,
     first: Vec<i32>,
     second: Vec<i32>,
-    /// The running sums per vertex. The third can pass 2³¹; it is an f64 holding an integer
+    /// The running sums per value. The third can pass 2³¹; it is an f64 holding an integer
     /// below 2⁵³, which f64 adds exactly (and, unlike i64, converts to a float in SIMD lanes).
     sum1: Vec<i32>,
     sum2: Vec<i32>,
@@ -41,20 +46,26 @@ pub struct TemporalFilter {
 }
 
 impl TemporalFilter {
-    /// A filter of box radius `radius` (clamped to [`MAX_RADIUS`]) for `vertices` vertices, reset.
-    pub fn new(radius: usize, vertices: usize) -> TemporalFilter {
+    /// A filter of box radius `radius` (clamped to [`MAX_RADIUS`]) for lists of `values` values,
+    /// reset.
+    pub fn new(radius: usize, values: usize) -> TemporalFilter {
         let radius = radius.min(MAX_RADIUS);
-        let ring = (2 * radius + 1) * vertices;
+        let ring = (2 * radius + 1) * values;
         TemporalFilter {
             radius,
             head: 0,
             raw: vec![0; ring],
             first: vec![0; ring],
             second: vec![0; ring],
-            sum1: vec![0; vertices],
-            sum2: vec![0; vertices],
-            sum3: vec![0.0; vertices],
+            sum1: vec![0; values],
+            sum2: vec![0; values],
+            sum3: vec![0.0; values],
         }
+    }
+
+    /// How many values a push takes (vertices, or grid nodes).
+    pub fn value_count(&self) -> usize {
+        self.sum1.len()
     }
 
     /// The box radius r.
@@ -87,8 +98,8 @@ impl TemporalFilter {
         self.sum3.fill(0.0);
     }
 
-    /// Adds the raw field of the next frame (one value per vertex) and writes into `out` the
-    /// smoothed field of the frame [`TemporalFilter::lag`] pushes ago.
+    /// Adds the raw values of the next frame and writes into `out` the smoothed values of the
+    /// frame [`TemporalFilter::lag`] pushes ago.
     pub fn push(&mut self, field: &[f32], out: &mut [f32]) {
         let n = self.sum1.len();
         assert!(field.len() == n && out.len() == n);

@@ -3,7 +3,7 @@
 //! computed ahead.
 
 use billow_core::temporal::kernel;
-use billow_core::{Animation, Params, Template};
+use billow_core::{Animation, EmitterParams, Params, ProfileKind, Template};
 
 fn unsmoothed(params: &Params) -> Params {
     Params {
@@ -114,4 +114,37 @@ fn changing_the_smoothing_keeps_the_frame_and_zero_turns_it_off() {
     a.set_params(slow).unwrap();
     assert_eq!(a.smoothing_radius(), 16);
     assert!(a.offsets().iter().all(|x| x.is_finite()));
+}
+
+#[test]
+fn what_is_smoothed_follows_the_profile_and_the_grid() {
+    // The smooth profile smooths its grid's nodes, the paper's each vertex: a change of profile,
+    // or of the weights that set the grid's spacing, must leave the same frame as a fresh start.
+    let template = Template::default_cape(1500);
+    let paper = Params {
+        profile: ProfileKind::Paper,
+        ..Params::default()
+    };
+    let finer = Params {
+        emitters: Params::default()
+            .emitters
+            .into_iter()
+            .map(|e| EmitterParams {
+                weight: [0.5 * e.weight[0], 0.5 * e.weight[1]],
+                ..e
+            })
+            .collect(),
+        ..Params::default()
+    };
+    let mut a = Animation::new(template.clone(), Params::default()).unwrap();
+    a.seek(25);
+    for params in [paper, finer, Params::default()] {
+        a.set_params(params.clone()).unwrap();
+        a.step();
+        let mut fresh = Animation::new(template.clone(), params).unwrap();
+        fresh.seek(26);
+        assert_eq!(a.field(), fresh.field());
+        assert_eq!(a.positions(), fresh.positions());
+        a.seek(25);
+    }
 }
