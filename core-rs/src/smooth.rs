@@ -129,6 +129,10 @@ struct Grid {
 /// Nodes a valley or a crest adds itself to at a time: glam's Vec4.
 const LANES: usize = 4;
 
+/// How far (in spacings) past a disk a node may lie and still be visited: far more than rounding
+/// moves one.
+const SLACK: f32 = 1e-3;
+
 /// Calls `f(y, gy, columns)` for the rows of the grid of `nx` × `ny` nodes from `origin` at
 /// spacing h that may hold nodes closer than `radius` to `c`: the row's height, its index, and
 /// the columns within the disk's chord, or outside by less than a thousandth of a
@@ -142,7 +146,6 @@ fn disk_rows(
     mut f: impl FnMut(f32, usize, std::ops::Range<usize>),
 ) {
     // Saturating casts: a span beyond the grid on either side is empty, NaN clamps to 0.
-    const SLACK: f32 = 1e-3;
     let span = |lo: f32, hi: f32, n: usize| {
         let lo = ceil(lo - SLACK).max(0);
         let hi = floor(hi + SLACK).min(n as i32 - 1);
@@ -287,6 +290,8 @@ impl SmoothField {
         let grid = diagram.peak_grid();
         let max_power = diagram.max_power();
         let n = peaks.len();
+        let h = self.step(bounds);
+        let layout = grid_layout(bounds, h);
         self.crests.clear();
         self.gauge_start.clear();
         self.gauge.clear();
@@ -295,7 +300,9 @@ impl SmoothField {
             let pi = peaks[i];
             let disk = DISK * pi.weight;
             let mut visibility = 1.0f32;
-            if pi.is_finite() && pi.weight > 0.0 {
+            // A crest whose disk holds no node a vertex reads changes nothing: no gauge.
+            let reads = self.reaches_read_nodes(layout, h, pi.pos, disk);
+            if pi.is_finite() && pi.weight > 0.0 && reads {
                 let fade_scale = 0.5 * pi.weight * pi.weight;
                 // Farther peaks neither enter the gauge (their bisector lies beyond its reach)
                 // nor the visibility (their lead is past its fade).
@@ -337,7 +344,7 @@ impl SmoothField {
                     }
                 });
             }
-            if !(pi.weight > 0.0 && pi.is_finite()) {
+            if !(pi.weight > 0.0 && pi.is_finite() && reads) {
                 visibility = 0.0;
             }
             self.crests.push(Crest {
@@ -416,8 +423,11 @@ impl SmoothField {
             let gain = valley_gain(v.pos);
             let weight = raw_weight * gain;
             // A dip that reaches no grid node changes nothing (the nodes lie within three
-            // spacings of the pattern's box).
-            if fade == 0.0 || grid_area.distance(v.pos) >= weight {
+            // spacings of the pattern's box), nor one that reaches none a vertex reads.
+            if fade == 0.0
+                || grid_area.distance(v.pos) >= weight
+                || !self.reaches_read_nodes(layout, h, v.pos, weight)
+            {
                 continue;
             }
             grid.within(v.pos, radius, |k| {
@@ -544,6 +554,30 @@ impl SmoothField {
         self.grid.sums = [sum, pull];
         self.grid.nx = nx;
         self.grid.values = values;
+    }
+
+    /// Whether the disk of `radius` around `c` may hold a node that sampling visits (one in a
+    /// row's read columns, see [`disk_rows`]): its bounding square against each row's. A crest
+    /// or valley whose disk holds none adds nothing to any node a vertex reads.
+    fn reaches_read_nodes(
+        &self,
+        (origin, _, ny): (Vec2, usize, usize),
+        h: f32,
+        c: Vec2,
+        radius: f32,
+    ) -> bool {
+        let rows = &self.grid.read_rows;
+        if rows.len() != ny {
+            return true;
+        }
+        let (q, r) = ((c - origin) * (1.0 / h), radius * (1.0 / h));
+        let (x0, x1) = (ceil(q.x - r - SLACK), floor(q.x + r + SLACK));
+        let y0 = ceil(q.y - r - SLACK).max(0);
+        let y1 = floor(q.y + r + SLACK).min(ny as i32 - 1);
+        (y0..=y1).any(|gy| {
+            let (first, end) = rows[gy as usize];
+            first as i32 <= x1 && x0 < end as i32
+        })
     }
 
     /// The field's values at the grid's nodes (and LANES − 1 zeros after the last), as the last
