@@ -119,8 +119,7 @@ pub struct PowerDiagram {
     nb_bisector: Vec<Bisector>,
     nb_edge_len: Vec<f32>,
     powers: Vec<f32>,
-    scratch_verts: [Vec<DVec2>; 2],
-    scratch_tags: [Vec<u32>; 2],
+    scratch: Cell,
     grid: PeakGrid,
     /// Each peak's position and power weight in f64, converted once a frame.
     at: Vec<(DVec2, f64)>,
@@ -248,6 +247,78 @@ fn clip_to_rect(poly: &[DVec2], rect: &Rect, out: &mut Vec<DVec2>) {
     *out = cur;
 }
 
+/// A cell being clipped, relative to its peak: its polygon (counter-clockwise, edge k from
+/// vertex k to k + 1 facing the peak `tags[k]`), what the candidate tests read of it, and scratch
+/// for the next clip.
+#[derive(Clone, Debug, Default)]
+struct Cell {
+    peak: usize,
+    at: DVec2,
+    power: f64,
+    poly: Vec<DVec2>,
+    tags: Vec<u32>,
+    /// The polygon's largest |q|² and its bounding box.
+    r2: f64,
+    bbox: (DVec2, DVec2),
+    /// Whether no other peak's power bisector has put the peak itself outside the cell.
+    inside: bool,
+    next: Vec<DVec2>,
+    next_tags: Vec<u32>,
+}
+
+impl Cell {
+    /// Starts peak i's cell (at `at`, power weight `power`) as the clip box, or empty when the
+    /// peak has no box (a non-finite field).
+    fn start(&mut self, i: usize, at: DVec2, power: f64, clip_box: Option<Rect>) {
+        (self.peak, self.at, self.power, self.inside) = (i, at, power, true);
+        self.poly.clear();
+        self.tags.clear();
+        if let Some(b) = clip_box {
+            for corner in b.corners() {
+                self.poly.push(corner.as_dvec2() - at);
+                self.tags.push(BOX_EDGE);
+            }
+        }
+        (self.r2, self.bbox) = extent(&self.poly);
+    }
+
+    /// Clips the cell by its power bisector with peak j (at `sj`, power weight `wj`).
+    fn cut_by(&mut self, j: usize, (sj, wj): (DVec2, f64)) {
+        if j == self.peak || self.poly.is_empty() {
+            return;
+        }
+        let a = sj - self.at;
+        let c = a.length_squared() - wj + self.power;
+        if c < 0.0 {
+            self.inside = false;
+        }
+        if a == DVec2::ZERO {
+            // Coincident peaks: the heavier takes the whole cell; a tie goes to the one listed
+            // first, as in the brute-force argmin.
+            if c < 0.0 || (c == 0.0 && j < self.peak) {
+                self.poly.clear();
+            }
+            return;
+        }
+        // The half-plane holds the disk |q| ≤ R around the peak, or at least every corner of
+        // the cell: nothing to cut.
+        if c >= 0.0 && 4.0 * a.length_squared() * self.r2 <= c * c {
+            return;
+        }
+        let (lo, hi) = self.bbox;
+        let corner = (a.x * lo.x).max(a.x * hi.x) + (a.y * lo.y).max(a.y * hi.y);
+        if 2.0 * corner - c < -1e-9 * (1.0 + c.abs()) {
+            return;
+        }
+        let (next, next_tags) = (&mut self.next, &mut self.next_tags);
+        if let Some(e) = clip_half_plane(&self.poly, &self.tags, a, c, j as u32, next, next_tags) {
+            std::mem::swap(&mut self.poly, &mut self.next);
+            std::mem::swap(&mut self.tags, &mut self.next_tags);
+            (self.r2, self.bbox) = e;
+        }
+    }
+}
+
 impl PowerDiagram {
     /// An empty diagram; call [`PowerDiagram::build`].
     pub fn new() -> Self {
@@ -322,9 +393,7 @@ impl PowerDiagram {
             .map(|(_, &w)| w)
             .fold(f32::NEG_INFINITY, f32::max);
         let max_power = self.max_power as f64;
-        let [mut poly, mut next] = std::mem::take(&mut self.scratch_verts);
-        let [mut poly_tags, mut next_tags] = std::mem::take(&mut self.scratch_tags);
-
+        let mut cell = std::mem::take(&mut self.scratch);
         let mut at = std::mem::take(&mut self.at);
         at.clear();
         at.extend(
@@ -337,24 +406,15 @@ impl PowerDiagram {
             self.cell_start.push(self.verts.len() as u32);
             let pi = peaks[i];
             let (si, wi) = at[i];
-            let mut inside = true;
-            poly.clear();
-            poly_tags.clear();
-            if pi.is_finite() {
-                for corner in clip_box.corners() {
-                    poly.push(corner.as_dvec2() - si);
-                    poly_tags.push(BOX_EDGE);
-                }
-            }
-            let (mut r2, mut bbox) = extent(&poly);
+            cell.start(i, si, wi, pi.is_finite().then_some(clip_box));
             // Nearest peaks first, so that the cell shrinks early; a peak at distance d cannot cut
             // the disk |q| ≤ R that holds the cell once d² − 2dR ≥ ω_max − ω_i, so the search stops
             // at d = R + √(R² + ω_max − ω_i).
             let spare = max_power - wi;
             let centre = grid.centre(pi.pos);
             for ring in 0..grid.rings() {
-                let r = r2.sqrt();
-                if poly.is_empty()
+                let (r2, r) = (cell.r2, cell.r2.sqrt());
+                if cell.poly.is_empty()
                     || (grid.ring_distance(centre, ring) as f64) >= r + (r2 + spare).max(0.0).sqrt()
                 {
                     break;
@@ -362,61 +422,27 @@ impl PowerDiagram {
                 // Sides of the ring that no peak there could cut are left out: a wide cell's
                 // disk bound lets most peaks through.
                 let sides = if ring >= RING_SIDES_FROM {
-                    grid.ring_side_boxes(centre, ring)
-                        .map(|(lo, hi)| may_cut(&poly, si, spare, lo.as_dvec2(), hi.as_dvec2()))
+                    grid.ring_side_boxes(centre, ring).map(|(lo, hi)| {
+                        may_cut(&cell.poly, si, spare, lo.as_dvec2(), hi.as_dvec2())
+                    })
                 } else {
                     [true; 4]
                 };
                 if sides == [false; 4] {
                     continue;
                 }
-                grid.ring_sides(centre, ring, sides, |j| {
-                    if j == i || poly.is_empty() {
-                        return;
-                    }
-                    let (sj, wj) = at[j];
-                    let a = sj - si;
-                    let c = a.length_squared() - wj + wi;
-                    if c < 0.0 {
-                        inside = false;
-                    }
-                    if a == DVec2::ZERO {
-                        // Coincident peaks: the heavier takes the whole cell; a tie goes to the
-                        // one listed first, as in the brute-force argmin.
-                        if c < 0.0 || (c == 0.0 && j < i) {
-                            poly.clear();
-                        }
-                        return;
-                    }
-                    // The half-plane holds the disk |q| ≤ R around the peak, or at least every
-                    // corner of the cell: nothing to cut.
-                    if c >= 0.0 && 4.0 * a.length_squared() * r2 <= c * c {
-                        return;
-                    }
-                    let corner =
-                        (a.x * bbox.0.x).max(a.x * bbox.1.x) + (a.y * bbox.0.y).max(a.y * bbox.1.y);
-                    if 2.0 * corner - c < -1e-9 * (1.0 + c.abs()) {
-                        return;
-                    }
-                    let tag = j as u32;
-                    if let Some(e) =
-                        clip_half_plane(&poly, &poly_tags, a, c, tag, &mut next, &mut next_tags)
-                    {
-                        std::mem::swap(&mut poly, &mut next);
-                        std::mem::swap(&mut poly_tags, &mut next_tags);
-                        (r2, bbox) = e;
-                    }
-                });
+                grid.ring_sides(centre, ring, sides, |j| cell.cut_by(j, at[j]));
             }
-            self.peak_inside_own_cell.push(inside && !poly.is_empty());
-            self.has_box_edge.push(poly_tags.contains(&BOX_EDGE));
-            self.verts.extend(poly.iter().map(|q| *q + si));
-            self.tags.extend_from_slice(&poly_tags);
+            self.peak_inside_own_cell
+                .push(cell.inside && !cell.poly.is_empty());
+            self.has_box_edge.push(cell.tags.contains(&BOX_EDGE));
+            self.verts.extend(cell.poly.iter().map(|q| *q + si));
+            self.tags.extend_from_slice(&cell.tags);
         }
         self.cell_start.push(self.verts.len() as u32);
 
         // Neighbours, ascending and unique.
-        let cell_nb = &mut next_tags;
+        let cell_nb = &mut cell.next_tags;
         for i in 0..n {
             self.nb_start.push(self.nb.len() as u32);
             cell_nb.clear();
@@ -428,8 +454,7 @@ impl PowerDiagram {
         self.nb_start.push(self.nb.len() as u32);
 
         self.at = at;
-        self.scratch_verts = [poly, next];
-        self.scratch_tags = [poly_tags, next_tags];
+        self.scratch = cell;
     }
 
     /// Each neighbour's valley (scaled by `valley_gain`), bisector and shared edge length.
