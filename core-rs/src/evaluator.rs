@@ -204,9 +204,7 @@ impl Evaluator {
             };
         }
     }
-}
 
-impl Evaluator {
     /// The smooth profile's first half: samples the frame at the grid's nodes
     /// (`self.smooth.node_values()`), making the points' stencils first if the grid spacing
     /// changed. The smooth profile needs no owner cell: points read the grid.
