@@ -203,7 +203,7 @@ fn clip_half_plane(
     if out_verts.len() < 3 {
         out_verts.clear();
         out_tags.clear();
-        return Some((0.0, (DVec2::INFINITY, DVec2::NEG_INFINITY)));
+        return Some(extent(out_verts));
     }
     Some((r2, (lo, hi)))
 }

@@ -145,18 +145,11 @@ fn disk_rows(
     radius: f32,
     mut f: impl FnMut(f32, usize, std::ops::Range<usize>),
 ) {
-    // Saturating casts: a span beyond the grid on either side is empty, NaN clamps to 0.
-    let span = |lo: f32, hi: f32, n: usize| {
-        let lo = ceil(lo - SLACK).max(0);
-        let hi = floor(hi + SLACK).min(n as i32 - 1);
-        lo as usize..(hi + 1).max(lo) as usize
-    };
-    // In spacings from the first node, with a margin over rounding (the span only has to hold
-    // every node of the disk: the callers weigh each node by its own distance).
-    let inv_h = 1.0 / h;
-    let (q, r) = ((c - origin) * inv_h, radius * inv_h);
+    // With a margin over rounding: the span only has to hold every node of the disk (the
+    // callers weigh each node by its own distance).
+    let (q, r) = in_spacings(origin, h, c, radius);
     let r2 = r * r * (1.0 + 1e-5);
-    for gy in span(q.y - r, q.y + r, ny) {
+    for gy in node_span(q.y - r, q.y + r, ny) {
         let dy = gy as u32 as f32 - q.y;
         let dy2 = dy * dy;
         if dy2 >= r2 {
@@ -166,9 +159,25 @@ fn disk_rows(
         f(
             origin.y + gy as f32 * h,
             gy,
-            span(q.x - half, q.x + half, nx),
+            node_span(q.x - half, q.x + half, nx),
         );
     }
+}
+
+/// A disk's centre and radius in spacings from the grid's first node.
+#[inline]
+fn in_spacings(origin: Vec2, h: f32, c: Vec2, radius: f32) -> (Vec2, f32) {
+    let inv_h = 1.0 / h;
+    ((c - origin) * inv_h, radius * inv_h)
+}
+
+/// The node indices in 0..n from lo to hi (in spacings), each end widened by [`SLACK`]. Saturating
+/// casts: a span beyond the grid on either side is empty, NaN clamps to 0.
+#[inline]
+fn node_span(lo: f32, hi: f32, n: usize) -> std::ops::Range<usize> {
+    let lo = ceil(lo - SLACK).max(0);
+    let hi = floor(hi + SLACK).min(n as i32 - 1);
+    lo as usize..(hi + 1).max(lo) as usize
 }
 
 /// ⌊x⌋ as an i32, saturating (NaN → 0): the grid's row spans take two per row, and without
@@ -561,7 +570,7 @@ impl SmoothField {
     /// or valley whose disk holds none adds nothing to any node a vertex reads.
     fn reaches_read_nodes(
         &self,
-        (origin, _, ny): (Vec2, usize, usize),
+        (origin, nx, ny): (Vec2, usize, usize),
         h: f32,
         c: Vec2,
         radius: f32,
@@ -570,13 +579,11 @@ impl SmoothField {
         if rows.len() != ny {
             return true;
         }
-        let (q, r) = ((c - origin) * (1.0 / h), radius * (1.0 / h));
-        let (x0, x1) = (ceil(q.x - r - SLACK), floor(q.x + r + SLACK));
-        let y0 = ceil(q.y - r - SLACK).max(0);
-        let y1 = floor(q.y + r + SLACK).min(ny as i32 - 1);
-        (y0..=y1).any(|gy| {
-            let (first, end) = rows[gy as usize];
-            first as i32 <= x1 && x0 < end as i32
+        let (q, r) = in_spacings(origin, h, c, radius);
+        let columns = node_span(q.x - r, q.x + r, nx);
+        node_span(q.y - r, q.y + r, ny).any(|gy| {
+            let (first, end) = rows[gy];
+            columns.start.max(first as usize) < columns.end.min(end as usize)
         })
     }
 
