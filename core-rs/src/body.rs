@@ -18,13 +18,22 @@ pub struct Capsule {
 impl Capsule {
     /// Signed distance from `p` to the capsule's surface (negative inside).
     pub fn distance(&self, p: Vec3) -> f32 {
+        self.distance_and_gradient(p).0
+    }
+
+    /// The signed distance and its gradient: the unit vector from the axis's closest point to
+    /// `p` (zero on the axis itself, where the distance has none).
+    pub fn distance_and_gradient(&self, p: Vec3) -> (f32, Vec3) {
         let ab = self.b - self.a;
         let t = if ab.length_squared() > 0.0 {
             ((p - self.a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
         } else {
             0.0
         };
-        (p - (self.a + ab * t)).length() - self.radius
+        let r = p - (self.a + ab * t);
+        let len = r.length();
+        let gradient = if len > 0.0 { r / len } else { Vec3::ZERO };
+        (len - self.radius, gradient)
     }
 }
 
@@ -75,17 +84,31 @@ const BLEND: f32 = 0.03;
 /// Signed distance to the smooth union of the capsules (a polynomial smooth minimum): never
 /// above [`body_distance`], so keeping this positive keeps every point outside every capsule.
 pub fn smooth_body_distance(p: Vec3) -> f32 {
+    smooth_body_distance_and_gradient(p).0
+}
+
+/// [`smooth_body_distance`] and its gradient, in one pass over the capsules. Each smooth minimum
+/// min(d, e) − h²·BLEND/4, h = max(BLEND − |d − e|, 0)/BLEND, has the gradient
+/// (1 − h/2)∇(the smaller) + (h/2)∇(the larger): the gradients blend as the distances do.
+pub fn smooth_body_distance_and_gradient(p: Vec3) -> (f32, Vec3) {
     let mut d = f32::INFINITY;
+    let mut gradient = Vec3::ZERO;
     for c in BODY {
-        let e = c.distance(p);
+        let (e, ge) = c.distance_and_gradient(p);
         if d == f32::INFINITY {
-            d = e;
+            (d, gradient) = (e, ge);
         } else {
             let h = (BLEND - (d - e).abs()).max(0.0) / BLEND;
+            let (near, far) = if e < d {
+                (ge, gradient)
+            } else {
+                (gradient, ge)
+            };
+            gradient = near * (1.0 - 0.5 * h) + far * (0.5 * h);
             d = d.min(e) - h * h * BLEND * 0.25;
         }
     }
-    d
+    (d, gradient)
 }
 
 /// A C¹ max(d, CLEARANCE) that eases in over [`EASE`]: it leaves every distance above
@@ -106,22 +129,21 @@ fn eased_distance(d: f32) -> f32 {
 /// Moves `p` out along the body's distance gradient so that its distance becomes the eased
 /// distance: a smooth push-out, not a clamp. Points far from the body are returned unchanged.
 pub fn push_out(p: Vec3) -> Vec3 {
-    let target = eased_distance(smooth_body_distance(p));
+    let (mut d, mut gradient) = smooth_body_distance_and_gradient(p);
+    let target = eased_distance(d);
     let mut q = p;
     // Two Newton steps towards the target distance: the proxy is curved, one can fall short.
-    for _ in 0..2 {
-        let d = smooth_body_distance(q);
+    for step in 0..2 {
         if d >= target {
             break;
         }
-        let h = 1e-4;
-        let grad = Vec3::new(
-            smooth_body_distance(q + Vec3::X * h) - smooth_body_distance(q - Vec3::X * h),
-            smooth_body_distance(q + Vec3::Y * h) - smooth_body_distance(q - Vec3::Y * h),
-            smooth_body_distance(q + Vec3::Z * h) - smooth_body_distance(q - Vec3::Z * h),
-        );
-        let Some(n) = grad.try_normalize() else { break };
+        let Some(n) = gradient.try_normalize() else {
+            break;
+        };
         q += n * (target - d);
+        if step == 0 {
+            (d, gradient) = smooth_body_distance_and_gradient(q);
+        }
     }
     q
 }
@@ -130,4 +152,71 @@ pub fn push_out(p: Vec3) -> Vec3 {
 /// is 1-Lipschitz, so one whose rest distance minus its offset stays above the ease is safe.
 pub fn may_touch(rest: f32, offset: f32) -> bool {
     rest - offset.abs() < CLEARANCE + EASE + 1e-4
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Points in a box around the torso and the shoulders, from a fixed lattice.
+    fn points_near_the_body() -> impl Iterator<Item = Vec3> {
+        (0..9).flat_map(|i| {
+            (0..9).flat_map(move |j| {
+                (0..9).map(move |k| {
+                    Vec3::new(
+                        -0.35 + 0.7 * i as f32 / 8.0,
+                        0.85 + 0.75 * j as f32 / 8.0,
+                        -0.25 + 0.4 * k as f32 / 8.0,
+                    )
+                })
+            })
+        })
+    }
+
+    #[test]
+    fn the_gradient_is_the_distance_s_derivative() {
+        let h = 1e-3;
+        let mut checked = 0;
+        for p in points_near_the_body() {
+            let (d, g) = smooth_body_distance_and_gradient(p);
+            assert_eq!(d, smooth_body_distance(p));
+            let fd = Vec3::new(
+                smooth_body_distance(p + Vec3::X * h) - smooth_body_distance(p - Vec3::X * h),
+                smooth_body_distance(p + Vec3::Y * h) - smooth_body_distance(p - Vec3::Y * h),
+                smooth_body_distance(p + Vec3::Z * h) - smooth_body_distance(p - Vec3::Z * h),
+            ) / (2.0 * h);
+            // Central differences are exact to O(h²/κ) where the distance is smooth; a lattice
+            // point next to a kink of a capsule's distance (its axis) may differ.
+            if (g - fd).length() > 1e-2 {
+                assert!(
+                    BODY.iter().any(|c| c.distance(p) + c.radius < 2.0 * h),
+                    "{p}: gradient {g}, central difference {fd}"
+                );
+            } else {
+                checked += 1;
+            }
+            // The blended gradient is a convex combination of unit vectors.
+            assert!(g.length() <= 1.0 + 1e-5);
+        }
+        assert!(checked > 700, "{checked}");
+    }
+
+    #[test]
+    fn push_out_lifts_points_to_the_clearance_and_leaves_far_ones() {
+        for p in points_near_the_body() {
+            let d = smooth_body_distance(p);
+            let q = push_out(p);
+            if d >= CLEARANCE + EASE {
+                assert_eq!(q, p);
+            } else if d > -0.01 {
+                // A point in the ease or up to a centimetre inside (a cloth vertex comes no
+                // deeper in a frame) ends outside the body, and no farther out than its eased
+                // distance (within what two Newton steps leave on the curved proxy). Deeper
+                // points are not promised anything: the smooth union's gradient may lead astray.
+                let after = smooth_body_distance(q);
+                assert!(after > 0.0 && after > d, "{p}: {d} -> {after}");
+                assert!(after <= eased_distance(d) + 1e-3, "{p}: {d} -> {after}");
+            }
+        }
+    }
 }
