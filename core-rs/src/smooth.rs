@@ -41,6 +41,7 @@
 use crate::power_diagram::{PowerDiagram, Rect};
 use crate::profile::{half_cos_squared_of_square_lanes, smoothstep, valley_with_powers};
 use glam::{Mat4, Vec2, Vec4};
+use std::ops::Range;
 
 /// Crest disk radius, in weights.
 const DISK: f32 = 1.25;
@@ -143,7 +144,7 @@ fn disk_rows(
     h: f32,
     c: Vec2,
     radius: f32,
-    mut f: impl FnMut(f32, usize, std::ops::Range<usize>),
+    mut f: impl FnMut(f32, usize, Range<usize>),
 ) {
     // With a margin over rounding: the span only has to hold every node of the disk (the
     // callers weigh each node by its own distance).
@@ -174,7 +175,7 @@ fn in_spacings(origin: Vec2, h: f32, c: Vec2, radius: f32) -> (Vec2, f32) {
 /// The node indices in 0..n from lo to hi (in spacings), each end widened by [`SLACK`]. Saturating
 /// casts: a span beyond the grid on either side is empty, NaN clamps to 0.
 #[inline]
-fn node_span(lo: f32, hi: f32, n: usize) -> std::ops::Range<usize> {
+fn node_span(lo: f32, hi: f32, n: usize) -> Range<usize> {
     let lo = ceil(lo - SLACK).max(0);
     let hi = floor(hi + SLACK).min(n as i32 - 1);
     lo as usize..(hi + 1).max(lo) as usize
@@ -294,13 +295,27 @@ impl SmoothField {
         bounds: Rect,
         valley_gain: &impl Fn(Vec2) -> f32,
     ) {
+        let h = self.step(bounds);
+        let layout = grid_layout(bounds, h);
+        self.prepare_crests(diagram, life, layout, h);
+        self.collect_pairs(diagram, life);
+        self.prepare_dips(diagram, life, bounds, layout, h, valley_gain);
+        self.sample(bounds);
+    }
+
+    /// Each crest's gauge and presence (see the module's doc).
+    fn prepare_crests(
+        &mut self,
+        diagram: &PowerDiagram,
+        life: &[f32],
+        layout: (Vec2, usize, usize),
+        h: f32,
+    ) {
         let peaks = diagram.peaks();
         let powers = diagram.powers();
         let grid = diagram.peak_grid();
         let max_power = diagram.max_power();
         let n = peaks.len();
-        let h = self.step(bounds);
-        let layout = grid_layout(bounds, h);
         self.crests.clear();
         self.gauge_start.clear();
         self.gauge.clear();
@@ -369,11 +384,13 @@ impl SmoothField {
             });
         }
         self.gauge_start.push(self.gauge.len() as u32);
+    }
 
-        // The valleys: between neighbouring cells, and between the neighbours of a cell that is
-        // still growing in (or receding), which keep their valley until it has grown: a birth
-        // then takes nothing away at once, wherever it happens.
-        let grid_area = bounds.grown(3.0 * self.step(bounds));
+    /// The valley pairs: neighbouring cells, and the neighbours of a cell that is still growing
+    /// in (or receding), which keep their valley until it has grown: a birth then takes nothing
+    /// away at once, wherever it happens.
+    fn collect_pairs(&mut self, diagram: &PowerDiagram, life: &[f32]) {
+        let n = diagram.peaks().len();
         // Neighbours come ascending, so their pairs are sorted already; the bridging pairs are
         // sorted apart and merged in.
         let [pairs, bridges, merged] = &mut self.pairs;
@@ -412,6 +429,24 @@ impl SmoothField {
             }
             std::mem::swap(pairs, merged);
         }
+    }
+
+    /// The valleys' dips, each with its presence: its peaks' lives times the covers of every
+    /// other peak (see the module's doc).
+    fn prepare_dips(
+        &mut self,
+        diagram: &PowerDiagram,
+        life: &[f32],
+        bounds: Rect,
+        layout: (Vec2, usize, usize),
+        h: f32,
+        valley_gain: &impl Fn(Vec2) -> f32,
+    ) {
+        let peaks = diagram.peaks();
+        let powers = diagram.powers();
+        let grid = diagram.peak_grid();
+        let max_power = diagram.max_power();
+        let grid_area = bounds.grown(3.0 * h);
         let pairs = &self.pairs[0];
         self.dips.clear();
         for &(i, j) in pairs.iter() {
@@ -460,7 +495,6 @@ impl SmoothField {
                 });
             }
         }
-        self.sample(bounds);
     }
 
     /// Samples the field on the grid (with a node of margin for the bicubic stencil). Each valley
@@ -470,18 +504,7 @@ impl SmoothField {
     fn sample(&mut self, bounds: Rect) {
         let h = self.step(bounds);
         let layout = grid_layout(bounds, h);
-        let nodes = layout.1 * layout.2;
-        let origin = layout.0;
-        let padded = nodes + LANES - 1;
-        let (nx, ny) = (layout.1, layout.2);
-        let rows = &self.grid.read_rows;
-        let read_columns = |gy: usize, columns: std::ops::Range<usize>| {
-            if rows.len() != ny {
-                return columns;
-            }
-            let (first, end) = rows[gy];
-            columns.start.max(first as usize)..columns.end.min(end as usize)
-        };
+        let padded = layout.1 * layout.2 + LANES - 1;
         let mut values = std::mem::take(&mut self.grid.values);
         let [mut sum, mut pull] = std::mem::take(&mut self.grid.sums);
         for s in [&mut sum, &mut pull] {
@@ -490,14 +513,52 @@ impl SmoothField {
         }
 
         // V: Σ h_b φ_b / N(Σ φ_b); a fading valley weighs less in the average, so it enters and
-        // leaves smoothly. LANES nodes of a row at a time; a node out of the disk or past the
-        // row's span adds +0 (a node no stencil reads inside a row's read columns is summed too:
-        // it costs nothing more).
+        // leaves smoothly.
+        self.add_dips(layout, h, &mut sum, &mut pull);
+        values.clear();
+        values.extend(sum.iter().zip(&pull).map(|(&sum, &weighted)| {
+            if sum == 0.0 {
+                0.0
+            } else {
+                weighted / soft_max_one(sum)
+            }
+        }));
+
+        // The crests: m = V + Σ a_i (C_i − V) / N(Σ a_i).
+        sum.iter_mut().for_each(|s| *s = 0.0);
+        pull.iter_mut().for_each(|s| *s = 0.0);
+        self.add_crests(layout, h, &values, &mut sum, &mut pull);
+        for (v, (&total, &pull)) in values.iter_mut().zip(sum.iter().zip(&pull)) {
+            if total != 0.0 {
+                *v += pull / soft_max_one(total);
+            }
+        }
+        self.grid.sums = [sum, pull];
+        self.grid.nx = layout.1;
+        self.grid.values = values;
+    }
+
+    /// The columns of row `gy` (of `ny`) that sampling visits: `columns` within the row's read
+    /// columns, or all of them before any stencil was made for this layout.
+    fn read_columns(&self, ny: usize, gy: usize, columns: Range<usize>) -> Range<usize> {
+        let rows = &self.grid.read_rows;
+        if rows.len() != ny {
+            return columns;
+        }
+        let (first, end) = rows[gy];
+        columns.start.max(first as usize)..columns.end.min(end as usize)
+    }
+
+    /// Adds each dip's φ_b and h_b φ_b to the nodes within its radius, LANES nodes of a row at a
+    /// time; a node out of the disk or past the row's span adds +0 (a node no stencil reads
+    /// inside a row's read columns is summed too: it costs nothing more).
+    fn add_dips(&self, layout: (Vec2, usize, usize), h: f32, sum: &mut [f32], pull: &mut [f32]) {
+        let (origin, nx) = (layout.0, layout.1);
         let lane = Vec4::new(0.0, 1.0, 2.0, 3.0);
         for d in &self.dips {
             let w2 = Vec4::splat(d.weight * d.weight);
             disk_rows(layout, h, d.pos, d.weight, |y, gy, columns| {
-                let (row, columns) = (gy * nx, read_columns(gy, columns));
+                let (row, columns) = (gy * nx, self.read_columns(layout.2, gy, columns));
                 let dy = y - d.pos.y;
                 let dy2 = Vec4::splat(dy * dy);
                 let end = Vec4::splat(columns.end as u32 as f32);
@@ -517,25 +578,27 @@ impl SmoothField {
                 }
             });
         }
-        values.clear();
-        values.extend(sum.iter().zip(&pull).map(|(&sum, &weighted)| {
-            if sum == 0.0 {
-                0.0
-            } else {
-                weighted / soft_max_one(sum)
-            }
-        }));
+    }
 
-        // The crests: m = V + Σ a_i (C_i − V) / N(Σ a_i).
-        sum.iter_mut().for_each(|s| *s = 0.0);
-        pull.iter_mut().for_each(|s| *s = 0.0);
+    /// Adds each crest's a_i and a_i (C_i − V) to the nodes within its disk (V: the valley
+    /// field's `values`), as [`SmoothField::add_dips`] does.
+    fn add_crests(
+        &self,
+        layout: (Vec2, usize, usize),
+        h: f32,
+        values: &[f32],
+        sum: &mut [f32],
+        pull: &mut [f32],
+    ) {
+        let (origin, nx) = (layout.0, layout.1);
+        let lane = Vec4::new(0.0, 1.0, 2.0, 3.0);
         for (i, c) in self.crests.iter().enumerate() {
             if c.presence == 0.0 || c.inv_disk2 == 0.0 {
                 continue;
             }
             let radius = c.inv_disk2.sqrt().recip();
             disk_rows(layout, h, c.pos, radius, |y, gy, columns| {
-                let (row, columns) = (gy * nx, read_columns(gy, columns));
+                let (row, columns) = (gy * nx, self.read_columns(layout.2, gy, columns));
                 let end = Vec4::splat(columns.end as u32 as f32);
                 let mut column = Vec4::splat(columns.start as u32 as f32) + lane;
                 for gx in columns.step_by(LANES) {
@@ -555,14 +618,6 @@ impl SmoothField {
                 }
             });
         }
-        for (v, (&total, &pull)) in values.iter_mut().zip(sum.iter().zip(&pull)) {
-            if total != 0.0 {
-                *v += pull / soft_max_one(total);
-            }
-        }
-        self.grid.sums = [sum, pull];
-        self.grid.nx = nx;
-        self.grid.values = values;
     }
 
     /// Whether the disk of `radius` around `c` may hold a node that sampling visits (one in a
