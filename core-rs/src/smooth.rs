@@ -100,8 +100,9 @@ pub struct SmoothField {
     gauge: Vec<Vec2>,
     gauge_start: Vec<u32>,
     dips: Vec<Dip>,
-    /// Valley pairs (i < j, sorted, unique), with scratch for the bridging ones and the merge.
-    pairs: [Vec<(u32, u32)>; 3],
+    /// Valley pairs (i < j, sorted, unique) as [`pair`] keys, with scratch for the bridging ones
+    /// and the merge.
+    pairs: [Vec<u64>; 3],
     grid: Grid,
     spacing: f32,
 }
@@ -262,6 +263,11 @@ pub struct Stencil {
     ty: f32,
 }
 
+/// A valley pair (i, j) as one sortable key: ordered as the pairs are, compared at once.
+fn pair(i: u32, j: u32) -> u64 {
+    (i as u64) << 32 | j as u64
+}
+
 /// How much a cover leaves of what it covers: smoothstep of the power-distance lead (in units
 /// of its fade) by which a peak of life `life` stays out of it. A newborn covers nothing yet, so
 /// that a birth takes nothing away at once; at full life this is exactly the smoothstep.
@@ -400,13 +406,13 @@ impl SmoothField {
             let nb = diagram.neighbours(i);
             for &j in nb {
                 if j as usize > i {
-                    pairs.push((i as u32, j));
+                    pairs.push(pair(i as u32, j));
                 }
             }
             if life_i < 1.0 {
                 for (a, &j) in nb.iter().enumerate() {
                     for &k in &nb[a + 1..] {
-                        bridges.push((j.min(k), j.max(k)));
+                        bridges.push(pair(j.min(k), j.max(k)));
                     }
                 }
             }
@@ -449,8 +455,8 @@ impl SmoothField {
         let grid_area = bounds.grown(3.0 * h);
         let pairs = &self.pairs[0];
         self.dips.clear();
-        for &(i, j) in pairs.iter() {
-            let (i, j) = (i as usize, j as usize);
+        for &key in pairs.iter() {
+            let (i, j) = ((key >> 32) as usize, key as u32 as usize);
             let v = valley_with_powers(&peaks[i], powers[i], &peaks[j], powers[j]);
             let raw_weight = 0.5 * (peaks[i].weight + peaks[j].weight);
             // How clearly the valley lies on the boundary of cells i and j only: the covers of
