@@ -1,7 +1,9 @@
 #!/usr/bin/env node
 // Runs the core's criterion benchmark (one frame at 10k and 100k vertices with about 16, 64 and 256
-// peaks, and at 16 and 256 without smoothing in time, beside a per-vertex sine displacement of the same vertices) and prints it as a table with
-// the ratios the targets are stated in. `npm run bench`.
+// peaks, and at 16 and 256 without smoothing in time, beside a per-vertex sine displacement of the
+// same vertices) and prints it as a table with the ratios the targets are stated in; then the
+// paired measurement of 16 -> 256 peaks (benches/peak_ratio.rs), which keeps the machine's drift
+// between criterion's separate runs out of that ratio. `npm run bench`.
 import { spawnSync } from 'node:child_process';
 import os from 'node:os';
 
@@ -48,3 +50,14 @@ for (const [key, micros] of rows) {
 }
 console.log(`\n${os.cpus()[0]?.model ?? 'cpu'} × ${os.cpus().length}, ${new Date().toISOString().slice(0, 10)}`);
 console.table(table);
+
+const paired = spawnSync('cargo', ['bench', '-p', 'billow-core', '--bench', 'peak_ratio'], {
+  encoding: 'utf8',
+  stdio: ['ignore', 'pipe', 'inherit'],
+});
+if (paired.status !== 0) {
+  process.stderr.write(paired.stdout ?? '');
+  console.error(`bench: the paired peak-ratio bench failed with status ${paired.status}`);
+  process.exit(1);
+}
+console.log(`\n${paired.stdout.trim()}`);
