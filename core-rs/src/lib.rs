@@ -10,7 +10,8 @@
 //! **emitters** send across the cloth, the **valleys** between neighbouring peaks in their
 //! **power diagram**, and a raised-cosine **profile**; k_v is the vertex's **deformability**, 0 at
 //! the pinned shoulders. By default m is also smoothed in time: each vertex's field is averaged
-//! over the frames around t ([`temporal`]), so nothing turns faster than the wave.
+//! over the frames around t ([`temporal`]; the smooth profile averages the nodes of its sampling
+//! grid, which the field is linear in), so nothing turns faster than the wave.
 //!
 //! ```
 //! use billow_core::{Animation, Params, Template};
