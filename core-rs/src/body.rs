@@ -174,7 +174,7 @@ mod tests {
     }
 
     #[test]
-    fn the_gradient_is_the_distance_s_derivative() {
+    fn the_gradient_is_the_derivative_of_the_distance() {
         let h = 1e-3;
         let mut checked = 0;
         for p in points_near_the_body() {
@@ -202,7 +202,7 @@ mod tests {
     }
 
     #[test]
-    fn push_out_lifts_points_to_the_clearance_and_leaves_far_ones() {
+    fn push_out_moves_shallow_points_outside_and_leaves_far_ones_alone() {
         for p in points_near_the_body() {
             let d = smooth_body_distance(p);
             let q = push_out(p);

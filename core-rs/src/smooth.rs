@@ -141,7 +141,7 @@ const SLACK: f32 = 1e-3;
 /// spacing (far more than rounding moves a node); rows whose own distance is already past the
 /// radius hold none.
 fn disk_rows(
-    (origin, nx, ny): (Vec2, usize, usize),
+    (origin, nx, ny): Layout,
     h: f32,
     c: Vec2,
     radius: f32,
@@ -217,8 +217,11 @@ fn catmull_rom_lanes(p: [Vec4; 4]) -> [Vec4; 4] {
     ]
 }
 
+/// Where a grid's nodes lie: its first node, and how many nodes it has along x and along y.
+type Layout = (Vec2, usize, usize);
+
 /// The grid over `bounds` at spacing h: its first node and its size, with margin nodes.
-fn grid_layout(bounds: Rect, h: f32) -> (Vec2, usize, usize) {
+fn grid_layout(bounds: Rect, h: f32) -> Layout {
     let size = bounds.max - bounds.min;
     let nx = (size.x / h).ceil() as usize + 4;
     let ny = (size.y / h).ceil() as usize + 4;
@@ -306,17 +309,11 @@ impl SmoothField {
         self.prepare_crests(diagram, life, layout, h);
         self.collect_pairs(diagram, life);
         self.prepare_dips(diagram, life, bounds, layout, h, valley_gain);
-        self.sample(bounds);
+        self.sample(layout, h);
     }
 
     /// Each crest's gauge and presence (see the module's doc).
-    fn prepare_crests(
-        &mut self,
-        diagram: &PowerDiagram,
-        life: &[f32],
-        layout: (Vec2, usize, usize),
-        h: f32,
-    ) {
+    fn prepare_crests(&mut self, diagram: &PowerDiagram, life: &[f32], layout: Layout, h: f32) {
         let peaks = diagram.peaks();
         let powers = diagram.powers();
         let grid = diagram.peak_grid();
@@ -444,7 +441,7 @@ impl SmoothField {
         diagram: &PowerDiagram,
         life: &[f32],
         bounds: Rect,
-        layout: (Vec2, usize, usize),
+        layout: Layout,
         h: f32,
         valley_gain: &impl Fn(Vec2) -> f32,
     ) {
@@ -507,9 +504,7 @@ impl SmoothField {
     /// and each crest adds itself to the nodes within its reach, LANES nodes of a row at a time,
     /// in index order (so a node sums them in the same order whatever the layout); V first, since
     /// the crests pull away from it.
-    fn sample(&mut self, bounds: Rect) {
-        let h = self.step(bounds);
-        let layout = grid_layout(bounds, h);
+    fn sample(&mut self, layout: Layout, h: f32) {
         let padded = layout.1 * layout.2 + LANES - 1;
         let mut values = std::mem::take(&mut self.grid.values);
         let [mut sum, mut pull] = std::mem::take(&mut self.grid.sums);
@@ -558,7 +553,7 @@ impl SmoothField {
     /// Adds each dip's φ_b and h_b φ_b to the nodes within its radius, LANES nodes of a row at a
     /// time; a node out of the disk or past the row's span adds +0 (a node no stencil reads
     /// inside a row's read columns is summed too: it costs nothing more).
-    fn add_dips(&self, layout: (Vec2, usize, usize), h: f32, sum: &mut [f32], pull: &mut [f32]) {
+    fn add_dips(&self, layout: Layout, h: f32, sum: &mut [f32], pull: &mut [f32]) {
         let (origin, nx) = (layout.0, layout.1);
         let lane = Vec4::new(0.0, 1.0, 2.0, 3.0);
         for d in &self.dips {
@@ -590,7 +585,7 @@ impl SmoothField {
     /// field's `values`), as [`SmoothField::add_dips`] does.
     fn add_crests(
         &self,
-        layout: (Vec2, usize, usize),
+        layout: Layout,
         h: f32,
         values: &[f32],
         sum: &mut [f32],
@@ -629,13 +624,7 @@ impl SmoothField {
     /// Whether the disk of `radius` around `c` may hold a node that sampling visits (one in a
     /// row's read columns, see [`disk_rows`]): its bounding square against each row's. A crest
     /// or valley whose disk holds none adds nothing to any node a vertex reads.
-    fn reaches_read_nodes(
-        &self,
-        (origin, nx, ny): (Vec2, usize, usize),
-        h: f32,
-        c: Vec2,
-        radius: f32,
-    ) -> bool {
+    fn reaches_read_nodes(&self, (origin, nx, ny): Layout, h: f32, c: Vec2, radius: f32) -> bool {
         let rows = &self.grid.read_rows;
         if rows.len() != ny {
             return true;
