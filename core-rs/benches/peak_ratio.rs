@@ -1,6 +1,6 @@
 //! What going from 16 to 256 peaks costs a frame at 100k vertices, measured in pairs: each round
 //! times a batch of frames of both scenes back to back (in alternating order), so that the
-//! machine's drift between two separate measurements (criterion's, seconds apart) does not enter
+//! machine's drift between two separate measurements (criterion's, a minute apart) does not enter
 //! the ratio. Prints, per profile, the median frame times and the median, 10th and 90th
 //! percentile of the rounds' ratios.
 //!
@@ -43,12 +43,13 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
 }
 
 fn main() {
-    // `cargo bench` passes `--bench`; `cargo test --benches` runs it once, briefly.
+    // `cargo bench` passes `--bench`; `cargo test --benches` runs two rounds, as a smoke test.
     let quick = !std::env::args().any(|a| a == "--bench");
     let rounds = if quick { 2 } else { ROUNDS };
     let template = Template::default_cape(100_000);
     println!(
-        "16 -> 256 peaks at {} vertices, {rounds} rounds of {BATCH} frames each",
+        "16 -> 256 peaks at {} vertices, {rounds} rounds of {WARM} untimed and {BATCH} timed frames \
+         of each scene",
         template.vertex_count()
     );
     println!("profile                          16p ms   256p ms   ratio: median   p10    p90");
