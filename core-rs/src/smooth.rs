@@ -231,7 +231,12 @@ fn grid_layout(bounds: Rect, h: f32) -> Layout {
 /// How many node values a field sampled over `bounds` at spacing h holds (see
 /// [`SmoothField::node_values`]).
 pub fn node_count(bounds: Rect, h: f32) -> usize {
-    let (_, nx, ny) = grid_layout(bounds, h);
+    padded_len(grid_layout(bounds, h))
+}
+
+/// The nodes of a layout and LANES − 1 after the last, so that LANES nodes can be taken from any
+/// node on.
+fn padded_len((_, nx, ny): Layout) -> usize {
     nx * ny + LANES - 1
 }
 
@@ -505,7 +510,7 @@ impl SmoothField {
     /// in index order (so a node sums them in the same order whatever the layout); V first, since
     /// the crests pull away from it.
     fn sample(&mut self, layout: Layout, h: f32) {
-        let padded = layout.1 * layout.2 + LANES - 1;
+        let padded = padded_len(layout);
         let mut values = std::mem::take(&mut self.grid.values);
         let [mut sum, mut pull] = std::mem::take(&mut self.grid.sums);
         for s in [&mut sum, &mut pull] {
@@ -550,39 +555,59 @@ impl SmoothField {
         columns.start.max(first as usize)..columns.end.min(end as usize)
     }
 
-    /// Adds each dip's φ_b and h_b φ_b to the nodes within its radius, LANES nodes of a row at a
-    /// time; a node out of the disk or past the row's span adds +0 (a node no stencil reads
+    /// Adds to `sum` and `pull`, at the nodes sampling visits within the disk of `radius` around
+    /// `c`, what `lanes(xs, y, k)` gives for the LANES nodes of a row from node k at (xs, y) (+0
+    /// for a node outside the disk); lanes past the row's span add +0 (a node no stencil reads
     /// inside a row's read columns is summed too: it costs nothing more).
-    fn add_dips(&self, layout: Layout, h: f32, sum: &mut [f32], pull: &mut [f32]) {
+    #[allow(clippy::too_many_arguments)]
+    fn add_disk(
+        &self,
+        layout: Layout,
+        h: f32,
+        c: Vec2,
+        radius: f32,
+        sum: &mut [f32],
+        pull: &mut [f32],
+        mut lanes: impl FnMut(Vec4, f32, usize) -> (Vec4, Vec4),
+    ) {
         let (origin, nx) = (layout.0, layout.1);
         let lane = Vec4::new(0.0, 1.0, 2.0, 3.0);
+        disk_rows(layout, h, c, radius, |y, gy, columns| {
+            let (row, columns) = (gy * nx, self.read_columns(layout.2, gy, columns));
+            let end = Vec4::splat(columns.end as u32 as f32);
+            let mut column = Vec4::splat(columns.start as u32 as f32) + lane;
+            for gx in columns.step_by(LANES) {
+                let k = row + gx;
+                let (a, pulled) = lanes(column * h + origin.x, y, k);
+                let in_row = column.cmplt(end);
+                let (a, pulled) = (
+                    Vec4::select(in_row, a, Vec4::ZERO),
+                    Vec4::select(in_row, pulled, Vec4::ZERO),
+                );
+                (Vec4::from_slice(&sum[k..k + LANES]) + a).write_to_slice(&mut sum[k..k + LANES]);
+                (Vec4::from_slice(&pull[k..k + LANES]) + pulled)
+                    .write_to_slice(&mut pull[k..k + LANES]);
+                column += Vec4::splat(LANES as f32);
+            }
+        });
+    }
+
+    /// Adds each dip's φ_b and h_b φ_b to the nodes within its radius.
+    fn add_dips(&self, layout: Layout, h: f32, sum: &mut [f32], pull: &mut [f32]) {
         for d in &self.dips {
             let w2 = Vec4::splat(d.weight * d.weight);
-            disk_rows(layout, h, d.pos, d.weight, |y, gy, columns| {
-                let (row, columns) = (gy * nx, self.read_columns(layout.2, gy, columns));
-                let dy = y - d.pos.y;
-                let dy2 = Vec4::splat(dy * dy);
-                let end = Vec4::splat(columns.end as u32 as f32);
-                let mut column = Vec4::splat(columns.start as u32 as f32) + lane;
-                for gx in columns.step_by(LANES) {
-                    let k = row + gx;
-                    let dx = (column * h + origin.x) - d.pos.x;
-                    let r2 = dx * dx + dy2;
-                    let inside = r2.cmplt(w2) & column.cmplt(end);
-                    let phi = d.fade * half_cos_squared_of_square_lanes(r2 * d.inv_weight2);
-                    let phi = Vec4::select(inside, phi, Vec4::ZERO);
-                    (Vec4::from_slice(&sum[k..k + LANES]) + phi)
-                        .write_to_slice(&mut sum[k..k + LANES]);
-                    (Vec4::from_slice(&pull[k..k + LANES]) + d.height * phi)
-                        .write_to_slice(&mut pull[k..k + LANES]);
-                    column += Vec4::splat(LANES as f32);
-                }
+            self.add_disk(layout, h, d.pos, d.weight, sum, pull, |xs, y, _| {
+                let (dx, dy) = (xs - d.pos.x, y - d.pos.y);
+                let r2 = dx * dx + Vec4::splat(dy * dy);
+                let phi = d.fade * half_cos_squared_of_square_lanes(r2 * d.inv_weight2);
+                let phi = Vec4::select(r2.cmplt(w2), phi, Vec4::ZERO);
+                (phi, d.height * phi)
             });
         }
     }
 
     /// Adds each crest's a_i and a_i (C_i − V) to the nodes within its disk (V: the valley
-    /// field's `values`), as [`SmoothField::add_dips`] does.
+    /// field's `values`).
     fn add_crests(
         &self,
         layout: Layout,
@@ -591,32 +616,19 @@ impl SmoothField {
         sum: &mut [f32],
         pull: &mut [f32],
     ) {
-        let (origin, nx) = (layout.0, layout.1);
-        let lane = Vec4::new(0.0, 1.0, 2.0, 3.0);
         for (i, c) in self.crests.iter().enumerate() {
             if c.presence == 0.0 || c.inv_disk2 == 0.0 {
                 continue;
             }
             let radius = c.inv_disk2.sqrt().recip();
-            disk_rows(layout, h, c.pos, radius, |y, gy, columns| {
-                let (row, columns) = (gy * nx, self.read_columns(layout.2, gy, columns));
-                let end = Vec4::splat(columns.end as u32 as f32);
-                let mut column = Vec4::splat(columns.start as u32 as f32) + lane;
-                for gx in columns.step_by(LANES) {
-                    let k = row + gx;
-                    let (a, crest) = self.crest_lanes(i, column * h + origin.x, y);
-                    let counts = a.cmpgt(Vec4::ZERO) & column.cmplt(end);
-                    let v = Vec4::from_slice(&values[k..k + LANES]);
-                    let (a, pulled) = (
-                        Vec4::select(counts, a, Vec4::ZERO),
-                        Vec4::select(counts, a * (crest - v), Vec4::ZERO),
-                    );
-                    (Vec4::from_slice(&sum[k..k + LANES]) + a)
-                        .write_to_slice(&mut sum[k..k + LANES]);
-                    (Vec4::from_slice(&pull[k..k + LANES]) + pulled)
-                        .write_to_slice(&mut pull[k..k + LANES]);
-                    column += Vec4::splat(LANES as f32);
-                }
+            self.add_disk(layout, h, c.pos, radius, sum, pull, |xs, y, k| {
+                let (a, crest) = self.crest_lanes(i, xs, y);
+                let counts = a.cmpgt(Vec4::ZERO);
+                let v = Vec4::from_slice(&values[k..k + LANES]);
+                (
+                    Vec4::select(counts, a, Vec4::ZERO),
+                    Vec4::select(counts, a * (crest - v), Vec4::ZERO),
+                )
             });
         }
     }
