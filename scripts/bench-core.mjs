@@ -7,20 +7,26 @@
 import { spawnSync } from 'node:child_process';
 import os from 'node:os';
 
-const run = spawnSync('cargo', ['bench', '-p', 'billow-core', '--bench', 'frame', '--', '--noplot'], {
-  encoding: 'utf8',
-  stdio: ['ignore', 'pipe', 'inherit'],
-});
-if (run.status !== 0) {
-  process.stderr.write(run.stdout ?? '');
-  console.error(`bench: cargo bench failed with status ${run.status}`);
-  process.exit(1);
+/** Runs one of the core's benches and returns what it printed; exits if it failed. */
+function cargoBench(bench, ...args) {
+  const run = spawnSync('cargo', ['bench', '-p', 'billow-core', '--bench', bench, ...args], {
+    encoding: 'utf8',
+    stdio: ['ignore', 'pipe', 'inherit'],
+  });
+  if (run.status !== 0) {
+    process.stderr.write(run.stdout ?? '');
+    console.error(`bench: cargo bench --bench ${bench} failed with status ${run.status}`);
+    process.exit(1);
+  }
+  return run.stdout;
 }
+
+const frameOutput = cargoBench('frame', '--', '--noplot');
 
 const unit = { ps: 1e-6, ns: 1e-3, µs: 1, us: 1, ms: 1e3, s: 1e6 };
 const rows = new Map();
 let name = null;
-for (const line of run.stdout.split('\n')) {
+for (const line of frameOutput.split('\n')) {
   const head = line.match(/^frame\/(\S+)/);
   if (head) name = head[1];
   const time = line.match(/time:\s+\[\S+ \S+ (\S+) (\S+) \S+ \S+\]/);
@@ -51,13 +57,4 @@ for (const [key, micros] of rows) {
 console.log(`\n${os.cpus()[0]?.model ?? 'cpu'} × ${os.cpus().length}, ${new Date().toISOString().slice(0, 10)}`);
 console.table(table);
 
-const paired = spawnSync('cargo', ['bench', '-p', 'billow-core', '--bench', 'peak_ratio'], {
-  encoding: 'utf8',
-  stdio: ['ignore', 'pipe', 'inherit'],
-});
-if (paired.status !== 0) {
-  process.stderr.write(paired.stdout ?? '');
-  console.error(`bench: the paired peak-ratio bench failed with status ${paired.status}`);
-  process.exit(1);
-}
-console.log(`\n${paired.stdout.trim()}`);
+console.log(`\n${cargoBench('peak_ratio').trim()}`);

@@ -10,7 +10,7 @@ use billow_core::template::vertex_normals;
 mod common;
 
 use billow_core::{Animation, Params, ProfileKind, Template};
-use common::scene;
+use common::{scene, unsmoothed};
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
 use glam::Vec3;
 
@@ -44,11 +44,7 @@ fn frame(c: &mut Criterion) {
         }
         // The same frames without smoothing in time: the profile's own cost.
         for &peaks in &[16usize, 256] {
-            let params = Params {
-                time_smoothing: 0.0,
-                ..scene(peaks)
-            };
-            bench_step("unsmoothed", peaks, params);
+            bench_step("unsmoothed", peaks, unsmoothed(peaks));
         }
         let mut paper = Animation::new(
             template.clone(),

@@ -10,7 +10,7 @@
 mod common;
 
 use billow_core::{Animation, Params, Template};
-use common::scene;
+use common::{scene, unsmoothed};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
@@ -55,10 +55,7 @@ fn main() {
     println!("profile                          16p ms   256p ms   ratio: median   p10    p90");
     let profiles: [(&str, Scene); 2] = [
         ("smooth (default)", scene),
-        ("smooth, no smoothing in time", |peaks| Params {
-            time_smoothing: 0.0,
-            ..scene(peaks)
-        }),
+        ("smooth, no smoothing in time", unsmoothed),
     ];
     for (name, params) in profiles {
         let mut few = Animation::new(template.clone(), params(16)).unwrap();

@@ -4,7 +4,7 @@
 mod common;
 
 use billow_core::{Animation, Template};
-use common::scene;
+use common::{scene, unsmoothed};
 use std::time::Instant;
 
 fn main() {
@@ -19,10 +19,7 @@ fn main() {
         })
         .collect();
     let (v, p, f) = (a[0], a[1], a[2]);
-    let mut params = scene(p);
-    if raw {
-        params.time_smoothing = 0.0;
-    }
+    let params = if raw { unsmoothed(p) } else { scene(p) };
     let mut anim = Animation::new(Template::default_cape(v), params).unwrap();
     anim.step();
     let t = Instant::now();

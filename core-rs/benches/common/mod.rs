@@ -30,3 +30,12 @@ pub fn scene(peaks: usize) -> Params {
         ..Params::default()
     }
 }
+
+/// The same scene with smoothing in time off: the profile's own cost (the benches' "unsmoothed"
+/// rows).
+pub fn unsmoothed(peaks: usize) -> Params {
+    Params {
+        time_smoothing: 0.0,
+        ..scene(peaks)
+    }
+}
