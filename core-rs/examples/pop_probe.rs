@@ -1,4 +1,4 @@
-//! Where the pop ratio (issue 6) comes from: the measure of `tests/metrics.rs` on a scene, with the
+//! Where the pop ratio comes from: the measure of `tests/metrics.rs` on a scene, with the
 //! vertex and frame of the largest second difference, and the same scene with one feature off at
 //! a time, and with every feature off (gusts, wander, flutter, free edge, collision) and births
 //! upwind of the cloth. `cargo run --release -p billow-core --example pop_probe [preset name]
@@ -94,7 +94,7 @@ fn main() {
     for e in &mut upwind.emitters {
         // Born far enough upwind that the grow-in ends before the cloth.
         let d = glam::Vec2::from(e.direction).normalize_or_zero();
-        let back = (base.grow_in * e.step + e.spacing).max(0.0);
+        let back = (base.grow_in * e.speed + e.spacing).max(0.0);
         e.origin = (glam::Vec2::from(e.origin) - d * back).to_array();
     }
     let calm = |p: &Params| Params {
@@ -160,7 +160,7 @@ fn main() {
         ("… one stream", calm_one),
     ];
     println!(
-        "{name}: ideal travelling wave 2π·step/spacing = {ideal:.3}, target {:.3}",
+        "{name}: ideal travelling wave 2π·speed/spacing = {ideal:.3}, target {:.3}",
         1.5 * ideal
     );
     let mut worst = None;

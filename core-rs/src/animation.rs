@@ -1,15 +1,15 @@
-//! The per-frame pipeline: emitters → peaks → free-edge rule → power diagram → profile →
-//! deformability → positions and normals.
+//! The per-frame pipeline, in seven steps: peaks, the free-edge rule, the power diagram, the
+//! field (the profile), smoothing in time, positions (deformability and the body), normals.
 
 use crate::body;
 use crate::deformability;
 use crate::emitter::{self, Gusts, LivePeak};
-use crate::evaluator::Evaluator;
 use crate::free_edge::FreeEdge;
-use crate::params::{Params, ParamsError, ProfileKind, MAX_PEAKS};
-use crate::power_diagram::{PowerDiagram, Rect};
-use crate::smooth::{self, SmoothValley};
-use crate::template::accumulate_face_normals;
+use crate::geometry::Rect;
+use crate::params::{Params, ParamsError, MAX_PEAKS};
+use crate::power_diagram::PowerDiagram;
+use crate::profile::{Profile, ValleyMark};
+use crate::template::{accumulate_face_normals, FreeEdges};
 use crate::temporal::{self, TemporalFilter};
 use crate::{Peak, Template};
 use glam::{Vec3, Vec3A};
@@ -45,7 +45,7 @@ impl From<ParamsError> for AnimationError {
 /// allocate.
 ///
 /// With smoothing in time (`timeSmoothing` > 0) the field of frame t is the bell-shaped average
-/// of the raw fields of frames t − 3r to t + 3r ([`crate::temporal`]): a step computes one new
+/// of the raw fields of frames t − 3r to t + 3r (the `temporal` module): a step computes one new
 /// raw frame, 3r frames ahead, and a seek computes all 6r + 1 of them (with the smooth profile,
 /// only at its sampling grid's nodes: the vertices read the frame shown). The peaks, cells and
 /// valleys read here are always those of the frame shown.
@@ -58,20 +58,17 @@ pub struct Animation {
     deformability: Vec<f32>,
     free_edge: FreeEdge,
     gusts: Vec<Gusts>,
-    evaluator: Evaluator,
+    profile: Profile,
     frame: u32,
-    grid_spacing: f32,
     /// The peaks, partition and valleys of the raw frames from the one shown to the newest:
     /// frame f in slot f mod (3r + 1).
     frames: Vec<FrameState>,
-    /// Smoothing in time: of the grid's node values for the smooth profile (the field is linear
-    /// in them, and a grid has far fewer nodes than the mesh has vertices), of each vertex's
-    /// field for the paper's.
+    /// Smoothing in time, of the values the profile samples a raw frame into (the smooth
+    /// profile's grid nodes, which the field is linear in and which are far fewer than the
+    /// mesh's vertices; the paper profile's vertices).
     filter: TemporalFilter,
-    /// The smooth profile's node values smoothed in time, for the frame shown.
-    nodes: Vec<f32>,
-    /// The newest raw field (paper profile, smoothing on).
-    raw: Vec<f32>,
+    /// The profile's values smoothed in time, for the frame shown.
+    smoothed: Vec<f32>,
     field: Vec<f32>,
     offsets: Vec<f32>,
     positions: Vec<f32>,
@@ -87,7 +84,7 @@ struct FrameState {
     powers: Vec<f32>,
     life: Vec<f32>,
     diagram: PowerDiagram,
-    valleys: Vec<SmoothValley>,
+    valleys: Vec<ValleyMark>,
 }
 
 impl FrameState {
@@ -144,20 +141,18 @@ impl Animation {
         } else {
             vec![f32::INFINITY; n]
         };
-        let evaluator = Evaluator::new(template.uvs(), template.bounds());
+        let profile = Profile::new(&params, template.uvs(), template.bounds());
         let mut animation = Animation {
             deformability: Vec::new(),
             free_edge: FreeEdge::none(),
             gusts: Vec::new(),
             geodesic,
             rest_clearance,
-            evaluator,
+            profile,
             frame: 0,
-            grid_spacing: 0.0,
             frames: Vec::new(),
             filter: TemporalFilter::default(),
-            nodes: Vec::new(),
-            raw: vec![0.0; n],
+            smoothed: Vec::new(),
             field: vec![0.0; n],
             offsets: vec![0.0; n],
             positions: vec![0.0; 3 * n],
@@ -182,7 +177,7 @@ impl Animation {
             self.template.pinned(),
             self.params.pin_radius,
         );
-        let (loops, free) = self.template.free_edges();
+        let FreeEdges { loops, free } = self.template.free_edges();
         self.free_edge = FreeEdge::new(
             &loops,
             &free,
@@ -198,26 +193,17 @@ impl Animation {
         self.gusts = (0..self.params.emitters.len())
             .map(|i| Gusts::new(&self.params, i))
             .collect();
-        self.grid_spacing = smooth::grid_spacing(
-            &self.params.emitters,
-            self.template.bounds(),
-            self.template.vertex_count(),
-        );
+        self.profile
+            .update(&self.params, self.template.uvs(), self.template.bounds());
         let radius = temporal::radius_for(self.params.time_smoothing, self.wave_period());
-        let values = if self.params.profile == ProfileKind::Smooth {
-            smooth::node_count(self.template.bounds(), self.grid_spacing)
-        } else {
-            self.template.vertex_count()
-        };
+        let values = self.profile.value_count();
         if radius != self.filter.radius()
             || values != self.filter.value_count()
             || self.frames.is_empty()
         {
             self.filter = TemporalFilter::new(radius, values);
-            self.nodes.clear();
-            if self.params.profile == ProfileKind::Smooth {
-                self.nodes.resize(values, 0.0);
-            }
+            self.smoothed.clear();
+            self.smoothed.resize(values, 0.0);
             let slots = self.filter.lag() + 1;
             // Room for the peaks the emitters can keep alive (slots grow if later ones need more).
             let budget = emitter::peak_budget(&self.params.emitters, &self.template.bounds());
@@ -227,14 +213,14 @@ impl Animation {
         }
     }
 
-    /// Frames one wave of the fastest emitter takes to pass (spacing / step, with a loop's
-    /// adjusted steps); infinite when no wind blows.
+    /// Frames one wave of the fastest emitter takes to pass (spacing / speed, with a loop's
+    /// adjusted speeds); infinite when no wind blows.
     fn wave_period(&self) -> f32 {
         let fastest = self
             .params
             .emitters
             .iter()
-            .map(|e| emitter::effective_step(e, self.params.loop_frames) / e.spacing)
+            .map(|e| emitter::effective_speed(e, self.params.loop_frames) / e.spacing)
             .fold(0.0f32, f32::max);
         1.0 / fastest
     }
@@ -260,10 +246,14 @@ impl Animation {
     pub fn step(&mut self) {
         self.frame += 1;
         if self.filter.radius() == 0 {
-            self.evaluate_raw(self.frame as i64, false);
+            self.raw_frame(self.frame as i64);
+            self.profile.read(None, &mut self.field);
         } else {
-            self.evaluate_raw(self.frame as i64 + self.filter.lag() as i64, true);
-            self.read_smoothed();
+            // 5. Smoothing in time: the raw frame 3r ahead completes the average of the frame
+            // shown.
+            self.raw_frame(self.frame as i64 + self.filter.lag() as i64);
+            self.filter.push(self.profile.values(), &mut self.smoothed);
+            self.profile.read(Some(&self.smoothed), &mut self.field);
         }
         self.finish();
     }
@@ -272,120 +262,67 @@ impl Animation {
     pub fn seek(&mut self, frame: u32) {
         self.frame = frame;
         if self.filter.radius() == 0 {
-            self.evaluate_raw(frame as i64, false);
+            self.raw_frame(frame as i64);
+            self.profile.read(None, &mut self.field);
         } else {
+            // 5. Smoothing in time: the average of the raw frames from 3r before to 3r after.
             self.filter.reset();
             let lag = self.filter.lag() as i64;
             for f in frame as i64 - lag..=frame as i64 + lag {
-                self.evaluate_raw(f, true);
+                self.raw_frame(f);
+                self.filter.push(self.profile.values(), &mut self.smoothed);
             }
-            self.read_smoothed();
+            self.profile.read(Some(&self.smoothed), &mut self.field);
         }
         self.finish();
     }
 
-    /// With the smooth profile smoothed in time, reads the field of the frame shown from its
-    /// smoothed node values (the paper profile's filter wrote the field already).
-    fn read_smoothed(&mut self) {
-        if self.params.profile == ProfileKind::Smooth {
-            self.evaluator
-                .smooth
-                .node_values_mut()
-                .copy_from_slice(&self.nodes);
-            self.evaluator.read_smooth(&mut self.field);
-        }
-    }
-
-    /// Computes raw frame `frame`'s peaks, partition and field: into the filter when `smoothed`,
-    /// else into the field.
-    fn evaluate_raw(&mut self, frame: i64, smoothed: bool) {
+    /// Steps 1–4 for raw frame `frame`: its peaks, the free-edge rule, its power diagram and its
+    /// field, sampled into the profile's values (and its valleys kept for drawing).
+    fn raw_frame(&mut self, frame: i64) {
         let bounds = self.template.bounds();
         let slot = frame.rem_euclid(self.frames.len() as i64) as usize;
         let state = &mut self.frames[slot];
+
+        // 1. Peaks.
         emitter::peaks_at(&self.params, &self.gusts, &bounds, frame, &mut state.live);
-        let free_edge = &self.free_edge;
-        let smooth = self.params.profile == ProfileKind::Smooth;
+
+        // 2. The free-edge rule, and each peak's power in the diagram.
         state.peaks.clear();
         state.powers.clear();
         state.life.clear();
         for p in &state.live {
-            let peak = free_edge.adjust(Peak {
+            let peak = self.free_edge.adjust_peak(Peak {
                 pos: p.pos,
                 height: p.height,
                 weight: p.weight,
             });
-            let power = if smooth {
-                // The weight before the free-edge rule: the rule widens crests near the edges
-                // but should not hand them their neighbours' territory.
-                let spacing = self.params.emitters[p.emitter as usize].spacing;
-                smooth::birth_power(p.weight, p.life, spacing)
-            } else {
-                peak.weight * peak.weight
-            };
+            let stream_spacing = self.params.emitters[p.emitter as usize].spacing;
+            state
+                .powers
+                .push(self.profile.power(p, &peak, stream_spacing));
             state.peaks.push(peak);
-            state.powers.push(power);
             state.life.push(p.life);
         }
-        let gain = |p| free_edge.valley_gain(p);
-        if smooth {
-            // The smooth profile makes its own valleys.
-            state
-                .diagram
-                .build_partition(&state.peaks, &state.powers, bounds);
-        } else {
-            state
-                .diagram
-                .build_with_powers(&state.peaks, &state.powers, bounds, gain);
-        }
-        if smoothed && smooth {
-            // Only the grid's nodes: the frame shown reads the points from their average.
-            self.evaluator.sample_smooth(
-                &state.diagram,
-                self.template.uvs(),
-                &state.life,
-                self.grid_spacing,
-                &gain,
-            );
-            self.filter
-                .push(self.evaluator.smooth.node_values(), &mut self.nodes);
-        } else {
-            let out = if smoothed {
-                &mut self.raw
-            } else {
-                &mut self.field
-            };
-            self.evaluator.evaluate(
-                &state.diagram,
-                self.template.uvs(),
-                self.params.profile,
-                &state.life,
-                self.grid_spacing,
-                &gain,
-                out,
-            );
-            if smoothed {
-                self.filter.push(&self.raw, &mut self.field);
-            }
-        }
-        state.valleys.clear();
-        if smooth {
-            state.valleys.extend(self.evaluator.smooth.valleys());
-        } else {
-            state
-                .valleys
-                .extend(state.diagram.valleys().map(|v| SmoothValley {
-                    pos: v.pos,
-                    height: v.height,
-                    weight: v.weight,
-                }));
-        }
+
+        // 3. The power diagram.
+        state
+            .diagram
+            .build_with_powers(&state.peaks, &state.powers, bounds);
+
+        // 4. The field, as the values the profile smooths in time.
+        let (diagram, life) = (&state.diagram, &state.life);
+        self.profile
+            .sample(diagram, self.template.uvs(), life, &self.free_edge);
+        self.profile.valleys(diagram, &mut state.valleys);
     }
 
-    /// Turns the current field into offsets, positions and normals.
+    /// Steps 6 and 7: turns the current field into offsets, positions and normals.
     fn finish(&mut self) {
         let rest = self.template.positions();
         let normals = self.template.normals();
         let collide = self.params.collision && self.template.hangs_on_avatar();
+        // 6. Positions: along the template normal by k_v · m_v, pushed out of the body.
         let (positions, _) = self.positions.as_chunks_mut::<3>();
         for v in 0..rest.len() {
             let offset = self.deformability[v] * self.field[v];
@@ -396,6 +333,7 @@ impl Animation {
             self.offsets[v] = offset;
             positions[v] = y.to_array();
         }
+        // 7. Normals.
         self.recompute_normals();
     }
 
@@ -459,13 +397,12 @@ impl Animation {
     pub fn live_peaks(&self) -> &[LivePeak] {
         &self.shown().live
     }
-    /// The current frame's power diagram: cells and neighbours (and, with the paper profile,
-    /// valleys).
+    /// The current frame's power diagram: cells and neighbours.
     pub fn diagram(&self) -> &PowerDiagram {
         &self.shown().diagram
     }
     /// The current frame's valleys as the profile makes them (for drawing).
-    pub fn valleys(&self) -> &[SmoothValley] {
+    pub fn valleys(&self) -> &[ValleyMark] {
         &self.shown().valleys
     }
     /// The box radius r of the smoothing in time (0 when off): frame t averages frames t − 3r to

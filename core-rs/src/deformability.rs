@@ -1,5 +1,5 @@
-//! Pinning (SPEC §5): how freely each vertex may move, from 0 at the pinned shoulders to 1 at
-//! geodesic distance R_pin and beyond.
+//! Pinning (docs/model.md §5): how freely each vertex may move, from 0 at the pinned shoulders to 1
+//! at geodesic distance R_pin and beyond.
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;

@@ -1,21 +1,22 @@
-//! Emitters and the streams of peaks they send across the cloth (SPEC §2).
+//! Emitters and the streams of peaks they send across the cloth (docs/model.md §2).
 //!
-//! Our reading of SPEC §2. An emitter spawns a peak whenever its most recent one has travelled
-//! the spacing th from the origin; we take that moment exactly rather than rounding it up to the
-//! next frame, so consecutive peaks are exactly th apart. The stream is then a function of time
-//! that needs no history: peak k of an emitter has travelled u_k(t) = S(t) − k·th, where S(t) is
-//! the distance the wind has carried the stream by time t (σ·t, or its integral under gusts), and
-//! it is alive while 0 ≤ u_k ≤ L_k, L_k being the travel after which it has left the pattern's box
-//! by more than its weight (by its weight and a spacing with the smooth profile). Peak k's random draws come from a generator keyed by (seed, emitter,
-//! k), so any frame can be computed directly, seeking is exact, and a loop of T frames repeats
-//! to the bit (frame T is frame 0 because everything is a function of t mod T).
+//! Our reading of docs/model.md §2. An emitter spawns a peak whenever its most recent one has
+//! travelled the spacing th from the origin; we take that moment exactly rather than rounding it up
+//! to the next frame, so consecutive peaks are exactly th apart. The stream is then a function of
+//! time that needs no history: peak k of an emitter has travelled u_k(t) = S(t) − k·th, where S(t)
+//! is the distance the wind has carried the stream by time t (σ·t, or its integral under gusts),
+//! and it is alive while 0 ≤ u_k ≤ L_k, L_k being the travel after which it has left the pattern's
+//! box by more than its weight (by its weight and a spacing with the smooth profile). Peak k's
+//! random draws come from a generator keyed by (seed, emitter, k), so any frame can be computed
+//! directly, seeking is exact, and a loop of T frames repeats to the bit (frame T is frame 0
+//! because everything is a function of t mod T).
 //!
 //! Each peak's draws, in this order from SplitMix64 seeded by [`peak_seed`]: sideways jitter,
 //! height, weight, wander angle, flutter phase; each uniform.
 
+use crate::curves::smoothstep;
+use crate::geometry::Rect;
 use crate::params::{EmitterParams, Params, ProfileKind};
-use crate::power_diagram::Rect;
-use crate::profile::smoothstep;
 use crate::rng::SplitMix64;
 use glam::Vec2;
 
@@ -108,14 +109,14 @@ fn exit_distance(o: Vec2, d: Vec2, bounds: &Rect, margin: f32) -> Option<f32> {
     (t0 <= t1).then_some(t1)
 }
 
-/// The effective step of an emitter: its own, or in a loop the nearest that fits a whole number
+/// The effective speed of an emitter: its own, or in a loop the nearest that fits a whole number
 /// of spacings into the loop.
-pub fn effective_step(e: &EmitterParams, loop_frames: u32) -> f32 {
-    if loop_frames == 0 || e.step <= 0.0 {
-        return e.step;
+pub fn effective_speed(e: &EmitterParams, loop_frames: u32) -> f32 {
+    if loop_frames == 0 || e.speed <= 0.0 {
+        return e.speed;
     }
     let t = loop_frames as f32;
-    let waves = (e.step * t / e.spacing).round().max(1.0);
+    let waves = (e.speed * t / e.spacing).round().max(1.0);
     waves * e.spacing / t
 }
 
@@ -135,20 +136,20 @@ pub fn peaks_at(
     }
     let time = time as f32;
     for (index, e) in params.emitters.iter().enumerate() {
-        let step = effective_step(e, params.loop_frames);
-        if step <= 0.0 {
+        let speed = effective_speed(e, params.loop_frames);
+        if speed <= 0.0 {
             // A still wind: one peak at the origin, for ever.
             push_peak(params, e, index, 0, 0.0, 1.0, bounds, out);
             continue;
         }
-        let travelled = step * gusts[index].wind_time(time);
+        let travelled = speed * gusts[index].wind_time(time);
         let reach = max_travel(e, bounds);
         let first = ((travelled - reach) / e.spacing).ceil() as i64;
         let last = (travelled / e.spacing).floor() as i64;
         for k in first..=last {
             let u = travelled - k as f32 * e.spacing;
             if u >= 0.0 {
-                push_peak(params, e, index, k, u, step, bounds, out);
+                push_peak(params, e, index, k, u, speed, bounds, out);
             }
         }
     }
@@ -173,12 +174,12 @@ fn push_peak(
     index: usize,
     k: i64,
     u: f32,
-    step: f32,
+    speed: f32,
     bounds: &Rect,
     out: &mut Vec<LivePeak>,
 ) {
-    let key = if params.loop_frames > 0 && step > 0.0 {
-        let waves = (step * params.loop_frames as f32 / e.spacing)
+    let key = if params.loop_frames > 0 && speed > 0.0 {
+        let waves = (speed * params.loop_frames as f32 / e.spacing)
             .round()
             .max(1.0) as i64;
         k.rem_euclid(waves)
@@ -204,16 +205,16 @@ fn push_peak(
     let Some(exit) = exit_distance(origin, d, bounds, margin) else {
         return;
     };
-    if step > 0.0 && u > exit {
+    if speed > 0.0 && u > exit {
         return;
     }
-    let frames = |n: f32| n * step.max(1e-9);
+    let frames = |n: f32| n * speed.max(1e-9);
     let grow = if params.grow_in > 0.0 {
         smoothstep(u / frames(params.grow_in))
     } else {
         1.0
     };
-    let decay = if params.decay > 0.0 && step > 0.0 {
+    let decay = if params.decay > 0.0 && speed > 0.0 {
         smoothstep((exit - u) / frames(params.decay))
     } else {
         1.0
@@ -236,7 +237,7 @@ pub fn peak_budget(emitters: &[EmitterParams], bounds: &Rect) -> usize {
     emitters
         .iter()
         .map(|e| {
-            if e.step <= 0.0 {
+            if e.speed <= 0.0 {
                 1
             } else {
                 (max_travel(e, bounds) / e.spacing).ceil() as usize + 2

@@ -1,5 +1,5 @@
-//! The free-edge rule (SPEC §6): near the hem and the sides, cloth is restrained less, so crests
-//! and troughs there are pushed outward and made larger.
+//! The free-edge rule (docs/model.md §6): near the hem and the sides, cloth is restrained less, so
+//! crests and troughs there are pushed outward and made larger.
 //!
 //! Our rule. Let δ(p) be the distance from p to the nearest free edge (a boundary edge that is not
 //! pinned), D the rule's distance and S its strength, and
@@ -8,14 +8,15 @@
 //!
 //! A peak at s moves outward by S·g·D/4 (along the direction from the inside to the nearest free
 //! edge) and its height and weight are multiplied by 1 + S·g. A valley keeps its position (the
-//! partition puts it) and its height and weight are multiplied by 1 + S·g at the valley. Both δ
-//! and the outward direction are sampled once per template on a grid and interpolated
-//! bilinearly, so everything is continuous in the peak's position and nothing jumps when a peak
-//! crosses the distance D. The direction field is blurred a little so that it turns smoothly
-//! around corners. Offsets are bounded by the largest height times (1 + S)².
+//! partition puts it) and its height and weight are multiplied by 1 + S·g at the valley. Both δ and
+//! the outward direction are sampled once per template on a grid and interpolated bilinearly, so
+//! everything is continuous in the peak's position and nothing jumps when a peak crosses the
+//! distance D. The direction field is blurred a little so that it turns smoothly around corners.
+//! Offsets are bounded by the largest height times (1 + S)².
 
-use crate::power_diagram::Rect;
-use crate::profile::smoothstep;
+use crate::curves::smoothstep;
+use crate::geometry::Rect;
+use crate::power_diagram::Valley;
 use crate::Peak;
 use glam::Vec2;
 
@@ -27,7 +28,8 @@ const SHIFT: f32 = 0.25;
 #[derive(Clone, Debug)]
 pub struct FreeEdge {
     origin: Vec2,
-    cell: Vec2,
+    /// The grids' spacing along x and y.
+    spacing: Vec2,
     distance: f32,
     strength: f32,
     delta: Vec<f32>,
@@ -63,19 +65,20 @@ impl FreeEdge {
         strength: f32,
     ) -> Self {
         let area = bounds.grown(distance.max(1e-3) * 2.0 + 0.05);
-        let cell = (area.max - area.min) / (GRID - 1) as f32;
+        let spacing = (area.max - area.min) / (GRID - 1) as f32;
         let mut delta = Vec::with_capacity(GRID * GRID);
         let mut outward = Vec::with_capacity(GRID * GRID);
         let active = distance > 0.0 && strength > 0.0;
         for gy in 0..GRID {
             for gx in 0..GRID {
-                let p = area.min + cell * Vec2::new(gx as f32, gy as f32);
+                let p = area.min + spacing * Vec2::new(gx as f32, gy as f32);
                 if !active {
                     delta.push(f32::INFINITY);
                     outward.push(Vec2::ZERO);
                     continue;
                 }
-                let mut best = (f32::INFINITY, Vec2::ZERO, Vec2::ZERO);
+                // The nearest free edge so far: its distance, nearest point and direction.
+                let (mut dist, mut q, mut e) = (f32::INFINITY, Vec2::ZERO, Vec2::ZERO);
                 for (lp, fr) in loops.iter().zip(free) {
                     let n = lp.len();
                     for k in 0..n {
@@ -83,16 +86,16 @@ impl FreeEdge {
                             continue;
                         }
                         let (a, b) = (lp[k], lp[(k + 1) % n]);
-                        let e = b - a;
-                        let t = ((p - a).dot(e) / e.length_squared().max(1e-20)).clamp(0.0, 1.0);
-                        let q = a + e * t;
-                        let dist = (p - q).length();
-                        if dist < best.0 {
-                            best = (dist, q, e);
+                        let edge = b - a;
+                        let t =
+                            ((p - a).dot(edge) / edge.length_squared().max(1e-20)).clamp(0.0, 1.0);
+                        let near = a + edge * t;
+                        let d = (p - near).length();
+                        if d < dist {
+                            (dist, q, e) = (d, near, edge);
                         }
                     }
                 }
-                let (dist, q, e) = best;
                 let dir = if dist > 1e-6 {
                     if inside(loops, p) {
                         (q - p) / dist
@@ -129,7 +132,7 @@ impl FreeEdge {
         }
         FreeEdge {
             origin: area.min,
-            cell,
+            spacing,
             distance,
             strength,
             delta,
@@ -141,7 +144,7 @@ impl FreeEdge {
     pub fn none() -> Self {
         FreeEdge {
             origin: Vec2::ZERO,
-            cell: Vec2::ONE,
+            spacing: Vec2::ONE,
             distance: 0.0,
             strength: 0.0,
             delta: vec![f32::INFINITY; 4],
@@ -149,10 +152,10 @@ impl FreeEdge {
         }
     }
 
-    /// The grid cell holding p: its first node's column and row, and where p lies in it.
+    /// The grid square holding p: its first node's column and row, and where p lies in it.
     fn locate(&self, p: Vec2) -> (usize, usize, f32, f32) {
         let n = self.side();
-        let q = ((p - self.origin) / self.cell).clamp(Vec2::ZERO, Vec2::splat((n - 1) as f32));
+        let q = ((p - self.origin) / self.spacing).clamp(Vec2::ZERO, Vec2::splat((n - 1) as f32));
         let x0 = (q.x as usize).min(n - 2);
         let y0 = (q.y as usize).min(n - 2);
         (x0, y0, q.x - x0 as f32, q.y - y0 as f32)
@@ -198,13 +201,19 @@ impl FreeEdge {
         smoothstep(1.0 - self.distance_at(p) / self.distance)
     }
 
-    /// The factor a valley's height and weight are multiplied by.
-    pub fn valley_gain(&self, p: Vec2) -> f32 {
-        1.0 + self.strength * self.reach(p)
+    /// The valley as the profile sees it: near a free edge its height and weight are multiplied
+    /// by 1 + S·g at the valley (every profile's valleys go through here).
+    pub fn adjust_valley(&self, valley: Valley) -> Valley {
+        let gain = 1.0 + self.strength * self.reach(valley.pos);
+        Valley {
+            height: valley.height * gain,
+            weight: valley.weight * gain,
+            ..valley
+        }
     }
 
     /// The peak as the profile sees it: moved outward and raised near a free edge.
-    pub fn adjust(&self, peak: Peak) -> Peak {
+    pub fn adjust_peak(&self, peak: Peak) -> Peak {
         let g = self.reach(peak.pos);
         if g == 0.0 {
             return peak;

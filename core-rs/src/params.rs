@@ -1,4 +1,4 @@
-//! Every control a user has over the animation (SPEC §2, §5, §6), with its limits.
+//! Every control a user has over the animation (docs/model.md §2, §5, §6), with its limits.
 //!
 //! `Params` is plain data that (de)serialises with serde in camelCase, the form links and the web
 //! app use. Nothing here trusts its input: [`Params::validate`] names the first bad field.
@@ -12,19 +12,20 @@ pub const MAX_EMITTERS: usize = 8;
 /// emitters would exceed it on its template.
 pub const MAX_PEAKS: usize = 1024;
 
-/// Which displacement profile turns peaks and valleys into offsets (SPEC §4).
+/// Which displacement profile turns peaks and valleys into offsets (docs/model.md §4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "camelCase")]
 pub enum ProfileKind {
     /// Billow's seam-free profile (the default): continuous with continuous slope everywhere and
-    /// in time; see [`crate::smooth`].
+    /// in time; see the `profile::smooth` module.
     #[default]
     Smooth,
-    /// The paper's profile with the SPEC's errata reading; it has seams across fan rays.
+    /// The paper's profile with the errata reading of docs/model.md §4; it has seams across fan
+    /// rays.
     Paper,
 }
 
-/// One emitter: the arrow that spawns a stream of peaks (SPEC §2).
+/// One emitter: the arrow that spawns a stream of peaks (docs/model.md §2).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct EmitterParams {
@@ -32,8 +33,10 @@ pub struct EmitterParams {
     pub origin: [f32; 2],
     /// Which way the peaks travel; any non-zero vector; only its direction counts.
     pub direction: [f32; 2],
-    /// Metres the peaks travel per frame (σ).
-    pub step: f32,
+    /// Metres the peaks travel per frame (σ). Read from `step` too, the name older links and
+    /// recipes use.
+    #[serde(alias = "step")]
+    pub speed: f32,
     /// Distance between consecutive peaks (th, the wavelength).
     pub spacing: f32,
     /// Range the peaks' heights are drawn from, `[min, max]` in metres (R_h).
@@ -54,11 +57,14 @@ pub struct Params {
     pub seed: u32,
     /// The emitters, 1 to [`MAX_EMITTERS`].
     pub emitters: Vec<EmitterParams>,
-    /// Geodesic distance from the pinned vertices over which deformability rises from 0 to 1 (SPEC §5).
+    /// Geodesic distance from the pinned vertices over which deformability rises from 0 to 1
+    /// (docs/model.md §5).
     pub pin_radius: f32,
-    /// How near the free edges a peak or valley must be for the free-edge rule to act (SPEC §6).
+    /// How near the free edges a peak or valley must be for the free-edge rule to act
+    /// (docs/model.md §6).
     pub free_edge_distance: f32,
-    /// How much the free-edge rule raises height and weight at the edge: 0 turns it off (SPEC §6).
+    /// How much the free-edge rule raises height and weight at the edge: 0 turns it off
+    /// (docs/model.md §6).
     pub free_edge_strength: f32,
     /// Frames per second of playback and export.
     pub frame_rate: f32,
@@ -69,7 +75,7 @@ pub struct Params {
     pub profile: ProfileKind,
     /// Target vertex count of the default cape mesh.
     pub resolution: u32,
-    /// Gusts: how much the wind's speed varies, as a fraction of each emitter's step (0 = steady).
+    /// Gusts: how much the wind's speed varies, as a fraction of each emitter's speed (0 = steady).
     pub gust_strength: f32,
     /// Gusts: the typical time between gusts, in frames.
     pub gust_period: f32,
@@ -81,23 +87,23 @@ pub struct Params {
     pub decay: f32,
     /// Living peaks: how much heights (and half as much weights) flutter over a peak's life.
     pub flutter: f32,
-    /// Living peaks: frames of one flutter cycle (at the emitter's step).
+    /// Living peaks: frames of one flutter cycle (at the emitter's speed).
     pub flutter_period: f32,
-    /// A seamless loop of this many frames (frame T is frame 0, bit for bit); 0 for none. Steps
+    /// A seamless loop of this many frames (frame T is frame 0, bit for bit); 0 for none. Speeds
     /// are adjusted so that a whole number of spacings fits the loop.
     pub loop_frames: u32,
     /// Keep the cloth outside the avatar's body proxy (default cape only).
     pub collision: bool,
-    /// Smoothing in time, as a fraction of the fastest emitter's wave period (spacing / step
+    /// Smoothing in time, as a fraction of the fastest emitter's wave period (spacing / speed
     /// frames): each vertex's field is averaged over the frames around it with a bell-shaped
-    /// kernel about this wide (σ), see [`crate::temporal`]. 0 turns it off (the profile as is).
+    /// kernel about this wide (σ), see the `temporal` module. 0 turns it off (the profile as is).
     pub time_smoothing: f32,
 }
 
 /// The inclusive range a numeric field accepts, with a label for user interfaces.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct FieldLimit {
-    /// The field's path, e.g. `"pinRadius"` or `"emitters[].step"`.
+    /// The field's path, e.g. `"pinRadius"` or `"emitters[].speed"`.
     pub path: &'static str,
     /// Smallest accepted value.
     pub min: f64,
@@ -155,7 +161,7 @@ pub const FIELD_LIMITS: &[FieldLimit] = &[
     ),
     limit("emitters[].origin", -100.0, 100.0, 0.005, "Origin", "m"),
     limit("emitters[].direction", -1.0e6, 1.0e6, 0.01, "Direction", ""),
-    limit("emitters[].step", 0.0, 0.2, 0.0005, "Step", "m/frame"),
+    limit("emitters[].speed", 0.0, 0.2, 0.0005, "Speed", "m/frame"),
     limit("emitters[].spacing", 0.02, 5.0, 0.005, "Spacing", "m"),
     limit("emitters[].height", -0.5, 0.5, 0.001, "Height", "m"),
     limit("emitters[].weight", 0.0, 3.0, 0.005, "Weight", "m"),
@@ -327,7 +333,7 @@ impl EmitterParams {
                 field: name("direction"),
             });
         }
-        check(|| name("step"), "emitters[].step", self.step as f64)?;
+        check(|| name("speed"), "emitters[].speed", self.speed as f64)?;
         check(
             || name("spacing"),
             "emitters[].spacing",
@@ -347,7 +353,7 @@ impl Default for Params {
         let emitter = |u: f32| EmitterParams {
             origin: [u, 1.2],
             direction: [0.0, -1.0],
-            step: 0.006,
+            speed: 0.006,
             spacing: 0.32,
             height: [0.035, 0.06],
             weight: [0.2, 0.3],

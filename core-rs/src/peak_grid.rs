@@ -26,6 +26,7 @@ pub struct PeakGrid {
 
 impl PeakGrid {
     /// An empty grid; call [`PeakGrid::build`].
+    #[cfg(test)]
     pub fn new() -> Self {
         Self::default()
     }
@@ -158,6 +159,7 @@ impl PeakGrid {
 
     /// Calls `f` for every peak in ring k around the centre (see [`PeakGrid::rings`]), in a
     /// fixed order.
+    #[cfg(test)]
     pub fn ring(&self, c: RingCentre, k: usize, f: impl FnMut(usize)) {
         self.ring_sides(c, k, [true; 4], f);
     }

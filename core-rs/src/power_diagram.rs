@@ -1,18 +1,19 @@
-//! The Laguerre-Voronoi (power) diagram of the peaks, and the valleys between neighbours (SPEC §3).
+//! The Laguerre-Voronoi (power) diagram of the peaks, and where the valleys between neighbours lie
+//! (docs/model.md §3).
 //!
 //! Each cell is the intersection of half-planes {p : π_i(p) ≤ π_j(p)}, found by clipping a box
 //! polygon. The box is the pattern's bounding box grown by a wide margin, so that the cells'
 //! neighbour lists are those of the unclipped plane everywhere near the cloth; edges the box itself
-//! contributes are marked, and the evaluator falls back to brute force for rays that leave a cell
-//! through them. All buffers are kept between frames: building a diagram does not allocate once
-//! the buffers have grown to the scene's size.
+//! contributes are marked, and the paper profile falls back to brute force for rays that leave a
+//! cell through them. All buffers are kept between frames: building a diagram does not allocate
+//! once the buffers have grown to the scene's size.
 //!
-//! Polygons are computed in f64, relative to their peak, so that a peak far from the cloth does
-//! not blur the topology near it. The numbers the profile uses (bisectors, valleys) are f32, made
+//! Polygons are computed in f64, relative to their peak, so that a peak far from the cloth does not
+//! blur the topology near it. The numbers the profiles use ([`Bisector`], [`Valley`]) are f32, made
 //! by the same expressions as the oracle's.
 
+use crate::geometry::{polygon_holds, twice_area, BoundingBox, Rect};
 use crate::peak_grid::PeakGrid;
-use crate::profile::{self, Valley};
 use crate::Peak;
 use glam::{DVec2, Vec2};
 
@@ -23,44 +24,48 @@ const RING_SIDES_FROM: usize = 2;
 /// Tag of a cell edge that lies on the clip box rather than between two cells.
 pub const BOX_EDGE: u32 = u32::MAX;
 
-/// An axis-aligned rectangle in material space.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Rect {
-    /// Lower-left corner.
-    pub min: Vec2,
-    /// Upper-right corner.
-    pub max: Vec2,
+/// A valley between two neighbouring cells (docs/model.md §3).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Valley {
+    /// Position in material space: where the cells' boundary crosses the line through the peaks.
+    pub pos: Vec2,
+    /// Height, −(h_i + h_j)/2 times the free-edge gain.
+    pub height: f32,
+    /// Weight, (w_i + w_j)/2 times the free-edge gain.
+    pub weight: f32,
+    /// Where the valley lies on the segment from peak i (t = 0) to peak j (t = 1).
+    pub t: f32,
 }
 
-impl Rect {
-    /// The rectangle grown by `margin` on every side.
-    pub fn grown(&self, margin: f32) -> Rect {
-        Rect {
-            min: self.min - Vec2::splat(margin),
-            max: self.max + Vec2::splat(margin),
-        }
-    }
+/// The valley between peaks i and j, before any free-edge gain (docs/model.md §3).
+/// Coincident peaks have no line through them; their valley is put on peak i.
+#[inline]
+pub fn valley_between(pi: &Peak, pj: &Peak) -> Valley {
+    valley_with_powers(pi, pi.weight * pi.weight, pj, pj.weight * pj.weight)
+}
 
-    /// Width times height.
-    pub fn area(&self) -> f32 {
-        let s = self.max - self.min;
-        s.x * s.y
+/// The valley between peaks i and j whose power weights are ω_i, ω_j rather than w².
+#[inline]
+pub fn valley_with_powers(pi: &Peak, wi2: f32, pj: &Peak, wj2: f32) -> Valley {
+    let a = pj.pos - pi.pos;
+    let len2 = a.length_squared();
+    let t = if len2 > 0.0 {
+        0.5 + (wi2 - wj2) / (2.0 * len2)
+    } else {
+        0.0
+    };
+    Valley {
+        pos: pi.pos + a * t,
+        height: -0.5 * (pi.height + pj.height),
+        weight: 0.5 * (pi.weight + pj.weight),
+        t,
     }
+}
 
-    /// Distance from `p` to the rectangle (0 inside).
-    pub fn distance(&self, p: Vec2) -> f32 {
-        (p - p.clamp(self.min, self.max)).length()
-    }
-
-    /// Corners counter-clockwise from the lower left.
-    pub fn corners(&self) -> [Vec2; 4] {
-        [
-            self.min,
-            Vec2::new(self.max.x, self.min.y),
-            self.max,
-            Vec2::new(self.min.x, self.max.y),
-        ]
-    }
+/// Power distance π_i(p) = |p − s_i|² − w_i² (docs/model.md §3).
+#[inline]
+pub fn power(peak: &Peak, p: Vec2) -> f32 {
+    (p - peak.pos).length_squared() - peak.weight * peak.weight
 }
 
 /// The power bisector of a cell and one neighbour, relative to the cell's peak: the points
@@ -74,7 +79,7 @@ pub struct Bisector {
 }
 
 impl Bisector {
-    /// The bisector of peaks i and j, with power weights w² (SPEC §3).
+    /// The bisector of peaks i and j, with power weights w² (docs/model.md §3).
     #[inline]
     pub fn of(pi: &Peak, pj: &Peak) -> Bisector {
         Bisector::between(pi.pos, pi.weight * pi.weight, pj.pos, pj.weight * pj.weight)
@@ -90,8 +95,11 @@ impl Bisector {
         }
     }
 
-    /// Where the ray s_i + τ·d crosses it, if the ray heads towards j; the same bits as
-    /// [`profile::exit_tau`].
+    /// Where the ray s_i + τ·d crosses it, if the ray heads towards j.
+    ///
+    /// This is docs/model.md §4's τ_j = (c_ij − 2(s_j − s_i)·s_i) / (2(s_j − s_i)·d) with the
+    /// numerator rewritten relative to s_i, |s_j − s_i|² − w_j² + w_i², which is the same number
+    /// without the cancellation of the absolute form.
     #[inline]
     pub fn exit_tau(&self, d: Vec2) -> Option<f32> {
         let ad = self.a.dot(d);
@@ -112,12 +120,9 @@ pub struct PowerDiagram {
     tags: Vec<u32>,
     peak_inside_own_cell: Vec<bool>,
     has_box_edge: Vec<bool>,
-    // Neighbours of cell i, ascending, are nb[nb_start[i]..nb_start[i + 1]], with their valleys.
+    // Neighbours of cell i, ascending, are nb[nb_start[i]..nb_start[i + 1]].
     nb_start: Vec<u32>,
     nb: Vec<u32>,
-    nb_valley: Vec<Valley>,
-    nb_bisector: Vec<Bisector>,
-    nb_edge_len: Vec<f32>,
     powers: Vec<f32>,
     scratch: Cell,
     grid: PeakGrid,
@@ -141,14 +146,33 @@ fn may_cut(poly: &[DVec2], s: DVec2, spare: f64, lo: DVec2, hi: DVec2) -> bool {
     })
 }
 
-/// What the candidate tests read of a cell being clipped: its largest |q|² (relative to its
-/// peak) and its bounding box.
-type Extent = (f64, (DVec2, DVec2));
+/// What the candidate tests read of a cell being clipped (relative to its peak).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Extent {
+    /// The polygon's largest |q|².
+    r2: f64,
+    /// The polygon's bounding box.
+    bbox: BoundingBox,
+}
 
-/// The extent of a polygon (0 and an empty box when it has no vertex).
-fn extent(poly: &[DVec2]) -> Extent {
-    let r2 = poly.iter().map(|q| q.length_squared()).fold(0.0, f64::max);
-    (r2, bounding_box(poly))
+impl Extent {
+    /// The extent of a polygon (0 and an empty box when it has no vertex).
+    fn of(poly: &[DVec2]) -> Extent {
+        let r2 = poly.iter().map(|q| q.length_squared()).fold(0.0, f64::max);
+        Extent {
+            r2,
+            bbox: BoundingBox::of(poly),
+        }
+    }
+}
+
+impl Default for Extent {
+    fn default() -> Extent {
+        Extent {
+            r2: 0.0,
+            bbox: BoundingBox::EMPTY,
+        }
+    }
 }
 
 /// Clips a convex polygon (relative to the cell's peak) by 2a·q ≤ c into `out_*`, the new edge
@@ -174,13 +198,12 @@ fn clip_half_plane(
     // one).
     out_verts.reserve(2 * n);
     out_tags.reserve(2 * n);
-    let (mut r2, mut lo, mut hi) = (0.0f64, DVec2::INFINITY, DVec2::NEG_INFINITY);
+    let mut found = Extent::default();
     let mut put = |q: DVec2, t: u32| {
         out_verts.push(q);
         out_tags.push(t);
-        r2 = r2.max(q.length_squared());
-        lo = lo.min(q);
-        hi = hi.max(q);
+        found.r2 = found.r2.max(q.length_squared());
+        found.bbox = found.bbox.with(q);
     };
     // Each vertex's side once, carried to the next edge.
     let mut gc = side(verts[0]);
@@ -203,23 +226,9 @@ fn clip_half_plane(
     if out_verts.len() < 3 {
         out_verts.clear();
         out_tags.clear();
-        return Some(extent(out_verts));
+        return Some(Extent::of(out_verts));
     }
-    Some((r2, (lo, hi)))
-}
-
-/// The corners (min, max) of a polygon's bounding box.
-fn bounding_box(poly: &[DVec2]) -> (DVec2, DVec2) {
-    poly.iter().fold(
-        (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
-        |(lo, hi), &q| (lo.min(q), hi.max(q)),
-    )
-}
-
-/// Twice the signed area of a polygon.
-fn twice_area(poly: &[DVec2]) -> f64 {
-    let n = poly.len();
-    (0..n).map(|k| poly[k].perp_dot(poly[(k + 1) % n])).sum()
+    Some(found)
 }
 
 /// Clips a convex polygon to a rectangle (absolute coordinates).
@@ -258,8 +267,7 @@ struct Cell {
     poly: Vec<DVec2>,
     tags: Vec<u32>,
     /// The polygon's largest |q|² and its bounding box.
-    r2: f64,
-    bbox: (DVec2, DVec2),
+    extent: Extent,
     /// Whether no other peak's power bisector has put the peak itself outside the cell.
     inside: bool,
     next: Vec<DVec2>,
@@ -279,7 +287,7 @@ impl Cell {
                 self.tags.push(BOX_EDGE);
             }
         }
-        (self.r2, self.bbox) = extent(&self.poly);
+        self.extent = Extent::of(&self.poly);
     }
 
     /// Clips the cell by its power bisector with peak j (at `sj`, power weight `wj`).
@@ -302,10 +310,10 @@ impl Cell {
         }
         // The half-plane holds the disk |q| ≤ R around the peak, or at least every corner of
         // the cell: nothing to cut.
-        if c >= 0.0 && 4.0 * a.length_squared() * self.r2 <= c * c {
+        if c >= 0.0 && 4.0 * a.length_squared() * self.extent.r2 <= c * c {
             return;
         }
-        let (lo, hi) = self.bbox;
+        let BoundingBox { lo, hi } = self.extent.bbox;
         let corner = (a.x * lo.x).max(a.x * hi.x) + (a.y * lo.y).max(a.y * hi.y);
         if 2.0 * corner - c < -1e-9 * (1.0 + c.abs()) {
             return;
@@ -314,7 +322,7 @@ impl Cell {
         if let Some(e) = clip_half_plane(&self.poly, &self.tags, a, c, j as u32, next, next_tags) {
             std::mem::swap(&mut self.poly, &mut self.next);
             std::mem::swap(&mut self.tags, &mut self.next_tags);
-            (self.r2, self.bbox) = e;
+            self.extent = e;
         }
     }
 }
@@ -326,36 +334,18 @@ impl PowerDiagram {
     }
 
     /// Builds the diagram of `peaks` (power weights w²) for a pattern whose bounding box is
-    /// `bounds`.
-    ///
-    /// `valley_gain(pos)` scales the height and weight of the valley at `pos` (the free-edge rule;
-    /// return 1 for none). Peaks with a non-finite field get an empty cell.
-    pub fn build(&mut self, peaks: &[Peak], bounds: Rect, valley_gain: impl Fn(Vec2) -> f32) {
+    /// `bounds`. Peaks with a non-finite field get an empty cell.
+    pub fn build(&mut self, peaks: &[Peak], bounds: Rect) {
         let mut powers = std::mem::take(&mut self.powers);
         powers.clear();
         powers.extend(peaks.iter().map(|p| p.weight * p.weight));
-        self.build_with_powers(peaks, &powers, bounds, valley_gain);
+        self.build_with_powers(peaks, &powers, bounds);
         self.powers = powers;
     }
 
     /// As [`PowerDiagram::build`], with the power weight ω_i of each peak given (π_i(p) =
     /// |p − s_i|² − ω_i; ω may be negative, which shrinks a cell towards nothing).
-    pub fn build_with_powers(
-        &mut self,
-        peaks: &[Peak],
-        powers: &[f32],
-        bounds: Rect,
-        valley_gain: impl Fn(Vec2) -> f32,
-    ) {
-        self.build_partition(peaks, powers, bounds);
-        self.build_neighbour_valleys(valley_gain);
-    }
-
-    /// The partition alone: as [`PowerDiagram::build_with_powers`] without the valleys,
-    /// bisectors and edge lengths of each neighbour that the paper profile reads
-    /// ([`PowerDiagram::valleys_of`] and the like are then empty). The smooth profile makes its
-    /// own valleys.
-    pub fn build_partition(&mut self, peaks: &[Peak], powers: &[f32], bounds: Rect) {
+    pub fn build_with_powers(&mut self, peaks: &[Peak], powers: &[f32], bounds: Rect) {
         let n = peaks.len();
         self.peaks.clear();
         self.peaks.extend_from_slice(peaks);
@@ -380,9 +370,6 @@ impl PowerDiagram {
         self.has_box_edge.clear();
         self.nb_start.clear();
         self.nb.clear();
-        self.nb_valley.clear();
-        self.nb_bisector.clear();
-        self.nb_edge_len.clear();
 
         let grid = &mut self.grid;
         grid.build(peaks);
@@ -413,7 +400,7 @@ impl PowerDiagram {
             let spare = max_power - wi;
             let centre = grid.centre(pi.pos);
             for ring in 0..grid.rings() {
-                let (r2, r) = (cell.r2, cell.r2.sqrt());
+                let (r2, r) = (cell.extent.r2, cell.extent.r2.sqrt());
                 if cell.poly.is_empty()
                     || (grid.ring_distance(centre, ring) as f64) >= r + (r2 + spare).max(0.0).sqrt()
                 {
@@ -457,41 +444,13 @@ impl PowerDiagram {
         self.scratch = cell;
     }
 
-    /// Each neighbour's valley (scaled by `valley_gain`), bisector and shared edge length.
-    fn build_neighbour_valleys(&mut self, valley_gain: impl Fn(Vec2) -> f32) {
-        let mut valleys = std::mem::take(&mut self.nb_valley);
-        let mut bisectors = std::mem::take(&mut self.nb_bisector);
-        let mut lengths = std::mem::take(&mut self.nb_edge_len);
-        for i in 0..self.cell_count() {
-            let (pi, wi2) = (&self.peaks[i], self.powers[i]);
-            let (poly, tags) = (self.cell(i), self.cell_tags(i));
-            for &j in self.neighbours(i) {
-                let (pj, wj2) = (&self.peaks[j as usize], self.powers[j as usize]);
-                let mut valley = profile::valley_with_powers(pi, wi2, pj, wj2);
-                let gain = valley_gain(valley.pos);
-                valley.height *= gain;
-                valley.weight *= gain;
-                let len: f64 = (0..poly.len())
-                    .filter(|&k| tags[k] == j)
-                    .map(|k| (poly[(k + 1) % poly.len()] - poly[k]).length())
-                    .sum();
-                valleys.push(valley);
-                bisectors.push(Bisector::between(pi.pos, wi2, pj.pos, wj2));
-                lengths.push(len as f32);
-            }
-        }
-        self.nb_valley = valleys;
-        self.nb_bisector = bisectors;
-        self.nb_edge_len = lengths;
-    }
-
     /// The peaks binned by position (built with the diagram), for neighbourhood queries.
-    pub fn peak_grid(&self) -> &PeakGrid {
+    pub(crate) fn peak_grid(&self) -> &PeakGrid {
         &self.grid
     }
 
     /// The largest power weight ω of a finite peak (−∞ with none).
-    pub fn max_power(&self) -> f32 {
+    pub(crate) fn max_power(&self) -> f32 {
         self.max_power
     }
 
@@ -528,31 +487,15 @@ impl PowerDiagram {
         &self.nb[self.nb_range(i)]
     }
 
-    /// The valleys between cell i and each of [`PowerDiagram::neighbours`]`(i)`, in that order
-    /// (none after [`PowerDiagram::build_partition`]).
-    pub fn valleys_of(&self, i: usize) -> &[Valley] {
-        self.nb_valley.get(self.nb_range(i)).unwrap_or(&[])
-    }
-
-    /// The length of the edge cell i shares with each of [`PowerDiagram::neighbours`]`(i)`
-    /// (none after [`PowerDiagram::build_partition`]).
-    pub fn edge_lengths_of(&self, i: usize) -> &[f32] {
-        self.nb_edge_len.get(self.nb_range(i)).unwrap_or(&[])
-    }
-
-    fn nb_range(&self, i: usize) -> std::ops::Range<usize> {
+    /// Where cell i's neighbours lie in the per-neighbour lists, which the paper profile's
+    /// valleys and bisectors share.
+    pub(crate) fn nb_range(&self, i: usize) -> std::ops::Range<usize> {
         self.nb_start[i] as usize..self.nb_start[i + 1] as usize
     }
 
     /// The power weight ω_i of each peak.
     pub fn powers(&self) -> &[f32] {
         &self.powers
-    }
-
-    /// The bisectors between cell i and each of [`PowerDiagram::neighbours`]`(i)`, in that order
-    /// (none after [`PowerDiagram::build_partition`]).
-    pub fn bisectors_of(&self, i: usize) -> &[Bisector] {
-        self.nb_bisector.get(self.nb_range(i)).unwrap_or(&[])
     }
 
     /// True when peak i lies inside its own cell and every ray from it leaves the cell through a
@@ -571,18 +514,6 @@ impl PowerDiagram {
         self.clip_box.expect("built")
     }
 
-    /// Each valley once (for drawing): for every pair of neighbours i < j, the valley seen from i
-    /// (none after [`PowerDiagram::build_partition`]).
-    pub fn valleys(&self) -> impl Iterator<Item = Valley> + '_ {
-        (0..self.cell_count()).flat_map(move |i| {
-            self.neighbours(i)
-                .iter()
-                .zip(self.valleys_of(i))
-                .filter(move |(&j, _)| j as usize > i)
-                .map(|(_, v)| *v)
-        })
-    }
-
     /// Each edge between two cells once, clipped to the pattern's bounding box, as segments.
     pub fn edges_in_bounds(&self, mut emit: impl FnMut(Vec2, Vec2)) {
         let Some(bounds) = self.bounds else { return };
@@ -594,7 +525,7 @@ impl PowerDiagram {
                     continue;
                 }
                 let (a, b) = (poly[k].as_vec2(), poly[(k + 1) % poly.len()].as_vec2());
-                if let Some((a, b)) = clip_segment(a, b, &bounds) {
+                if let Some((a, b)) = bounds.clip_segment(a, b) {
                     emit(a, b);
                 }
             }
@@ -603,8 +534,8 @@ impl PowerDiagram {
 
     /// Checks the diagram's invariants; used by tests.
     ///
-    /// Cell areas inside the pattern's box sum to the box's area, and on a grid of sample points the
-    /// peak of least power distance owns a cell that holds the point.
+    /// Cell areas inside the pattern's box sum to the box's area, and on a grid of sample points
+    /// the peak of least power distance owns a cell that holds the point.
     pub fn sanity_check(&self) -> Result<(), String> {
         let Some(bounds) = self.bounds else {
             return Ok(());
@@ -648,47 +579,6 @@ impl PowerDiagram {
         }
         Ok(())
     }
-}
-
-/// True when the convex counter-clockwise polygon holds `p`, within `tol`.
-fn polygon_holds(poly: &[DVec2], p: DVec2, tol: f64) -> bool {
-    let n = poly.len();
-    if n < 3 {
-        return false;
-    }
-    (0..n).all(|k| {
-        let a = poly[k];
-        let b = poly[(k + 1) % n];
-        let e = b - a;
-        let len = e.length();
-        len == 0.0 || e.perp_dot(p - a) / len >= -tol
-    })
-}
-
-/// The part of segment ab inside the rectangle (Liang-Barsky).
-fn clip_segment(a: Vec2, b: Vec2, r: &Rect) -> Option<(Vec2, Vec2)> {
-    let d = b - a;
-    let (mut t0, mut t1) = (0.0f32, 1.0f32);
-    for (p, q) in [
-        (-d.x, a.x - r.min.x),
-        (d.x, r.max.x - a.x),
-        (-d.y, a.y - r.min.y),
-        (d.y, r.max.y - a.y),
-    ] {
-        if p == 0.0 {
-            if q < 0.0 {
-                return None;
-            }
-        } else {
-            let t = q / p;
-            if p < 0.0 {
-                t0 = t0.max(t);
-            } else {
-                t1 = t1.min(t);
-            }
-        }
-    }
-    (t0 < t1).then(|| (a + d * t0, a + d * t1))
 }
 
 #[cfg(test)]

@@ -6,7 +6,7 @@ fn stream(
     u: f32,
     v: f32,
     dir: [f32; 2],
-    step: f32,
+    speed: f32,
     spacing: f32,
     height: [f32; 2],
     weight: [f32; 2],
@@ -14,7 +14,7 @@ fn stream(
     EmitterParams {
         origin: [u, v],
         direction: dir,
-        step,
+        speed,
         spacing,
         height,
         weight,

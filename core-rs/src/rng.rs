@@ -1,4 +1,4 @@
-//! The seeded generator behind every random draw (SPEC §2, §7).
+//! The seeded generator behind every random draw (docs/model.md §2, §7).
 //!
 //! The algorithm is SplitMix64 (Steele, Lea and Flood, "Fast splittable pseudorandom number
 //! generators", OOPSLA 2014) and it is part of Billow's file format: a shared link names a seed,

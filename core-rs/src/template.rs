@@ -1,7 +1,7 @@
 //! The template: the cape mesh at rest, with its pattern (material space), boundary and pins
-//! (SPEC §1).
+//! (docs/model.md §1).
 
-use crate::power_diagram::Rect;
+use crate::geometry::Rect;
 use glam::{Vec2, Vec3, Vec3A};
 use spade::{
     AngleLimit, ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation,
@@ -126,8 +126,8 @@ pub mod pattern {
     pub const CENTRE: f32 = 0.5 * HEM;
 
     /// The pattern's bounding box (what [`super::Template::default_cape`]'s `bounds()` gives).
-    pub fn bounds() -> crate::power_diagram::Rect {
-        crate::power_diagram::Rect {
+    pub fn bounds() -> crate::geometry::Rect {
+        crate::geometry::Rect {
             min: glam::Vec2::ZERO,
             max: glam::Vec2::new(HEM, LENGTH),
         }
@@ -486,10 +486,9 @@ impl Template {
         self.bounds
     }
 
-    /// The boundary loops as material-space points, with a flag per segment (from point k to
-    /// k + 1): true for a free edge, false where both ends are pinned.
-    pub fn free_edges(&self) -> (Vec<Vec<Vec2>>, Vec<Vec<bool>>) {
-        let points = self
+    /// The boundary loops as material-space points, with which of their segments are free.
+    pub fn free_edges(&self) -> FreeEdges {
+        let loops = self
             .loops
             .iter()
             .map(|lp| lp.iter().map(|&v| self.uvs[v as usize]).collect())
@@ -506,8 +505,19 @@ impl Template {
                     .collect()
             })
             .collect();
-        (points, free)
+        FreeEdges { loops, free }
     }
+}
+
+/// A pattern's boundary loops and which of their segments are free edges (see
+/// [`Template::free_edges`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FreeEdges {
+    /// Each boundary loop, as material-space points.
+    pub loops: Vec<Vec<Vec2>>,
+    /// Per loop, a flag per segment (from point k to k + 1): true for a free edge, false where
+    /// both ends are pinned.
+    pub free: Vec<Vec<bool>>,
 }
 
 /// Area-weighted vertex normals of a triangle mesh (unit length; the fallback `+z` never occurs on

@@ -1,6 +1,6 @@
 //! Smoothing in time: the field is averaged over the frames around each one, so crests that
 //! change cells, peaks that are born or grow, and gusts never turn a corner faster than the wave
-//! itself does (issue 6's coherence in time).
+//! itself does (the field's coherence in time).
 //!
 //! What is averaged is a list of values the field is linear in: for the smooth profile its
 //! sampling grid's nodes (a few thousand, however fine the mesh: the vertices then read the
@@ -79,6 +79,7 @@ impl TemporalFilter {
     }
 
     /// How many pushes after [`TemporalFilter::reset`] make the output exact: 6r + 1.
+    #[cfg(test)]
     pub fn warm_up(&self) -> usize {
         6 * self.radius + 1
     }

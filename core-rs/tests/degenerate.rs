@@ -1,8 +1,8 @@
-//! Degenerate configurations of SPEC §3 give finite output and a valid partition.
+//! Degenerate configurations of docs/model.md §3 give finite output and a valid partition.
 
 mod common;
 
-use billow_core::power_diagram::Rect;
+use billow_core::Rect;
 use billow_core::{paper_displacement, Peak, PowerDiagram};
 use glam::Vec2;
 
@@ -23,7 +23,7 @@ fn peak(x: f32, y: f32, h: f32, w: f32) -> Peak {
 
 fn check(name: &str, peaks: &[Peak]) {
     let mut d = PowerDiagram::new();
-    d.build(peaks, bounds(), |_| 1.0);
+    d.build(peaks, bounds());
     d.sanity_check().unwrap_or_else(|e| panic!("{name}: {e}"));
     let hmax = peaks.iter().map(|p| p.height.abs()).fold(0.0, f32::max);
     for gy in 0..=40 {
@@ -62,7 +62,7 @@ fn collinear_peaks_make_strips() {
         .collect();
     check("collinear", &peaks);
     let mut d = PowerDiagram::new();
-    d.build(&peaks, bounds(), |_| 1.0);
+    d.build(&peaks, bounds());
     // Strips: inner cells have exactly the two stream neighbours.
     for i in 1..5 {
         assert_eq!(d.neighbours(i), &[i as u32 - 1, i as u32 + 1]);
@@ -79,13 +79,13 @@ fn hidden_peak_and_peak_outside_its_cell() {
     ];
     check("hidden", &peaks);
     let mut d = PowerDiagram::new();
-    d.build(&peaks, bounds(), |_| 1.0);
+    d.build(&peaks, bounds());
     assert!(d.cell(1).is_empty(), "the light peak should be hidden");
     // A heavy peak next to a light one: the light one's cell lies beyond it.
     let peaks = [peak(0.4, 0.5, 0.05, 0.6), peak(0.6, 0.5, 0.05, 0.1)];
     check("outside own cell", &peaks);
     let mut d = PowerDiagram::new();
-    d.build(&peaks, bounds(), |_| 1.0);
+    d.build(&peaks, bounds());
     assert!(!d.peak_inside_own_cell(1));
 }
 
@@ -138,7 +138,7 @@ fn non_finite_peaks_are_ignored() {
     let m = paper_displacement(&peaks, Vec2::new(0.6, 0.4));
     assert_eq!(m, 0.03);
     let mut d = PowerDiagram::new();
-    d.build(&peaks, bounds(), |_| 1.0);
+    d.build(&peaks, bounds());
     d.sanity_check().unwrap();
 }
 
@@ -148,7 +148,7 @@ fn random_configurations_keep_the_invariants() {
     let mut d = PowerDiagram::new();
     for count in 1..80 {
         let peaks = common::random_peaks(&mut rng, count);
-        d.build(&peaks, bounds(), |_| 1.0);
+        d.build(&peaks, bounds());
         d.sanity_check()
             .unwrap_or_else(|e| panic!("{count} peaks: {e}"));
     }

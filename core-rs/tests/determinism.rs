@@ -1,5 +1,6 @@
-//! SPEC §7: the same parameters give bit-identical frames. The golden hash of the default scene's
-//! first 120 frames is shared with the WebAssembly test (web/test), so native and wasm agree.
+//! docs/model.md §7: the same parameters give bit-identical frames. The golden hash of the default
+//! scene's first 120 frames is shared with the WebAssembly test (web/test), so native and wasm
+//! agree.
 //!
 //! Regenerate only on purpose: `BILLOW_BLESS=1 cargo test -p billow-core --test determinism`.
 

@@ -1,4 +1,4 @@
-//! The measures behind "no seams, no popping" (issue 6), computed on the default scene and the
+//! The measures behind "no seams, no popping", computed on the default scene and the
 //! presets, printed, and asserted against their targets for the default (smooth) profile. The
 //! paper profile's figures are printed beside them. `cargo test --release --test metrics --
 //! --nocapture` shows the table.

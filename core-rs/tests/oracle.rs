@@ -1,5 +1,5 @@
-//! The oracle `paper_displacement` against a second, independent evaluation of the SPEC's
-//! formulas, written here in f64 with the SPEC's own forms (absolute τ, x by the square root).
+//! The oracle `paper_displacement` against a second, independent evaluation of docs/model.md's
+//! formulas, written here in f64 with its own forms (absolute τ, x by the square root).
 
 mod common;
 
@@ -53,7 +53,7 @@ fn independent(peaks: &[Peak], p: [f64; 2]) -> Decision {
         }
         let a = sub(s[j], s[i]);
         if dot(a, d) > 0.0 {
-            // The SPEC's absolute form.
+            // docs/model.md's absolute form.
             let c = dot(s[j], s[j]) - dot(s[i], s[i]) - w[j] * w[j] + w[i] * w[i];
             taus.push(((c - 2.0 * dot(a, s[i])) / (2.0 * dot(a, d)), j));
         }

@@ -15,6 +15,21 @@ fn json_round_trip() {
     );
 }
 
+#[test]
+fn an_emitter_speed_written_as_step_still_reads() {
+    // Older links and recipes name the emitter's speed `step`.
+    let mut v: serde_json::Value = serde_json::from_str(&Params::default().to_json()).unwrap();
+    let emitter = v["emitters"][0].as_object_mut().unwrap();
+    emitter.remove("speed").unwrap();
+    emitter.insert("step".into(), 0.011.into());
+    let p = Params::from_json(&v.to_string()).unwrap();
+    assert_eq!(p.emitters[0].speed, 0.011);
+    assert!(
+        p.to_json().contains("\"speed\":0.011"),
+        "written back as speed"
+    );
+}
+
 fn rejects(json_edit: impl Fn(&mut serde_json::Value), field: &str) {
     let mut v: serde_json::Value = serde_json::from_str(&Params::default().to_json()).unwrap();
     json_edit(&mut v);
@@ -37,8 +52,8 @@ fn every_field_is_checked() {
     rejects(|v| v["prerollFrames"] = 100000.into(), "prerollFrames");
     rejects(|v| v["resolution"] = 10.into(), "resolution");
     rejects(
-        |v| v["emitters"][1]["step"] = 1.0.into(),
-        "emitters[1].step",
+        |v| v["emitters"][1]["speed"] = 1.0.into(),
+        "emitters[1].speed",
     );
     rejects(
         |v| v["emitters"][0]["spacing"] = 0.0.into(),

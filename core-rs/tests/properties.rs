@@ -4,8 +4,8 @@
 
 mod common;
 
-use billow_core::power_diagram::Rect;
-use billow_core::temporal::QUANTUM;
+use billow_core::internals::QUANTUM;
+use billow_core::Rect;
 use billow_core::{
     paper_displacement, Animation, EmitterParams, Params, Peak, PowerDiagram, Template,
 };
@@ -29,10 +29,10 @@ fn emitter() -> impl Strategy<Value = EmitterParams> {
         0.0f32..0.1,
     )
         .prop_map(
-            |(o, d, step, spacing, (h0, dh), (w0, dw), jitter)| EmitterParams {
+            |(o, d, speed, spacing, (h0, dh), (w0, dw), jitter)| EmitterParams {
                 origin: [o.0, o.1],
                 direction: [d.0, d.1],
-                step,
+                speed,
                 spacing,
                 height: [h0, h0 + dh],
                 weight: [w0, w0 + dw],
@@ -93,18 +93,18 @@ proptest! {
         }
     }
 
-    /// The paper profile meets itself across every shared cell edge (SPEC §4): just inside each of
-    /// the two cells, away from the corners, the offsets agree to the profile's slope times the gap.
-    /// This holds where both peaks lie inside their own cells (here: 1 cm inside); a peak that its
-    /// heavier neighbour pushed out of its cell has its fan behind it, and one on its cell's edge
-    /// has rays that graze it, and the SPEC's formula then jumps there.
+    /// The paper profile meets itself across every shared cell edge (docs/model.md §4): just inside
+    /// each of the two cells, away from the corners, the offsets agree to the profile's slope times
+    /// the gap. This holds where both peaks lie inside their own cells (here: 1 cm inside); a peak
+    /// that its heavier neighbour pushed out of its cell has its fan behind it, and one on its
+    /// cell's edge has rays that graze it, and the formula of docs/model.md §4 then jumps there.
     #[test]
     fn paper_profile_is_continuous_across_cell_edges(seed in any::<u64>(), count in 2usize..30) {
         let mut rng = common::TestRng(seed | 1);
         let peaks: Vec<Peak> = common::random_peaks(&mut rng, count);
         let bounds = Rect { min: Vec2::ZERO, max: Vec2::new(1.3, 1.1) };
         let mut d = PowerDiagram::new();
-        d.build(&peaks, bounds, |_| 1.0);
+        d.build(&peaks, bounds);
         let mut checked = 0;
         let depth = |i: usize| {
             peaks.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, pj)| {
@@ -121,7 +121,7 @@ proptest! {
             let mid = a + e * 0.5;
             let owners = |q: Vec2| {
                 let mut o: Vec<usize> = (0..peaks.len()).collect();
-                o.sort_by(|&x, &y| billow_core::profile::power(&peaks[x], q).total_cmp(&billow_core::profile::power(&peaks[y], q)));
+                o.sort_by(|&x, &y| billow_core::internals::power(&peaks[x], q).total_cmp(&billow_core::internals::power(&peaks[y], q)));
                 (o[0], o[1])
             };
             let (i, j) = owners(mid);

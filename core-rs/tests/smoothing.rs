@@ -2,7 +2,7 @@
 //! fields around the frame, and what the editor draws is the frame shown, not the raw frame
 //! computed ahead.
 
-use billow_core::temporal::kernel;
+use billow_core::internals::kernel;
 use billow_core::{Animation, EmitterParams, Params, ProfileKind, Template};
 
 fn unsmoothed(params: &Params) -> Params {
@@ -107,7 +107,7 @@ fn changing_the_smoothing_keeps_the_frame_and_zero_turns_it_off() {
         emitters: Params::default()
             .emitters
             .into_iter()
-            .map(|e| billow_core::EmitterParams { step: 0.001, ..e })
+            .map(|e| billow_core::EmitterParams { speed: 0.001, ..e })
             .collect(),
         ..Params::default()
     };

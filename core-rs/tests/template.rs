@@ -91,7 +91,7 @@ fn from_mesh_derives_the_boundary() {
     let (p, n, u, i, pin) = quad();
     let t = Template::from_mesh(&p, &n, &u, &i, &pin).unwrap();
     assert_eq!(t.boundary_loops(), &[vec![0, 1, 2, 3]]);
-    let (_, free) = t.free_edges();
+    let free = t.free_edges().free;
     assert_eq!(
         free[0],
         vec![true, true, false, true],

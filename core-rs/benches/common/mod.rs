@@ -18,7 +18,7 @@ pub fn scene(peaks: usize) -> Params {
         .map(|k| EmitterParams {
             origin: [(k as f32 + 0.5) * 1.3 / count as f32, 1.15],
             direction: [0.0, -1.0],
-            step: 0.006,
+            speed: 0.006,
             spacing,
             height: [0.03, 0.06],
             weight: [0.8 * spacing, 1.2 * spacing],

@@ -36,7 +36,7 @@ pub fn inner_emitter() -> EmitterParams {
     EmitterParams {
         origin: [0.65, 0.55],
         direction: [1.0, -0.3],
-        step: 0.005,
+        speed: 0.005,
         spacing: 0.25,
         height: [0.03, 0.05],
         weight: [0.15, 0.3],
@@ -57,7 +57,7 @@ pub fn dense_scene() -> Params {
         .map(|k| EmitterParams {
             origin: [0.1 + 0.22 * k as f32, 1.15],
             direction: [0.2 * (k as f32 - 2.5), -1.0],
-            step: 0.007,
+            speed: 0.007,
             spacing: 0.12,
             height: [0.02, 0.05],
             weight: [0.05, 0.2],
@@ -70,7 +70,7 @@ pub fn dense_scene() -> Params {
     }
 }
 
-/// Issue 6's pop measure over frames 0 to `frames` − 1 of `params` on the default cape of about
+/// The pop measure over frames 0 to `frames` − 1 of `params` on the default cape of about
 /// `vertices` vertices.
 pub struct Pop {
     /// max |Δ(t+1) − 2Δ(t) + Δ(t−1)| / max |Δ(t+1) − Δ(t)| over every vertex's offset Δ.
@@ -111,11 +111,11 @@ pub fn pop(params: &Params, vertices: usize, frames: u32) -> Pop {
     }
 }
 
-/// 2π·step/spacing of the fastest emitter: the pop ratio of a travelling sinusoid.
+/// 2π·speed/spacing of the fastest emitter: the pop ratio of a travelling sinusoid.
 pub fn travel_ratio(params: &Params) -> f32 {
     params
         .emitters
         .iter()
-        .map(|e| std::f32::consts::TAU * e.step / e.spacing)
+        .map(|e| std::f32::consts::TAU * e.speed / e.spacing)
         .fold(0.0, f32::max)
 }
