@@ -1,9 +1,9 @@
 //! # billow-core
 //!
 //! Billow's cape-wind model, after Nishitani and Fujishiro's "a system that supports making
-//! wind-deformation animations of capes" (the model as this
-//! project states it: `docs/model.md`). A template
-//! cape mesh is deformed every frame by moving each vertex along its normal:
+//! wind-deformation animations of capes" (the model as this project states it is
+//! `docs/model.md`). A template cape mesh is deformed every frame by moving each vertex along its
+//! normal:
 //!
 //! Y_v(t) = X_v + k_v · m(p_v, t) · n_v
 //!
@@ -26,7 +26,7 @@
 //!
 //! The public API is what a user of the model needs: [`Animation`] (with [`check_params`]),
 //! [`Params`] and its limits ([`FIELD_LIMITS`]), [`Template`] (and [`template::pattern`], the
-//! default cape's outline), [`body`] (the avatar's proxy), [`presets`], the types an animation
+//! default cape's pattern), [`body`] (the avatar's proxy), [`presets`], the types an animation
 //! hands out ([`Peak`], [`LivePeak`], [`PowerDiagram`], [`ValleyMark`], [`Rect`]), and the
 //! brute-force oracle [`paper_displacement`]. [`internals`] holds a few pieces tests check
 //! directly.

@@ -1,4 +1,4 @@
-//! The accelerated per-frame evaluator against the brute-force oracle, on every vertex.
+//! The paper profile's per-frame field against the brute-force oracle, on every vertex.
 
 #![allow(clippy::field_reassign_with_default)]
 
@@ -20,7 +20,7 @@ fn check_scene(name: &str, mut params: Params, template: &Template, frames: u32)
             let got = animation.field()[v];
             assert!(
                 (got - want).abs() <= 1e-5,
-                "{name}, frame {frame}, vertex {v} at {p}: evaluator {got}, oracle {want}"
+                "{name}, frame {frame}, vertex {v} at {p}: profile {got}, oracle {want}"
             );
         }
         animation.diagram().sanity_check().unwrap();
