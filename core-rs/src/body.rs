@@ -132,8 +132,8 @@ pub fn push_out(p: Vec3) -> Vec3 {
     let (mut d, mut gradient) = smooth_body_distance_and_gradient(p);
     let target = eased_distance(d);
     let mut q = p;
-    // Two Newton steps towards the target distance: the proxy is curved, one can fall short.
-    for step in 0..2 {
+    // Two Newton iterations towards the target distance: the proxy is curved, one can fall short.
+    for iteration in 0..2 {
         if d >= target {
             break;
         }
@@ -141,7 +141,7 @@ pub fn push_out(p: Vec3) -> Vec3 {
             break;
         };
         q += n * (target - d);
-        if step == 0 {
+        if iteration == 0 {
             (d, gradient) = smooth_body_distance_and_gradient(q);
         }
     }
@@ -211,7 +211,7 @@ mod tests {
             } else if d > -0.01 {
                 // A point in the ease or up to a centimetre inside (a cloth vertex comes no
                 // deeper in a frame) ends outside the body, and no farther out than its eased
-                // distance (within what two Newton steps leave on the curved proxy). Deeper
+                // distance (within what two Newton iterations leave on the curved proxy). Deeper
                 // points are not promised anything: the smooth union's gradient may lead astray.
                 let after = smooth_body_distance(q);
                 assert!(after > 0.0 && after > d, "{p}: {d} -> {after}");
