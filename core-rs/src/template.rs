@@ -533,7 +533,7 @@ pub fn vertex_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
 /// Adds each triangle's area-weighted normal to its three vertices' entries in `acc` (which the
 /// caller zeroes); `position(v)` gives vertex v. Shared by the template and every frame.
 #[inline]
-pub fn accumulate_face_normals(
+pub(crate) fn accumulate_face_normals(
     position: impl Fn(usize) -> Vec3A,
     indices: &[u32],
     acc: &mut [Vec3A],
