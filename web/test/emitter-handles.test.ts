@@ -4,7 +4,7 @@ import { beforeAll, describe, expect, it } from 'vitest';
 import { defaultParams, paramLimits } from '../src/core/billow';
 import type { EmitterParams, ParamLimits } from '../src/core/billow';
 import { aimedEmitter, arrowTip, movedOrigin } from '../src/editor/emitter-handles';
-import { EMITTER_ARROW_SECONDS } from '../src/editor/pattern-editor';
+import { EMITTER_ARROW_SECONDS } from '../src/editor/draw-emitter-arrow';
 import { loadTestCore } from './load-core';
 
 let limits: ParamLimits;

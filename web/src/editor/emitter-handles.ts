@@ -5,8 +5,8 @@
 // The geometry is pure (unit-tested); createEmitterDragHandlers wires it to the editor's
 // DragHandler hook and sends every change through the host (the app's one edit path).
 import type { EmitterParams, ParamLimits, Params } from '../core/billow';
-import type { DragHandler } from './pattern-editor';
-import { EMITTER_ARROW_SECONDS } from './pattern-editor';
+import { EMITTER_ARROW_SECONDS } from './draw-emitter-arrow';
+import type { DragHandler } from './pointer-input';
 import type { ModelPoint } from './view-transform';
 
 /** Angle increment (degrees) with Shift held while aiming. */

@@ -1,8 +1,8 @@
 // Display options: what the editor draws and how the 3D view shows the cape. They change the
 // picture, never the animation, so they are not Params (an export or a link ignores them).
 import GUI from 'lil-gui';
-import { EDITOR_LAYER_DEFAULTS } from '../editor/pattern-editor';
-import type { EditorLayers } from '../editor/pattern-editor';
+import { EDITOR_LAYER_DEFAULTS } from '../editor/editor-layers';
+import type { EditorLayers } from '../editor/editor-layers';
 
 export interface ViewOptions extends EditorLayers {
   /** Colour the cape by its offset instead of the cloth colours. */

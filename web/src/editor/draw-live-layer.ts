@@ -1,0 +1,102 @@
+// The editor's live layer, drawn every frame over the cached static one: the power diagram's edges,
+// the peaks as circles whose radius is their weight, the valleys and the emitter arrows. Whatever
+// can be pointed at registers itself in the HitLayer while it is drawn, so hit tests always match
+// the picture.
+import { EDITOR_COLOURS } from './editor-colours';
+import type { EditorLayers } from './editor-layers';
+import { drawEmitterArrow } from './draw-emitter-arrow';
+import type { ArrowHandles } from './draw-emitter-arrow';
+import type { HitLayer, HitTarget } from './hit-layer';
+import type { PatternFrame } from './pattern-data';
+import type { ViewTransform } from './view-transform';
+
+/** How close (px) the pointer must be to a peak's centre to hover it. */
+const PEAK_HOVER_RADIUS_PX = 10;
+
+/** What the live layer shows besides the frame: the visible parts, the hovered and the selected. */
+interface LiveLayerState {
+  layers: EditorLayers;
+  hovered: HitTarget | undefined;
+  /** The selected emitter's index, or -1 for none. */
+  selectedEmitter: number;
+}
+
+/** Draws the frame and returns where each emitter's handles are (indexed by emitter). */
+export function drawLiveLayer(
+  ctx: CanvasRenderingContext2D,
+  t: ViewTransform,
+  hits: HitLayer,
+  frame: PatternFrame,
+  state: LiveLayerState,
+): ArrowHandles[] {
+  const { layers, hovered } = state;
+  const handles: ArrowHandles[] = [];
+  if (layers.cells) drawCellEdges(ctx, t, frame);
+  if (layers.peaks) drawPeaks(ctx, t, hits, frame, hovered);
+  if (layers.valleys) drawValleys(ctx, t, frame);
+  if (layers.emitters) {
+    frame.emitters.forEach((emitter, index) => {
+      handles[index] = drawEmitterArrow(ctx, t, hits, emitter, index, frame.frameRate, hovered, index === state.selectedEmitter);
+    });
+  }
+  return handles;
+}
+
+function drawCellEdges(ctx: CanvasRenderingContext2D, t: ViewTransform, frame: PatternFrame): void {
+  ctx.lineWidth = 1.5;
+  ctx.strokeStyle = EDITOR_COLOURS.cellEdge;
+  ctx.beginPath();
+  const edges = frame.cellEdges;
+  for (let i = 0; i + 3 < edges.length; i += 4) {
+    ctx.moveTo(t.toScreenX(edges[i]), t.toScreenY(edges[i + 1]));
+    ctx.lineTo(t.toScreenX(edges[i + 2]), t.toScreenY(edges[i + 3]));
+  }
+  ctx.stroke();
+}
+
+function drawPeaks(
+  ctx: CanvasRenderingContext2D,
+  t: ViewTransform,
+  hits: HitLayer,
+  frame: PatternFrame,
+  hovered: HitTarget | undefined,
+): void {
+  // Circles first, centres last: a later circle's fill must not veil an earlier peak's centre.
+  const peaks = frame.peaks;
+  const hoveredPeak = hovered?.kind === 'peak' ? hovered.index : -1;
+  for (let i = 0; i + 4 < peaks.length; i += 5) {
+    ctx.beginPath();
+    ctx.arc(t.toScreenX(peaks[i]), t.toScreenY(peaks[i + 1]), Math.max(0, t.toScreenLength(peaks[i + 3])), 0, Math.PI * 2);
+    ctx.fillStyle = EDITOR_COLOURS.peakFill;
+    ctx.fill();
+    ctx.lineWidth = 1.5;
+    ctx.strokeStyle = EDITOR_COLOURS.peak;
+    ctx.stroke();
+  }
+  for (let i = 0, n = 0; i + 4 < peaks.length; i += 5, n++) {
+    const x = t.toScreenX(peaks[i]);
+    const y = t.toScreenY(peaks[i + 1]);
+    if (n === hoveredPeak) {
+      ctx.beginPath();
+      ctx.arc(x, y, Math.max(0, t.toScreenLength(peaks[i + 3])), 0, Math.PI * 2);
+      ctx.lineWidth = 2.5;
+      ctx.strokeStyle = EDITOR_COLOURS.hover;
+      ctx.stroke();
+    }
+    ctx.beginPath();
+    ctx.arc(x, y, n === hoveredPeak ? 5 : 3.5, 0, Math.PI * 2);
+    ctx.fillStyle = n === hoveredPeak ? EDITOR_COLOURS.hover : EDITOR_COLOURS.peak;
+    ctx.fill();
+    hits.addCircle(x, y, PEAK_HOVER_RADIUS_PX, { kind: 'peak', index: n }, 0);
+  }
+}
+
+function drawValleys(ctx: CanvasRenderingContext2D, t: ViewTransform, frame: PatternFrame): void {
+  const valleys = frame.valleys;
+  ctx.fillStyle = EDITOR_COLOURS.valley;
+  for (let i = 0; i + 3 < valleys.length; i += 4) {
+    ctx.beginPath();
+    ctx.arc(t.toScreenX(valleys[i]), t.toScreenY(valleys[i + 1]), 2.5, 0, Math.PI * 2);
+    ctx.fill();
+  }
+}
