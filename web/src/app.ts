@@ -3,6 +3,8 @@
 // right away (wasm views are never kept across calls).
 import { Billow, BillowError, defaultParams, paramLimits, presets, validateParams } from './core/billow';
 import type { ParamLimits, Params } from './core/billow';
+import { addEmitter, deleteEmitter, duplicateEmitter } from './editor/emitter-edits';
+import type { EmitterEdit } from './editor/emitter-edits';
 import { createEmitterDragHandlers } from './editor/emitter-handles';
 import { PatternEditor } from './editor/pattern-editor';
 import { decodeLink, encodeLink, fallBackOnError, formatNotice, MAX_EMITTERS } from './links/link-codec';
@@ -31,9 +33,6 @@ const exportDialogLoaders = import.meta.glob<ExportDialogModule>('./export/expor
 
 /** Playback loops back to frame 0 after this many seconds unless the user sets another end. */
 const DEFAULT_LENGTH_SECONDS = 10;
-
-/** How far (m) a duplicated emitter sits from its original, so both arrows can be grabbed. */
-const DUPLICATE_OFFSET = 0.1;
 
 /** One requested edit, applied on the next frame. */
 interface Edit {
@@ -100,6 +99,8 @@ export class App {
   private readonly shortcuts: ShortcutsOverlay;
   private selected = 0;
   private gestureOpen = false;
+  /** The most emitters a scene may have: adding or duplicating past it is refused. */
+  private readonly maxEmitters = MAX_EMITTERS;
 
   constructor(el: AppElements) {
     this.notices = new Notices(el.notices);
@@ -409,7 +410,7 @@ export class App {
 
   /** The emitters as they will be after any queued edit (so quick key presses build on each other). */
   private latest(): Params {
-    return structuredClone(this.pending?.params ?? this.params);
+    return this.pending?.params ?? this.params;
   }
 
   private select(index: number): void {
@@ -419,47 +420,26 @@ export class App {
   }
 
   private addEmitter(): void {
-    const p = this.latest();
-    if (p.emitters.length >= MAX_EMITTERS) {
-      this.notices.show(`A scene has at most ${MAX_EMITTERS} emitters.`, 'info');
-      return;
-    }
-    const emitter = structuredClone(this.defaults.emitters[0]);
-    // Above the middle of the pattern, moved along until no other arrow starts there.
-    const [minU, , maxU] = this.billow.patternBounds();
-    let u = (minU + maxU) / 2;
-    const taken = (x: number): boolean => p.emitters.some((e) => Math.hypot(e.origin[0] - x, e.origin[1] - emitter.origin[1]) < 0.05);
-    for (let i = 0; i < MAX_EMITTERS && taken(u); i++) u += DUPLICATE_OFFSET;
-    emitter.origin = [roundMm(u), emitter.origin[1]];
-    p.emitters.push(emitter);
-    this.select(p.emitters.length - 1);
-    this.requestParams(p);
+    const options = { newEmitter: this.defaults.emitters[0], patternBounds: this.billow.patternBounds(), maxEmitters: this.maxEmitters };
+    this.applyEmitterEdit(addEmitter(this.latest(), options));
   }
 
   private duplicateEmitter(): void {
-    const p = this.latest();
-    if (p.emitters.length >= MAX_EMITTERS) {
-      this.notices.show(`A scene has at most ${MAX_EMITTERS} emitters.`, 'info');
-      return;
-    }
-    const source = p.emitters[Math.min(this.selected, p.emitters.length - 1)];
-    const copy = structuredClone(source);
-    copy.origin = [roundMm(source.origin[0] + DUPLICATE_OFFSET), source.origin[1]];
-    p.emitters.push(copy);
-    this.select(p.emitters.length - 1);
-    this.requestParams(p);
+    this.applyEmitterEdit(duplicateEmitter(this.latest(), this.selected, { maxEmitters: this.maxEmitters }));
   }
 
   private deleteEmitter(): void {
-    const p = this.latest();
-    if (p.emitters.length <= 1) {
-      this.notices.show('A scene needs at least one emitter, so the last one stays.', 'info');
+    this.applyEmitterEdit(deleteEmitter(this.latest(), this.selected));
+  }
+
+  /** Selects the emitter the edit selects and requests its Params, or says why it was refused. */
+  private applyEmitterEdit(edit: EmitterEdit): void {
+    if ('refused' in edit) {
+      this.notices.show(edit.refused, 'info');
       return;
     }
-    const index = Math.min(this.selected, p.emitters.length - 1);
-    p.emitters.splice(index, 1);
-    this.select(Math.min(index, p.emitters.length - 1));
-    this.requestParams(p);
+    this.select(edit.selected);
+    this.requestParams(edit.params);
   }
 
   private loopFrames(): number {
@@ -596,11 +576,6 @@ export class App {
 /** A fresh u32 seed. The seed then lives in Params, so the result is as reproducible as any other. */
 function randomSeed(): number {
   return crypto.getRandomValues(new Uint32Array(1))[0];
-}
-
-/** Metres to the millimetre, so a new emitter's origin reads cleanly in a link. */
-function roundMm(x: number): number {
-  return Math.round(x * 1000) / 1000;
 }
 
 function messageOf(error: unknown): string {
