@@ -13,6 +13,7 @@ import { copyText, UrlSync } from './links/url-sync';
 import { Notices } from './ui/notices';
 import { ParamsPanel } from './ui/params-panel';
 import { PlaybackClock } from './ui/playback-clock';
+import { bindShortcutKeys } from './ui/shortcut-keys';
 import { ShortcutsOverlay } from './ui/shortcuts-overlay';
 import { Stats } from './ui/stats';
 import { Timeline } from './ui/timeline';
@@ -195,7 +196,15 @@ export class App {
     this.panel.setAction('Undo', { title: 'Undo (Ctrl+Z)' });
     this.panel.setAction('Redo', { title: 'Redo (Ctrl+Shift+Z)' });
     this.panel.setAction('Copy link', { title: 'Copy a link that reproduces this animation exactly' });
-    window.addEventListener('keydown', (e) => this.onKey(e));
+    bindShortcutKeys(window, this.shortcuts, {
+      undo: () => this.undoStep(),
+      redo: () => this.redoStep(),
+      togglePlay: () => this.setPlaying(!this.playing),
+      stepBy: (frames) => this.stepBy(frames),
+      addEmitter: () => this.addEmitter(),
+      duplicateEmitter: () => this.duplicateEmitter(),
+      deleteEmitter: () => this.deleteEmitter(),
+    });
     // A link pasted into the address bar, or Back/Forward over preset choices.
     window.addEventListener('hashchange', () => {
       const hash = location.hash.slice(1);
@@ -502,50 +511,6 @@ export class App {
     this.stats.tick(now);
   };
 
-  private onKey(e: KeyboardEvent): void {
-    if (e.defaultPrevented) return;
-    // Typing in a field keeps every key, including the field's own Ctrl+Z.
-    if (isTextEntry(e.target)) return;
-    if (this.shortcuts.isOpen) {
-      if (e.key === 'Escape' || e.key === '?') {
-        e.preventDefault();
-        this.shortcuts.close();
-      }
-      return;
-    }
-    // Ctrl on Windows and Linux, Cmd on macOS.
-    if ((e.ctrlKey || e.metaKey) && !e.altKey) {
-      const key = e.key.toLowerCase();
-      if (key === 'z') {
-        e.preventDefault();
-        if (e.shiftKey) this.redoStep();
-        else this.undoStep();
-      } else if (key === 'y' && !e.shiftKey) {
-        e.preventDefault();
-        this.redoStep();
-      }
-      return;
-    }
-    if (e.ctrlKey || e.metaKey || e.altKey) return;
-    if (e.code === 'Space') {
-      e.preventDefault();
-      if (!e.repeat) this.setPlaying(!this.playing);
-    } else if ((e.key === 'ArrowRight' || e.key === 'ArrowLeft') && !isRange(e.target)) {
-      e.preventDefault();
-      this.stepBy((e.key === 'ArrowRight' ? 1 : -1) * (e.shiftKey ? 10 : 1));
-    } else if (e.key === 'Delete' || e.key === 'Backspace') {
-      e.preventDefault();
-      if (!e.repeat) this.deleteEmitter();
-    } else if (e.key === '?') {
-      e.preventDefault();
-      this.shortcuts.open();
-    } else if ((e.key === 'a' || e.key === 'A') && !e.repeat) {
-      this.addEmitter();
-    } else if ((e.key === 'd' || e.key === 'D') && !e.repeat) {
-      this.duplicateEmitter();
-    }
-  }
-
   private async openExport(): Promise<void> {
     if (this.exporting) return;
     const load = exportDialogLoaders['./export/export-dialog.ts'];
@@ -593,17 +558,4 @@ function sameValues(a: Float32Array, b: Float32Array): boolean {
   if (a.length !== b.length) return false;
   for (let i = 0; i < a.length; i++) if (a[i] !== b[i]) return false;
   return true;
-}
-
-function isTextEntry(target: EventTarget | null): boolean {
-  if (!(target instanceof HTMLElement)) return false;
-  if (target.isContentEditable || target instanceof HTMLTextAreaElement || target instanceof HTMLSelectElement) {
-    return true;
-  }
-  if (!(target instanceof HTMLInputElement)) return false;
-  return !['range', 'checkbox', 'radio', 'button'].includes(target.type);
-}
-
-function isRange(target: EventTarget | null): boolean {
-  return target instanceof HTMLInputElement && target.type === 'range';
 }
