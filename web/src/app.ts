@@ -23,15 +23,6 @@ import type { ViewOptions } from './ui/view-panel';
 import { OFFSET_COLOUR_RANGE } from './view3d/cape-mesh';
 import { CapeView } from './view3d/cape-view';
 
-/** The export dialog (web/src/export/, issue 5), loaded on demand. */
-interface ExportDialogModule {
-  openExportDialog(getParams: () => Params): void | Promise<void>;
-}
-
-// A glob instead of a plain import('./export/export-dialog'): it resolves to nothing (rather than
-// failing the build) while the export module does not exist yet, and to a lazy chunk once it does.
-const exportDialogLoaders = import.meta.glob<ExportDialogModule>('./export/export-dialog.ts');
-
 /** Playback loops back to frame 0 after this many seconds unless the user sets another end. */
 const DEFAULT_LENGTH_SECONDS = 10;
 
@@ -513,15 +504,11 @@ export class App {
 
   private async openExport(): Promise<void> {
     if (this.exporting) return;
-    const load = exportDialogLoaders['./export/export-dialog.ts'];
-    if (!load) {
-      this.notices.show('Export is not available in this build yet.', 'info');
-      return;
-    }
     this.exporting = true;
     try {
-      const module = await load();
-      await module.openExportDialog(() => this.getParams());
+      // Loaded on first use: glTF-Transform and the writers stay out of the page's first load.
+      const { openExportDialog } = await import('./export/export-dialog');
+      openExportDialog(() => this.getParams());
     } catch (error) {
       this.notices.show(`Export could not open: ${messageOf(error)}`, 'error');
     } finally {
