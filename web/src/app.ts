@@ -40,7 +40,7 @@ interface Edit {
 }
 
 /** The small hook the browser tests use (window.__billow); nothing else reads it. */
-export interface BillowTestHook {
+interface BillowTestHook {
   /** The core's hash of frames 0..frames-1 of the running animation. */
   frameHash(frames: number): string;
   /** Where each emitter's handles are drawn, in CSS pixels from the pattern canvas's top left. */
@@ -53,7 +53,7 @@ declare global {
   }
 }
 
-export interface AppElements {
+interface AppElements {
   patternPane: HTMLElement;
   patternCanvas: HTMLCanvasElement;
   tooltip: HTMLElement;

@@ -10,13 +10,13 @@ import type { DragHandler } from './pointer-input';
 import type { ModelPoint } from './view-transform';
 
 /** Angle increment (degrees) with Shift held while aiming. */
-export const SNAP_DEGREES = 15;
+const SNAP_DEGREES = 15;
 
 /** Directions are stored to this many decimals: exact enough for any angle, short in a link. */
 const DIRECTION_DECIMALS = 6;
 
 /** How a drag turns into parameters. */
-export interface HandleRules {
+interface HandleRules {
   frameRate: number;
   /** The shortest arrow drawn, in metres at the current zoom (it is MIN_ARROW_PX on screen). */
   minArrowLength: number;
@@ -80,7 +80,7 @@ function clamp(x: number, lo: number, hi: number): number {
 }
 
 /** What the drag handlers need from the app. */
-export interface EmitterEditHost {
+interface EmitterEditHost {
   params(): Params;
   rules(): HandleRules;
   /** Applies an edit; all changes of one drag share `group` (one undo step). */

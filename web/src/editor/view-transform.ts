@@ -5,7 +5,7 @@
 /** An axis-aligned box in material space: [minU, minV, maxU, maxV]. */
 export type Bounds = readonly [number, number, number, number];
 
-export interface ScreenPoint {
+interface ScreenPoint {
   x: number;
   y: number;
 }

@@ -2,7 +2,7 @@ import { assignDefaults } from './assign-defaults.js';
 import type { Document, Node, TypedArray } from '@gltf-transform/core';
 
 /** Options of {@link addWeightsAnimation}. */
-export interface AddWeightsAnimationOptions {
+interface AddWeightsAnimationOptions {
   /** Keyframes per second. */
   fps: number;
   /** Recorded in the animation's extras (`extras.loop`), for players that decide how to repeat. */
@@ -10,7 +10,7 @@ export interface AddWeightsAnimationOptions {
   name: string;
 }
 
-export const ADD_WEIGHTS_ANIMATION_DEFAULTS: AddWeightsAnimationOptions = { fps: 30, loop: false, name: 'Billow' };
+const ADD_WEIGHTS_ANIMATION_DEFAULTS: AddWeightsAnimationOptions = { fps: 30, loop: false, name: 'Billow' };
 
 /**
  * Adds one LINEAR `weights` animation on `node`: key i at time i / fps holds the `targetCount` weights

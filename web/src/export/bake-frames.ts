@@ -3,7 +3,7 @@ import { ExportCancelledError, ExportInputError } from './types.js';
 import type { Bake, FrameSource, ProgressCallback } from './types.js';
 
 /** Options of {@link bakeFrames}. */
-export interface BakeFramesOptions {
+interface BakeFramesOptions {
   /** First core frame to bake (>= 0). */
   startFrame: number;
   /** Number of frames to bake (>= 1). */
@@ -24,7 +24,7 @@ export interface BakeFramesOptions {
   signal?: AbortSignal;
 }
 
-export const BAKE_FRAMES_DEFAULTS: Required<Omit<BakeFramesOptions, 'params' | 'onProgress' | 'signal'>> = {
+const BAKE_FRAMES_DEFAULTS: Required<Omit<BakeFramesOptions, 'params' | 'onProgress' | 'signal'>> = {
   startFrame: 0,
   frameCount: 240,
   fps: 30,

@@ -1,16 +1,16 @@
 import { assignDefaults } from './assign-defaults.js';
 /** Options of {@link capsuleMesh}. */
-export interface CapsuleMeshOptions {
+interface CapsuleMeshOptions {
   /** Segments around each capsule's axis. */
   radialSegments: number;
   /** Rings from equator to pole of each hemisphere. */
   capRings: number;
 }
 
-export const CAPSULE_MESH_DEFAULTS: CapsuleMeshOptions = { radialSegments: 24, capRings: 8 };
+const CAPSULE_MESH_DEFAULTS: CapsuleMeshOptions = { radialSegments: 24, capRings: 8 };
 
 /** An indexed triangle mesh. */
-export interface TriangleMesh {
+interface TriangleMesh {
   positions: Float32Array;
   normals: Float32Array;
   indices: Uint32Array;

@@ -5,17 +5,17 @@ import { capsuleMesh } from './capsule-mesh.js';
 import type { Bake } from './types.js';
 
 /** Options of {@link createCapeDocument}. */
-export interface CreateCapeDocumentOptions {
+interface CreateCapeDocumentOptions {
   /** Add the avatar (the body capsules) as a second, static mesh. */
   avatar: boolean;
   /** Which encoder made the file, recorded in extras. */
   format: string;
 }
 
-export const CREATE_CAPE_DOCUMENT_DEFAULTS: CreateCapeDocumentOptions = { avatar: false, format: 'glb' };
+const CREATE_CAPE_DOCUMENT_DEFAULTS: CreateCapeDocumentOptions = { avatar: false, format: 'glb' };
 
 /** A document holding the cape at rest, ready for morph targets and an animation. */
-export interface CapeDocument {
+interface CapeDocument {
   document: Document;
   cape: Node;
   mesh: Mesh;

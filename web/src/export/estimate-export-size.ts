@@ -2,7 +2,7 @@ import { assignDefaults } from './assign-defaults.js';
 import type { ExportFormat } from './types.js';
 
 /** Options of {@link estimateExportSize}. */
-export interface EstimateExportSizeOptions {
+interface EstimateExportSizeOptions {
   format: ExportFormat;
   vertexCount: number;
   triangleCount: number;
@@ -13,7 +13,7 @@ export interface EstimateExportSizeOptions {
   avatar: boolean;
 }
 
-export const ESTIMATE_EXPORT_SIZE_DEFAULTS: EstimateExportSizeOptions = {
+const ESTIMATE_EXPORT_SIZE_DEFAULTS: EstimateExportSizeOptions = {
   format: 'glb',
   vertexCount: 6000,
   triangleCount: 12000,
@@ -25,7 +25,7 @@ export const ESTIMATE_EXPORT_SIZE_DEFAULTS: EstimateExportSizeOptions = {
 };
 
 /** A size prediction in bytes; for compact only an upper bound is known before factoring. */
-export interface SizeEstimate {
+interface SizeEstimate {
   bytes: number;
   /** True when `bytes` is an upper bound rather than an estimate (compact: K ≤ frames). */
   upperBound: boolean;

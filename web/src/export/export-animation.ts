@@ -37,7 +37,7 @@ export interface ExportAnimationOptions {
   signal?: AbortSignal;
 }
 
-export const EXPORT_ANIMATION_DEFAULTS: ExportAnimationOptions = {
+const EXPORT_ANIMATION_DEFAULTS: ExportAnimationOptions = {
   format: 'glb',
   startFrame: 0,
   frameCount: 240,

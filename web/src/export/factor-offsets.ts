@@ -4,7 +4,7 @@ import { ExportCancelledError } from './types.js';
 import type { ProgressCallback } from './types.js';
 
 /** Options of {@link factorOffsets}. */
-export interface FactorOffsetsOptions {
+interface FactorOffsetsOptions {
   /** RMS error bound as a fraction of the largest |offset| (0.005 = 0.5%). Ignored if absoluteError is set. */
   relativeError: number;
   /** RMS error bound in metres; overrides relativeError when set. */
@@ -28,7 +28,7 @@ export interface FactorOffsetsOptions {
   signal?: AbortSignal;
 }
 
-export const FACTOR_OFFSETS_DEFAULTS: FactorOffsetsOptions = {
+const FACTOR_OFFSETS_DEFAULTS: FactorOffsetsOptions = {
   relativeError: 0.005,
   maxComponents: Infinity,
 };

@@ -1,5 +1,5 @@
 /** Export timing that a recipe implies unless the caller overrides it. */
-export interface RecipeTiming {
+interface RecipeTiming {
   /** The recipe's `frameRate`, else 30. */
   fps: number;
   /** The recipe's loop setting: `loop: true` or `loop: { enabled: true, ... }` (the loop issue decides the shape). */

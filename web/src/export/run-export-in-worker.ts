@@ -6,7 +6,7 @@ import type { ExportProgress, ExportResult } from './types.js';
 import { assignDefaults } from './assign-defaults.js';
 
 /** Options of {@link runExportInWorker}. */
-export interface RunExportInWorkerOptions {
+interface RunExportInWorkerOptions {
   /** The export's settings (format, frame range, ...). */
   export: Omit<Partial<ExportAnimationOptions>, 'onProgress' | 'signal'>;
   onProgress?: (progress: ExportProgress) => void;
@@ -16,7 +16,7 @@ export interface RunExportInWorkerOptions {
   createWorker: () => Worker;
 }
 
-export const RUN_EXPORT_IN_WORKER_DEFAULTS: Omit<RunExportInWorkerOptions, 'export' | 'onProgress'> = {
+const RUN_EXPORT_IN_WORKER_DEFAULTS: Omit<RunExportInWorkerOptions, 'export' | 'onProgress'> = {
   cancelGraceMs: 300,
   createWorker: () => new Worker(new URL('./export-worker.ts', import.meta.url), { type: 'module' }),
 };

@@ -1,5 +1,5 @@
 /** Eigen-decomposition of a real symmetric matrix. */
-export interface SymmetricEigen {
+interface SymmetricEigen {
   /** Eigenvalues, largest first. */
   values: Float64Array;
   /** Eigenvectors as columns, row-major size×size: vector k is `vectors[i * size + k]`. */

@@ -12,7 +12,7 @@ import type { Bake, ExportError, ProgressCallback } from './types.js';
 import type { GlbOutput } from './write-glb.js';
 
 /** Options of {@link writeCompactGlb}. */
-export interface WriteCompactGlbOptions {
+interface WriteCompactGlbOptions {
   /** RMS error bound as a fraction of the largest |offset| (0.005 = 0.5%). */
   relativeError: number;
   /** RMS error bound in metres; overrides relativeError when set. */
@@ -28,7 +28,7 @@ export interface WriteCompactGlbOptions {
   signal?: AbortSignal;
 }
 
-export const WRITE_COMPACT_GLB_DEFAULTS: WriteCompactGlbOptions = {
+const WRITE_COMPACT_GLB_DEFAULTS: WriteCompactGlbOptions = {
   relativeError: 0.005,
   maxComponents: Infinity,
   avatar: false,
@@ -37,7 +37,7 @@ export const WRITE_COMPACT_GLB_DEFAULTS: WriteCompactGlbOptions = {
 };
 
 /** The compact glb and its factorisation. */
-export interface CompactGlbOutput extends GlbOutput {
+interface CompactGlbOutput extends GlbOutput {
   /** Basis shapes kept (K). */
   components: number;
   /** Largest |offset| of the bake, metres (what the relative bound refers to). */

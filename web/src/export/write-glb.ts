@@ -10,7 +10,7 @@ import { ExportCancelledError } from './types.js';
 import type { Bake, ExportError, ProgressCallback } from './types.js';
 
 /** Options of {@link writeGlb}. */
-export interface WriteGlbOptions {
+interface WriteGlbOptions {
   /** Include the avatar as a static mesh. */
   avatar: boolean;
   /**
@@ -27,7 +27,7 @@ export interface WriteGlbOptions {
   signal?: AbortSignal;
 }
 
-export const WRITE_GLB_DEFAULTS: WriteGlbOptions = { avatar: false, quantize: true, normals: true };
+const WRITE_GLB_DEFAULTS: WriteGlbOptions = { avatar: false, quantize: true, normals: true };
 
 /** A glb and what it holds. */
 export interface GlbOutput {

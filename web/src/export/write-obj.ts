@@ -2,14 +2,14 @@ import { assignDefaults } from './assign-defaults.js';
 import type { Bake } from './types.js';
 
 /** Options of {@link writeObj}. */
-export interface WriteObjOptions {
+interface WriteObjOptions {
   /** Object name (`o` line). */
   name: string;
   /** Comment lines at the top of the file. */
   comments: string[];
 }
 
-export const WRITE_OBJ_DEFAULTS: WriteObjOptions = { name: 'Cape', comments: [] };
+const WRITE_OBJ_DEFAULTS: WriteObjOptions = { name: 'Cape', comments: [] };
 
 /**
  * The rest mesh as Wavefront OBJ: one `v`, `vt` (material coordinates) and `vn` per vertex, in the

@@ -1,7 +1,7 @@
 import type { Bake } from './types.js';
 
 /** Options of {@link writePc2}. */
-export interface WritePc2Options {
+interface WritePc2Options {
   /**
    * The host frame of the first sample, written in the header (3ds Max uses it). Blender's Mesh Cache
    * modifier in its default Frame time mode ignores it: Blender frame f shows sample f (checked with
@@ -10,10 +10,10 @@ export interface WritePc2Options {
   startFrame: number;
 }
 
-export const WRITE_PC2_DEFAULTS: WritePc2Options = { startFrame: 0 };
+const WRITE_PC2_DEFAULTS: WritePc2Options = { startFrame: 0 };
 
 /** Bytes of the PC2 header. */
-export const PC2_HEADER_BYTES = 32;
+const PC2_HEADER_BYTES = 32;
 
 /**
  * A PC2 point cache (the format of 3ds Max and Blender's Mesh Cache modifier), little-endian:

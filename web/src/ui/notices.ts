@@ -1,7 +1,7 @@
 // Short messages for the user (a rejected value, a missing feature). Text only: nothing passed in
 // is ever parsed as HTML.
 
-export type NoticeKind = 'info' | 'error';
+type NoticeKind = 'info' | 'error';
 
 export class Notices {
   constructor(private readonly root: HTMLElement) {}

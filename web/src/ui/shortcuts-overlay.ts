@@ -1,7 +1,7 @@
 // The keyboard shortcuts, shown with `?` and closed with Esc (or a click outside). The list is data,
 // so the overlay, the docs (docs/links.md) and the key handler stay easy to compare.
 
-export const SHORTCUTS: readonly { keys: string[]; action: string }[] = [
+const SHORTCUTS: readonly { keys: string[]; action: string }[] = [
   { keys: ['Space'], action: 'Play / pause' },
   { keys: ['←', '→'], action: 'Previous / next frame (with Shift: 10 frames)' },
   { keys: ['Ctrl Z'], action: 'Undo (⌘ Z on macOS)' },

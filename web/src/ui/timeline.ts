@@ -1,7 +1,7 @@
 // The timeline bar: play/pause, step, scrub, frame counter, end frame and speed. It only reports
 // what the user asked for; the app owns the playback state and calls show() with it.
 
-export interface TimelineHandlers {
+interface TimelineHandlers {
   togglePlay: () => void;
   step: (delta: number) => void;
   seek: (frame: number) => void;
@@ -9,7 +9,7 @@ export interface TimelineHandlers {
   setEnd: (frame: number) => void;
 }
 
-export interface TimelineState {
+interface TimelineState {
   frame: number;
   end: number;
   /** When a parameter fixes the end (a seamless loop), its name; the end field is then read-only. */
@@ -18,7 +18,7 @@ export interface TimelineState {
   playing: boolean;
 }
 
-export const SPEEDS = [0.25, 0.5, 1, 2, 4] as const;
+const SPEEDS = [0.25, 0.5, 1, 2, 4] as const;
 
 export class Timeline {
   private readonly play: HTMLButtonElement;

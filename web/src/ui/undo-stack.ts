@@ -2,7 +2,7 @@
 // of an emitter handle, a slider drag, typing into a number box) is one step: its changes carry the
 // same group key and replace the step they opened until the group ends.
 
-export interface UndoStackOptions<T> {
+interface UndoStackOptions<T> {
   /** Steps kept; the oldest are dropped beyond this. */
   limit?: number;
   /** When two states are the same (a commit of an unchanged state adds no step). */

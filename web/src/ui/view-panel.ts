@@ -11,7 +11,7 @@ export interface ViewOptions extends EditorLayers {
   shadows: boolean;
 }
 
-export const VIEW_DEFAULTS: ViewOptions = {
+const VIEW_DEFAULTS: ViewOptions = {
   ...EDITOR_LAYER_DEFAULTS,
   offsetColours: false,
   showAvatar: true,

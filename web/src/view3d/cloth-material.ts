@@ -1,13 +1,13 @@
 import { Color, DoubleSide, MeshPhysicalMaterial } from 'three';
 
-export interface ClothMaterialOptions {
+interface ClothMaterialOptions {
   /** Colour of the outer face (the side the template normals point to). */
   outside: string;
   /** Colour of the lining (the side facing the wearer). */
   inside: string;
 }
 
-export const CLOTH_MATERIAL_DEFAULTS: ClothMaterialOptions = {
+const CLOTH_MATERIAL_DEFAULTS: ClothMaterialOptions = {
   outside: '#9b2335',
   inside: '#d8b26a',
 };
