@@ -1,6 +1,6 @@
 // Hit-testing for the editor: whatever can be pointed at registers a shape in screen space while it
 // is drawn, and pick() answers "what is under the cursor". Pan/zoom never need a separate pass, and
-// new kinds of targets (issue 4's emitter handles) only register shapes with a higher priority.
+// new kinds of targets (the emitter handles) only register shapes with a higher priority.
 
 /** Something under the pointer: a kind (e.g. 'peak', 'emitter-origin') and an index in its list. */
 export interface HitTarget {

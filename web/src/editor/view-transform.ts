@@ -1,6 +1,6 @@
 // The editor's model→screen mapping. Model = material space (metres, v up); screen = CSS pixels
 // of the canvas (y down). Everything the editor draws or hit-tests goes through one instance, so a
-// handle (issue 4) lands under the cursor at every pan and zoom.
+// handle lands under the cursor at every pan and zoom.
 
 /** An axis-aligned box in material space: [minU, minV, maxU, maxV]. */
 export type Bounds = readonly [number, number, number, number];

@@ -1,6 +1,6 @@
 /// <reference lib="webworker" />
 // The export worker: loads its own instance of the core, bakes and encodes off the main thread and
-// reports progress, so the app never freezes (issue 5). Protocol (see run-export-in-worker.ts):
+// reports progress, so the app never freezes. Protocol (see run-export-in-worker.ts):
 //   in:  { type: 'export', params, options }     options = ExportAnimationOptions without callbacks
 //        { type: 'cancel' }                       honoured between frames of the bake
 //   out: { type: 'progress', progress } ... then { type: 'done', result } | { type: 'error', message, cancelled }

@@ -55,9 +55,9 @@ export interface OffsetFactors {
 
 /**
  * Truncated SVD of the offsets (frame-major, F × n): K is the smallest number of components whose
- * RMS error is within the bound. The offsets are scalars along unit template normals (SPEC §1), so
- * the scalar error of a vertex is its position error and factoring the n × F scalar matrix is 3×
- * cheaper than factoring positions, with the same result.
+ * RMS error is within the bound. The offsets are scalars along unit template normals
+ * (docs/model.md §1), so the scalar error of a vertex is its position error and factoring the
+ * n × F scalar matrix is 3× cheaper than factoring positions, with the same result.
  *
  * Method: eigen-decomposition of the F × F Gram matrix AᵀA (F is the small side for any real bake).
  * The squared singular values are its eigenvalues; the discarded energy Σ_{k≥K} σ_k² is the squared

@@ -2,7 +2,10 @@
 interface RecipeTiming {
   /** The recipe's `frameRate`, else 30. */
   fps: number;
-  /** The recipe's loop setting: `loop: true` or `loop: { enabled: true, ... }` (the loop issue decides the shape). */
+  /**
+   * The recipe's `loop` field: `loop: true` or `loop: { enabled: true, ... }`. The core's own loop
+   * setting, `loopFrames`, is not read here.
+   */
   loop: boolean;
 }
 

@@ -159,7 +159,7 @@ function unitWeightLayout(bake: Bake, factors: OffsetFactors, withNormals: boole
       b = Math.max(b, w);
     }
     const range = b - a;
-    // Shape k at weight 1: the scalar basis along the template normal (SPEC §1).
+    // Shape k at weight 1: the scalar basis along the template normal (docs/model.md §1).
     const shape = new Float64Array(n3);
     for (let v = 0; v < n; v++) {
       const s = factors.basis[k * n + v];
