@@ -3,6 +3,8 @@
 // right away (wasm views are never kept across calls).
 import { Billow, BillowError, defaultParams, paramLimits, presets, validateParams } from './core/billow';
 import type { ParamLimits, Params } from './core/billow';
+import { addEmitter, deleteEmitter, duplicateEmitter } from './editor/emitter-edits';
+import type { EmitterEdit } from './editor/emitter-edits';
 import { createEmitterDragHandlers } from './editor/emitter-handles';
 import { PatternEditor } from './editor/pattern-editor';
 import { decodeLink, encodeLink, fallBackOnError, formatNotice, MAX_EMITTERS } from './links/link-codec';
@@ -11,6 +13,7 @@ import { copyText, UrlSync } from './links/url-sync';
 import { Notices } from './ui/notices';
 import { ParamsPanel } from './ui/params-panel';
 import { PlaybackClock } from './ui/playback-clock';
+import { bindShortcutKeys } from './ui/shortcut-keys';
 import { ShortcutsOverlay } from './ui/shortcuts-overlay';
 import { Stats } from './ui/stats';
 import { Timeline } from './ui/timeline';
@@ -20,20 +23,8 @@ import type { ViewOptions } from './ui/view-panel';
 import { OFFSET_COLOUR_RANGE } from './view3d/cape-mesh';
 import { CapeView } from './view3d/cape-view';
 
-/** The export dialog (web/src/export/, issue 5), loaded on demand. */
-interface ExportDialogModule {
-  openExportDialog(getParams: () => Params): void | Promise<void>;
-}
-
-// A glob instead of a plain import('./export/export-dialog'): it resolves to nothing (rather than
-// failing the build) while the export module does not exist yet, and to a lazy chunk once it does.
-const exportDialogLoaders = import.meta.glob<ExportDialogModule>('./export/export-dialog.ts');
-
 /** Playback loops back to frame 0 after this many seconds unless the user sets another end. */
 const DEFAULT_LENGTH_SECONDS = 10;
-
-/** How far (m) a duplicated emitter sits from its original, so both arrows can be grabbed. */
-const DUPLICATE_OFFSET = 0.1;
 
 /** One requested edit, applied on the next frame. */
 interface Edit {
@@ -49,7 +40,7 @@ interface Edit {
 }
 
 /** The small hook the browser tests use (window.__billow); nothing else reads it. */
-export interface BillowTestHook {
+interface BillowTestHook {
   /** The core's hash of frames 0..frames-1 of the running animation. */
   frameHash(frames: number): string;
   /** Where each emitter's handles are drawn, in CSS pixels from the pattern canvas's top left. */
@@ -62,7 +53,7 @@ declare global {
   }
 }
 
-export interface AppElements {
+interface AppElements {
   patternPane: HTMLElement;
   patternCanvas: HTMLCanvasElement;
   tooltip: HTMLElement;
@@ -100,6 +91,8 @@ export class App {
   private readonly shortcuts: ShortcutsOverlay;
   private selected = 0;
   private gestureOpen = false;
+  /** The most emitters a scene may have: adding or duplicating past it is refused. */
+  private readonly maxEmitters = MAX_EMITTERS;
 
   constructor(el: AppElements) {
     this.notices = new Notices(el.notices);
@@ -194,7 +187,15 @@ export class App {
     this.panel.setAction('Undo', { title: 'Undo (Ctrl+Z)' });
     this.panel.setAction('Redo', { title: 'Redo (Ctrl+Shift+Z)' });
     this.panel.setAction('Copy link', { title: 'Copy a link that reproduces this animation exactly' });
-    window.addEventListener('keydown', (e) => this.onKey(e));
+    bindShortcutKeys(window, this.shortcuts, {
+      undo: () => this.undoStep(),
+      redo: () => this.redoStep(),
+      togglePlay: () => this.setPlaying(!this.playing),
+      stepBy: (frames) => this.stepBy(frames),
+      addEmitter: () => this.addEmitter(),
+      duplicateEmitter: () => this.duplicateEmitter(),
+      deleteEmitter: () => this.deleteEmitter(),
+    });
     // A link pasted into the address bar, or Back/Forward over preset choices.
     window.addEventListener('hashchange', () => {
       const hash = location.hash.slice(1);
@@ -409,7 +410,7 @@ export class App {
 
   /** The emitters as they will be after any queued edit (so quick key presses build on each other). */
   private latest(): Params {
-    return structuredClone(this.pending?.params ?? this.params);
+    return this.pending?.params ?? this.params;
   }
 
   private select(index: number): void {
@@ -419,47 +420,26 @@ export class App {
   }
 
   private addEmitter(): void {
-    const p = this.latest();
-    if (p.emitters.length >= MAX_EMITTERS) {
-      this.notices.show(`A scene has at most ${MAX_EMITTERS} emitters.`, 'info');
-      return;
-    }
-    const emitter = structuredClone(this.defaults.emitters[0]);
-    // Above the middle of the pattern, moved along until no other arrow starts there.
-    const [minU, , maxU] = this.billow.patternBounds();
-    let u = (minU + maxU) / 2;
-    const taken = (x: number): boolean => p.emitters.some((e) => Math.hypot(e.origin[0] - x, e.origin[1] - emitter.origin[1]) < 0.05);
-    for (let i = 0; i < MAX_EMITTERS && taken(u); i++) u += DUPLICATE_OFFSET;
-    emitter.origin = [roundMm(u), emitter.origin[1]];
-    p.emitters.push(emitter);
-    this.select(p.emitters.length - 1);
-    this.requestParams(p);
+    const options = { newEmitter: this.defaults.emitters[0], patternBounds: this.billow.patternBounds(), maxEmitters: this.maxEmitters };
+    this.applyEmitterEdit(addEmitter(this.latest(), options));
   }
 
   private duplicateEmitter(): void {
-    const p = this.latest();
-    if (p.emitters.length >= MAX_EMITTERS) {
-      this.notices.show(`A scene has at most ${MAX_EMITTERS} emitters.`, 'info');
-      return;
-    }
-    const source = p.emitters[Math.min(this.selected, p.emitters.length - 1)];
-    const copy = structuredClone(source);
-    copy.origin = [roundMm(source.origin[0] + DUPLICATE_OFFSET), source.origin[1]];
-    p.emitters.push(copy);
-    this.select(p.emitters.length - 1);
-    this.requestParams(p);
+    this.applyEmitterEdit(duplicateEmitter(this.latest(), this.selected, { maxEmitters: this.maxEmitters }));
   }
 
   private deleteEmitter(): void {
-    const p = this.latest();
-    if (p.emitters.length <= 1) {
-      this.notices.show('A scene needs at least one emitter, so the last one stays.', 'info');
+    this.applyEmitterEdit(deleteEmitter(this.latest(), this.selected));
+  }
+
+  /** Selects the emitter the edit selects and requests its Params, or says why it was refused. */
+  private applyEmitterEdit(edit: EmitterEdit): void {
+    if ('refused' in edit) {
+      this.notices.show(edit.refused, 'info');
       return;
     }
-    const index = Math.min(this.selected, p.emitters.length - 1);
-    p.emitters.splice(index, 1);
-    this.select(Math.min(index, p.emitters.length - 1));
-    this.requestParams(p);
+    this.select(edit.selected);
+    this.requestParams(edit.params);
   }
 
   private loopFrames(): number {
@@ -522,61 +502,13 @@ export class App {
     this.stats.tick(now);
   };
 
-  private onKey(e: KeyboardEvent): void {
-    if (e.defaultPrevented) return;
-    // Typing in a field keeps every key, including the field's own Ctrl+Z.
-    if (isTextEntry(e.target)) return;
-    if (this.shortcuts.isOpen) {
-      if (e.key === 'Escape' || e.key === '?') {
-        e.preventDefault();
-        this.shortcuts.close();
-      }
-      return;
-    }
-    // Ctrl on Windows and Linux, Cmd on macOS.
-    if ((e.ctrlKey || e.metaKey) && !e.altKey) {
-      const key = e.key.toLowerCase();
-      if (key === 'z') {
-        e.preventDefault();
-        if (e.shiftKey) this.redoStep();
-        else this.undoStep();
-      } else if (key === 'y' && !e.shiftKey) {
-        e.preventDefault();
-        this.redoStep();
-      }
-      return;
-    }
-    if (e.ctrlKey || e.metaKey || e.altKey) return;
-    if (e.code === 'Space') {
-      e.preventDefault();
-      if (!e.repeat) this.setPlaying(!this.playing);
-    } else if ((e.key === 'ArrowRight' || e.key === 'ArrowLeft') && !isRange(e.target)) {
-      e.preventDefault();
-      this.stepBy((e.key === 'ArrowRight' ? 1 : -1) * (e.shiftKey ? 10 : 1));
-    } else if (e.key === 'Delete' || e.key === 'Backspace') {
-      e.preventDefault();
-      if (!e.repeat) this.deleteEmitter();
-    } else if (e.key === '?') {
-      e.preventDefault();
-      this.shortcuts.open();
-    } else if ((e.key === 'a' || e.key === 'A') && !e.repeat) {
-      this.addEmitter();
-    } else if ((e.key === 'd' || e.key === 'D') && !e.repeat) {
-      this.duplicateEmitter();
-    }
-  }
-
   private async openExport(): Promise<void> {
     if (this.exporting) return;
-    const load = exportDialogLoaders['./export/export-dialog.ts'];
-    if (!load) {
-      this.notices.show('Export is not available in this build yet.', 'info');
-      return;
-    }
     this.exporting = true;
     try {
-      const module = await load();
-      await module.openExportDialog(() => this.getParams());
+      // Loaded on first use: glTF-Transform and the writers stay out of the page's first load.
+      const { openExportDialog } = await import('./export/export-dialog');
+      openExportDialog(() => this.getParams());
     } catch (error) {
       this.notices.show(`Export could not open: ${messageOf(error)}`, 'error');
     } finally {
@@ -598,11 +530,6 @@ function randomSeed(): number {
   return crypto.getRandomValues(new Uint32Array(1))[0];
 }
 
-/** Metres to the millimetre, so a new emitter's origin reads cleanly in a link. */
-function roundMm(x: number): number {
-  return Math.round(x * 1000) / 1000;
-}
-
 function messageOf(error: unknown): string {
   if (error instanceof BillowError || error instanceof Error) return error.message;
   return String(error);
@@ -618,17 +545,4 @@ function sameValues(a: Float32Array, b: Float32Array): boolean {
   if (a.length !== b.length) return false;
   for (let i = 0; i < a.length; i++) if (a[i] !== b[i]) return false;
   return true;
-}
-
-function isTextEntry(target: EventTarget | null): boolean {
-  if (!(target instanceof HTMLElement)) return false;
-  if (target.isContentEditable || target instanceof HTMLTextAreaElement || target instanceof HTMLSelectElement) {
-    return true;
-  }
-  if (!(target instanceof HTMLInputElement)) return false;
-  return !['range', 'checkbox', 'radio', 'button'].includes(target.type);
-}
-
-function isRange(target: EventTarget | null): boolean {
-  return target instanceof HTMLInputElement && target.type === 'range';
 }

@@ -5,18 +5,18 @@
 // The geometry is pure (unit-tested); createEmitterDragHandlers wires it to the editor's
 // DragHandler hook and sends every change through the host (the app's one edit path).
 import type { EmitterParams, ParamLimits, Params } from '../core/billow';
-import type { DragHandler } from './pattern-editor';
-import { EMITTER_ARROW_SECONDS } from './pattern-editor';
+import { EMITTER_ARROW_SECONDS } from './draw-emitter-arrow';
+import type { DragHandler } from './pointer-input';
 import type { ModelPoint } from './view-transform';
 
 /** Angle increment (degrees) with Shift held while aiming. */
-export const SNAP_DEGREES = 15;
+const SNAP_DEGREES = 15;
 
 /** Directions are stored to this many decimals: exact enough for any angle, short in a link. */
 const DIRECTION_DECIMALS = 6;
 
 /** How a drag turns into parameters. */
-export interface HandleRules {
+interface HandleRules {
   frameRate: number;
   /** The shortest arrow drawn, in metres at the current zoom (it is MIN_ARROW_PX on screen). */
   minArrowLength: number;
@@ -80,7 +80,7 @@ function clamp(x: number, lo: number, hi: number): number {
 }
 
 /** What the drag handlers need from the app. */
-export interface EmitterEditHost {
+interface EmitterEditHost {
   params(): Params;
   rules(): HandleRules;
   /** Applies an edit; all changes of one drag share `group` (one undo step). */
