@@ -49,7 +49,7 @@ pub mod template;
 pub mod temporal;
 
 pub use animation::{Animation, AnimationError};
-pub use params::{EmitterParams, Params, ParamsError, ProfileKind, FIELD_LIMITS};
+pub use params::{EmitterParams, Params, ParamsError, ProfileKind, FIELD_CHOICES, FIELD_LIMITS};
 pub use power_diagram::PowerDiagram;
 pub use profile::Valley;
 pub use template::{Template, TemplateError};

@@ -14,6 +14,7 @@ pub const MAX_PEAKS: usize = 1024;
 
 /// Which displacement profile turns peaks and valleys into offsets (SPEC §4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub enum ProfileKind {
     /// Billow's seam-free profile (the default): continuous with continuous slope everywhere and
@@ -26,6 +27,7 @@ pub enum ProfileKind {
 
 /// One emitter: the arrow that spawns a stream of peaks (SPEC §2).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct EmitterParams {
     /// Where peaks are born, in material space (metres).
@@ -48,6 +50,7 @@ pub struct EmitterParams {
 
 /// All parameters of an animation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase", deny_unknown_fields, default)]
 pub struct Params {
     /// Seed of every random draw; the same seed gives the same frames, bit for bit.
@@ -94,95 +97,224 @@ pub struct Params {
     pub time_smoothing: f32,
 }
 
-/// The inclusive range a numeric field accepts, with a label for user interfaces.
+/// The inclusive range a numeric field accepts, with how a user interface shows it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+#[serde(rename_all = "camelCase")]
 pub struct FieldLimit {
-    /// The field's path, e.g. `"pinRadius"` or `"emitters[].step"`.
+    /// The field's path, e.g. `"pinRadius"` or `"emitters[].spacing"` (`[]`: any emitter; a pair
+    /// such as `"emitters[].height"` is limited at both ends).
     pub path: &'static str,
     /// Smallest accepted value.
     pub min: f64,
     /// Largest accepted value.
     pub max: f64,
-    /// A sensible slider step.
-    pub step: f64,
+    /// A sensible slider increment.
+    pub increment: f64,
+    /// The field holds whole numbers only.
+    pub integer: bool,
     /// What a user interface calls it.
     pub label: &'static str,
     /// Unit, `""` for none.
     pub unit: &'static str,
+    /// The group a user interface shows it in, e.g. `"Cape"`.
+    pub group: &'static str,
 }
 
-const fn limit(
+/// A field that takes one of a few values rather than a number.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+#[serde(rename_all = "camelCase")]
+pub struct FieldChoice {
+    /// The field's path, e.g. `"profile"`.
+    pub path: &'static str,
+    /// Every value the field accepts, the default first.
+    pub options: &'static [ChoiceValue],
+    /// What a user interface calls it.
+    pub label: &'static str,
+    /// The group a user interface shows it in.
+    pub group: &'static str,
+}
+
+/// One value a [`FieldChoice`] accepts, as it reads in JSON.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+#[serde(untagged)]
+pub enum ChoiceValue {
+    /// A displacement profile.
+    Profile(ProfileKind),
+    /// A switch.
+    Flag(bool),
+}
+
+/// A real-valued field.
+const fn real(
     path: &'static str,
-    min: f64,
-    max: f64,
-    step: f64,
+    (min, max, increment): (f64, f64, f64),
     label: &'static str,
     unit: &'static str,
+    group: &'static str,
 ) -> FieldLimit {
     FieldLimit {
         path,
         min,
         max,
-        step,
+        increment,
+        integer: false,
         label,
         unit,
+        group,
     }
 }
+
+/// A whole-number field (a u32): its increment is 1 or a multiple of it.
+const fn whole(
+    path: &'static str,
+    (min, max, increment): (f64, f64, f64),
+    label: &'static str,
+    unit: &'static str,
+    group: &'static str,
+) -> FieldLimit {
+    FieldLimit {
+        integer: true,
+        ..real(path, (min, max, increment), label, unit, group)
+    }
+}
+
+const ANIMATION: &str = "Animation";
+const CAPE: &str = "Cape";
+const MOTION: &str = "Motion";
+const WIND: &str = "Wind";
 
 /// The accepted range of every numeric field. User interfaces draw their sliders from this table
 /// and validation checks against it, so the two can never disagree.
 pub const FIELD_LIMITS: &[FieldLimit] = &[
-    limit("seed", 0.0, 4294967295.0, 1.0, "Seed", ""),
-    limit("pinRadius", 0.0, 2.0, 0.005, "Pin radius", "m"),
-    limit(
+    whole("seed", (0.0, 4294967295.0, 1.0), "Seed", "", ANIMATION),
+    real("pinRadius", (0.0, 2.0, 0.005), "Pin radius", "m", CAPE),
+    real(
         "freeEdgeDistance",
-        0.0,
-        1.0,
-        0.005,
+        (0.0, 1.0, 0.005),
         "Free-edge distance",
         "m",
+        CAPE,
     ),
-    limit("freeEdgeStrength", 0.0, 2.0, 0.01, "Free-edge strength", ""),
-    limit("frameRate", 1.0, 240.0, 1.0, "Frame rate", "fps"),
-    limit("prerollFrames", 0.0, 5000.0, 1.0, "Pre-roll", "frames"),
-    limit(
+    real(
+        "freeEdgeStrength",
+        (0.0, 2.0, 0.01),
+        "Free-edge strength",
+        "",
+        CAPE,
+    ),
+    real(
+        "frameRate",
+        (1.0, 240.0, 1.0),
+        "Frame rate",
+        "fps",
+        ANIMATION,
+    ),
+    whole(
+        "prerollFrames",
+        (0.0, 5000.0, 1.0),
+        "Pre-roll",
+        "frames",
+        ANIMATION,
+    ),
+    whole(
         "resolution",
-        100.0,
-        200000.0,
-        100.0,
+        (100.0, 200000.0, 100.0),
         "Mesh resolution",
         "vertices",
+        CAPE,
     ),
-    limit("emitters[].origin", -100.0, 100.0, 0.005, "Origin", "m"),
-    limit("emitters[].direction", -1.0e6, 1.0e6, 0.01, "Direction", ""),
-    limit("emitters[].step", 0.0, 0.2, 0.0005, "Step", "m/frame"),
-    limit("emitters[].spacing", 0.02, 5.0, 0.005, "Spacing", "m"),
-    limit("emitters[].height", -0.5, 0.5, 0.001, "Height", "m"),
-    limit("emitters[].weight", 0.0, 3.0, 0.005, "Weight", "m"),
-    limit("emitters[].jitter", 0.0, 1.0, 0.001, "Jitter", "m"),
-    limit("gustStrength", 0.0, 0.9, 0.01, "Gust strength", ""),
-    limit("gustPeriod", 10.0, 3000.0, 1.0, "Gust period", "frames"),
-    limit("wander", 0.0, 60.0, 0.5, "Wander", "°"),
-    limit("growIn", 0.0, 600.0, 1.0, "Grow in", "frames"),
-    limit("decay", 0.0, 600.0, 1.0, "Decay", "frames"),
-    limit("flutter", 0.0, 0.5, 0.01, "Flutter", ""),
-    limit(
+    real(
+        "emitters[].origin",
+        (-100.0, 100.0, 0.005),
+        "Origin",
+        "m",
+        WIND,
+    ),
+    real(
+        "emitters[].direction",
+        (-1.0e6, 1.0e6, 0.01),
+        "Direction",
+        "",
+        WIND,
+    ),
+    real(
+        "emitters[].step",
+        (0.0, 0.2, 0.0005),
+        "Step",
+        "m/frame",
+        WIND,
+    ),
+    real(
+        "emitters[].spacing",
+        (0.02, 5.0, 0.005),
+        "Spacing",
+        "m",
+        WIND,
+    ),
+    real("emitters[].height", (-0.5, 0.5, 0.001), "Height", "m", WIND),
+    real("emitters[].weight", (0.0, 3.0, 0.005), "Weight", "m", WIND),
+    real("emitters[].jitter", (0.0, 1.0, 0.001), "Jitter", "m", WIND),
+    real(
+        "gustStrength",
+        (0.0, 0.9, 0.01),
+        "Gust strength",
+        "",
+        MOTION,
+    ),
+    real(
+        "gustPeriod",
+        (10.0, 3000.0, 1.0),
+        "Gust period",
+        "frames",
+        MOTION,
+    ),
+    real("wander", (0.0, 60.0, 0.5), "Wander", "°", MOTION),
+    real("growIn", (0.0, 600.0, 1.0), "Grow in", "frames", MOTION),
+    real("decay", (0.0, 600.0, 1.0), "Decay", "frames", MOTION),
+    real("flutter", (0.0, 0.5, 0.01), "Flutter", "", MOTION),
+    real(
         "flutterPeriod",
-        4.0,
-        1000.0,
-        1.0,
+        (4.0, 1000.0, 1.0),
         "Flutter period",
         "frames",
+        MOTION,
     ),
-    limit("loopFrames", 0.0, 20000.0, 1.0, "Loop length", "frames"),
-    limit(
+    whole(
+        "loopFrames",
+        (0.0, 20000.0, 1.0),
+        "Loop length",
+        "frames",
+        ANIMATION,
+    ),
+    real(
         "timeSmoothing",
-        0.0,
-        0.25,
-        0.01,
+        (0.0, 0.25, 0.01),
         "Smoothing in time",
         "periods",
+        MOTION,
     ),
+];
+
+/// Every field that is a choice rather than a number.
+pub const FIELD_CHOICES: &[FieldChoice] = &[
+    FieldChoice {
+        path: "profile",
+        options: &[
+            ChoiceValue::Profile(ProfileKind::Smooth),
+            ChoiceValue::Profile(ProfileKind::Paper),
+        ],
+        label: "Profile",
+        group: CAPE,
+    },
+    FieldChoice {
+        path: "collision",
+        options: &[ChoiceValue::Flag(true), ChoiceValue::Flag(false)],
+        label: "Body collision",
+        group: CAPE,
+    },
 ];
 
 /// Looks a field's limits up by path.
@@ -232,11 +364,31 @@ pub enum ParamsError {
         /// The estimate.
         estimate: usize,
     },
-    /// The JSON could not be read at all.
+    /// The JSON could not be read as parameters.
     Json {
-        /// serde's message.
+        /// The path of the value that could not be read, e.g. `emitters[0].height`; `None` when
+        /// the text is not a parameters object at all.
+        field: Option<String>,
+        /// What was wrong, naming the field (or `parameters`) first.
         message: String,
     },
+}
+
+impl ParamsError {
+    /// The path of the field to blame, as [`FIELD_LIMITS`] spells it but with indices:
+    /// `seed`, `emitters[1].spacing`, `emitters[0].height[1]` (one end of a pair), `emitters`
+    /// for the emitter count and the peak budget. `None` only for JSON that is not a parameters
+    /// object. The [`Display`](fmt::Display) text starts with this path and `": "`.
+    pub fn field(&self) -> Option<&str> {
+        match self {
+            ParamsError::NotFinite { field }
+            | ParamsError::OutOfRange { field, .. }
+            | ParamsError::MinAboveMax { field }
+            | ParamsError::ZeroDirection { field } => Some(field),
+            ParamsError::EmitterCount { .. } | ParamsError::TooManyPeaks { .. } => Some("emitters"),
+            ParamsError::Json { field, .. } => field.as_deref(),
+        }
+    }
 }
 
 impl fmt::Display for ParamsError {
@@ -264,7 +416,7 @@ impl fmt::Display for ParamsError {
                 "emitters: about {estimate} peaks would be alive at once (at most {MAX_PEAKS}); \
                  raise the spacing or remove an emitter"
             ),
-            ParamsError::Json { message } => write!(f, "{message}"),
+            ParamsError::Json { message, .. } => write!(f, "{message}"),
         }
     }
 }
@@ -423,20 +575,27 @@ impl Params {
     pub fn from_json(json: &str) -> Result<Params, ParamsError> {
         let de = &mut serde_json::Deserializer::from_str(json);
         let params: Params = serde_path_to_error::deserialize(de).map_err(|e| {
-            let path = e.path().to_string();
+            // A field's path starts with its name; anything else (no path, `?` for text that
+            // ended early, `[1]` for a list) is not a parameters object.
+            let path = match e.path().iter().next() {
+                Some(serde_path_to_error::Segment::Map { .. }) => Some(e.path().to_string()),
+                _ => None,
+            };
             // serde_json's position ("at line 1 column 19") means nothing to someone editing a
             // field: keep the path and the reason only.
             let inner = e.into_inner().to_string();
             let reason = match inner.rfind(" at line ") {
-                Some(cut) => inner[..cut].to_string(),
-                None => inner,
+                Some(cut) => &inner[..cut],
+                None => &inner,
+            };
+            // serde names the Rust type; say what that means for the value.
+            let reason = match reason.strip_suffix(", expected u32") {
+                Some(value) => format!("{value} (must be a whole number ≥ 0)"),
+                None => reason.to_string(),
             };
             ParamsError::Json {
-                message: if path == "." {
-                    format!("parameters: {reason}")
-                } else {
-                    format!("{path}: {reason}")
-                },
+                message: format!("{}: {reason}", path.as_deref().unwrap_or("parameters")),
+                field: path,
             }
         })?;
         params.validate()?;

@@ -130,3 +130,69 @@ fn a_rejected_change_keeps_the_animation() {
     assert_eq!(a.params(), &Params::default());
     assert_eq!(a.frame(), 10);
 }
+
+/// The error for `json_edit` applied to the default parameters' JSON.
+fn error_of(json_edit: impl Fn(&mut serde_json::Value)) -> ParamsError {
+    let mut v: serde_json::Value = serde_json::from_str(&Params::default().to_json()).unwrap();
+    json_edit(&mut v);
+    Params::from_json(&v.to_string()).unwrap_err()
+}
+
+#[test]
+fn every_error_names_its_field_as_data_and_first_in_its_text() {
+    let cases: [(ParamsError, Option<&str>); 11] = [
+        (error_of(|v| v["seed"] = (-1).into()), Some("seed")),
+        (
+            error_of(|v| v["emitters"][1]["spacing"] = 0.0.into()),
+            Some("emitters[1].spacing"),
+        ),
+        (
+            error_of(|v| v["emitters"][0]["weight"] = serde_json::json!([-0.1, 0.2])),
+            Some("emitters[0].weight[0]"),
+        ),
+        (
+            error_of(|v| v["emitters"][0]["height"] = serde_json::json!([0.05, 0.01])),
+            Some("emitters[0].height"),
+        ),
+        (
+            error_of(|v| v["emitters"][0]["direction"] = serde_json::json!([0.0, 0.0])),
+            Some("emitters[0].direction"),
+        ),
+        (
+            error_of(|v| v["emitters"] = serde_json::json!([])),
+            Some("emitters"),
+        ),
+        // JSON that is read but is not the right kind of value: serde's path.
+        (
+            error_of(|v| v["emitters"][1]["height"] = "high".into()),
+            Some("emitters[1].height"),
+        ),
+        (error_of(|v| v["profile"] = "wavy".into()), Some("profile")),
+        (error_of(|v| v["bogus"] = 1.into()), Some("bogus")),
+        // Text that is no parameters object at all blames no field.
+        (Params::from_json("{").unwrap_err(), None),
+        (Params::from_json("3").unwrap_err(), None),
+    ];
+    for (error, field) in cases {
+        assert_eq!(error.field(), field, "{error:?}");
+        let text = error.to_string();
+        let head = format!("{}: ", field.unwrap_or("parameters"));
+        assert!(
+            text.starts_with(&head),
+            "{text:?} should start with {head:?}"
+        );
+    }
+    let budget = ParamsError::TooManyPeaks { estimate: 4000 };
+    assert_eq!(budget.field(), Some("emitters"));
+    assert!(budget.to_string().starts_with("emitters: "));
+}
+
+#[test]
+fn a_fraction_for_a_whole_number_says_so() {
+    let error = error_of(|v| v["seed"] = 0.5.into());
+    assert_eq!(error.field(), Some("seed"));
+    assert!(
+        error.to_string().ends_with("(must be a whole number ≥ 0)"),
+        "{error}"
+    );
+}

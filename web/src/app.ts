@@ -1,12 +1,15 @@
 // The app: one Billow (the core) and the views of it. The app owns the playback state and is the
 // only place that calls into the core per frame; views receive the core and copy what they need
 // right away (wasm views are never kept across calls).
-import { Billow, BillowError, defaultParams, paramLimits, presets, validateParams } from './core/billow';
-import type { ParamLimits, Params } from './core/billow';
+import { Billow, defaultParams, paramLimits, presets, toBillowError, validateParams } from './core/billow';
+import type { CoreError, ParamLimits, Params } from './core/billow';
 import { createEmitterDragHandlers } from './editor/emitter-handles';
 import { PatternEditor } from './editor/pattern-editor';
-import { decodeLink, encodeLink, fallBackOnError, formatNotice, MAX_EMITTERS } from './links/link-codec';
-import type { LinkNotice } from './links/link-codec';
+import { decodeLink } from './links/decode-link';
+import { formatNotice } from './links/link-notice';
+import type { LinkNotice } from './links/link-notice';
+import { encodeLink } from './links/link-v1';
+import { repairParams } from './links/repair-params';
 import { copyText, UrlSync } from './links/url-sync';
 import { Notices } from './ui/notices';
 import { ParamsPanel } from './ui/params-panel';
@@ -160,7 +163,6 @@ export class App {
       ],
       describe: {
         pointRange: pointSliderRange(this.billow.patternBounds()),
-        accepts: (p) => validateParams(p) === undefined,
       },
     });
 
@@ -265,7 +267,7 @@ export class App {
       return true;
     } catch (error) {
       this.setPlaying(false);
-      this.notices.show(`The core failed: ${messageOf(error)}`, 'error', 0);
+      this.notices.show(`The core failed: ${toBillowError(error).message}`, 'error', 0);
       return false;
     } finally {
       this.stats.recordCore(performance.now() - t0);
@@ -283,7 +285,7 @@ export class App {
     try {
       this.billow.setParams(next);
     } catch (error) {
-      const message = messageOf(error);
+      const message = toBillowError(error).message;
       this.panel.showError(`${message}. Kept the previous value.`);
       this.panel.refresh(before);
       if (edit.endsGesture) this.undo.endGroup();
@@ -335,28 +337,23 @@ export class App {
 
   /**
    * The animation a hash describes (at startup). Problems become one notice naming each field; the
-   * core's own objections to building it (e.g. too many peaks) reset the field they name.
+   * core's own objections to building it reset the field they name, as the link's validation does.
    */
   private openLink(hash: string): Billow {
     const link = decodeLink(hash, { defaults: this.defaults, limits: this.limits, validate: validateParams });
     const notices = [...link.notices];
-    let params = link.params;
-    for (let attempt = 0; ; attempt++) {
+    let billow: Billow | undefined;
+    const build = (params: Params): CoreError | undefined => {
       try {
-        const billow = new Billow(params);
-        this.showLinkNotices(notices);
-        return billow;
+        billow = new Billow(params);
+        return undefined;
       } catch (error) {
-        const repaired = fallBackOnError(params, messageOf(error), this.defaults);
-        notices.push(repaired.notice);
-        if (!repaired.params || attempt >= 4) {
-          notices.push({ field: 'link', message: 'could not be opened; showing the default scene' });
-          this.showLinkNotices(notices);
-          return new Billow(structuredClone(this.defaults));
-        }
-        params = repaired.params;
+        return toBillowError(error);
       }
-    }
+    };
+    repairParams(link.params, build, this.defaults, notices);
+    this.showLinkNotices(notices);
+    return billow ?? new Billow(structuredClone(this.defaults));
   }
 
   /** Opens a hash in the running app (a preset, a pasted link, Back): one undo step. */
@@ -420,8 +417,8 @@ export class App {
 
   private addEmitter(): void {
     const p = this.latest();
-    if (p.emitters.length >= MAX_EMITTERS) {
-      this.notices.show(`A scene has at most ${MAX_EMITTERS} emitters.`, 'info');
+    if (p.emitters.length >= this.limits.maxEmitters) {
+      this.notices.show(`A scene has at most ${this.limits.maxEmitters} emitters.`, 'info');
       return;
     }
     const emitter = structuredClone(this.defaults.emitters[0]);
@@ -429,7 +426,7 @@ export class App {
     const [minU, , maxU] = this.billow.patternBounds();
     let u = (minU + maxU) / 2;
     const taken = (x: number): boolean => p.emitters.some((e) => Math.hypot(e.origin[0] - x, e.origin[1] - emitter.origin[1]) < 0.05);
-    for (let i = 0; i < MAX_EMITTERS && taken(u); i++) u += DUPLICATE_OFFSET;
+    for (let i = 0; i < this.limits.maxEmitters && taken(u); i++) u += DUPLICATE_OFFSET;
     emitter.origin = [roundMm(u), emitter.origin[1]];
     p.emitters.push(emitter);
     this.select(p.emitters.length - 1);
@@ -438,8 +435,8 @@ export class App {
 
   private duplicateEmitter(): void {
     const p = this.latest();
-    if (p.emitters.length >= MAX_EMITTERS) {
-      this.notices.show(`A scene has at most ${MAX_EMITTERS} emitters.`, 'info');
+    if (p.emitters.length >= this.limits.maxEmitters) {
+      this.notices.show(`A scene has at most ${this.limits.maxEmitters} emitters.`, 'info');
       return;
     }
     const source = p.emitters[Math.min(this.selected, p.emitters.length - 1)];
@@ -578,7 +575,7 @@ export class App {
       const module = await load();
       await module.openExportDialog(() => this.getParams());
     } catch (error) {
-      this.notices.show(`Export could not open: ${messageOf(error)}`, 'error');
+      this.notices.show(`Export could not open: ${toBillowError(error).message}`, 'error');
     } finally {
       this.exporting = false;
     }
@@ -601,11 +598,6 @@ function randomSeed(): number {
 /** Metres to the millimetre, so a new emitter's origin reads cleanly in a link. */
 function roundMm(x: number): number {
   return Math.round(x * 1000) / 1000;
-}
-
-function messageOf(error: unknown): string {
-  if (error instanceof BillowError || error instanceof Error) return error.message;
-  return String(error);
 }
 
 /** Emitters usually sit on or just outside the pattern: its box plus half a metre on each side. */

@@ -154,7 +154,7 @@ describe('parameters', () => {
 
   it('offers named presets that are all valid and all different', () => {
     const list = presets();
-    expect(list.length).toBeGreaterThanOrEqual(4); // issue 4 asks for at least four distinct winds
+    expect(list.length).toBeGreaterThanOrEqual(4); // at least four distinct winds to start from
     const hashes = new Set<string>();
     for (const preset of list) {
       expect(preset.name.length).toBeGreaterThan(0);
@@ -179,11 +179,54 @@ describe('parameters', () => {
 
   it('rejects bad parameters with a BillowError naming the field', () => {
     const bad = withEmitter(defaultParams(), { spacing: -1 });
-    expect(validateParams(bad)).toMatch(/emitters\[0\]\.spacing/);
+    expect(validateParams(bad)).toEqual({ field: 'emitters[0].spacing', message: 'emitters[0].spacing: -1 is outside [0.02, 5]' });
     expect(() => new Billow(bad)).toThrow(BillowError);
     expect(() => new Billow(bad)).toThrow(/emitters\[0\]\.spacing/);
     expect(() => new Billow({ ...defaultParams(), emitters: [] })).toThrow(/emitters/);
     expect(() => new Billow({ ...defaultParams(), pinRadius: -2 })).toThrow(/pinRadius/);
+  });
+
+  /** What `call` threw, as the wrapper hands it on. */
+  function thrown(call: () => unknown): BillowError {
+    try {
+      call();
+    } catch (error) {
+      if (error instanceof BillowError) return error;
+      throw new Error(`threw something other than a BillowError: ${String(error)}`, { cause: error });
+    }
+    throw new Error('did not throw');
+  }
+
+  it('carries the field to blame as data on every error', () => {
+    const p = defaultParams();
+    expect(thrown(() => new Billow({ ...p, pinRadius: -2 })).field).toBe('pinRadius');
+    expect(thrown(() => new Billow(withEmitter(p, { weight: [-1, 0.2] }))).field).toBe('emitters[0].weight[0]');
+    expect(thrown(() => new Billow({ ...p, emitters: [] })).field).toBe('emitters');
+    // JSON the core cannot read as parameters: the path serde stopped at.
+    expect(thrown(() => new Billow({ ...p, seed: 0.5 })).field).toBe('seed');
+    expect(thrown(() => new Billow({ ...p, profile: 'wavy' } as unknown as Params)).field).toBe('profile');
+    const billow = new Billow(p);
+    expect(thrown(() => billow.setParams({ ...p, frameRate: 0 })).field).toBe('frameRate');
+    expect(thrown(() => billow.seek(-1))).toMatchObject({ field: 'frame', message: 'seek: -1 is not a frame number (a whole number from 0)' });
+    expect(thrown(() => billow.frameHash(1.5)).field).toBe('frame');
+    billow.dispose();
+    // The wrapper's own errors blame no field.
+    expect(thrown(() => billow.step()).field).toBeNull();
+  });
+
+  it('describes the whole-number fields, the choices and the emitter limit', () => {
+    const limits = paramLimits();
+    const whole = Object.values(limits.fields)
+      .filter((l) => l.integer)
+      .map((l) => l.path);
+    expect(whole.sort()).toEqual(['loopFrames', 'prerollFrames', 'resolution', 'seed']);
+    expect(limits.choices.profile.options).toEqual(['smooth', 'paper']);
+    expect(limits.choices.collision.options).toEqual([true, false]);
+    expect(limits.maxEmitters).toBe(8); // billow_core::params::MAX_EMITTERS
+    const p = defaultParams();
+    const most = Array.from({ length: limits.maxEmitters }, (_, i) => ({ ...p.emitters[0], origin: [0.1 * i, 1.2] as [number, number] }));
+    expect(validateParams({ ...p, emitters: most })).toBeUndefined();
+    expect(validateParams({ ...p, emitters: [...most, p.emitters[0]] })?.field).toBe('emitters');
   });
 
   it('keeps the previous state when setParams fails', () => {

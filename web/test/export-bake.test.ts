@@ -9,7 +9,7 @@ import { promisify } from 'node:util';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { Billow, defaultParams, loadCore, presets } from '../src/core/billow.js';
 import { recipeLink } from '../src/export/read-recipe.js';
-import { linkTo } from '../src/links/link-codec.js';
+import { linkTo } from '../src/links/link-v1.js';
 import { blendedPositions, loadGlb, maxDistance, validateGlb } from './export-helpers.js';
 
 const run = promisify(execFile);

@@ -6,9 +6,10 @@ import { beforeAll, describe, expect, it } from 'vitest';
 import { defaultParams, paramLimits, presets, validateParams } from '../src/core/billow';
 import type { EmitterParams, ParamLimits, Params } from '../src/core/billow';
 import { formatF32, parseDecimal } from '../src/links/format-number';
-import { decodeLink, encodeLink, fallBackOnError, MAX_EMITTERS } from '../src/links/link-codec';
-import type { DecodeLinkOptions } from '../src/links/link-codec';
-import { recipeLink } from '../src/export/read-recipe';
+import { decodeLink } from '../src/links/decode-link';
+import type { DecodeLinkOptions } from '../src/links/decode-link';
+import { recipeLink } from '../src/links/legacy-recipe';
+import { encodeLink } from '../src/links/link-v1';
 import { loadTestCore } from './load-core';
 
 /** Fixed seeds: a failure reproduces exactly (fast-check prints the counterexample). */
@@ -17,12 +18,14 @@ const SEED = 20_240_604;
 let defaults: Params;
 let limits: ParamLimits;
 let options: DecodeLinkOptions;
+let maxEmitters: number;
 
 beforeAll(() => {
   loadTestCore();
   defaults = defaultParams();
   limits = paramLimits();
   options = { defaults, limits, validate: validateParams };
+  maxEmitters = limits.maxEmitters;
 });
 
 /** Numbers as the core holds them: u32 fields exactly, all others as f32. */
@@ -58,16 +61,16 @@ describe('formatF32', () => {
 
 // --- valid parameters, generated within the core's limits ----------------------------------------
 
-function limitOf(key: string): { min: number; max: number; step: number } {
+function limitOf(key: string): { min: number; max: number; increment: number; integer: boolean } {
   const l = limits.fields[key];
   if (!l) throw new Error(`no limit for ${key}`);
   return l;
 }
 
-/** A number for a field: whole for whole-step fields (u32s, frame counts), else any f32 in range. */
+/** A number for a field: whole for whole-number fields (u32s) and whole-increment ones, else any f32 in range. */
 function numberFor(key: string): fc.Arbitrary<number> {
-  const { min, max, step } = limitOf(key);
-  if (Number.isInteger(step)) return fc.integer({ min, max });
+  const { min, max, increment: step, integer } = limitOf(key);
+  if (integer || Number.isInteger(step)) return fc.integer({ min, max });
   // Mostly values on the slider grid (what users make), sometimes any f32 in range.
   const grid = fc.integer({ min: Math.ceil(min / step), max: Math.floor(max / step) }).map((n) => Number((n * step).toPrecision(12)));
   const any = fc.float({ min: Math.fround(min), max: Math.fround(max), noNaN: true }).map((x) => (Object.is(x, -0) ? 0 : x));
@@ -99,7 +102,7 @@ function emitterArb(): fc.Arbitrary<EmitterParams> {
 function paramsArb(): fc.Arbitrary<Params> {
   const fields: Record<string, fc.Arbitrary<unknown>> = {};
   for (const [key, value] of Object.entries(defaults)) {
-    if (key === 'emitters') fields[key] = fc.array(emitterArb(), { minLength: 1, maxLength: MAX_EMITTERS });
+    if (key === 'emitters') fields[key] = fc.array(emitterArb(), { minLength: 1, maxLength: maxEmitters });
     else if (key === 'loopFrames') fields[key] = fc.oneof(fc.constant(0), fc.integer({ min: 2, max: limitOf(key).max }));
     else if (key === 'profile') fields[key] = fc.constantFrom('smooth', 'paper');
     else if (typeof value === 'boolean') fields[key] = fc.boolean();
@@ -161,7 +164,7 @@ describe('encodeLink → decodeLink', () => {
     const back = decodeLink(old, options);
     expect(back.notices).toEqual([]);
     expect(back.params).toEqual({ ...defaults, seed: 7, timeSmoothing: 0 });
-    const olderRecipe: Params = { ...defaults, seed: 8 };
+    const olderRecipe: Partial<Params> = { ...defaults, seed: 8 };
     delete olderRecipe.timeSmoothing;
     expect(decodeLink(recipeLink('http://x/', olderRecipe).split('#')[1], options).params.timeSmoothing).toBe(0);
     // Links written now say what they use.
@@ -216,20 +219,9 @@ describe('decodeLink on bad links', () => {
     expect(twice.notices.map((n) => n.field)).toEqual(['seed']);
     const emitter = base.split('&').find((t) => t.startsWith('e='));
     const many = decodeLink(`${base}${`&${emitter}`.repeat(10)}`, options);
-    expect(many.params.emitters).toHaveLength(MAX_EMITTERS);
+    expect(many.params.emitters).toHaveLength(maxEmitters);
     expect(many.notices.map((n) => n.field)).toEqual(['emitters']);
     expect(decodeLink('hello', options).notices.map((n) => n.field)).toEqual(['link']);
-  });
-
-  it('resets the field the core names when it cannot build the animation', () => {
-    const p = structuredClone(defaults);
-    p.emitters.push(structuredClone(p.emitters[0]));
-    const repaired = fallBackOnError(p, 'emitters: about 4000 peaks would be alive at once (at most 1024)', defaults);
-    expect(repaired.notice.field).toBe('emitters');
-    expect(repaired.params?.emitters).toEqual(defaults.emitters);
-    // Nothing left to reset: the caller falls back to the default scene.
-    expect(fallBackOnError(defaults, 'emitters: again', defaults).params).toBeUndefined();
-    expect(fallBackOnError(p, 'something without a field', defaults).params).toBeUndefined();
   });
 
   /** The test's own reading of a v1 hash: key → raw tokens, and emitter parts, first one wins. */
@@ -300,7 +292,7 @@ describe('decodeLink on bad links', () => {
           if (!same(raw, encoded)) expect(named(field), `${key}=${raw} became ${encoded} in ${hash}`).toBe(true);
         }
         if (input.emitters.length > 0) {
-          if (Math.min(input.emitters.length, MAX_EMITTERS) !== output.emitters.length) expect(named('emitters')).toBe(true);
+          if (Math.min(input.emitters.length, maxEmitters) !== output.emitters.length) expect(named('emitters')).toBe(true);
           input.emitters.slice(0, output.emitters.length).forEach((parts, i) => {
             for (const [k, raw] of parts) {
               const encoded = output.emitters[i].get(k);

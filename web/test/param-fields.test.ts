@@ -14,7 +14,7 @@ beforeAll(() => {
   loadTestCore();
   params = defaultParams();
   limits = paramLimits();
-  fields = describeFields(params, limits, { accepts: (p) => validateParams(p) === undefined });
+  fields = describeFields(params, limits);
 });
 
 function field(id: string): FieldSpec {
@@ -49,13 +49,21 @@ describe('describeFields', () => {
     expect(field('pinRadius').slider).toBe(true);
   });
 
-  it('offers only the profiles the core accepts', () => {
+  it('offers the profiles the core lists, each of which it accepts', () => {
     const profile = field('profile');
     expect(profile.kind).toBe('enum');
+    expect(profile.options).toEqual(['smooth', 'paper']);
     for (const option of profile.options ?? []) {
       expect(validateParams({ ...params, profile: option as Params['profile'] })).toBeUndefined();
     }
-    expect(profile.options).toContain(params.profile);
+  });
+
+  it('takes labels and groups from the core', () => {
+    expect(field('collision')).toMatchObject({ kind: 'boolean', label: 'Body collision', group: 'Cape' });
+    expect(field('prerollFrames')).toMatchObject({ label: 'Pre-roll', unit: 'frames', group: 'Animation' });
+    expect(field('timeSmoothing').group).toBe('Motion');
+    // Every field lands in a group the core names: none falls through to "More".
+    expect(fields.filter((f) => f.group === 'More').map((f) => f.id)).toEqual([]);
   });
 
   it('keeps a pair ordered when one end passes the other', () => {
@@ -91,9 +99,10 @@ describe('describeFields', () => {
 
   it('handles fields a later core adds', () => {
     const extended = { ...params, gusts: { strength: 0.5, enabled: true }, loop: false } as Params;
-    const more = describeFields(extended, { fields: { 'gusts.strength': { min: 0, max: 1, step: 0.01 } } });
+    const strengthLimit = { path: 'gusts.strength', min: 0, max: 1, increment: 0.01, integer: false, label: 'Strength', unit: '', group: 'Motion' };
+    const more = describeFields(extended, { fields: { 'gusts.strength': strengthLimit }, choices: {}, maxEmitters: 8 });
     const strength = more.find((f) => f.id === 'gusts.strength');
-    expect(strength).toMatchObject({ kind: 'number', slider: true, min: 0, max: 1, label: 'Strength' });
+    expect(strength).toMatchObject({ kind: 'number', slider: true, min: 0, max: 1, label: 'Strength', group: 'Motion' });
     expect(more.find((f) => f.id === 'gusts.enabled')?.kind).toBe('boolean');
     expect(more.find((f) => f.id === 'loop')?.kind).toBe('boolean');
   });

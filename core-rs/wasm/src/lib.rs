@@ -2,14 +2,20 @@
 //!
 //! Per frame JavaScript calls `step`/`seek`, then reads positions, normals and offsets through
 //! `Float32Array` views over this module's memory at the pointers given here, made right after
-//! the call (memory growth detaches older views). Errors cross as exceptions whose message names
-//! the field. See `API.md` beside this crate.
+//! the call (memory growth detaches older views). Every error is a JavaScript `Error` whose
+//! `message` is for people and whose `field` property (a parameter path, `"frame"`, or null) is
+//! for code. See `API.md` beside this crate.
 
 #![forbid(unsafe_code)]
 
 use billow_core::animation::check_params;
+use billow_core::params::MAX_EMITTERS;
 use billow_core::template::pattern;
-use billow_core::{body, presets, Animation, Params, Template};
+use billow_core::{
+    body, presets, Animation, AnimationError, Params, ParamsError, Template, FIELD_CHOICES,
+    FIELD_LIMITS,
+};
+use js_sys::{Object, Reflect};
 use wasm_bindgen::prelude::*;
 
 /// One cape animation: template, parameters and per-frame buffers.
@@ -18,39 +24,63 @@ pub struct BillowHandle {
     animation: Animation,
 }
 
-fn parse(json: &str) -> Result<Params, JsError> {
-    Params::from_json(json).map_err(|e| JsError::new(&e.to_string()))
+/// Sets `field` and `message` on a new object (an `Error`, or a plain object).
+fn describe(target: &Object, field: Option<&str>, message: &str) {
+    let field = field.map_or(JsValue::NULL, JsValue::from_str);
+    // Setting a property of a new, extensible object cannot fail.
+    let _ = Reflect::set(target, &"field".into(), &field);
+    let _ = Reflect::set(target, &"message".into(), &message.into());
+}
+
+/// The JavaScript `Error` the binding throws: `message` for people, `field` for code.
+fn core_error(field: Option<&str>, message: &str) -> JsValue {
+    let error = js_sys::Error::new(message);
+    describe(&error, field, message);
+    error.into()
+}
+
+fn params_error(e: &ParamsError) -> JsValue {
+    core_error(e.field(), &e.to_string())
+}
+
+fn animation_error(e: &AnimationError) -> JsValue {
+    match e {
+        AnimationError::Params(e) => params_error(e),
+    }
+}
+
+fn parse(json: &str) -> Result<Params, JsValue> {
+    Params::from_json(json).map_err(|e| params_error(&e))
 }
 
 #[wasm_bindgen]
 impl BillowHandle {
     /// A handle on the default cape for these parameters (JSON).
     #[wasm_bindgen(constructor)]
-    pub fn new(params_json: &str) -> Result<BillowHandle, JsError> {
+    pub fn new(params_json: &str) -> Result<BillowHandle, JsValue> {
         let params = parse(params_json)?;
         let template = Template::default_cape(params.resolution as usize);
-        let animation =
-            Animation::new(template, params).map_err(|e| JsError::new(&e.to_string()))?;
+        let animation = Animation::new(template, params).map_err(|e| animation_error(&e))?;
         Ok(BillowHandle { animation })
     }
 
     /// Applies new parameters; on error the previous state stays. A new `resolution` rebuilds the
     /// cape mesh. The frame number is kept.
     #[wasm_bindgen(js_name = setParams)]
-    pub fn set_params(&mut self, params_json: &str) -> Result<(), JsError> {
+    pub fn set_params(&mut self, params_json: &str) -> Result<(), JsValue> {
         let params = parse(params_json)?;
         if params.resolution != self.animation.params().resolution {
             let frame = self.animation.frame();
             let template = Template::default_cape(params.resolution as usize);
             let mut animation =
-                Animation::new(template, params).map_err(|e| JsError::new(&e.to_string()))?;
+                Animation::new(template, params).map_err(|e| animation_error(&e))?;
             animation.seek(frame);
             self.animation = animation;
             Ok(())
         } else {
             self.animation
                 .set_params(params)
-                .map_err(|e| JsError::new(&e.to_string()))
+                .map_err(|e| animation_error(&e))
         }
     }
 
@@ -66,7 +96,7 @@ impl BillowHandle {
     }
 
     /// Goes to a frame (a whole number from 0 to 2³² − 1).
-    pub fn seek(&mut self, frame: f64) -> Result<(), JsError> {
+    pub fn seek(&mut self, frame: f64) -> Result<(), JsValue> {
         self.animation.seek(frame_number("seek", frame)?);
         Ok(())
     }
@@ -199,7 +229,7 @@ impl BillowHandle {
 
     /// 16 hex digits: FNV-1a 64 of the positions of frames 0..frames; the current frame stays.
     #[wasm_bindgen(js_name = frameHash)]
-    pub fn frame_hash(&mut self, frames: f64) -> Result<String, JsError> {
+    pub fn frame_hash(&mut self, frames: f64) -> Result<String, JsValue> {
         let frames = frame_number("frameHash", frames)?;
         Ok(format!("{:016x}", self.animation.frame_hash(frames)))
     }
@@ -216,13 +246,14 @@ impl BillowHandle {
 
 /// A frame number from JavaScript: a whole, non-negative number that fits 32 bits (wasm-bindgen
 /// would wrap −1 to 4294967295 silently).
-fn frame_number(what: &str, value: f64) -> Result<u32, JsError> {
+fn frame_number(what: &str, value: f64) -> Result<u32, JsValue> {
     if value.is_finite() && value >= 0.0 && value.fract() == 0.0 && value <= u32::MAX as f64 {
         Ok(value as u32)
     } else {
-        Err(JsError::new(&format!(
-            "{what}: {value} is not a frame number (a whole number from 0)"
-        )))
+        Err(core_error(
+            Some("frame"),
+            &format!("{what}: {value} is not a frame number (a whole number from 0)"),
+        ))
     }
 }
 
@@ -244,38 +275,32 @@ pub fn presets_json() -> String {
     serde_json::Value::Array(list).to_string()
 }
 
-/// Fields that hold whole numbers.
-const INTEGER_FIELDS: &[&str] = &["seed", "prerollFrames", "resolution", "loopFrames"];
-
-/// `{"fields": {path: {min, max, step, label, unit, integer}}, "choices": {...}}`.
+/// How a user interface shows the parameters, and what they accept:
+/// `{"fields": {path: FieldLimit}, "choices": {path: FieldChoice}, "maxEmitters": 8}`.
 #[wasm_bindgen(js_name = paramLimitsJson)]
 pub fn param_limits_json() -> String {
-    let fields: serde_json::Map<String, serde_json::Value> = billow_core::FIELD_LIMITS
+    let fields: serde_json::Map<String, serde_json::Value> = FIELD_LIMITS
         .iter()
-        .map(|l| {
-            (
-                l.path.to_string(),
-                serde_json::json!({"min": l.min, "max": l.max, "step": l.step, "label": l.label, "unit": l.unit, "integer": INTEGER_FIELDS.contains(&l.path)}),
-            )
-        })
+        .map(|l| (l.path.to_string(), serde_json::json!(l)))
         .collect();
-    // Fields that are choices rather than numbers.
-    let choices = serde_json::json!({ "profile": ["smooth", "paper"], "collision": [true, false] });
-    serde_json::json!({ "fields": fields, "choices": choices }).to_string()
+    let choices: serde_json::Map<String, serde_json::Value> = FIELD_CHOICES
+        .iter()
+        .map(|c| (c.path.to_string(), serde_json::json!(c)))
+        .collect();
+    serde_json::json!({ "fields": fields, "choices": choices, "maxEmitters": MAX_EMITTERS })
+        .to_string()
 }
 
-/// The error message for these parameters on the default cape, or undefined when they are valid
-/// (every field, and the peak budget).
-#[wasm_bindgen(js_name = validateParamsJson)]
-pub fn validate_params_json(json: &str) -> Option<String> {
-    Params::from_json(json)
-        .and_then(|p| check_params(&p, pattern::bounds()))
-        .err()
-        .map(|e| e.to_string())
-}
-
-/// The most emitters a scene may have.
-#[wasm_bindgen(js_name = maxEmitters)]
-pub fn max_emitters() -> u32 {
-    billow_core::params::MAX_EMITTERS as u32
+/// `undefined` when these parameters (JSON) are valid on the default cape (every field, and the
+/// peak budget), else `{ field, message }` as the errors carry them.
+#[wasm_bindgen(js_name = validateParams)]
+pub fn validate_params(json: &str) -> JsValue {
+    match Params::from_json(json).and_then(|p| check_params(&p, pattern::bounds())) {
+        Ok(()) => JsValue::UNDEFINED,
+        Err(e) => {
+            let problem = Object::new();
+            describe(&problem, e.field(), &e.to_string());
+            problem.into()
+        }
+    }
 }

@@ -15,66 +15,61 @@ import init, {
   initSync,
   paramLimitsJson,
   presetsJson,
-  validateParamsJson,
+  validateParams as coreValidateParams,
 } from '../../pkg/billow_wasm.js';
+import type { FieldChoice, FieldLimit, Params } from './params.generated';
 // Type only (erased): the Node branch of loadCore() reads the .wasm from disk.
 import type { readFile } from 'node:fs/promises';
 
-/** One wind emitter (SPEC §2). Material-space quantities are in metres. */
-export interface EmitterParams {
-  /** Where peaks are spawned, in material space. */
-  origin: [number, number];
-  /** Travel direction of the peaks; non-zero, normalised by the core. */
-  direction: [number, number];
-  /** Metres the peaks travel per frame (σ). */
-  step: number;
-  /** Distance between consecutive peaks: the wavelength (th). */
-  spacing: number;
-  /** [min, max] peak height in metres, drawn uniformly. */
-  height: [number, number];
-  /** [min, max] peak weight in metres (the crest's lateral radius), drawn uniformly. */
-  weight: [number, number];
-  /** Sideways spawn jitter in metres. */
-  jitter: number;
-}
+export type { ChoiceValue, EmitterParams, FieldChoice, FieldLimit, Params, ProfileKind } from './params.generated';
 
-/** Everything that determines an animation. The same Params give bit-identical frames. */
-export interface Params {
-  seed: number;
-  emitters: EmitterParams[];
-  pinRadius: number;
-  freeEdgeDistance: number;
-  freeEdgeStrength: number;
-  frameRate: number;
-  prerollFrames: number;
-  profile: 'paper' | 'smooth';
-  resolution: number;
-  /** Fields added by later versions of the core pass through untouched. */
-  [k: string]: unknown;
-}
-
-/** Range and presentation of one parameter, as the core describes it in paramLimitsJson(). */
-export interface ParamLimit {
-  min: number;
-  max: number;
-  step: number;
-  label?: string;
-  unit?: string;
-  /** Allowed values of an enumerated (string) field, when the core lists them. */
-  options?: string[];
+/**
+ * How a user interface shows the parameters and what the core accepts, as paramLimitsJson() gives
+ * it. `fields` is keyed by path: "pinRadius", "emitters[].spacing", "emitters[].height" (a
+ * [min, max] pair: the limit applies to both ends); `choices` holds the fields that take one of a
+ * few values ("profile", "collision").
+ */
+export interface ParamLimits {
+  fields: Record<string, FieldLimit>;
+  choices: Record<string, FieldChoice>;
+  /** The most emitters a scene may have. */
+  maxEmitters: number;
 }
 
 /**
- * Limits keyed by parameter path: "pinRadius", "emitters[].step", "emitters[].height" (a [min,max]
- * pair: the limit applies to both ends).
+ * A rejection by the core. `message` is for people and names the field; `field` is for code: the
+ * parameter path to blame (`seed`, `emitters[1].spacing`, `emitters[0].height[1]` for one end of a
+ * pair, `emitters` for the emitter count and the peak budget), `frame` for a bad frame number, or
+ * null when no single field is to blame. When `field` is a path, `message` starts with it and ": ".
  */
-export interface ParamLimits {
-  fields: Record<string, ParamLimit>;
+export interface CoreError {
+  field: string | null;
+  message: string;
 }
 
-/** An error reported by the core, carrying its readable message (it names the offending field). */
-export class BillowError extends Error {
+/** An error thrown by the core or this wrapper: an Error that is also a {@link CoreError}. */
+export class BillowError extends Error implements CoreError {
   override name = 'BillowError';
+  readonly field: string | null;
+
+  constructor(message: string, field: string | null = null) {
+    super(message);
+    this.field = field;
+  }
+}
+
+/** Whatever a call into the core threw, as a BillowError (its `field` kept when it has one). */
+export function toBillowError(error: unknown): BillowError {
+  if (error instanceof BillowError) return error;
+  const field = typeof error === 'object' && error !== null && 'field' in error && typeof error.field === 'string' ? error.field : null;
+  if (error instanceof Error) return new BillowError(error.message, field);
+  return new BillowError(typeof error === 'string' ? error : String(error), field);
+}
+
+/** What a CoreError says without the field its message starts with (for text that names it apart). */
+export function reasonOf(error: CoreError): string {
+  const head = error.field === null ? '' : `${error.field}: `;
+  return head !== '' && error.message.startsWith(head) ? error.message.slice(head.length) : error.message;
 }
 
 interface CoreMemory {
@@ -88,23 +83,12 @@ function requireCore(): CoreMemory {
   return core;
 }
 
-function messageOf(error: unknown): string {
-  if (error instanceof Error) return error.message;
-  if (typeof error === 'string') return error;
-  try {
-    return JSON.stringify(error);
-  } catch {
-    return String(error);
-  }
-}
-
-/** Runs a call into the core, turning whatever it throws into a BillowError with its message. */
+/** Runs a call into the core, turning whatever it throws into a BillowError. */
 function guarded<T>(call: () => T): T {
   try {
     return call();
   } catch (error) {
-    if (error instanceof BillowError) throw error;
-    throw new BillowError(messageOf(error));
+    throw toBillowError(error);
   }
 }
 
@@ -136,7 +120,7 @@ async function guardedAsync<T>(call: () => Promise<T>): Promise<T> {
   try {
     return await call();
   } catch (error) {
-    throw new BillowError(messageOf(error));
+    throw toBillowError(error);
   }
 }
 
@@ -145,11 +129,6 @@ export function loadCoreSync(bytes: BufferSource): void {
   if (core) return;
   const output = guarded(() => initSync({ module: bytes }));
   core = { memory: output.memory };
-}
-
-/** True once loadCore()/loadCoreSync() has succeeded. */
-export function isCoreLoaded(): boolean {
-  return core !== undefined;
 }
 
 /** The core's default parameters (a fresh object each call). */
@@ -176,10 +155,11 @@ export function presets(): Preset[] {
   return JSON.parse(guarded(() => presetsJson())) as Preset[];
 }
 
-/** The core's message for invalid parameters (naming the field), or undefined when they are valid. */
-export function validateParams(p: Params): string | undefined {
+/** Why the core would reject these parameters on the default cape, or undefined when it accepts them. */
+export function validateParams(p: Params): CoreError | undefined {
   requireCore();
-  return guarded(() => validateParamsJson(JSON.stringify(p))) ?? undefined;
+  const problem = guarded(() => coreValidateParams(JSON.stringify(p)) as CoreError | undefined);
+  return problem === undefined ? undefined : { field: problem.field, message: problem.message };
 }
 
 /** A reusable typed-array view over wasm memory, rebuilt only when the pointer or buffer changes. */
@@ -226,7 +206,7 @@ export class Billow {
     guarded(() => h.setParams(JSON.stringify(p)));
   }
 
-  /** The current parameters as the core normalised them (a fresh object each call). */
+  /** The current parameters as the core holds them (a fresh object each call). */
   get params(): Params {
     const h = this.h;
     return JSON.parse(guarded(() => h.paramsJson())) as Params;
@@ -240,10 +220,6 @@ export class Billow {
 
   /** Goes to `frame` (a whole number >= 0) and evaluates it. */
   seek(frame: number): void {
-    // The binding takes a u32: a negative or fractional number would silently wrap or truncate.
-    if (!Number.isInteger(frame) || frame < 0 || frame > 0xffffffff) {
-      throw new BillowError(`seek: frame must be a whole number >= 0 (got ${frame})`);
-    }
     const h = this.h;
     guarded(() => h.seek(frame));
   }
@@ -346,9 +322,6 @@ export class Billow {
 
   /** FNV-1a 64 (16 hex digits) of the positions of frames 0..frames-1; the current frame is kept. */
   frameHash(frames: number): string {
-    if (!Number.isInteger(frames) || frames < 0 || frames > 0xffffffff) {
-      throw new BillowError(`frameHash: frames must be a whole number >= 0 (got ${frames})`);
-    }
     const h = this.h;
     return guarded(() => h.frameHash(frames));
   }

@@ -35,7 +35,7 @@ export function arrowTip(emitter: EmitterParams, rules: Pick<HandleRules, 'frame
 /** The origin after dragging the base from `grab` to `at`, on the limits' grid. */
 export function movedOrigin(start: EmitterParams, grab: ModelPoint, at: ModelPoint, limits: ParamLimits): [number, number] {
   const limit = limits.fields['emitters[].origin'];
-  const fit = (x: number): number => snap(clamp(x, limit?.min ?? -Infinity, limit?.max ?? Infinity), limit?.step ?? 0);
+  const fit = (x: number): number => snap(clamp(x, limit?.min ?? -Infinity, limit?.max ?? Infinity), limit?.increment ?? 0);
   return [fit(start.origin[0] + at.u - grab.u), fit(start.origin[1] + at.v - grab.v)];
 }
 
@@ -57,7 +57,7 @@ export function aimedEmitter(
   if (options.snapAngle) angle = snap(angle, (SNAP_DEGREES * Math.PI) / 180);
   const limit = rules.limits.fields['emitters[].step'];
   // Inside the shortest drawn arrow the drag means "slower", down to zero at the origin.
-  const step = clamp(snap(length / (rules.frameRate * EMITTER_ARROW_SECONDS), limit?.step ?? 0), limit?.min ?? 0, limit?.max ?? Infinity);
+  const step = clamp(snap(length / (rules.frameRate * EMITTER_ARROW_SECONDS), limit?.increment ?? 0), limit?.min ?? 0, limit?.max ?? Infinity);
   return { direction: [roundDecimals(Math.cos(angle)), roundDecimals(Math.sin(angle))], step };
 }
 

@@ -1,5 +1,10 @@
 import type { Params } from '../core/billow.js';
-import { decodeLink, formatNotice } from '../links/link-codec.js';
+import { isPlainObject } from '../core/plain-object.js';
+import { decodeLink } from '../links/decode-link.js';
+import { readLegacyRecipe } from '../links/legacy-recipe.js';
+import { formatNotice } from '../links/link-notice.js';
+
+export { recipeLink } from '../links/legacy-recipe.js';
 
 /** Options of {@link readRecipe}. */
 export interface ReadRecipeOptions {
@@ -52,24 +57,9 @@ function fromLink(link: string, defaults: Record<string, unknown>): Record<strin
   if (p === null || p === '') {
     throw new RecipeError(`the link's #${hash.slice(0, 40)} is not a Billow recipe (expected #v=1&… or #p=<base64url params JSON>)`);
   }
-  return parseJson(decodeBase64Url(p), 'the link');
-}
-
-function decodeBase64Url(text: string): string {
-  if (!/^[A-Za-z0-9_-]*={0,2}$/.test(text)) throw new RecipeError('the link is broken: #p= holds characters that are not base64url');
-  const b64 = text.replace(/=+$/, '').replace(/-/g, '+').replace(/_/g, '/');
-  let binary: string;
-  try {
-    binary = atob(b64 + '='.repeat((4 - (b64.length % 4)) % 4));
-  } catch {
-    throw new RecipeError('the link is broken: #p= is not valid base64url (was it cut short?)');
-  }
-  const bytes = Uint8Array.from(binary, (c) => c.charCodeAt(0));
-  try {
-    return new TextDecoder('utf-8', { fatal: true }).decode(bytes);
-  } catch {
-    throw new RecipeError('the link is broken: #p= does not decode to text');
-  }
+  const legacy = readLegacyRecipe(p);
+  if (!legacy.ok) throw new RecipeError(`the link is broken: #p= ${legacy.problem}`);
+  return legacy.recipe;
 }
 
 function parseJson(text: string, where: string): Record<string, unknown> {
@@ -79,19 +69,10 @@ function parseJson(text: string, where: string): Record<string, unknown> {
   } catch (error) {
     throw new RecipeError(`${where} does not hold valid JSON (${(error as Error).message}); was it cut short?`);
   }
-  if (!value || typeof value !== 'object' || Array.isArray(value)) throw new RecipeError(`${where} must hold a JSON object of parameters`);
-  return value as Record<string, unknown>;
+  if (!isPlainObject(value)) throw new RecipeError(`${where} must hold a JSON object of parameters`);
+  return value;
 }
 
 function withDefaults(recipe: Record<string, unknown>, defaults: Record<string, unknown>): Record<string, unknown> {
   return { ...structuredClone(defaults), ...recipe };
-}
-
-/** The inverse of the `#p=` decoding: a link to `base` that opens these parameters (for tests and tools). */
-export function recipeLink(base: string, params: unknown): string {
-  const bytes = new TextEncoder().encode(JSON.stringify(params));
-  let binary = '';
-  for (const b of bytes) binary += String.fromCharCode(b);
-  const p = btoa(binary).replace(/\+/g, '-').replace(/\//g, '_').replace(/=+$/, '');
-  return `${base.replace(/#.*$/, '')}#p=${p}`;
 }

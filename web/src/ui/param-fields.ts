@@ -1,8 +1,9 @@
 // Turns a Params object and the core's paramLimitsJson() into the list of controls the panel shows.
-// Pure (no DOM), so the mapping is unit-tested; the panel only renders what this returns. New
-// fields the core adds later appear automatically: numbers with their limits, booleans, strings,
-// nested objects and arrays of objects.
-import type { ParamLimit, ParamLimits, Params } from '../core/billow';
+// Pure (no DOM), so the mapping is unit-tested; the panel only renders what this returns. Labels,
+// units, ranges, choices and groups all come from the core. New fields the core adds later appear
+// automatically: numbers with their limits, booleans, strings, nested objects and arrays of objects.
+import type { FieldLimit, ParamLimits, Params } from '../core/billow';
+import { isPlainObject } from '../core/plain-object';
 
 /** A location inside Params: keys and array indices, e.g. ['emitters', 0, 'height']. */
 export type ParamPath = readonly (string | number)[];
@@ -34,7 +35,8 @@ export interface FieldSpec {
   unit: string;
   min?: number;
   max?: number;
-  step?: number;
+  /** The slider's (or number box's) increment. */
+  increment?: number;
   /** Show as a slider (min and max known and the range is not astronomically fine). */
   slider: boolean;
   options?: string[];
@@ -42,38 +44,8 @@ export interface FieldSpec {
   group: string;
 }
 
-/** Enumerations the core accepts even when its limits do not list them. */
-const KNOWN_OPTIONS: Record<string, string[]> = { profile: ['smooth', 'paper'] };
-
-/** Where top-level fields go. Anything else lands in "More". */
-const GROUP_OF: Record<string, string> = {
-  seed: 'Animation',
-  frameRate: 'Animation',
-  prerollFrames: 'Animation',
-  pinRadius: 'Cape',
-  freeEdgeDistance: 'Cape',
-  freeEdgeStrength: 'Cape',
-  profile: 'Cape',
-  resolution: 'Cape',
-  collision: 'Cape',
-  loopFrames: 'Animation',
-  gustStrength: 'Motion',
-  gustPeriod: 'Motion',
-  wander: 'Motion',
-  growIn: 'Motion',
-  decay: 'Motion',
-  flutter: 'Motion',
-  flutterPeriod: 'Motion',
-  timeSmoothing: 'Motion',
-};
-
-/** Known labels where camelCase → words would read badly. */
-const LABELS: Record<string, string> = {
-  prerollFrames: 'Preroll',
-  freeEdgeDistance: 'Free-edge reach',
-  freeEdgeStrength: 'Free-edge gain',
-  collision: 'Body collision',
-};
+/** Where fields go that the core gives no group. */
+const OTHER_GROUP = 'More';
 
 /** 2-arrays that are points, not [min, max] pairs. */
 const POINT_KEYS = new Set(['origin', 'position', 'center', 'centre']);
@@ -96,16 +68,22 @@ function isNumberPair(value: unknown): value is [number, number] {
   return Array.isArray(value) && value.length === 2 && value.every((x) => typeof x === 'number');
 }
 
-function isPlainObject(value: unknown): value is Record<string, unknown> {
-  return typeof value === 'object' && value !== null && !Array.isArray(value);
+function numberFieldBase(limit: FieldLimit | undefined): Pick<FieldSpec, 'min' | 'max' | 'increment' | 'slider'> {
+  if (!limit) return { slider: false };
+  const { min, max, increment } = limit;
+  const finite = Number.isFinite(min) && Number.isFinite(max);
+  const stops = finite && increment > 0 ? (max - min) / increment : Infinity;
+  return { min, max, increment, slider: finite && stops <= MAX_SLIDER_STOPS };
 }
 
-function numberFieldBase(limit: ParamLimit | undefined): Pick<FieldSpec, 'min' | 'max' | 'step' | 'slider'> {
-  if (!limit) return { slider: false };
-  const { min, max, step } = limit;
-  const finite = Number.isFinite(min) && Number.isFinite(max);
-  const stops = finite && step > 0 ? (max - min) / step : Infinity;
-  return { min, max, step, slider: finite && stops <= MAX_SLIDER_STOPS };
+/**
+ * The group the core puts a top-level field in; a list or object of fields (the emitters) goes
+ * where its fields go.
+ */
+function groupOf(limits: ParamLimits, key: string): string | undefined {
+  const own = limits.fields[key]?.group ?? limits.choices[key]?.group;
+  if (own !== undefined) return own;
+  return Object.values(limits.fields).find((l) => l.path.startsWith(`${key}[].`) || l.path.startsWith(`${key}.`))?.group;
 }
 
 export interface DescribeOptions {
@@ -114,24 +92,17 @@ export interface DescribeOptions {
    * limits for a point are far wider than any useful slider. Typed values may still go beyond.
    */
   pointRange?: { min: number; max: number };
-  /** Keeps only the options of an enumeration that the core accepts (e.g. a profile not built yet). */
-  accepts?: (params: Params) => boolean;
 }
 
 /** Every control for `params`, in display order. */
 export function describeFields(params: Params, limits: ParamLimits, options: DescribeOptions = {}): FieldSpec[] {
   const out: FieldSpec[] = [];
-  walk(params, [], '', 'More', limits.fields, out, true);
+  walk(params, [], '', OTHER_GROUP, limits, out, true);
   for (const field of out) {
     if ((field.kind === 'vec2-u' || field.kind === 'vec2-v') && options.pointRange) {
       field.min = Math.max(field.min ?? -Infinity, options.pointRange.min);
       field.max = Math.min(field.max ?? Infinity, options.pointRange.max);
       field.slider = Number.isFinite(field.min) && Number.isFinite(field.max);
-    }
-    const accepts = options.accepts;
-    if (field.kind === 'enum' && field.options && accepts) {
-      const current = readField(params, field);
-      field.options = field.options.filter((o) => o === current || accepts(writeField(params, field, o)));
     }
   }
   return out;
@@ -142,16 +113,18 @@ function walk(
   path: ParamPath,
   limitPrefix: string,
   parentGroup: string,
-  limits: Record<string, ParamLimit>,
+  limits: ParamLimits,
   out: FieldSpec[],
   topLevel: boolean,
 ): void {
   for (const [key, value] of Object.entries(obj)) {
     const here = [...path, key];
     const limitKey = limitPrefix ? `${limitPrefix}.${key}` : key;
-    const limit = limits[limitKey];
-    const group = topLevel ? (GROUP_OF[key] ?? 'More') : parentGroup;
-    const label = limit?.label ?? LABELS[key] ?? humanise(key);
+    const limit = limits.fields[limitKey];
+    const choice = limits.choices[limitKey];
+    const coreGroup = topLevel ? groupOf(limits, key) : undefined;
+    const group = topLevel ? (coreGroup ?? OTHER_GROUP) : parentGroup;
+    const label = limit?.label ?? choice?.label ?? humanise(key);
     const unit = limit?.unit ?? '';
     const id = here.join('.');
 
@@ -160,7 +133,7 @@ function walk(
     } else if (typeof value === 'boolean') {
       out.push({ id, kind: 'boolean', path: here, limitKey, label, unit, group, slider: false });
     } else if (typeof value === 'string') {
-      const options = limit?.options ?? KNOWN_OPTIONS[key];
+      const options: string[] | undefined = choice?.options.flatMap((o) => (typeof o === 'string' ? [o] : []));
       out.push({
         id,
         kind: options ? 'enum' : 'text',
@@ -173,7 +146,7 @@ function walk(
         ...(options ? { options: options.includes(value) ? options : [value, ...options] } : {}),
       });
     } else if (isNumberPair(value) && DIRECTION_KEYS.has(key)) {
-      out.push({ id, kind: 'angle', path: here, limitKey, label: `${label} (°)`, unit: '°', group, min: -180, max: 180, step: 1, slider: true });
+      out.push({ id, kind: 'angle', path: here, limitKey, label: `${label} (°)`, unit: '°', group, min: -180, max: 180, increment: 1, slider: true });
     } else if (isNumberPair(value) && POINT_KEYS.has(key)) {
       const base = numberFieldBase(limit);
       out.push({ id: `${id}.u`, kind: 'vec2-u', path: here, limitKey, label: `${label} u`, unit, group, ...base });
@@ -183,14 +156,15 @@ function walk(
       out.push({ id: `${id}.min`, kind: 'range-min', path: here, limitKey, label: `${label} min`, unit, group, ...base });
       out.push({ id: `${id}.max`, kind: 'range-max', path: here, limitKey, label: `${label} max`, unit, group, ...base });
     } else if (Array.isArray(value)) {
-      const folder = topLevel && key === 'emitters' ? 'Wind' : `${group}/${humanise(key)}`;
+      // A list the core groups (the emitters) is that group's folder; others get one of their own.
+      const folder = coreGroup ?? `${group}/${humanise(key)}`;
       value.forEach((item, i) => {
         if (isPlainObject(item)) {
           walk(item, [...here, i], `${limitKey}[]`, `${folder}/${humanise(singular(key))} ${i + 1}`, limits, out, false);
         }
       });
     } else if (isPlainObject(value)) {
-      walk(value, here, limitKey, topLevel ? (GROUP_OF[key] ?? humanise(key)) : `${group}/${humanise(key)}`, limits, out, false);
+      walk(value, here, limitKey, topLevel ? (coreGroup ?? humanise(key)) : `${group}/${humanise(key)}`, limits, out, false);
     }
   }
 }
@@ -207,7 +181,7 @@ export function readField(params: Params, field: FieldSpec): number | boolean | 
       return (value as number[])[1];
     case 'angle': {
       const [x, y] = value as number[];
-      // Hundredths of a degree: finer than any slider step, without float noise on display.
+      // Hundredths of a degree: finer than any slider increment, without float noise on display.
       return roundTo((Math.atan2(y, x) * 180) / Math.PI, 0.01);
     }
     default:

@@ -22,7 +22,7 @@ export interface ParamsPanelOptions {
   actions?: { label: string; run: () => void; primary?: boolean }[];
   /** Named starting points; choosing one calls `choose` with its index. */
   presets?: { names: string[]; choose: (index: number) => void };
-  /** How the fields are derived (slider range for points, which options the core accepts). */
+  /** How the fields are derived (the slider range for points). */
   describe?: DescribeOptions;
 }
 
@@ -215,7 +215,8 @@ export class ParamsPanel {
       folders.set(group, folder);
       return folder;
     };
-    // Fixed folder order: what an artist reaches for first.
+    // The core names the groups; this is only their order (what an artist reaches for first).
+    // Groups not listed here follow in the order their fields come.
     for (const group of ['Wind', 'Motion', 'Cape', 'Animation']) folderFor(group);
 
     for (const field of describeFields(params, this.limits, this.options.describe)) {
@@ -253,13 +254,13 @@ export class ParamsPanel {
     } else if (field.kind === 'boolean' || field.kind === 'text') {
       controller = folder.add(proxy, 'value');
     } else if (field.slider && field.min !== undefined && field.max !== undefined) {
-      controller = folder.add(proxy, 'value', field.min, field.max, field.step);
+      controller = folder.add(proxy, 'value', field.min, field.max, field.increment);
     } else {
       // A number box. lil-gui turns any controller with both min and max into a slider, so only
       // the lower bound is set here; the core rejects values above the maximum with a message.
       controller = folder.add(proxy, 'value');
       if (field.min !== undefined) controller.min(field.min);
-      if (field.step !== undefined) controller.step(field.step);
+      if (field.increment !== undefined) controller.step(field.increment);
     }
     controller.name(name);
     controller.domElement.dataset.field = field.id;

@@ -1,0 +1,171 @@
+// Generated from billow-core's Rust types (ts-rs) by `npm run ts-types`; do not edit.
+// `cargo test -p billow-wasm` fails when this file is out of date.
+
+export type ProfileKind = "smooth" | "paper";
+
+export type EmitterParams = {
+/**
+ * Where peaks are born, in material space (metres).
+ */
+origin: [number, number],
+/**
+ * Which way the peaks travel; any non-zero vector; only its direction counts.
+ */
+direction: [number, number],
+/**
+ * Metres the peaks travel per frame (σ).
+ */
+step: number,
+/**
+ * Distance between consecutive peaks (th, the wavelength).
+ */
+spacing: number,
+/**
+ * Range the peaks' heights are drawn from, `[min, max]` in metres (R_h).
+ */
+height: [number, number],
+/**
+ * Range the peaks' weights (crest radius) are drawn from, `[min, max]` in metres (R_w).
+ */
+weight: [number, number],
+/**
+ * Peaks are born up to this far to either side of the origin, across the direction (metres).
+ * It keeps one emitter's stream from being exactly collinear.
+ */
+jitter: number, };
+
+export type Params = {
+/**
+ * Seed of every random draw; the same seed gives the same frames, bit for bit.
+ */
+seed: number,
+/**
+ * The emitters, 1 to [`MAX_EMITTERS`].
+ */
+emitters: Array<EmitterParams>,
+/**
+ * Geodesic distance from the pinned vertices over which deformability rises from 0 to 1 (SPEC §5).
+ */
+pinRadius: number,
+/**
+ * How near the free edges a peak or valley must be for the free-edge rule to act (SPEC §6).
+ */
+freeEdgeDistance: number,
+/**
+ * How much the free-edge rule raises height and weight at the edge: 0 turns it off (SPEC §6).
+ */
+freeEdgeStrength: number,
+/**
+ * Frames per second of playback and export.
+ */
+frameRate: number,
+/**
+ * Frames simulated before frame 0, so that frame 0 is already in motion.
+ */
+prerollFrames: number,
+/**
+ * The displacement profile.
+ */
+profile: ProfileKind,
+/**
+ * Target vertex count of the default cape mesh.
+ */
+resolution: number,
+/**
+ * Gusts: how much the wind's speed varies, as a fraction of each emitter's step (0 = steady).
+ */
+gustStrength: number,
+/**
+ * Gusts: the typical time between gusts, in frames.
+ */
+gustPeriod: number,
+/**
+ * Each peak travels in its emitter's direction turned by up to this many degrees either way.
+ */
+wander: number,
+/**
+ * Living peaks: frames over which a newborn peak grows from nothing (0 = born full).
+ */
+growIn: number,
+/**
+ * Living peaks: frames over which a peak fades before it leaves (0 = leaves full).
+ */
+decay: number,
+/**
+ * Living peaks: how much heights (and half as much weights) flutter over a peak's life.
+ */
+flutter: number,
+/**
+ * Living peaks: frames of one flutter cycle (at the emitter's step).
+ */
+flutterPeriod: number,
+/**
+ * A seamless loop of this many frames (frame T is frame 0, bit for bit); 0 for none. Steps
+ * are adjusted so that a whole number of spacings fits the loop.
+ */
+loopFrames: number,
+/**
+ * Keep the cloth outside the avatar's body proxy (default cape only).
+ */
+collision: boolean,
+/**
+ * Smoothing in time, as a fraction of the fastest emitter's wave period (spacing / step
+ * frames): each vertex's field is averaged over the frames around it with a bell-shaped
+ * kernel about this wide (σ), see [`crate::temporal`]. 0 turns it off (the profile as is).
+ */
+timeSmoothing: number, };
+
+export type FieldLimit = {
+/**
+ * The field's path, e.g. `"pinRadius"` or `"emitters[].spacing"` (`[]`: any emitter; a pair
+ * such as `"emitters[].height"` is limited at both ends).
+ */
+path: string,
+/**
+ * Smallest accepted value.
+ */
+min: number,
+/**
+ * Largest accepted value.
+ */
+max: number,
+/**
+ * A sensible slider increment.
+ */
+increment: number,
+/**
+ * The field holds whole numbers only.
+ */
+integer: boolean,
+/**
+ * What a user interface calls it.
+ */
+label: string,
+/**
+ * Unit, `""` for none.
+ */
+unit: string,
+/**
+ * The group a user interface shows it in, e.g. `"Cape"`.
+ */
+group: string, };
+
+export type ChoiceValue = ProfileKind | boolean;
+
+export type FieldChoice = {
+/**
+ * The field's path, e.g. `"profile"`.
+ */
+path: string,
+/**
+ * Every value the field accepts, the default first.
+ */
+options: Array<ChoiceValue>,
+/**
+ * What a user interface calls it.
+ */
+label: string,
+/**
+ * The group a user interface shows it in.
+ */
+group: string, };

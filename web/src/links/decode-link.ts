@@ -1,0 +1,69 @@
+// Reading a link: which format the hash holds, its fields read one by one, then the core's own
+// checks. Decoding never throws and never trusts the text: anything unreadable, out of range or
+// unknown becomes a notice naming the field, and that field (only) takes its default. Pure
+// functions: no DOM, no wasm of their own, so they run in Node tests and the bake CLI.
+import type { CoreError, ParamLimits, Params } from '../core/billow';
+import { readLegacyRecipe } from './legacy-recipe';
+import { quote } from './link-notice';
+import type { LinkNotice } from './link-notice';
+import { LINK_VERSION, readVersion1, splitEntries } from './link-v1';
+import { readRecipeFields } from './read-recipe-fields';
+import { repairParams } from './repair-params';
+
+/** Longer hashes are not links this app wrote: refuse them outright rather than parse megabytes. */
+const MAX_HASH_LENGTH = 16_384;
+
+export interface DecodedLink {
+  /** Complete parameters: the link's readable values, defaults for everything else. */
+  params: Params;
+  /** One per field that was rejected (or a whole link that was not one). */
+  notices: LinkNotice[];
+  /** What the hash held: nothing, a version-1 link, or the legacy `p=` JSON recipe. */
+  format: 'empty' | 'v1' | 'json' | 'unknown';
+}
+
+export interface DecodeLinkOptions {
+  /** The core's defaults (`defaultParams()`): the fields that exist and their fallback values. */
+  defaults: Params;
+  /** The core's limits (`paramLimits()`); without them only the syntax is checked. */
+  limits?: ParamLimits;
+  /**
+   * The core's validation (`validateParams`), for the rules no single field shows (min ≤ max, the
+   * peak budget…): each field it blames is reset in turn (see repair-params.ts).
+   */
+  validate?: (params: Params) => CoreError | undefined;
+}
+
+/** Reads a hash (with or without `#`). Never throws; see {@link DecodedLink}. */
+export function decodeLink(hash: string, options: DecodeLinkOptions): DecodedLink {
+  const text = hash.replace(/^#/, '');
+  const notices: LinkNotice[] = [];
+  const { defaults, limits, validate } = options;
+  if (text === '') return { params: structuredClone(defaults), notices, format: 'empty' };
+  if (text.length > MAX_HASH_LENGTH) {
+    notices.push({ field: 'link', message: `is ${text.length} characters long, more than any Billow link; opened the default scene` });
+    return { params: structuredClone(defaults), notices, format: 'unknown' };
+  }
+
+  const entries = splitEntries(text);
+  const has = (key: string): boolean => entries.some((e) => e.key === key);
+  let params: Params;
+  let format: DecodedLink['format'];
+  if (has('v')) {
+    format = 'v1';
+    params = readVersion1(entries, defaults, limits, notices);
+  } else if (has('p')) {
+    format = 'json';
+    const legacy = readLegacyRecipe(entries.find((e) => e.key === 'p')?.raw ?? '');
+    if (legacy.ok) {
+      params = readRecipeFields(legacy.recipe, defaults, limits, notices);
+    } else {
+      notices.push({ field: 'p', message: `${legacy.problem}; opened the default scene` });
+      params = structuredClone(defaults);
+    }
+  } else {
+    notices.push({ field: 'link', message: `${quote(text)} is not a Billow link (expected #v=${LINK_VERSION}&…); opened the default scene` });
+    return { params: structuredClone(defaults), notices, format: 'unknown' };
+  }
+  return { params: validate ? repairParams(params, validate, defaults, notices) : params, notices, format };
+}

@@ -1,0 +1,31 @@
+// What a field that a link does not hold takes: its default, or for fields added after the link
+// formats were first written, the value that keeps an older link's meaning.
+import type { EmitterParams, Params } from '../core/billow';
+
+/**
+ * Fields added after links of version 1 (and the `#p=` recipes) were first written, with the
+ * value that gives the animation those links described. Links and recipes hold every field, so
+ * one without these was written before they existed and keeps its meaning with this value.
+ */
+const ADDED_LATER: Record<string, unknown> = {
+  timeSmoothing: 0,
+};
+
+/** Sets the fields added later that a link did not hold (`present`) to their earlier behaviour. */
+export function keepOlderMeaning(params: Params, defaults: Params, present: Set<string>): void {
+  const fields = params as unknown as Record<string, unknown>;
+  for (const [name, before] of Object.entries(ADDED_LATER)) {
+    if (name in defaults && !present.has(name)) fields[name] = before;
+  }
+}
+
+/** The default for emitter `index`: the default scene's emitter there, or its last one. */
+export function defaultEmitter(defaults: Params, index: number): EmitterParams {
+  const list = defaults.emitters;
+  return list[Math.min(index, list.length - 1)];
+}
+
+/** How many emitters a link may hold: the core's limit, or no cap when the limits are not given. */
+export function maxEmittersOf(limits: { maxEmitters: number } | undefined): number {
+  return limits?.maxEmitters ?? Infinity;
+}
