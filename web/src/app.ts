@@ -1,14 +1,17 @@
 // The app: one Billow (the core) and the views of it. The app owns the playback state and is the
 // only place that calls into the core per frame; views receive the core and copy what they need
 // right away (wasm views are never kept across calls).
-import { Billow, BillowError, defaultParams, paramLimits, presets, validateParams } from './core/billow';
-import type { ParamLimits, Params } from './core/billow';
+import { Billow, defaultParams, paramLimits, presets, toBillowError, validateParams } from './core/billow';
+import type { CoreError, ParamLimits, Params } from './core/billow';
 import { addEmitter, deleteEmitter, duplicateEmitter } from './editor/emitter-edits';
 import type { EmitterEdit } from './editor/emitter-edits';
 import { createEmitterDragHandlers } from './editor/emitter-handles';
 import { PatternEditor } from './editor/pattern-editor';
-import { decodeLink, encodeLink, fallBackOnError, formatNotice, MAX_EMITTERS } from './links/link-codec';
-import type { LinkNotice } from './links/link-codec';
+import { decodeLink } from './links/decode-link';
+import { formatNotice } from './links/link-notice';
+import type { LinkNotice } from './links/link-notice';
+import { encodeLink } from './links/link-v1';
+import { repairParams } from './links/repair-params';
 import { copyText, UrlSync } from './links/url-sync';
 import { Notices } from './ui/notices';
 import { ParamsPanel } from './ui/params-panel';
@@ -91,8 +94,6 @@ export class App {
   private readonly shortcuts: ShortcutsOverlay;
   private selected = 0;
   private gestureOpen = false;
-  /** The most emitters a scene may have: adding or duplicating past it is refused. */
-  private readonly maxEmitters = MAX_EMITTERS;
 
   constructor(el: AppElements) {
     this.notices = new Notices(el.notices);
@@ -153,7 +154,6 @@ export class App {
       ],
       describe: {
         pointRange: pointSliderRange(this.billow.patternBounds()),
-        accepts: (p) => validateParams(p) === undefined,
       },
     });
 
@@ -266,7 +266,7 @@ export class App {
       return true;
     } catch (error) {
       this.setPlaying(false);
-      this.notices.show(`The core failed: ${messageOf(error)}`, 'error', 0);
+      this.notices.show(`The core failed: ${toBillowError(error).message}`, 'error', 0);
       return false;
     } finally {
       this.stats.recordCore(performance.now() - t0);
@@ -284,7 +284,7 @@ export class App {
     try {
       this.billow.setParams(next);
     } catch (error) {
-      const message = messageOf(error);
+      const message = toBillowError(error).message;
       this.panel.showError(`${message}. Kept the previous value.`);
       this.panel.refresh(before);
       if (edit.endsGesture) this.undo.endGroup();
@@ -336,28 +336,23 @@ export class App {
 
   /**
    * The animation a hash describes (at startup). Problems become one notice naming each field; the
-   * core's own objections to building it (e.g. too many peaks) reset the field they name.
+   * core's own objections to building it reset the field they name, as the link's validation does.
    */
   private openLink(hash: string): Billow {
     const link = decodeLink(hash, { defaults: this.defaults, limits: this.limits, validate: validateParams });
     const notices = [...link.notices];
-    let params = link.params;
-    for (let attempt = 0; ; attempt++) {
+    let billow: Billow | undefined;
+    const build = (params: Params): CoreError | undefined => {
       try {
-        const billow = new Billow(params);
-        this.showLinkNotices(notices);
-        return billow;
+        billow = new Billow(params);
+        return undefined;
       } catch (error) {
-        const repaired = fallBackOnError(params, messageOf(error), this.defaults);
-        notices.push(repaired.notice);
-        if (!repaired.params || attempt >= 4) {
-          notices.push({ field: 'link', message: 'could not be opened; showing the default scene' });
-          this.showLinkNotices(notices);
-          return new Billow(structuredClone(this.defaults));
-        }
-        params = repaired.params;
+        return toBillowError(error);
       }
-    }
+    };
+    repairParams(link.params, build, this.defaults, notices);
+    this.showLinkNotices(notices);
+    return billow ?? new Billow(structuredClone(this.defaults));
   }
 
   /** Opens a hash in the running app (a preset, a pasted link, Back): one undo step. */
@@ -420,12 +415,12 @@ export class App {
   }
 
   private addEmitter(): void {
-    const options = { newEmitter: this.defaults.emitters[0], patternBounds: this.billow.patternBounds(), maxEmitters: this.maxEmitters };
+    const options = { newEmitter: this.defaults.emitters[0], patternBounds: this.billow.patternBounds(), maxEmitters: this.limits.maxEmitters };
     this.applyEmitterEdit(addEmitter(this.latest(), options));
   }
 
   private duplicateEmitter(): void {
-    this.applyEmitterEdit(duplicateEmitter(this.latest(), this.selected, { maxEmitters: this.maxEmitters }));
+    this.applyEmitterEdit(duplicateEmitter(this.latest(), this.selected, { maxEmitters: this.limits.maxEmitters }));
   }
 
   private deleteEmitter(): void {
@@ -510,7 +505,7 @@ export class App {
       const { openExportDialog } = await import('./export/export-dialog');
       openExportDialog(() => this.getParams());
     } catch (error) {
-      this.notices.show(`Export could not open: ${messageOf(error)}`, 'error');
+      this.notices.show(`Export could not open: ${toBillowError(error).message}`, 'error');
     } finally {
       this.exporting = false;
     }
@@ -528,11 +523,6 @@ export class App {
 /** A fresh u32 seed. The seed then lives in Params, so the result is as reproducible as any other. */
 function randomSeed(): number {
   return crypto.getRandomValues(new Uint32Array(1))[0];
-}
-
-function messageOf(error: unknown): string {
-  if (error instanceof BillowError || error instanceof Error) return error.message;
-  return String(error);
 }
 
 /** Emitters usually sit on or just outside the pattern: its box plus half a metre on each side. */
