@@ -206,7 +206,7 @@ describe('capsuleMesh', () => {
 });
 
 describe('readRecipe', () => {
-  const defaults = { seed: 1, resolution: 6000, emitters: [{ step: 0.01 }] };
+  const defaults = { seed: 1, resolution: 6000, emitters: [{ speed: 0.01 }] };
 
   it('reads a link without a hash as the default scene', () => {
     expect(readRecipe('http://localhost:5173/', { defaults })).toEqual(defaults);

@@ -90,7 +90,7 @@ function emitterArb(): fc.Arbitrary<EmitterParams> {
   return fc.record({
     origin,
     direction,
-    step: numberFor('emitters[].step'),
+    speed: numberFor('emitters[].speed'),
     spacing: numberFor('emitters[].spacing'),
     height: pairFor('emitters[].height', true),
     weight: pairFor('emitters[].weight', true),
@@ -172,6 +172,24 @@ describe('encodeLink → decodeLink', () => {
     expect(decodeLink(encodeLink(defaults), options).params).toEqual(defaults);
   });
 
+  it('reads an emitter speed written under its older name, step', () => {
+    const speed = 0.0125;
+    const link = encodeLink({ ...defaults, emitters: [{ ...defaults.emitters[0], speed }] });
+    // A version-1 link that spelled the field out by its older full name.
+    const older = link.replace(/;s:[^;&]*/, `;step:${speed}`);
+    expect(older).not.toBe(link);
+    const back = decodeLink(older, options);
+    expect(back.notices).toEqual([]);
+    expect(back.params.emitters[0].speed).toBe(speed);
+    // A #p= recipe written when the JSON field was called step.
+    const olderEmitter: Record<string, unknown> = { ...defaults.emitters[0], step: speed };
+    delete olderEmitter.speed;
+    const recipe = { ...defaults, emitters: [olderEmitter] } as unknown as Params;
+    const fromRecipe = decodeLink(recipeLink('http://x/', recipe).split('#')[1], options);
+    expect(fromRecipe.notices).toEqual([]);
+    expect(fromRecipe.params.emitters[0].speed).toBe(speed);
+  });
+
   it('opens the default scene, silently, for an empty hash', () => {
     expect(decodeLink('', options)).toEqual({ params: defaults, notices: [], format: 'empty' });
     expect(decodeLink('#', options).notices).toEqual([]);
@@ -190,7 +208,7 @@ describe('decodeLink on bad links', () => {
       ['profile=smooth', 'profile=%3Cimg%20src%3Dx%20onerror%3Dalert(1)%3E', /profile/],
       ['collide=1', 'collide=javascript:alert(1)', /collision/],
       ['loop=0', 'loop=1', /loopFrames/],
-      ['s:0.006', 's:-1', /emitters\[0\]\.step/],
+      ['s:0.006', 's:-1', /emitters\[0\]\.speed/],
       ['h:0.035,0.06', 'h:0.06,0.035', /emitters\[0\]\.height/],
       ['d:0,-1', 'd:0,0', /emitters\[0\]\.direction/],
       ['o:0.38,1.2', 'o:0.38', /emitters\[0\]\.origin/],
@@ -297,7 +315,7 @@ describe('decodeLink on bad links', () => {
             for (const [k, raw] of parts) {
               const encoded = output.emitters[i].get(k);
               if (encoded === undefined) continue;
-              const name = { o: 'origin', d: 'direction', s: 'step', sp: 'spacing', h: 'height', w: 'weight', j: 'jitter' }[k] ?? k;
+              const name = { o: 'origin', d: 'direction', s: 'speed', sp: 'spacing', h: 'height', w: 'weight', j: 'jitter' }[k] ?? k;
               if (!same(raw, encoded)) expect(named(`emitters[${i}].${name}`), `e[${i}] ${k}:${raw} became ${encoded} in ${hash}`).toBe(true);
             }
           });

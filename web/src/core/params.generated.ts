@@ -13,9 +13,10 @@ origin: [number, number],
  */
 direction: [number, number],
 /**
- * Metres the peaks travel per frame (σ).
+ * Metres the peaks travel per frame (σ). Read from `step` too, the name older links and
+ * recipes use.
  */
-step: number,
+speed: number,
 /**
  * Distance between consecutive peaks (th, the wavelength).
  */
@@ -44,15 +45,18 @@ seed: number,
  */
 emitters: Array<EmitterParams>,
 /**
- * Geodesic distance from the pinned vertices over which deformability rises from 0 to 1 (SPEC §5).
+ * Geodesic distance from the pinned vertices over which deformability rises from 0 to 1
+ * (docs/model.md §5).
  */
 pinRadius: number,
 /**
- * How near the free edges a peak or valley must be for the free-edge rule to act (SPEC §6).
+ * How near the free edges a peak or valley must be for the free-edge rule to act
+ * (docs/model.md §6).
  */
 freeEdgeDistance: number,
 /**
- * How much the free-edge rule raises height and weight at the edge: 0 turns it off (SPEC §6).
+ * How much the free-edge rule raises height and weight at the edge: 0 turns it off
+ * (docs/model.md §6).
  */
 freeEdgeStrength: number,
 /**
@@ -72,7 +76,7 @@ profile: ProfileKind,
  */
 resolution: number,
 /**
- * Gusts: how much the wind's speed varies, as a fraction of each emitter's step (0 = steady).
+ * Gusts: how much the wind's speed varies, as a fraction of each emitter's speed (0 = steady).
  */
 gustStrength: number,
 /**
@@ -96,11 +100,11 @@ decay: number,
  */
 flutter: number,
 /**
- * Living peaks: frames of one flutter cycle (at the emitter's step).
+ * Living peaks: frames of one flutter cycle (at the emitter's speed).
  */
 flutterPeriod: number,
 /**
- * A seamless loop of this many frames (frame T is frame 0, bit for bit); 0 for none. Steps
+ * A seamless loop of this many frames (frame T is frame 0, bit for bit); 0 for none. Speeds
  * are adjusted so that a whole number of spacings fits the loop.
  */
 loopFrames: number,
@@ -109,9 +113,9 @@ loopFrames: number,
  */
 collision: boolean,
 /**
- * Smoothing in time, as a fraction of the fastest emitter's wave period (spacing / step
+ * Smoothing in time, as a fraction of the fastest emitter's wave period (spacing / speed
  * frames): each vertex's field is averaged over the frames around it with a bell-shaped
- * kernel about this wide (σ), see [`crate::temporal`]. 0 turns it off (the profile as is).
+ * kernel about this wide (σ), see the `temporal` module. 0 turns it off (the profile as is).
  */
 timeSmoothing: number, };
 

@@ -29,7 +29,7 @@ export function drawEmitterArrow(
 ): ArrowHandles {
   const [dx, dy] = emitter.direction;
   const norm = Math.hypot(dx, dy) || 1;
-  const length = Math.max(MIN_ARROW_PX, t.toScreenLength(emitter.step * frameRate * EMITTER_ARROW_SECONDS));
+  const length = Math.max(MIN_ARROW_PX, t.toScreenLength(emitter.speed * frameRate * EMITTER_ARROW_SECONDS));
   const x0 = t.toScreenX(emitter.origin[0]);
   const y0 = t.toScreenY(emitter.origin[1]);
   // Screen y points down, model v up.

@@ -1,6 +1,6 @@
 // Direct manipulation of the wind (the paper's emitter object): drag an arrow's base to move its
 // origin, drag its tip to aim it and set its speed. The arrow is as long as the distance its peaks
-// travel in EMITTER_ARROW_SECONDS, so its length *is* the step: |tip − origin| / (fps · seconds).
+// travel in EMITTER_ARROW_SECONDS, so its length *is* the speed: |tip − origin| / (fps · seconds).
 //
 // The geometry is pure (unit-tested); createEmitterDragHandlers wires it to the editor's
 // DragHandler hook and sends every change through the host (the app's one edit path).
@@ -28,7 +28,7 @@ interface HandleRules {
 export function arrowTip(emitter: EmitterParams, rules: Pick<HandleRules, 'frameRate' | 'minArrowLength'>): [number, number] {
   const [dx, dy] = emitter.direction;
   const norm = Math.hypot(dx, dy) || 1;
-  const length = Math.max(rules.minArrowLength, emitter.step * rules.frameRate * EMITTER_ARROW_SECONDS);
+  const length = Math.max(rules.minArrowLength, emitter.speed * rules.frameRate * EMITTER_ARROW_SECONDS);
   return [emitter.origin[0] + (dx / norm) * length, emitter.origin[1] + (dy / norm) * length];
 }
 
@@ -40,7 +40,7 @@ export function movedOrigin(start: EmitterParams, grab: ModelPoint, at: ModelPoi
 }
 
 /**
- * Direction and step after dragging the tip to `tip` (material space). The step is the arrow's
+ * Direction and speed after dragging the tip to `tip` (material space). The speed is the arrow's
  * length over the distance per EMITTER_ARROW_SECONDS, snapped to the slider grid and kept in range;
  * a tip dropped on the origin keeps the previous direction.
  */
@@ -49,16 +49,16 @@ export function aimedEmitter(
   tip: ModelPoint,
   rules: HandleRules,
   options: { snapAngle?: boolean } = {},
-): Pick<EmitterParams, 'direction' | 'step'> {
+): Pick<EmitterParams, 'direction' | 'speed'> {
   const dx = tip.u - start.origin[0];
   const dy = tip.v - start.origin[1];
   const length = Math.hypot(dx, dy);
   let angle = length > 1e-9 ? Math.atan2(dy, dx) : Math.atan2(start.direction[1], start.direction[0]);
   if (options.snapAngle) angle = snap(angle, (SNAP_DEGREES * Math.PI) / 180);
-  const limit = rules.limits.fields['emitters[].step'];
+  const limit = rules.limits.fields['emitters[].speed'];
   // Inside the shortest drawn arrow the drag means "slower", down to zero at the origin.
-  const step = clamp(snap(length / (rules.frameRate * EMITTER_ARROW_SECONDS), limit?.increment ?? 0), limit?.min ?? 0, limit?.max ?? Infinity);
-  return { direction: [roundDecimals(Math.cos(angle)), roundDecimals(Math.sin(angle))], step };
+  const speed = clamp(snap(length / (rules.frameRate * EMITTER_ARROW_SECONDS), limit?.increment ?? 0), limit?.min ?? 0, limit?.max ?? Infinity);
+  return { direction: [roundDecimals(Math.cos(angle)), roundDecimals(Math.sin(angle))], speed };
 }
 
 function roundDecimals(x: number): number {

@@ -41,7 +41,7 @@ function tooltipRows(frame: PatternFrame, target: HitTarget): HTMLElement[] | un
     if (!e) return undefined;
     return [
       row('Emitter', `${target.index + 1}`),
-      row('Speed', `${formatLength(e.step * frame.frameRate)}/s`),
+      row('Speed', `${formatLength(e.speed * frame.frameRate)}/s`),
       row('Spacing', formatLength(e.spacing)),
     ];
   }

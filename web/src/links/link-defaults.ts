@@ -29,3 +29,13 @@ export function defaultEmitter(defaults: Params, index: number): EmitterParams {
 export function maxEmittersOf(limits: { maxEmitters: number } | undefined): number {
   return limits?.maxEmitters ?? Infinity;
 }
+
+/** Emitter fields that older links and recipes wrote under another name: `step` is now `speed`. */
+const RENAMED_EMITTER_FIELDS: Record<string, string> = {
+  step: 'speed',
+};
+
+/** An emitter field's current name, for a name an older link or recipe may hold. */
+export function currentEmitterField(name: string): string {
+  return RENAMED_EMITTER_FIELDS[name] ?? name;
+}

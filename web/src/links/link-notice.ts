@@ -1,7 +1,7 @@
 // What the link readers say about the parts of a link they could not use. Links are untrusted
 // input: a notice quotes them as text, shortened, without control characters.
 
-/** A field of a link that could not be used; `field` is its Params path, e.g. `emitters[1].step`. */
+/** A field of a link that could not be used; `field` is its Params path, e.g. `emitters[1].speed`. */
 export interface LinkNotice {
   field: string;
   message: string;

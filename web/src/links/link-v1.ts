@@ -11,7 +11,7 @@
 import type { EmitterParams, ParamLimits, Params } from '../core/billow';
 import { checkValue, tokenToValue } from './field-value';
 import { formatF32 } from './format-number';
-import { defaultEmitter, keepOlderMeaning, maxEmittersOf } from './link-defaults';
+import { currentEmitterField, defaultEmitter, keepOlderMeaning, maxEmittersOf } from './link-defaults';
 import { percentDecode, quote } from './link-notice';
 import type { LinkNotice } from './link-notice';
 
@@ -44,7 +44,7 @@ const KEYS: Record<string, string> = {
 const EMITTER_KEYS: Record<string, string> = {
   origin: 'o',
   direction: 'd',
-  step: 's',
+  speed: 's',
   spacing: 'sp',
   height: 'h',
   weight: 'w',
@@ -196,7 +196,7 @@ function readEmitter(token: string, index: number, defaults: Params, limits: Par
     const colon = part.indexOf(':');
     const key = colon < 0 ? part : part.slice(0, colon);
     const raw = colon < 0 ? '' : part.slice(colon + 1);
-    const name = byKey.get(percentDecode(key) ?? key);
+    const name = byKey.get(currentEmitterField(percentDecode(key) ?? key));
     const path = `emitters[${index}]`;
     if (name === undefined || !(name in base)) {
       notices.push({ field: path, message: `${quote(percentDecode(key) ?? key)} is not a part of an emitter; ignored` });

@@ -4,7 +4,7 @@
 import type { EmitterParams, ParamLimits, Params } from '../core/billow';
 import { isPlainObject } from '../core/plain-object';
 import { checkValue } from './field-value';
-import { defaultEmitter, keepOlderMeaning, maxEmittersOf } from './link-defaults';
+import { currentEmitterField, defaultEmitter, keepOlderMeaning, maxEmittersOf } from './link-defaults';
 import type { LinkNotice } from './link-notice';
 
 /** The parameters a recipe object describes: its usable fields, defaults for the rest. */
@@ -42,7 +42,8 @@ function readEmitterFields(item: unknown, i: number, defaults: Params, limits: P
     notices.push({ field: `emitters[${i}]`, message: 'is not an emitter; used the default' });
     return emitter as unknown as EmitterParams;
   }
-  for (const [k, x] of Object.entries(item)) {
+  for (const [key, x] of Object.entries(item)) {
+    const k = currentEmitterField(key);
     const field = `emitters[${i}].${k}`;
     if (!(k in base)) {
       notices.push({ field, message: 'is not a part of an emitter; ignored' });
