@@ -7,6 +7,7 @@ import { estimateExportSize } from '../src/export/estimate-export-size.js';
 import { encodeBake, exportAnimation } from '../src/export/export-animation.js';
 import { factorOffsets } from '../src/export/factor-offsets.js';
 import { readRecipe, recipeLink, RecipeError } from '../src/export/read-recipe.js';
+import { loopsByDefault, recipeTiming } from '../src/export/recipe-timing.js';
 import { symmetricEigen } from '../src/export/symmetric-eigen.js';
 import { ExportCancelledError, ExportInputError } from '../src/export/types.js';
 import { writeObj } from '../src/export/write-obj.js';
@@ -244,5 +245,21 @@ describe('estimateExportSize', () => {
       // Within 5%: the estimate leaves out only JSON details and the OBJ's number formatting.
       expect(Math.abs(estimate.bytes - result.byteLength) / result.byteLength).toBeLessThan(0.05);
     }
+  });
+});
+
+describe('recipeTiming and loopsByDefault', () => {
+  it('takes the loop from the scene: loopFrames, closed only over whole loops', () => {
+    const looping = recipeTiming({ frameRate: 24, loopFrames: 120 });
+    expect(looping).toEqual({ fps: 24, loopFrames: 120 });
+    expect(loopsByDefault(looping, 120)).toBe(true);
+    expect(loopsByDefault(looping, 240)).toBe(true);
+    // 100 frames of a 120-frame loop: frame 100 is not frame 0, so closing would add a jump.
+    expect(loopsByDefault(looping, 100)).toBe(false);
+    const still = recipeTiming({ frameRate: 30, loopFrames: 0 });
+    expect(loopsByDefault(still, 240)).toBe(false);
+    // Odd recipes give the defaults rather than a loop.
+    expect(recipeTiming({ frameRate: -1, loopFrames: 2.5 })).toEqual({ fps: 30, loopFrames: 0 });
+    expect(recipeTiming(undefined)).toEqual({ fps: 30, loopFrames: 0 });
   });
 });

@@ -1,6 +1,6 @@
 import { assignDefaults } from './assign-defaults.js';
 import { bakeFrames } from './bake-frames.js';
-import { recipeTiming } from './recipe-timing.js';
+import { loopsByDefault, recipeTiming } from './recipe-timing.js';
 import { writeCompactGlb } from './write-compact-glb.js';
 import { writeGlb } from './write-glb.js';
 import { writeObj } from './write-obj.js';
@@ -17,7 +17,7 @@ export interface ExportAnimationOptions {
   frameCount: number;
   /** Playback rate; undefined = the recipe's `frameRate`, else 30. Sets timing only: key j is core frame start + j. */
   fps?: number;
-  /** Close the loop (frame F = frame 0) and mark it; undefined = the recipe's `loop` setting. */
+  /** Close the loop (frame F = frame 0) and mark it; undefined = on when the recipe loops (`loopFrames`) and the range is whole loops. */
   loop?: boolean;
   /** Include the avatar in a glb. */
   avatar: boolean;
@@ -62,7 +62,7 @@ export async function exportAnimation(source: FrameSource, options: Partial<Expo
     startFrame: o.startFrame,
     frameCount: o.frameCount,
     fps: o.fps ?? recipeTiming(o.params).fps,
-    loop: o.loop ?? recipeTiming(o.params).loop,
+    loop: o.loop ?? loopsByDefault(recipeTiming(o.params), o.frameCount),
     params: o.params,
     onProgress: o.onProgress,
     signal: o.signal,

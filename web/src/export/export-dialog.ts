@@ -3,7 +3,7 @@
 // Worker (run-export-in-worker.ts), so the page keeps animating. Styled to sit next to a lil-gui panel.
 import type { Params } from '../core/billow.js';
 import { estimateExportSize } from './estimate-export-size.js';
-import { recipeTiming } from './recipe-timing.js';
+import { loopsByDefault, recipeTiming } from './recipe-timing.js';
 import { runExportInWorker } from './run-export-in-worker.js';
 import type { ExportJob } from './run-export-in-worker.js';
 import { ExportCancelledError } from './types.js';
@@ -90,10 +90,11 @@ export function openExportDialog(getParams: () => Params): void {
   const format = el('select', {});
   for (const f of FORMATS) format.append(el('option', { value: f.value, textContent: f.label }));
   const start = numberInput(0, 0, 1);
-  const frames = numberInput(240, 1, 1);
+  // A looping scene exports one loop by default, closed; any other scene 240 frames.
+  const frames = numberInput(timing.loopFrames || 240, 1, 1);
   const fps = numberInput(timing.fps, 1, 1);
   fps.max = '1000';
-  const loop = el('input', { type: 'checkbox', checked: timing.loop });
+  const loop = el('input', { type: 'checkbox', checked: loopsByDefault(timing, Number(frames.value)) });
   const errorBound = numberInput(0.5, 0.01, 0.05);
   errorBound.max = '100';
   const avatar = el('input', { type: 'checkbox', checked: false });

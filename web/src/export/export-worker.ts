@@ -12,7 +12,7 @@ import type { Params } from '../core/billow.js';
 import { encodeBake } from './export-animation.js';
 import type { ExportAnimationOptions } from './export-animation.js';
 import { bakeFrames } from './bake-frames.js';
-import { recipeTiming } from './recipe-timing.js';
+import { loopsByDefault, recipeTiming } from './recipe-timing.js';
 import { ExportCancelledError } from './types.js';
 import type { Bake, ExportProgress, ExportResult } from './types.js';
 
@@ -83,7 +83,7 @@ async function bakeInChunks(
         startFrame: start + done,
         frameCount: count,
         fps: options.fps ?? recipeTiming(params).fps,
-        loop: options.loop ?? recipeTiming(params).loop,
+        loop: options.loop ?? loopsByDefault(recipeTiming(params), total),
         seek: done === 0,
         params,
         signal,

@@ -1,20 +1,26 @@
 /** Export timing that a recipe implies unless the caller overrides it. */
-interface RecipeTiming {
+export interface RecipeTiming {
   /** The recipe's `frameRate`, else 30. */
   fps: number;
-  /**
-   * The recipe's `loop` field: `loop: true` or `loop: { enabled: true, ... }`. The core's own loop
-   * setting, `loopFrames`, is not read here.
-   */
-  loop: boolean;
+  /** The recipe's seamless loop length `loopFrames` (frame f + T is frame f), 0 for none. */
+  loopFrames: number;
 }
 
-/** Reads fps and loop from a recipe (params object); missing or odd fields give 30 fps, no loop. */
+/** Reads fps and the loop length from a recipe (params object); missing or odd fields give 30 fps, no loop. */
 export function recipeTiming(params: Record<string, unknown> | undefined): RecipeTiming {
   const fps = params?.frameRate;
-  const loop = params?.loop;
-  let looping = false;
-  if (typeof loop === 'boolean') looping = loop;
-  else if (loop && typeof loop === 'object' && 'enabled' in loop) looping = Boolean(loop.enabled);
-  return { fps: typeof fps === 'number' && fps > 0 ? fps : 30, loop: looping };
+  const loopFrames = params?.loopFrames;
+  return {
+    fps: typeof fps === 'number' && fps > 0 ? fps : 30,
+    loopFrames: typeof loopFrames === 'number' && Number.isInteger(loopFrames) && loopFrames > 0 ? loopFrames : 0,
+  };
+}
+
+/**
+ * Whether an export of `frameCount` frames closes its loop unless told otherwise: when the recipe
+ * loops and the range is a whole number of its loops, so that the frame after the last is the
+ * first (closing any other range would add a jump).
+ */
+export function loopsByDefault(timing: RecipeTiming, frameCount: number): boolean {
+  return timing.loopFrames > 0 && frameCount > 0 && frameCount % timing.loopFrames === 0;
 }
