@@ -1,6 +1,7 @@
-//! The measures behind "no seams, no popping" (issue 6), computed on the default scene and the
-//! presets, printed, and asserted against their targets for the default (smooth) profile. The
-//! paper profile's figures are printed beside them. `cargo test --release --test metrics --
+//! The measures behind "no seams, no popping", computed on the default scene and the presets,
+//! printed, and asserted against their targets for the default (smooth) profile. The paper
+//! profile's figures are printed beside them, and its seam ratio is asserted too: the seams it
+//! shows are what the smooth profile exists to remove. `cargo test --release --test metrics --
 //! --nocapture` shows the table.
 
 #![allow(clippy::field_reassign_with_default)]
@@ -84,6 +85,16 @@ fn seam_ratio_between_two_resolutions() {
         alone_fine / alone <= 1.2,
         "smooth profile without smoothing in time: seam ratio {}",
         alone_fine / alone
+    );
+    // The paper's profile as written has seams (its fans' values do not meet): their slope grows
+    // as the edges shrink. An edge that crossed a jump square-on would double it (2.0); the mesh's
+    // edges cross the seams at all angles, which brings the measured figure to about 1.6. Above
+    // 1.4 is clearly outside the 1.2 a continuous field stays within, so this fails if the paper
+    // profile ever stops showing the seams that README describes (or the measure stops seeing them).
+    assert!(
+        paper_fine / paper > 1.4,
+        "paper profile seam ratio {} (it should show seams)",
+        paper_fine / paper
     );
 }
 
