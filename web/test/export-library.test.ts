@@ -32,8 +32,8 @@ describe('symmetricEigen', () => {
     const a = new Float64Array(n * n);
     for (let i = 0; i < n; i++) for (let j = 0; j <= i; j++) a[i * n + j] = a[j * n + i] = rnd() - 0.5;
     const { values, vectors } = symmetricEigen(a, n);
+    expect([...values]).toEqual([...values].sort((x, y) => y - x));
     for (let k = 0; k < n; k++) {
-      if (k > 0) expect(values[k]).toBeLessThanOrEqual(values[k - 1]);
       for (let i = 0; i < n; i++) {
         let av = 0;
         for (let j = 0; j < n; j++) av += a[i * n + j] * vectors[j * n + k];
