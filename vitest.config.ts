@@ -22,6 +22,9 @@ export default defineConfig({
           globalSetup: ['web/browser-test/global-setup.ts'],
           testTimeout: 120_000,
           hookTimeout: 180_000,
+          // expect.poll waits on the app, and a frame can take seconds on SwiftShader when the
+          // machine is busy; vitest's default of 1 s fails a working app.
+          expect: { poll: { timeout: 15_000 } },
           fileParallelism: false,
         },
       },

@@ -2,47 +2,20 @@
 // emitter's tip changes the URL, and that URL opened in a new page gives bit-identical frames; undo
 // restores the previous URL; hostile links run nothing and say what they rejected; Delete and `?`
 // do what the shortcuts list says.
-import { chromium } from 'playwright-core';
 import type { Browser, Page } from 'playwright-core';
-import { afterAll, beforeAll, describe, expect, inject, it } from 'vitest';
-
-const CHROMIUM = process.env.CHROMIUM_PATH ?? '/usr/bin/chromium';
-const CHROMIUM_ARGS = ['--headless', '--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--disable-background-networking', '--disable-component-update', '--disable-sync'];
+import { afterAll, afterEach, beforeAll, describe, expect, inject, it } from 'vitest';
+import { boxOf, launchChromium, OpenedPages, pause, settle } from './app-driver';
+import type { AppPage } from './app-driver';
 
 /** Frames hashed to compare two pages: two seconds at 30 fps, past the peaks' first crossing. */
 const HASH_FRAMES = 60;
 
 let browser: Browser;
+const pages = new OpenedPages();
 
-interface Watched {
-  page: Page;
-  problems: string[];
-}
-
-async function open(hash = ''): Promise<Watched> {
-  const page = await browser.newPage({ viewport: { width: 1440, height: 860 }, deviceScaleFactor: 1 });
-  const problems: string[] = [];
-  page.on('console', (m) => {
-    if (m.type() === 'error') problems.push(`console error: ${m.text()}`);
-  });
-  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
-  page.on('dialog', (d) => {
-    problems.push(`dialog: ${d.message()}`);
-    void d.dismiss();
-  });
-  await page.goto(`${inject('baseUrl')}${hash}`);
-  await page.waitForSelector('body[data-state="ready"]', { timeout: 60_000 });
-  return { page, problems };
-}
-
-async function settle(p: Page): Promise<void> {
-  await p.evaluate(() => new Promise<void>((r) => requestAnimationFrame(() => requestAnimationFrame(() => r()))));
-}
-
-async function pause(p: Page): Promise<void> {
-  await p.locator('.topbar').click();
-  if ((await p.getAttribute('#timeline', 'data-playing')) === 'true') await p.keyboard.press('Space');
-  await expect.poll(() => p.getAttribute('#timeline', 'data-playing')).toBe('false');
+/** The app opened at a link (`hash`, empty for the default scene) in a page of its own. */
+function open(hash = ''): Promise<AppPage> {
+  return pages.open(browser, `${inject('baseUrl')}${hash}`);
 }
 
 function hashOf(url: string): string {
@@ -75,7 +48,11 @@ async function emitterCount(p: Page): Promise<number> {
 }
 
 beforeAll(async () => {
-  browser = await chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS });
+  browser = await launchChromium();
+});
+
+afterEach(async () => {
+  expect(await pages.closeAll(), 'console errors, page errors and dialogs').toEqual([]);
 });
 
 afterAll(async () => {
@@ -84,18 +61,15 @@ afterAll(async () => {
 
 describe('editing emitters and sharing links', () => {
   it('writes a versioned link on start', async () => {
-    const { page, problems } = await open();
+    const { page } = await open();
     expect(hashOf(page.url())).toMatch(/^#v=1&seed=/);
-    expect(problems).toEqual([]);
-    await page.close();
   });
 
   it('drag an emitter tip → the URL changes → that URL in a new page gives identical frames; undo restores the URL', async () => {
-    const { page, problems } = await open();
+    const { page } = await open();
     await pause(page);
     const before = await stableUrl(page);
-    const canvas = await page.locator('#pattern-canvas').boundingBox();
-    if (!canvas) throw new Error('no pattern canvas');
+    const canvas = await boxOf(page, '#pattern-canvas');
     const [first] = await handles(page);
     const from = { x: canvas.x + first.tip[0], y: canvas.y + first.tip[1] };
     // Hovering the tip shows the aiming cursor.
@@ -113,7 +87,10 @@ describe('editing emitters and sharing links', () => {
     expect(hashOf(after)).not.toBe(hashOf(before));
     expect(hashOf(after)).toMatch(/^#v=1&/);
     // The first emitter's direction and step changed; the link says so.
-    const firstEmitter = (url: string): string | undefined => hashOf(url).split('&').find((t) => t.startsWith('e='));
+    const firstEmitter = (url: string): string | undefined =>
+      hashOf(url)
+        .split('&')
+        .find((t) => t.startsWith('e='));
     expect(firstEmitter(after)).not.toBe(firstEmitter(before));
     const hash = await frameHash(page);
     expect(hash).toMatch(/^[0-9a-f]{16}$/);
@@ -122,8 +99,7 @@ describe('editing emitters and sharing links', () => {
     expect(copy.page.url()).toBe(after);
     await expect(copy.page.locator('.notice-error').count()).resolves.toBe(0);
     expect(await frameHash(copy.page)).toBe(hash);
-    expect(copy.problems).toEqual([]);
-    await copy.page.close();
+    await copy.page.close(); // it stops drawing: the undo below has the machine to itself
 
     // The whole drag is one undo step.
     await page.locator('.topbar').click();
@@ -131,8 +107,6 @@ describe('editing emitters and sharing links', () => {
     await expect.poll(() => stableUrl(page)).toBe(before);
     await page.keyboard.press('Control+Shift+z');
     await expect.poll(() => stableUrl(page)).toBe(after);
-    expect(problems).toEqual([]);
-    await page.close();
   });
 
   it('runs nothing from a hostile link and names the rejected fields', async () => {
@@ -151,14 +125,12 @@ describe('editing emitters and sharing links', () => {
     // And the app runs on the defaults for those fields, with a clean link again.
     expect(hashOf(page.url())).toContain('&profile=smooth&');
     expect(hashOf(page.url())).not.toContain('javascript');
-    await page.close();
   });
 
   it('selects an emitter by clicking its arrow and deletes it with Delete, never the last one', async () => {
-    const { page, problems } = await open();
+    const { page } = await open();
     await pause(page);
-    const canvas = await page.locator('#pattern-canvas').boundingBox();
-    if (!canvas) throw new Error('no pattern canvas');
+    const canvas = await boxOf(page, '#pattern-canvas');
     expect(await emitterCount(page)).toBe(2);
     const second = (await handles(page))[1];
     await page.mouse.click(canvas.x + second.origin[0], canvas.y + second.origin[1]);
@@ -176,16 +148,13 @@ describe('editing emitters and sharing links', () => {
     await expect.poll(() => emitterCount(page)).toBe(3);
     await page.keyboard.press('Control+z');
     await expect.poll(() => emitterCount(page)).toBe(2);
-    expect(problems).toEqual([]);
-    await page.close();
   });
 
   it('makes one continuous slider drag one undo step', async () => {
-    const { page, problems } = await open();
+    const { page } = await open();
     await pause(page);
     const before = await stableUrl(page);
-    const slider = await page.locator('[data-field="emitters.0.spacing"] .lil-slider').boundingBox();
-    if (!slider) throw new Error('no spacing slider');
+    const slider = await boxOf(page, '[data-field="emitters.0.spacing"] .lil-slider');
     const y = slider.y + slider.height / 2;
     await page.mouse.move(slider.x + slider.width * 0.2, y);
     await page.mouse.down();
@@ -199,12 +168,10 @@ describe('editing emitters and sharing links', () => {
     await page.locator('.topbar').click();
     await page.keyboard.press('Control+z');
     await expect.poll(() => stableUrl(page)).toBe(before);
-    expect(problems).toEqual([]);
-    await page.close();
   });
 
   it('makes a preset one step: its link in the URL, undone by Ctrl+Z', async () => {
-    const { page, problems } = await open();
+    const { page } = await open();
     await pause(page);
     const before = await stableUrl(page);
     const select = page.locator('.panel-preset-select');
@@ -214,12 +181,10 @@ describe('editing emitters and sharing links', () => {
     await page.locator('.topbar').click();
     await page.keyboard.press('Control+z');
     await expect.poll(() => stableUrl(page)).toBe(before);
-    expect(problems).toEqual([]);
-    await page.close();
   });
 
   it('shows the shortcuts with ? and closes them with Esc; keys typed into a field do nothing else', async () => {
-    const { page, problems } = await open();
+    const { page } = await open();
     await pause(page);
     await page.keyboard.press('?');
     const dialog = page.locator('[role="dialog"]', { hasText: 'Keyboard shortcuts' });
@@ -235,7 +200,5 @@ describe('editing emitters and sharing links', () => {
     expect(await dialog.count()).toBe(0);
     expect(await page.getAttribute('#timeline', 'data-playing')).toBe('false');
     expect(await emitterCount(page)).toBe(2);
-    expect(problems).toEqual([]);
-    await page.close();
   });
 });

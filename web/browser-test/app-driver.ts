@@ -1,0 +1,176 @@
+// Drives the built app in Debian's chromium (WebGL2 through SwiftShader) the way a user would, for
+// the browser tests and for `npm run screenshot`. Nothing here asserts: it opens pages, reads the
+// state the app publishes on the page (data attributes, window.__billow) and takes screenshots.
+import { mkdirSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+import type { Browser, Page } from 'playwright-core';
+import { decodePng } from './png';
+import type { Image } from './png';
+
+const CHROMIUM = process.env.CHROMIUM_PATH ?? '/usr/bin/chromium';
+const CHROMIUM_ARGS = [
+  '--headless',
+  '--no-sandbox',
+  '--use-angle=swiftshader',
+  '--enable-unsafe-swiftshader',
+  '--disable-background-networking',
+  '--disable-component-update',
+  '--disable-sync',
+];
+/** Screenshots that a failing test leaves for a person to look at (git-ignored). */
+export const RESULTS = fileURLToPath(new URL('../../test-results/', import.meta.url));
+/** The window the app is designed for, at one device pixel per CSS pixel so screenshots are exact. */
+export const VIEWPORT = { width: 1440, height: 860 };
+/** The app's first frame waits for the wasm core and SwiftShader's shader compiles: slow on CPU. */
+const READY_TIMEOUT_MS = 60_000;
+
+export function launchChromium(): Promise<Browser> {
+  mkdirSync(RESULTS, { recursive: true });
+  return chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS });
+}
+
+/** A page of the app and what went wrong on it (console errors, page errors, dialogs). */
+export interface AppPage {
+  page: Page;
+  problems: string[];
+}
+
+/** Opens the app at `url` (a hash after it is a link) and waits until it is ready. */
+export async function openApp(browser: Browser, url: string): Promise<AppPage> {
+  const page = await browser.newPage({ viewport: VIEWPORT, deviceScaleFactor: 1 });
+  const problems: string[] = [];
+  page.on('console', (message) => {
+    if (message.type() === 'error') problems.push(`console error: ${message.text()}`);
+  });
+  page.on('pageerror', (error) => problems.push(`page error: ${error.message}`));
+  page.on('dialog', (dialog) => {
+    problems.push(`dialog: ${dialog.message()}`);
+    void dialog.dismiss();
+  });
+  await page.goto(url);
+  await page.waitForSelector('body[data-state="ready"]', { timeout: READY_TIMEOUT_MS });
+  return { page, problems };
+}
+
+export async function frame(p: Page): Promise<number> {
+  return Number(await p.getAttribute('#timeline', 'data-frame'));
+}
+
+export async function playing(p: Page): Promise<boolean> {
+  return (await p.getAttribute('#timeline', 'data-playing')) === 'true';
+}
+
+/** Waits until the animation has advanced `frames` frames past where it is now. */
+export async function waitFrames(p: Page, frames: number): Promise<void> {
+  const start = await frame(p);
+  await p.waitForFunction(([from, n]) => Number(document.getElementById('timeline')?.dataset.frame) >= from + n, [start, frames] as const, {
+    timeout: READY_TIMEOUT_MS,
+  });
+}
+
+/** Lets the app draw what it has (two display refreshes). */
+export async function settle(p: Page): Promise<void> {
+  await p.evaluate(() => new Promise<void>((resolve) => requestAnimationFrame(() => requestAnimationFrame(() => resolve()))));
+}
+
+/** Focuses the page (not a control, so keys reach the app), stops playback and lets it draw. */
+export async function pause(p: Page): Promise<void> {
+  await p.locator('.topbar').click();
+  if (await playing(p)) await p.keyboard.press('Space');
+  await p.waitForSelector('#timeline[data-playing="false"]', { state: 'attached' });
+  await settle(p);
+}
+
+/** Where `selector`'s element is on the page, in CSS pixels; an error if it is not shown. */
+export async function boxOf(p: Page, selector: string): Promise<{ x: number; y: number; width: number; height: number }> {
+  const box = await p.locator(selector).boundingBox();
+  if (!box) throw new Error(`${selector} is not visible`);
+  return box;
+}
+
+/**
+ * A screenshot of one pane, kept in test-results/ under `name` when given. The 3D pane's bottom
+ * strip (the live stats text) is left out, so a change in the numbers never passes for a change in
+ * the picture.
+ */
+export async function shot(p: Page, selector: string, name?: string): Promise<Image> {
+  const box = await boxOf(p, selector);
+  const clip = { x: box.x, y: box.y, width: box.width, height: selector === '#cape-pane' ? box.height * 0.85 : box.height };
+  const png = await p.screenshot({ clip, ...(name ? { path: `${RESULTS}${name}.png` } : {}) });
+  return decodePng(png);
+}
+
+/** Both panes at once, kept in test-results/ as `name`-pattern and `name`-cape when `name` is given. */
+export async function panes(p: Page, name?: string): Promise<{ pattern: Image; cape: Image }> {
+  const pattern = await shot(p, '#pattern-pane', name && `${name}-pattern`);
+  const cape = await shot(p, '#cape-pane', name && `${name}-cape`);
+  return { pattern, cape };
+}
+
+/** Types `value` into the panel's field named `field` (its data-field), commits it with Enter and lets the app draw. */
+export async function enter(p: Page, field: string, value: string): Promise<void> {
+  const input = p.locator(`[data-field="${field}"] input`);
+  await input.fill(value);
+  await input.press('Enter');
+  await settle(p);
+  await settle(p);
+}
+
+/** The app pages a test opened, to close after it together with what went wrong on any of them. */
+export class OpenedPages {
+  private readonly opened: AppPage[] = [];
+
+  async open(browser: Browser, url: string): Promise<AppPage> {
+    const app = await openApp(browser, url);
+    this.opened.push(app);
+    return app;
+  }
+
+  /** Closes every page opened since the last call; returns their problems, in the order they came. */
+  async closeAll(): Promise<string[]> {
+    const pages = this.opened.splice(0);
+    await Promise.all(pages.map(({ page }) => page.close()));
+    return pages.flatMap(({ problems }) => problems);
+  }
+}
+
+/** The peak colour of the editor (EDITOR_COLOURS.peak, #4ea1ff). */
+const PEAK_RGB = [0x4e, 0xa1, 0xff];
+
+/**
+ * The centre of a drawn peak: a 3×3 block of the peak colour with arms reaching 2 px further in all
+ * four directions. Peak centres are filled discs 7 px across (anti-aliased at their rim); the
+ * circles around them are 1.5 px lines, which can never fill that shape.
+ */
+export function findPeakDots(image: Image): { x: number; y: number }[] {
+  const found: { x: number; y: number }[] = [];
+  const isPeak = (x: number, y: number): boolean => {
+    const i = 4 * (y * image.width + x);
+    return PEAK_RGB.every((c, k) => Math.abs(image.data[i + k] - c) <= 12);
+  };
+  for (let y = 2; y < image.height - 2; y++) {
+    for (let x = 2; x < image.width - 2; x++) {
+      let all = isPeak(x - 2, y) && isPeak(x + 2, y) && isPeak(x, y - 2) && isPeak(x, y + 2);
+      for (let dy = -1; dy <= 1 && all; dy++) for (let dx = -1; dx <= 1 && all; dx++) all = isPeak(x + dx, y + dy);
+      if (all && found.every((p) => Math.hypot(p.x - x, p.y - y) > 6)) found.push({ x, y });
+    }
+  }
+  return found;
+}
+
+/**
+ * Moves the pointer over the drawn peak centres of `image` (a shot of the pattern pane) until the
+ * tooltip describes a peak; false if none does.
+ */
+export async function hoverAPeak(p: Page, image: Image): Promise<boolean> {
+  const box = await boxOf(p, '#pattern-pane');
+  // An emitter handle above a peak wins the hover (it has the higher priority): try the next one.
+  for (const dot of findPeakDots(image)) {
+    await p.mouse.move(box.x + dot.x, box.y + dot.y);
+    await settle(p);
+    const text = await p.locator('#pattern-tooltip').textContent();
+    if ((await p.locator('#pattern-tooltip').isVisible()) && text?.startsWith('Peak')) return true;
+  }
+  return false;
+}
