@@ -34,6 +34,13 @@ async function stableUrl(p: Page): Promise<string> {
   return last;
 }
 
+/** Presses Ctrl+Z with the page focused (not a control) and expects the link to return to `url`. */
+async function expectUndoTo(p: Page, url: string): Promise<void> {
+  await p.locator('.topbar').click();
+  await p.keyboard.press('Control+z');
+  await expect.poll(() => stableUrl(p)).toBe(url);
+}
+
 async function handles(p: Page): Promise<{ origin: [number, number]; tip: [number, number] }[]> {
   await settle(p);
   return p.evaluate(() => window.__billow?.emitterHandles() ?? []);
@@ -102,9 +109,7 @@ describe('editing emitters and sharing links', () => {
     await copy.page.close(); // it stops drawing: the undo below has the machine to itself
 
     // The whole drag is one undo step.
-    await page.locator('.topbar').click();
-    await page.keyboard.press('Control+z');
-    await expect.poll(() => stableUrl(page)).toBe(before);
+    await expectUndoTo(page, before);
     await page.keyboard.press('Control+Shift+z');
     await expect.poll(() => stableUrl(page)).toBe(after);
   });
@@ -165,9 +170,7 @@ describe('editing emitters and sharing links', () => {
     await page.mouse.up();
     const after = await stableUrl(page);
     expect(after).not.toBe(before);
-    await page.locator('.topbar').click();
-    await page.keyboard.press('Control+z');
-    await expect.poll(() => stableUrl(page)).toBe(before);
+    await expectUndoTo(page, before);
   });
 
   it('makes a preset one step: its link in the URL, undone by Ctrl+Z', async () => {
@@ -178,9 +181,7 @@ describe('editing emitters and sharing links', () => {
     await select.selectOption({ label: 'Gale' });
     await expect.poll(() => stableUrl(page)).not.toBe(before);
     expect((hashOf(page.url()).match(/&e=/g) ?? []).length).toBe(3);
-    await page.locator('.topbar').click();
-    await page.keyboard.press('Control+z');
-    await expect.poll(() => stableUrl(page)).toBe(before);
+    await expectUndoTo(page, before);
   });
 
   it('shows the shortcuts with ? and closes them with Esc; keys typed into a field do nothing else', async () => {
