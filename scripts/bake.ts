@@ -85,7 +85,10 @@ async function main(argv: string[]): Promise<void> {
 
   // Fail before a long bake, not after it.
   const folder = dirname(output);
-  const folderOk = await stat(folder).then((st) => st.isDirectory(), () => false);
+  const folderOk = await stat(folder).then(
+    (st) => st.isDirectory(),
+    () => false,
+  );
   if (!folderOk) throw new UsageError(`the output folder ${folder} does not exist`);
 
   await loadCore().catch((error: Error) => {
@@ -128,14 +131,20 @@ async function main(argv: string[]): Promise<void> {
   }
 
   // The first file goes to FILE; the rest (the OBJ of a PC2 export) beside it, same name.
-  const paths = result.files.map((file, i) => (i === 0 ? output : join(dirname(output), `${basename(output, extname(output))}${extname(file.name)}`)));
-  await writeAtomically(paths, result.files.map((f) => f.bytes));
+  const paths = result.files.map((file, i) =>
+    i === 0 ? output : join(dirname(output), `${basename(output, extname(output))}${extname(file.name)}`),
+  );
+  await writeAtomically(
+    paths,
+    result.files.map((f) => f.bytes),
+  );
 
   const error =
     result.format === 'pc2'
-      ? 'exact (the core\'s float32 positions)'
+      ? "exact (the core's float32 positions)"
       : `RMS ${mm(result.error.rms)}, max ${mm(result.error.max)}${result.error.bound !== undefined ? ` (bound ${mm(result.error.bound)})` : ''}`;
-  const targets = result.morphTargets !== undefined ? `, ${result.morphTargets} morph targets${result.quantized ? ' (quantised)' : ''}` : '';
+  const targets =
+    result.morphTargets !== undefined ? `, ${result.morphTargets} morph targets${result.quantized ? ' (quantised)' : ''}` : '';
   for (let i = 0; i < paths.length; i++) console.log(`wrote ${paths[i]} (${result.files[i].bytes.length} bytes)`);
   console.log(
     `${result.format}: ${result.vertexCount} vertices, ${result.frameCount} frames at ${result.fps} fps${result.loop ? ', looping' : ''}` +
@@ -173,7 +182,8 @@ async function writeAtomically(paths: string[], contents: Uint8Array[]): Promise
 }
 
 main(process.argv.slice(2)).catch((error: unknown) => {
-  const known = error instanceof UsageError || error instanceof RecipeError || error instanceof BillowError || error instanceof ExportInputError;
+  const known =
+    error instanceof UsageError || error instanceof RecipeError || error instanceof BillowError || error instanceof ExportInputError;
   const e = error instanceof Error ? error : new Error(String(error));
   console.error(`bake: ${known ? e.message : (e.stack ?? e.message)}`);
   if (error instanceof UsageError && /required|expected exactly|unknown|Unknown option/.test(error.message)) console.error(`\n${USAGE}`);

@@ -20,7 +20,9 @@ const mm = (m: number) => (m * 1000).toFixed(3);
 const mb = (b: number) => (b / 1024 / 1024).toFixed(2);
 
 console.log(`Billow export benchmark: default scene (profile ${params.profile}, resolution ${params.resolution}), ${FRAMES} frames`);
-console.log(`Machine: ${cpus()[0]?.model ?? 'unknown CPU'} × ${cpus().length}, ${(totalmem() / 2 ** 30).toFixed(1)} GB, Node ${process.version}, ${process.platform}/${process.arch}\n`);
+console.log(
+  `Machine: ${cpus()[0]?.model ?? 'unknown CPU'} × ${cpus().length}, ${(totalmem() / 2 ** 30).toFixed(1)} GB, Node ${process.version}, ${process.platform}/${process.arch}\n`,
+);
 console.log('| format | vertices | morph targets | size (MB) | bake (s) | encode (s) | total (s) | RMS error (mm) | max error (mm) |');
 console.log('|---|---|---|---|---|---|---|---|---|');
 for (const row of ROWS) {

@@ -121,7 +121,7 @@ describe('editing emitters and sharing links', () => {
     const notice = page.locator('.notice-error');
     await expect.poll(() => notice.count()).toBeGreaterThan(0);
     const text = (await notice.first().textContent()) ?? '';
-    for (const field of ['profile', 'pinRadius', 'emitters[0].origin', 'emitters[0].step']) expect(text).toContain(field);
+    for (const field of ['profile', 'pinRadius', 'emitters[0].origin', 'emitters[0].speed']) expect(text).toContain(field);
     // Shown as text: the page holds no element made from the link.
     expect(await page.locator('#notices img, .notice img').count()).toBe(0);
     expect(await page.evaluate(() => document.querySelectorAll('img[src="x"]').length)).toBe(0);

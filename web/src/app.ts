@@ -302,11 +302,7 @@ export class App {
     const continuing = edit.group !== undefined && !edit.endsGesture && this.gestureOpen;
     this.url.write(encodeLink(after), edit.push ? 'push' : continuing ? 'throttled' : 'replace');
     if (this.selected >= after.emitters.length) this.select(after.emitters.length - 1);
-    if (
-      this.billow.vertexCount !== vertexCount ||
-      this.billow.triangleCount !== triangleCount ||
-      after.resolution !== before.resolution
-    ) {
+    if (this.billow.vertexCount !== vertexCount || this.billow.triangleCount !== triangleCount || after.resolution !== before.resolution) {
       this.capeView.setTemplate(this.billow);
       this.editor.setTemplate(this.billow);
       this.deformability = this.billow.deformability();
@@ -415,7 +411,11 @@ export class App {
   }
 
   private addEmitter(): void {
-    const options = { newEmitter: this.defaults.emitters[0], patternBounds: this.billow.patternBounds(), maxEmitters: this.limits.maxEmitters };
+    const options = {
+      newEmitter: this.defaults.emitters[0],
+      patternBounds: this.billow.patternBounds(),
+      maxEmitters: this.limits.maxEmitters,
+    };
     this.applyEmitterEdit(addEmitter(this.latest(), options));
   }
 

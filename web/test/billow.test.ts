@@ -103,7 +103,9 @@ describe('buffers', () => {
     expect(Math.max(...k)).toBeLessThanOrEqual(1);
     for (let i = 0; i < 30; i++) billow.step();
     const offsets = billow.offsets();
-    for (let i = 0; i < k.length; i++) if (k[i] === 0) expect(Math.abs(offsets[i])).toBe(0); // -0 is fine
+    const pinned = Array.from(offsets).filter((_, i) => k[i] === 0);
+    expect(pinned.length).toBeGreaterThan(0);
+    expect(pinned.map(Math.abs).filter((o) => o !== 0)).toEqual([]); // -0 is fine
     expect(offsets.some((o) => o !== 0)).toBe(true); // and the rest of the cape does move
     billow.dispose();
   });
@@ -169,12 +171,11 @@ describe('parameters', () => {
   it('describes a limit for every numeric top-level field', () => {
     const limits = paramLimits().fields;
     const p = defaultParams();
-    for (const [key, value] of Object.entries(p)) {
-      if (typeof value === 'number') expect(limits[key], key).toBeDefined();
-    }
-    for (const [key, value] of Object.entries(p.emitters[0])) {
-      if (typeof value === 'number') expect(limits[`emitters[].${key}`], key).toBeDefined();
-    }
+    const numeric = (fields: object): string[] =>
+      Object.entries(fields).flatMap(([key, value]) => (typeof value === 'number' ? [key] : []));
+    expect(numeric(p).filter((key) => !(key in limits))).toEqual([]);
+    expect(numeric(p.emitters[0]).filter((key) => !(`emitters[].${key}` in limits))).toEqual([]);
+    expect(numeric(p).length).toBeGreaterThan(10); // the check saw the scene's numbers
   });
 
   it('rejects bad parameters with a BillowError naming the field', () => {
@@ -207,7 +208,10 @@ describe('parameters', () => {
     expect(thrown(() => new Billow({ ...p, profile: 'wavy' } as unknown as Params)).field).toBe('profile');
     const billow = new Billow(p);
     expect(thrown(() => billow.setParams({ ...p, frameRate: 0 })).field).toBe('frameRate');
-    expect(thrown(() => billow.seek(-1))).toMatchObject({ field: 'frame', message: 'seek: -1 is not a frame number (a whole number from 0)' });
+    expect(thrown(() => billow.seek(-1))).toMatchObject({
+      field: 'frame',
+      message: 'seek: -1 is not a frame number (a whole number from 0)',
+    });
     expect(thrown(() => billow.frameHash(1.5)).field).toBe('frame');
     billow.dispose();
     // The wrapper's own errors blame no field.

@@ -43,7 +43,10 @@ describe('addEmitter', () => {
     const before = scene([0.3, 0.2]);
     const edit = accepted(addEmitter(before, { newEmitter: newEmitter(), patternBounds: BOUNDS, maxEmitters: MAX }));
     // u from the pattern's middle, v from the new emitter's own origin.
-    expect(origins(edit.params)).toEqual([[0.3, 0.2], [0, 0.2]]);
+    expect(origins(edit.params)).toEqual([
+      [0.3, 0.2],
+      [0, 0.2],
+    ]);
     expect(edit.selected).toBe(1);
     expect(origins(before)).toEqual([[0.3, 0.2]]); // the input is left as it was
   });
@@ -92,14 +95,20 @@ describe('deleteEmitter', () => {
   it('deletes the selected emitter and selects the one that takes its place', () => {
     const before = scene([0, 0], [0.1, 0], [0.2, 0]);
     const edit = accepted(deleteEmitter(before, 1));
-    expect(origins(edit.params)).toEqual([[0, 0], [0.2, 0]]);
+    expect(origins(edit.params)).toEqual([
+      [0, 0],
+      [0.2, 0],
+    ]);
     expect(edit.selected).toBe(1);
     expect(before.emitters).toHaveLength(3);
   });
 
   it('selects the new last emitter after deleting the last one', () => {
     const edit = accepted(deleteEmitter(scene([0, 0], [0.1, 0], [0.2, 0]), 2));
-    expect(origins(edit.params)).toEqual([[0, 0], [0.1, 0]]);
+    expect(origins(edit.params)).toEqual([
+      [0, 0],
+      [0.1, 0],
+    ]);
     expect(edit.selected).toBe(1);
   });
 

@@ -75,7 +75,17 @@ describe.each(['glb', 'compact'] as const)('bake --format %s on the default scen
   let bytes: Uint8Array;
 
   beforeAll(async () => {
-    out = await bake('http://localhost:5173/', '--format', format, '--frames', String(FRAMES), '--fps', String(FPS), '-o', join(dir, `${format}.glb`));
+    out = await bake(
+      'http://localhost:5173/',
+      '--format',
+      format,
+      '--frames',
+      String(FRAMES),
+      '--fps',
+      String(FPS),
+      '-o',
+      join(dir, `${format}.glb`),
+    );
     bytes = new Uint8Array(await readFile(join(dir, `${format}.glb`)));
   });
 
@@ -126,7 +136,15 @@ describe('bake --format compact', () => {
 
 describe('bake --format pc2 on the default scene', () => {
   it('writes the point cache and the OBJ rest mesh beside it', async () => {
-    const out = await bake(recipeLink('http://localhost:5173/', defaultParams()), '--format', 'pc2', '--frames', String(FRAMES), '-o', join(dir, 'cape.pc2'));
+    const out = await bake(
+      recipeLink('http://localhost:5173/', defaultParams()),
+      '--format',
+      'pc2',
+      '--frames',
+      String(FRAMES),
+      '-o',
+      join(dir, 'cape.pc2'),
+    );
     expect(out.code).toBe(0);
     expect(out.stdout).toContain(`${core.vertexCount} vertices, ${FRAMES} frames`);
     const pc2 = new Uint8Array(await readFile(join(dir, 'cape.pc2')));
@@ -191,9 +209,17 @@ describe('bake with bad input', () => {
     ['a broken link', ['http://localhost:5173/#p=eyJzZWVkIjo', '--format', 'glb', '--frames', '4'], /link is broken|cut short/],
     ['an unknown format', ['http://localhost:5173/', '--format', 'fbx', '--frames', '4'], /unknown format "fbx"/],
     ['zero frames', ['http://localhost:5173/', '--format', 'glb', '--frames', '0'], /--frames must be a whole number of at least 1/],
-    ['a missing params file', ['no-such-params.json', '--format', 'glb', '--frames', '4'], /cannot read params file no-such-params.json: no such file/],
+    [
+      'a missing params file',
+      ['no-such-params.json', '--format', 'glb', '--frames', '4'],
+      /cannot read params file no-such-params.json: no such file/,
+    ],
     ['invalid params', [recipeLink('http://localhost:5173/', { pinRadius: -1 }), '--format', 'glb', '--frames', '4'], /pinRadius/],
-    ['a share link with a bad field', ['http://localhost:5173/#v=1&pin=abc', '--format', 'glb', '--frames', '4'], /link is broken: pinRadius/],
+    [
+      'a share link with a bad field',
+      ['http://localhost:5173/#v=1&pin=abc', '--format', 'glb', '--frames', '4'],
+      /link is broken: pinRadius/,
+    ],
   ];
   it('a missing output folder: says so before baking', async () => {
     const out = await bake('http://localhost:5173/', '--format', 'glb', '--frames', '4', '-o', join(dir, 'no-such-folder', 'x.glb'));

@@ -121,7 +121,11 @@ describe('writePc2 and writeObj', () => {
     expect(lines.filter((l) => l.startsWith('v ')).length).toBe(20);
     expect(lines.filter((l) => l.startsWith('vt ')).length).toBe(20);
     expect(lines.filter((l) => l.startsWith('f ')).length).toBe(bake.indices.length / 3);
-    const v7 = lines.filter((l) => l.startsWith('v '))[7].split(' ').slice(1).map(Number);
+    const v7 = lines
+      .filter((l) => l.startsWith('v '))[7]
+      .split(' ')
+      .slice(1)
+      .map(Number);
     // 9 significant digits read back to the same float32.
     expect(v7.map(Math.fround)).toEqual(Array.from(bake.restPositions.subarray(21, 24)));
   });
@@ -162,7 +166,9 @@ describe('glb on synthetic frames', () => {
     expect(Math.max(...values)).toBeLessThanOrEqual(1);
     // And the clip still reproduces the frames: the bias target carries the weights' offsets.
     const bake = bakeFrames(syntheticSource(), { frameCount: 48 });
-    expect(maxDistance(blendedPositions(loaded, 30 / 30), bake.positions.subarray(30 * 1800, 31 * 1800))).toBeLessThanOrEqual(result.error.max + 1e-6);
+    expect(maxDistance(blendedPositions(loaded, 30 / 30), bake.positions.subarray(30 * 1800, 31 * 1800))).toBeLessThanOrEqual(
+      result.error.max + 1e-6,
+    );
     expect(glbJson(result.files[0].bytes).meshes[0].extras?.targetNames?.[0]).toBe('bias');
     // A tight bound: quantisation must not push the measured error over it.
     expect(result.error.rms).toBeLessThanOrEqual(result.error.bound!);
@@ -197,7 +203,11 @@ describe('capsuleMesh', () => {
     const p = mesh.positions;
     for (let t = 0; t < mesh.indices.length; t += 3) {
       const [a, b, c] = [mesh.indices[t] * 3, mesh.indices[t + 1] * 3, mesh.indices[t + 2] * 3];
-      volume += (p[a] * (p[b + 1] * p[c + 2] - p[b + 2] * p[c + 1]) - p[a + 1] * (p[b] * p[c + 2] - p[b + 2] * p[c]) + p[a + 2] * (p[b] * p[c + 1] - p[b + 1] * p[c])) / 6;
+      volume +=
+        (p[a] * (p[b + 1] * p[c + 2] - p[b + 2] * p[c + 1]) -
+          p[a + 1] * (p[b] * p[c + 2] - p[b + 2] * p[c]) +
+          p[a + 2] * (p[b] * p[c + 1] - p[b + 1] * p[c])) /
+        6;
     }
     const exact = Math.PI * 0.2 ** 2 * 1 + (4 / 3) * Math.PI * 0.2 ** 3 + (4 / 3) * Math.PI * 0.5 ** 3;
     // 24 segments × 8 rings under-estimate round shapes by a few percent.

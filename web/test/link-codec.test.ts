@@ -47,7 +47,8 @@ describe('formatF32', () => {
         const text = formatF32(x);
         expect(Math.fround(Number(text))).toBe(Math.fround(x) + 0);
         // Fractions never need more than 9 significant digits (whole numbers print exactly).
-        if (!Number.isInteger(x)) expect(text.replace(/^-|\.|e.*$/g, '').replace(/^0+/, '').length).toBeLessThanOrEqual(9);
+        const significant = Number.isInteger(x) ? 0 : text.replace(/^-|\.|e.*$/g, '').replace(/^0+/, '').length;
+        expect(significant).toBeLessThanOrEqual(9);
       }),
       { seed: SEED, numRuns: 5000 },
     );
@@ -82,7 +83,9 @@ function pairFor(key: string, ordered: boolean): fc.Arbitrary<[number, number]> 
 }
 
 function emitterArb(): fc.Arbitrary<EmitterParams> {
-  const origin = fc.tuple(fc.float({ min: -1, max: 2, noNaN: true }), fc.float({ min: -1, max: 2, noNaN: true })).map(([u, v]) => [u + 0, v + 0] as [number, number]);
+  const origin = fc
+    .tuple(fc.float({ min: -1, max: 2, noNaN: true }), fc.float({ min: -1, max: 2, noNaN: true }))
+    .map(([u, v]) => [u + 0, v + 0] as [number, number]);
   const direction = fc
     .tuple(fc.float({ min: -1, max: 1, noNaN: true }), fc.float({ min: -1, max: 1, noNaN: true }))
     .filter(([x, y]) => Math.hypot(x, y) > 1e-3)
@@ -279,15 +282,33 @@ describe('decodeLink on bad links', () => {
 
   it('never throws on 10,000 random and mutated hashes, always gives valid parameters, and names every field it did not take', () => {
     const valid = paramsArb().map(encodeLink);
-    const alphabet = fc.constantFrom(...'v=&;:,.-+e0123456789abcdefoshjwdpz%~#<>"\'/()x '.split(''), '%E0', '%ZZ', 'é', '\u0000', '<img src=x onerror=alert(1)>', 'javascript:alert(1)', 'NaN', '1e999', '&e=', '&v=1');
+    const alphabet = fc.constantFrom(
+      ...'v=&;:,.-+e0123456789abcdefoshjwdpz%~#<>"\'/()x '.split(''),
+      '%E0',
+      '%ZZ',
+      'é',
+      '\u0000',
+      '<img src=x onerror=alert(1)>',
+      'javascript:alert(1)',
+      'NaN',
+      '1e999',
+      '&e=',
+      '&v=1',
+    );
     const noise = fc.array(alphabet, { maxLength: 12 }).map((xs) => xs.join(''));
     const mutate = fc
       .tuple(valid, fc.array(fc.tuple(fc.nat(), fc.nat({ max: 30 }), noise), { minLength: 1, maxLength: 4 }))
-      .map(([hash, edits]) => edits.reduce((h, [at, cut, insert]) => {
-        const i = at % (h.length + 1);
-        return h.slice(0, i) + insert + h.slice(i + cut);
-      }, hash));
-    const random = fc.oneof(fc.string({ maxLength: 200 }), fc.string({ unit: 'binary', maxLength: 200 }), noise.map((n) => `v=1&${n}`));
+      .map(([hash, edits]) =>
+        edits.reduce((h, [at, cut, insert]) => {
+          const i = at % (h.length + 1);
+          return h.slice(0, i) + insert + h.slice(i + cut);
+        }, hash),
+      );
+    const random = fc.oneof(
+      fc.string({ maxLength: 200 }),
+      fc.string({ unit: 'binary', maxLength: 200 }),
+      noise.map((n) => `v=1&${n}`),
+    );
     let mutated = 0;
     fc.assert(
       fc.property(fc.oneof({ arbitrary: mutate, weight: 4 }, { arbitrary: random, weight: 1 }), (hash) => {
@@ -300,26 +321,54 @@ describe('decodeLink on bad links', () => {
         if (decoded.format !== 'v1') return;
         mutated++;
         // Every field the hash spelled out but the result does not hold has a notice naming it.
-        const named = (field: string): boolean => decoded.notices.some((n) => n.field === field || n.field === 'link' || n.field === 'parameters' || field.startsWith(`${n.field}[`) || field.startsWith(`${n.field}.`));
+        const named = (field: string): boolean =>
+          decoded.notices.some(
+            (n) =>
+              n.field === field ||
+              n.field === 'link' ||
+              n.field === 'parameters' ||
+              field.startsWith(`${n.field}[`) ||
+              field.startsWith(`${n.field}.`),
+          );
         const input = tokens(hash.replace(/^#/, ''));
         const output = tokens(encodeLink(decoded.params));
         for (const [key, raw] of input.top) {
           const encoded = output.top.get(key);
           if (key === 'v' || encoded === undefined) continue;
-          const field = Object.entries({ seed: 'seed', fps: 'frameRate', preroll: 'prerollFrames', loop: 'loopFrames', res: 'resolution', profile: 'profile', collide: 'collision', pin: 'pinRadius', edge: 'freeEdgeDistance', edgeGain: 'freeEdgeStrength', gust: 'gustStrength', gustPeriod: 'gustPeriod', wander: 'wander', grow: 'growIn', decay: 'decay', flutter: 'flutter', flutterPeriod: 'flutterPeriod', timeSmooth: 'timeSmoothing' }).find(([k]) => k === key)?.[1] ?? key;
-          if (!same(raw, encoded)) expect(named(field), `${key}=${raw} became ${encoded} in ${hash}`).toBe(true);
+          const field =
+            Object.entries({
+              seed: 'seed',
+              fps: 'frameRate',
+              preroll: 'prerollFrames',
+              loop: 'loopFrames',
+              res: 'resolution',
+              profile: 'profile',
+              collide: 'collision',
+              pin: 'pinRadius',
+              edge: 'freeEdgeDistance',
+              edgeGain: 'freeEdgeStrength',
+              gust: 'gustStrength',
+              gustPeriod: 'gustPeriod',
+              wander: 'wander',
+              grow: 'growIn',
+              decay: 'decay',
+              flutter: 'flutter',
+              flutterPeriod: 'flutterPeriod',
+              timeSmooth: 'timeSmoothing',
+            }).find(([k]) => k === key)?.[1] ?? key;
+          expect(same(raw, encoded) || named(field), `${key}=${raw} became ${encoded} in ${hash}`).toBe(true);
         }
-        if (input.emitters.length > 0) {
-          if (Math.min(input.emitters.length, maxEmitters) !== output.emitters.length) expect(named('emitters')).toBe(true);
-          input.emitters.slice(0, output.emitters.length).forEach((parts, i) => {
-            for (const [k, raw] of parts) {
-              const encoded = output.emitters[i].get(k);
-              if (encoded === undefined) continue;
-              const name = { o: 'origin', d: 'direction', s: 'speed', sp: 'spacing', h: 'height', w: 'weight', j: 'jitter' }[k] ?? k;
-              if (!same(raw, encoded)) expect(named(`emitters[${i}].${name}`), `e[${i}] ${k}:${raw} became ${encoded} in ${hash}`).toBe(true);
-            }
-          });
-        }
+        // A link without emitters takes the default ones; one with emitters keeps as many as allowed.
+        const keptEmitters = input.emitters.length === 0 || Math.min(input.emitters.length, maxEmitters) === output.emitters.length;
+        expect(keptEmitters || named('emitters')).toBe(true);
+        input.emitters.slice(0, output.emitters.length).forEach((parts, i) => {
+          for (const [k, raw] of parts) {
+            const encoded = output.emitters[i].get(k);
+            if (encoded === undefined) continue;
+            const name = { o: 'origin', d: 'direction', s: 'speed', sp: 'spacing', h: 'height', w: 'weight', j: 'jitter' }[k] ?? k;
+            expect(same(raw, encoded) || named(`emitters[${i}].${name}`), `e[${i}] ${k}:${raw} became ${encoded} in ${hash}`).toBe(true);
+          }
+        });
       }),
       { seed: SEED, numRuns: 10_000 },
     );

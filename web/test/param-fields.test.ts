@@ -29,7 +29,10 @@ describe('describeFields', () => {
     for (const key of Object.keys(params)) expect(covered, key).toContain(key);
     params.emitters.forEach((emitter, i) => {
       for (const key of Object.keys(emitter)) {
-        expect(fields.some((f) => f.path[1] === i && f.path[2] === key), `emitters[${i}].${key}`).toBe(true);
+        expect(
+          fields.some((f) => f.path[1] === i && f.path[2] === key),
+          `emitters[${i}].${key}`,
+        ).toBe(true);
       }
     });
   });
@@ -99,7 +102,16 @@ describe('describeFields', () => {
 
   it('handles fields a later core adds', () => {
     const extended = { ...params, gusts: { strength: 0.5, enabled: true }, loop: false } as Params;
-    const strengthLimit = { path: 'gusts.strength', min: 0, max: 1, increment: 0.01, integer: false, label: 'Strength', unit: '', group: 'Motion' };
+    const strengthLimit = {
+      path: 'gusts.strength',
+      min: 0,
+      max: 1,
+      increment: 0.01,
+      integer: false,
+      label: 'Strength',
+      unit: '',
+      group: 'Motion',
+    };
     const more = describeFields(extended, { fields: { 'gusts.strength': strengthLimit }, choices: {}, maxEmitters: 8 });
     const strength = more.find((f) => f.id === 'gusts.strength');
     expect(strength).toMatchObject({ kind: 'number', slider: true, min: 0, max: 1, label: 'Strength', group: 'Motion' });

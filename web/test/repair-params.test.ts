@@ -46,7 +46,11 @@ describe('decodeLink with the core validation', () => {
   it('resets the emitters when together they would keep too many peaks alive', () => {
     const p = structuredClone(defaults);
     // Eight dense emitters far up-wind: each keeps a long stream in flight.
-    p.emitters = Array.from({ length: limits.maxEmitters }, () => ({ ...defaults.emitters[0], origin: [0.5, 60] as [number, number], spacing: 0.02 }));
+    p.emitters = Array.from({ length: limits.maxEmitters }, () => ({
+      ...defaults.emitters[0],
+      origin: [0.5, 60] as [number, number],
+      spacing: 0.02,
+    }));
     expect(validateParams(p)?.field).toBe('emitters');
     const back = decodeLink(encodeLink(p), { defaults, limits, validate: validateParams });
     expect(back.notices.map((n) => n.field)).toEqual(['emitters']);
@@ -61,7 +65,10 @@ describe('resetFieldOf', () => {
     p.emitters.push(structuredClone(p.emitters[0]));
     const error: CoreError = { field: 'emitters', message: 'emitters: about 4000 peaks would be alive at once (at most 1024)' };
     const repaired = resetFieldOf(p, error, defaults);
-    expect(repaired.notice).toEqual({ field: 'emitters', message: 'about 4000 peaks would be alive at once (at most 1024); used the default' });
+    expect(repaired.notice).toEqual({
+      field: 'emitters',
+      message: 'about 4000 peaks would be alive at once (at most 1024); used the default',
+    });
     expect(repaired.params?.emitters).toEqual(defaults.emitters);
   });
 

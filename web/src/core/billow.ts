@@ -92,8 +92,7 @@ function guarded<T>(call: () => T): T {
   }
 }
 
-const isNode =
-  typeof process !== 'undefined' && typeof process.versions === 'object' && !!process.versions.node;
+const isNode = typeof process !== 'undefined' && typeof process.versions === 'object' && !!process.versions.node;
 
 /**
  * Loads and instantiates the core. In the browser it fetches the .wasm next to the generated glue
@@ -110,9 +109,7 @@ export async function loadCore(wasmUrlOrBytes?: string | URL | BufferSource): Pr
     loadCoreSync(bytes);
     return;
   }
-  const output = await guardedAsync(() =>
-    wasmUrlOrBytes === undefined ? init() : init({ module_or_path: wasmUrlOrBytes }),
-  );
+  const output = await guardedAsync(() => (wasmUrlOrBytes === undefined ? init() : init({ module_or_path: wasmUrlOrBytes })));
   core = { memory: output.memory };
 }
 

@@ -57,7 +57,11 @@ export function aimedEmitter(
   if (options.snapAngle) angle = snap(angle, (SNAP_DEGREES * Math.PI) / 180);
   const limit = rules.limits.fields['emitters[].speed'];
   // Inside the shortest drawn arrow the drag means "slower", down to zero at the origin.
-  const speed = clamp(snap(length / (rules.frameRate * EMITTER_ARROW_SECONDS), limit?.increment ?? 0), limit?.min ?? 0, limit?.max ?? Infinity);
+  const speed = clamp(
+    snap(length / (rules.frameRate * EMITTER_ARROW_SECONDS), limit?.increment ?? 0),
+    limit?.min ?? 0,
+    limit?.max ?? Infinity,
+  );
   return { direction: [roundDecimals(Math.cos(angle)), roundDecimals(Math.sin(angle))], speed };
 }
 
@@ -101,7 +105,13 @@ export function createEmitterDragHandlers(host: EmitterEditHost): { origin: Drag
     const tip = arrowTip(start, host.rules());
     host.select(index);
     // Keep the point grabbed under the pointer: no jump when the press is off the handle's centre.
-    drag = { index, start: structuredClone(start), grab: at, tipOffset: { u: tip[0] - at.u, v: tip[1] - at.v }, group: `emitter-drag-${++gestures}` };
+    drag = {
+      index,
+      start: structuredClone(start),
+      grab: at,
+      tipOffset: { u: tip[0] - at.u, v: tip[1] - at.v },
+      group: `emitter-drag-${++gestures}`,
+    };
   };
 
   const edit = (change: (e: EmitterParams) => Partial<EmitterParams>): void => {

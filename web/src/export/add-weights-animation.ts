@@ -38,9 +38,5 @@ export function addWeightsAnimation(
     .setNormalized(weights instanceof Uint8Array);
   const sampler = document.createAnimationSampler().setInput(input).setOutput(output).setInterpolation('LINEAR');
   const channel = document.createAnimationChannel().setTargetNode(node).setTargetPath('weights').setSampler(sampler);
-  document
-    .createAnimation(o.name)
-    .addSampler(sampler)
-    .addChannel(channel)
-    .setExtras({ loop: o.loop, fps: o.fps });
+  document.createAnimation(o.name).addSampler(sampler).addChannel(channel).setExtras({ loop: o.loop, fps: o.fps });
 }

@@ -33,9 +33,12 @@ export function createCapeDocument(bake: Bake, options: Partial<CreateCapeDocume
   document.getRoot().getAsset().generator = 'Billow (glTF-Transform)';
   const buffer = document.createBuffer();
   const accessor = (array: Float32Array | Uint16Array | Uint32Array, type: 'SCALAR' | 'VEC2' | 'VEC3') =>
-    document.createAccessor().setBuffer(buffer).setType(type).setArray(array as TypedArray);
-  const indexArray = (indices: Uint32Array, vertexCount: number) =>
-    vertexCount <= 65535 ? Uint16Array.from(indices) : indices;
+    document
+      .createAccessor()
+      .setBuffer(buffer)
+      .setType(type)
+      .setArray(array as TypedArray);
+  const indexArray = (indices: Uint32Array, vertexCount: number) => (vertexCount <= 65535 ? Uint16Array.from(indices) : indices);
 
   const capeMaterial = document
     .createMaterial('Cape')

@@ -100,7 +100,12 @@ export async function encodeBake(bake: Bake, options: Partial<ExportAnimationOpt
         relativeError: o.relativeError,
         absoluteError: o.absoluteError,
       });
-      return done([glb(out.bytes)], { morphTargets: out.morphTargets, components: out.components, quantized: out.quantized, error: out.error });
+      return done([glb(out.bytes)], {
+        morphTargets: out.morphTargets,
+        components: out.components,
+        quantized: out.quantized,
+        error: out.error,
+      });
     }
     case 'pc2': {
       const pc2 = writePc2(bake);

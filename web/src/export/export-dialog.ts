@@ -148,7 +148,8 @@ export function openExportDialog(getParams: () => Params): void {
     if (!Number.isInteger(s.frameCount) || s.frameCount < 1) return 'Frames must be a whole number of at least 1.';
     if (!Number.isInteger(s.startFrame) || s.startFrame < 0) return 'Start frame must be 0 or more.';
     if (!(s.fps > 0 && s.fps <= 1000)) return 'Frames per second must be above 0 and at most 1000.';
-    if (s.format === 'compact' && !(s.relativeError > 0 && s.relativeError <= 1)) return 'The error bound must be above 0 and at most 100%.';
+    if (s.format === 'compact' && !(s.relativeError > 0 && s.relativeError <= 1))
+      return 'The error bound must be above 0 and at most 100%.';
     return undefined;
   };
 
@@ -175,7 +176,13 @@ export function openExportDialog(getParams: () => Params): void {
     estimate.append(
       'Predicted size: ',
       el('strong', { textContent: `${size.upperBound ? 'at most ' : '≈ '}${formatBytes(size.bytes)}` }),
-      s.format === 'compact' ? ' (K and the error are known after export)' : s.format === 'glb' ? (s.quantize ? ' · error ≤ 0.03 mm' : ' · float32, exact') : ' · exact',
+      s.format === 'compact'
+        ? ' (K and the error are known after export)'
+        : s.format === 'glb'
+          ? s.quantize
+            ? ' · error ≤ 0.03 mm'
+            : ' · float32, exact'
+          : ' · exact',
     );
   };
   for (const input of [format, start, frames, fps, loop, errorBound, avatar, quantize]) {
@@ -225,7 +232,12 @@ export function openExportDialog(getParams: () => Params): void {
       })
       .catch((error: Error) => {
         outcome.innerHTML = '';
-        outcome.append(el('span', { className: error instanceof ExportCancelledError ? '' : 'error', textContent: error instanceof ExportCancelledError ? 'Export cancelled.' : `Export failed: ${error.message}` }));
+        outcome.append(
+          el('span', {
+            className: error instanceof ExportCancelledError ? '' : 'error',
+            textContent: error instanceof ExportCancelledError ? 'Export cancelled.' : `Export failed: ${error.message}`,
+          }),
+        );
       })
       .finally(() => {
         if (job === current) job = undefined;
@@ -269,12 +281,24 @@ function describe(r: ExportResult): (string | HTMLElement)[] {
   if (r.format === 'compact') parts.push(` · K = ${r.components} basis shapes (+1 bias target)`);
   if (r.format === 'pc2') parts.push(' · exact positions');
   else {
-    parts.push(el('br', {}), 'Error: RMS ', el('strong', { textContent: mm(r.error.rms) }), ', max ', el('strong', { textContent: mm(r.error.max) }));
+    parts.push(
+      el('br', {}),
+      'Error: RMS ',
+      el('strong', { textContent: mm(r.error.rms) }),
+      ', max ',
+      el('strong', { textContent: mm(r.error.max) }),
+    );
     if (r.error.bound !== undefined) parts.push(` (bound ${mm(r.error.bound)})`);
   }
   if (r.morphTargets !== undefined && r.morphTargets > 256) {
     const advice = r.format === 'compact' ? 'the motion barely compresses' : 'try the compact format';
-    parts.push(el('br', {}), el('span', { className: 'error', textContent: `${r.morphTargets} morph targets: ${advice}; some engines and mobile GPUs stop at 256.` }));
+    parts.push(
+      el('br', {}),
+      el('span', {
+        className: 'error',
+        textContent: `${r.morphTargets} morph targets: ${advice}; some engines and mobile GPUs stop at 256.`,
+      }),
+    );
   }
   return parts;
 }

@@ -18,8 +18,7 @@ import type { Bake, ExportProgress, ExportResult } from './types.js';
 
 /** Messages to the worker. */
 export type ExportWorkerRequest =
-  | { type: 'export'; params: Params; options: Omit<Partial<ExportAnimationOptions>, 'onProgress' | 'signal'> }
-  | { type: 'cancel' };
+  { type: 'export'; params: Params; options: Omit<Partial<ExportAnimationOptions>, 'onProgress' | 'signal'> } | { type: 'cancel' };
 
 /** Messages from the worker. */
 export type ExportWorkerResponse =
@@ -44,11 +43,15 @@ self.addEventListener('message', (event: MessageEvent<ExportWorkerRequest>) => {
   controller = current;
   run(request.params, request.options, current.signal).catch((error: unknown) => {
     const cancelled = error instanceof ExportCancelledError;
-    post({ type: 'error', message: cancelled ? 'Export cancelled.' : (error as Error).message ?? String(error), cancelled });
+    post({ type: 'error', message: cancelled ? 'Export cancelled.' : ((error as Error).message ?? String(error)), cancelled });
   });
 });
 
-async function run(params: Params, options: Omit<Partial<ExportAnimationOptions>, 'onProgress' | 'signal'>, signal: AbortSignal): Promise<void> {
+async function run(
+  params: Params,
+  options: Omit<Partial<ExportAnimationOptions>, 'onProgress' | 'signal'>,
+  signal: AbortSignal,
+): Promise<void> {
   await loadCore();
   const billow = new Billow(params);
   const onProgress = (progress: ExportProgress) => post({ type: 'progress', progress });
@@ -59,7 +62,10 @@ async function run(params: Params, options: Omit<Partial<ExportAnimationOptions>
     billow.dispose();
   }
   const result = await encodeBake(bake, { ...options, onProgress, signal });
-  post({ type: 'done', result }, result.files.map((f) => f.bytes.buffer as ArrayBuffer));
+  post(
+    { type: 'done', result },
+    result.files.map((f) => f.bytes.buffer as ArrayBuffer),
+  );
 }
 
 /** bakeFrames in chunks of frames with a yield between them, so 'cancel' messages are received. */

@@ -104,7 +104,12 @@ export async function writeCompactGlb(bake: Bake, options: Partial<WriteCompactG
   const { document, cape, mesh, primitive } = createCapeDocument(bake, { avatar: o.avatar, format: 'compact' });
   const buffer = document.getRoot().listBuffers()[0];
   const vec3 = (array: Float32Array | Int16Array | Int8Array) =>
-    document.createAccessor().setBuffer(buffer).setType('VEC3').setArray(array as TypedArray).setNormalized(!(array instanceof Float32Array));
+    document
+      .createAccessor()
+      .setBuffer(buffer)
+      .setType('VEC3')
+      .setArray(array as TypedArray)
+      .setNormalized(!(array instanceof Float32Array));
   const names = layout.names;
   for (let t = 0; t < T; t++) {
     const target = document.createPrimitiveTarget(names[t]);
@@ -117,12 +122,19 @@ export async function writeCompactGlb(bake: Bake, options: Partial<WriteCompactG
 
   const keys = bake.loop ? F + 1 : F;
   const weights = new Float32Array(keys * T);
-  for (let i = 0; i < keys; i++) weights.set(layout.weights.subarray((i % F) * T, (i % F + 1) * T), i * T);
+  for (let i = 0; i < keys; i++) weights.set(layout.weights.subarray((i % F) * T, ((i % F) + 1) * T), i * T);
   addWeightsAnimation(document, cape, weights, T, { fps: bake.fps, loop: bake.loop });
   o.onProgress?.({ phase: 'encode', done: 90, total: 100 });
   const bytes = await encodeGlb(document);
   o.onProgress?.({ phase: 'encode', done: 100, total: 100 });
-  return { bytes, morphTargets: T, quantized: stored.quantized, error, components: factors.components, largestOffset: factors.largestOffset };
+  return {
+    bytes,
+    morphTargets: T,
+    quantized: stored.quantized,
+    error,
+    components: factors.components,
+    largestOffset: factors.largestOffset,
+  };
 }
 
 /** Targets (bias first, then the K basis shapes) and per-frame weights, all in [0, 1]. */
@@ -200,7 +212,12 @@ function projectNormalDeltas(bake: Bake, factors: OffsetFactors, tick?: (fractio
       let k = 0;
       // Four tracks per pass: each delta is loaded once for four multiply-adds.
       for (; k + 3 < K; k += 4) {
-        const [w0, w1, w2, w3] = [factors.temporal[k * F + j], factors.temporal[(k + 1) * F + j], factors.temporal[(k + 2) * F + j], factors.temporal[(k + 3) * F + j]];
+        const [w0, w1, w2, w3] = [
+          factors.temporal[k * F + j],
+          factors.temporal[(k + 1) * F + j],
+          factors.temporal[(k + 2) * F + j],
+          factors.temporal[(k + 3) * F + j],
+        ];
         const [a0, a1, a2, a3] = [out[k], out[k + 1], out[k + 2], out[k + 3]];
         for (let i = c0; i < c1; i++) {
           const x = d[i - c0];
@@ -262,7 +279,12 @@ function reconstructionError(bake: Bake, layout: UnitWeightLayout, stored: Store
       let t = 0;
       // Four targets per pass: the accumulator is loaded and stored once for four multiply-adds.
       for (; t + 3 < T; t += 4) {
-        const [w0, w1, w2, w3] = [layout.weights[j * T + t], layout.weights[j * T + t + 1], layout.weights[j * T + t + 2], layout.weights[j * T + t + 3]];
+        const [w0, w1, w2, w3] = [
+          layout.weights[j * T + t],
+          layout.weights[j * T + t + 1],
+          layout.weights[j * T + t + 2],
+          layout.weights[j * T + t + 3],
+        ];
         const [t0, t1, t2, t3] = [targets[t], targets[t + 1], targets[t + 2], targets[t + 3]];
         for (let i = c0; i < c1; i++) acc[i - c0] += w0 * t0[i] + w1 * t1[i] + w2 * t2[i] + w3 * t3[i];
       }

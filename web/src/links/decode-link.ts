@@ -62,7 +62,10 @@ export function decodeLink(hash: string, options: DecodeLinkOptions): DecodedLin
       params = structuredClone(defaults);
     }
   } else {
-    notices.push({ field: 'link', message: `${quote(text)} is not a Billow link (expected #v=${LINK_VERSION}&…); opened the default scene` });
+    notices.push({
+      field: 'link',
+      message: `${quote(text)} is not a Billow link (expected #v=${LINK_VERSION}&…); opened the default scene`,
+    });
     return { params: structuredClone(defaults), notices, format: 'unknown' };
   }
   return { params: validate ? repairParams(params, validate, defaults, notices) : params, notices, format };

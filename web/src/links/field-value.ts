@@ -82,7 +82,9 @@ export function checkValue(value: unknown, def: unknown, limitKey: string, limit
     return { ok: true, value: [...(value as number[])] };
   }
   // Structures without a rule here (a later core's nested fields): the same JSON types as the default.
-  return sameShape(value, def) ? { ok: true, value: structuredClone(value) } : { ok: false, error: `${describe(value)} does not have the expected form` };
+  return sameShape(value, def)
+    ? { ok: true, value: structuredClone(value) }
+    : { ok: false, error: `${describe(value)} does not have the expected form` };
 }
 
 function sameShape(value: unknown, def: unknown): boolean {

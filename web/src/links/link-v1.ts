@@ -84,7 +84,12 @@ function orderedKeys(params: Record<string, unknown>): string[] {
 }
 
 function encodeEmitter(emitter: Record<string, unknown>): string {
-  const names = [...Object.keys(EMITTER_KEYS).filter((k) => k in emitter), ...Object.keys(emitter).filter((k) => !(k in EMITTER_KEYS)).sort()];
+  const names = [
+    ...Object.keys(EMITTER_KEYS).filter((k) => k in emitter),
+    ...Object.keys(emitter)
+      .filter((k) => !(k in EMITTER_KEYS))
+      .sort(),
+  ];
   return names.map((name) => `${EMITTER_KEYS[name] ?? name}:${encodeValue(emitter[name])}`).join(';');
 }
 
@@ -180,7 +185,13 @@ export function readVersion1(entries: Entry[], defaults: Params, limits: ParamLi
   return params;
 }
 
-function readEmitter(token: string, index: number, defaults: Params, limits: ParamLimits | undefined, notices: LinkNotice[]): EmitterParams {
+function readEmitter(
+  token: string,
+  index: number,
+  defaults: Params,
+  limits: ParamLimits | undefined,
+  notices: LinkNotice[],
+): EmitterParams {
   const base = defaultEmitter(defaults, index);
   const emitter = structuredClone(base) as unknown as Record<string, unknown>;
   const baseFields = base as unknown as Record<string, unknown>;

@@ -8,7 +8,12 @@ import { currentEmitterField, defaultEmitter, keepOlderMeaning, maxEmittersOf } 
 import type { LinkNotice } from './link-notice';
 
 /** The parameters a recipe object describes: its usable fields, defaults for the rest. */
-export function readRecipeFields(recipe: Record<string, unknown>, defaults: Params, limits: ParamLimits | undefined, notices: LinkNotice[]): Params {
+export function readRecipeFields(
+  recipe: Record<string, unknown>,
+  defaults: Params,
+  limits: ParamLimits | undefined,
+  notices: LinkNotice[],
+): Params {
   const params = structuredClone(defaults);
   const fields = params as unknown as Record<string, unknown>;
   const defaultFields = defaults as unknown as Record<string, unknown>;
@@ -23,7 +28,8 @@ export function readRecipeFields(recipe: Record<string, unknown>, defaults: Para
         notices.push({ field: 'emitters', message: 'is not a list of emitters; used the default' });
         continue;
       }
-      if (v.length > most) notices.push({ field: 'emitters', message: `${v.length} in the link, at most ${most} are allowed; kept the first ${most}` });
+      if (v.length > most)
+        notices.push({ field: 'emitters', message: `${v.length} in the link, at most ${most} are allowed; kept the first ${most}` });
       params.emitters = v.slice(0, most).map((item: unknown, i) => readEmitterFields(item, i, defaults, limits, notices));
       continue;
     }
@@ -35,7 +41,13 @@ export function readRecipeFields(recipe: Record<string, unknown>, defaults: Para
   return params;
 }
 
-function readEmitterFields(item: unknown, i: number, defaults: Params, limits: ParamLimits | undefined, notices: LinkNotice[]): EmitterParams {
+function readEmitterFields(
+  item: unknown,
+  i: number,
+  defaults: Params,
+  limits: ParamLimits | undefined,
+  notices: LinkNotice[],
+): EmitterParams {
   const base = defaultEmitter(defaults, i) as unknown as Record<string, unknown>;
   const emitter = structuredClone(base);
   if (!isPlainObject(item)) {

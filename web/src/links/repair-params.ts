@@ -12,7 +12,12 @@ import type { LinkNotice } from './link-notice';
  * no field, or a field that already holds its default, the result is the default scene, with a
  * notice saying so.
  */
-export function repairParams(params: Params, check: (params: Params) => CoreError | undefined, defaults: Params, notices: LinkNotice[]): Params {
+export function repairParams(
+  params: Params,
+  check: (params: Params) => CoreError | undefined,
+  defaults: Params,
+  notices: LinkNotice[],
+): Params {
   let current = params;
   // Each round resets one field, so a bound of "every field once" always ends.
   const rounds = 2 + countLeaves(current);

@@ -146,7 +146,19 @@ function walk(
         ...(options ? { options: options.includes(value) ? options : [value, ...options] } : {}),
       });
     } else if (isNumberPair(value) && DIRECTION_KEYS.has(key)) {
-      out.push({ id, kind: 'angle', path: here, limitKey, label: `${label} (°)`, unit: '°', group, min: -180, max: 180, increment: 1, slider: true });
+      out.push({
+        id,
+        kind: 'angle',
+        path: here,
+        limitKey,
+        label: `${label} (°)`,
+        unit: '°',
+        group,
+        min: -180,
+        max: 180,
+        increment: 1,
+        slider: true,
+      });
     } else if (isNumberPair(value) && POINT_KEYS.has(key)) {
       const base = numberFieldBase(limit);
       out.push({ id: `${id}.u`, kind: 'vec2-u', path: here, limitKey, label: `${label} u`, unit, group, ...base });

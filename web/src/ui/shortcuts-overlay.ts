@@ -60,7 +60,8 @@ export class ShortcutsOverlay {
     }
     const note = document.createElement('p');
     note.className = 'shortcuts-note';
-    note.textContent = 'Keys do nothing while you type in a field. Drag an arrow’s base to move it, its tip to aim it; its length is the distance the wind travels in one second.';
+    note.textContent =
+      'Keys do nothing while you type in a field. Drag an arrow’s base to move it, its tip to aim it; its length is the distance the wind travels in one second.';
     const close = document.createElement('button');
     close.type = 'button';
     close.className = 'panel-action shortcuts-close';

@@ -1,12 +1,4 @@
-import {
-  CapsuleGeometry,
-  Group,
-  Mesh,
-  MeshStandardMaterial,
-  Quaternion,
-  SphereGeometry,
-  Vector3,
-} from 'three';
+import { CapsuleGeometry, Group, Mesh, MeshStandardMaterial, Quaternion, SphereGeometry, Vector3 } from 'three';
 
 /** Capsules closer than this (metres) are spheres. */
 const SPHERE_EPSILON = 1e-5;
@@ -29,10 +21,7 @@ export function buildAvatar(capsules: Float32Array): Group {
     b.set(capsules[i + 3], capsules[i + 4], capsules[i + 5]);
     const radius = capsules[i + 6];
     const length = a.distanceTo(b);
-    const geometry =
-      length < SPHERE_EPSILON
-        ? new SphereGeometry(radius, 32, 20)
-        : new CapsuleGeometry(radius, length, 8, 24);
+    const geometry = length < SPHERE_EPSILON ? new SphereGeometry(radius, 32, 20) : new CapsuleGeometry(radius, length, 8, 24);
     const mesh = new Mesh(geometry, material);
     mesh.position.copy(a).add(b).multiplyScalar(0.5);
     if (length >= SPHERE_EPSILON) {

@@ -130,19 +130,13 @@ export class CapeView {
       this.scene.remove(old);
       disposeTree(old);
     }
-    const ground = new Mesh(
-      new CircleGeometry(8, 96),
-      new MeshStandardMaterial({ color: '#2a2d34', roughness: 0.95, metalness: 0 }),
-    );
+    const ground = new Mesh(new CircleGeometry(8, 96), new MeshStandardMaterial({ color: '#2a2d34', roughness: 0.95, metalness: 0 }));
     ground.name = 'ground';
     ground.rotation.x = -Math.PI / 2;
     ground.position.y = groundY;
     ground.receiveShadow = true;
     // A faint turntable ring gives the eye a scale reference without a busy grid.
-    const ring = new Mesh(
-      new RingGeometry(0.98, 1.0, 128),
-      new MeshStandardMaterial({ color: '#3a3e47', roughness: 1 }),
-    );
+    const ring = new Mesh(new RingGeometry(0.98, 1.0, 128), new MeshStandardMaterial({ color: '#3a3e47', roughness: 1 }));
     ring.position.z = 0.001; // in the ground's plane (its local xy), just above it
     ring.receiveShadow = true;
     ground.add(ring);

@@ -33,10 +33,7 @@ export function createClothMaterial(options: Partial<ClothMaterialOptions> = {})
     shader.uniforms.insideColor = insideColor;
     shader.fragmentShader = shader.fragmentShader
       .replace('#include <common>', '#include <common>\nuniform vec3 insideColor;')
-      .replace(
-        '#include <color_fragment>',
-        '#include <color_fragment>\nif (!gl_FrontFacing) diffuseColor.rgb = insideColor;',
-      );
+      .replace('#include <color_fragment>', '#include <color_fragment>\nif (!gl_FrontFacing) diffuseColor.rgb = insideColor;');
   };
   material.customProgramCacheKey = () => 'billow-cloth';
   material.userData.insideColor = insideColor;
