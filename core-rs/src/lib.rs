@@ -62,7 +62,9 @@ mod temporal;
 pub use animation::{check_params, Animation, AnimationError};
 pub use emitter::LivePeak;
 pub use geometry::Rect;
-pub use params::{EmitterParams, FieldLimit, Params, ParamsError, ProfileKind, FIELD_CHOICES, FIELD_LIMITS};
+pub use params::{
+    EmitterParams, FieldLimit, Params, ParamsError, ProfileKind, FIELD_CHOICES, FIELD_LIMITS,
+};
 pub use power_diagram::PowerDiagram;
 pub use profile::{paper_displacement, ValleyMark};
 pub use template::{FreeEdges, Template, TemplateError};
