@@ -107,7 +107,8 @@ describe.each(['glb', 'compact'] as const)('bake --format %s on the default scen
     const loaded = await loadGlb(bytes);
     expect(loaded.cape.geometry.getAttribute('position').count).toBe(core.vertexCount);
     expect(loaded.animations[0].duration).toBeCloseTo((FRAMES - 1) / FPS, 5);
-    // Exact: 16-bit deltas round by at most 2.6e-5 m; the issue allows 1e-4 m. Compact: the max
+    // Exact: 16-bit deltas round by at most 2.6e-5 m; 1e-4 m leaves room for three.js's
+    // float32 blend over that (docs/export.md promises 0.03 mm). Compact: the max
     // error the bake reported (blending two keys cannot exceed the worse of the two) plus float32
     // rounding of the blend (1e-6 m at these magnitudes).
     const reported = Number(/max ([\d.]+) mm/.exec(out.stdout)![1]) / 1000;

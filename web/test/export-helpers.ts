@@ -8,7 +8,8 @@ import type { FrameSource } from '../src/export/types.js';
 
 /**
  * A flat cols × rows grid in the xy plane (normals +z) whose offsets are a few travelling cosine
- * bumps: smooth in space and time, so it compresses like the smooth profile (FINDINGS.md).
+ * bumps: smooth in space and time, so it compresses like the smooth profile's frames
+ * (few basis shapes for a small error).
  */
 export function syntheticSource(cols = 30, rows = 20): FrameSource {
   const n = cols * rows;

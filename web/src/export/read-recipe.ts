@@ -18,7 +18,7 @@ export class RecipeError extends Error {
 }
 
 /**
- * Reads a recipe, the parameters that determine an animation (SPEC §7), from either
+ * Reads a recipe, the parameters that determine an animation (docs/model.md §7), from either
  * - an app link: without a hash (`http://localhost:5173/`) it means the default scene; with the
  *   share-link hash `#v=1&…` (web/src/links, docs/links.md) or the older
  *   `#p=<base64url of the params JSON>` those parameters; or
