@@ -4,8 +4,12 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
+/// A vertex waiting in Dijkstra's queue at a tentative distance.
 #[derive(PartialEq)]
-struct Item(f32, u32);
+struct Item {
+    distance: f32,
+    vertex: u32,
+}
 impl Eq for Item {}
 impl PartialOrd for Item {
     fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
@@ -15,7 +19,10 @@ impl PartialOrd for Item {
 impl Ord for Item {
     fn cmp(&self, other: &Self) -> Ordering {
         // Min-heap on distance; ties by vertex so the order is fixed.
-        other.0.total_cmp(&self.0).then(other.1.cmp(&self.1))
+        other
+            .distance
+            .total_cmp(&self.distance)
+            .then(other.vertex.cmp(&self.vertex))
     }
 }
 
@@ -37,10 +44,17 @@ pub fn geodesic_distance(positions: &[glam::Vec3], indices: &[u32], pinned: &[bo
     for (v, &p) in pinned.iter().enumerate() {
         if p {
             dist[v] = 0.0;
-            heap.push(Item(0.0, v as u32));
+            heap.push(Item {
+                distance: 0.0,
+                vertex: v as u32,
+            });
         }
     }
-    while let Some(Item(d, v)) = heap.pop() {
+    while let Some(Item {
+        distance: d,
+        vertex: v,
+    }) = heap.pop()
+    {
         if d > dist[v as usize] {
             continue;
         }
@@ -48,7 +62,10 @@ pub fn geodesic_distance(positions: &[glam::Vec3], indices: &[u32], pinned: &[bo
             let nd = d + len;
             if nd < dist[w as usize] {
                 dist[w as usize] = nd;
-                heap.push(Item(nd, w));
+                heap.push(Item {
+                    distance: nd,
+                    vertex: w,
+                });
             }
         }
     }

@@ -20,7 +20,7 @@ interface HandleRules {
   frameRate: number;
   /** The shortest arrow drawn, in metres at the current zoom (it is MIN_ARROW_PX on screen). */
   minArrowLength: number;
-  /** The core's limits: steps are kept in range and on the slider's grid. */
+  /** The core's limits: speeds are kept in range and on the slider's grid. */
   limits: ParamLimits;
 }
 
@@ -89,7 +89,7 @@ interface EmitterEditHost {
   rules(): HandleRules;
   /** Applies an edit; all changes of one drag share `group` (one undo step). */
   requestParams(next: Params, group: string): void;
-  /** The drag ended: its step is complete. */
+  /** The drag ended: its undo entry is complete. */
   endGesture(): void;
   select(index: number): void;
 }
