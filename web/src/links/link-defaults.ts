@@ -1,6 +1,7 @@
 // What a field that a link does not hold takes: its default, or for fields added after the link
 // formats were first written, the value that keeps an older link's meaning.
 import type { EmitterParams, Params } from '../core/billow';
+import type { LinkNotice } from './link-notice';
 
 /**
  * Fields added after links of version 1 (and the `#p=` recipes) were first written, with the
@@ -25,9 +26,15 @@ export function defaultEmitter(defaults: Params, index: number): EmitterParams {
   return list[Math.min(index, list.length - 1)];
 }
 
-/** How many emitters a link may hold: the core's limit, or no cap when the limits are not given. */
-export function maxEmittersOf(limits: { maxEmitters: number } | undefined): number {
-  return limits?.maxEmitters ?? Infinity;
+/**
+ * The emitters a link may keep: the first as many as the core allows (all of them when the limits
+ * are not given), with a notice when some are dropped.
+ */
+export function keptEmitters<T>(emitters: T[], limits: { maxEmitters: number } | undefined, notices: LinkNotice[]): T[] {
+  const most = limits?.maxEmitters ?? Infinity;
+  if (emitters.length <= most) return emitters;
+  notices.push({ field: 'emitters', message: `${emitters.length} in the link, at most ${most} are allowed; kept the first ${most}` });
+  return emitters.slice(0, most);
 }
 
 /** Emitter fields that older links and recipes wrote under another name: `step` is now `speed`. */

@@ -11,7 +11,7 @@
 import type { EmitterParams, ParamLimits, Params } from '../core/billow';
 import { checkValue, tokenToValue } from './field-value';
 import { formatF32 } from './format-number';
-import { currentEmitterField, defaultEmitter, keepOlderMeaning, maxEmittersOf } from './link-defaults';
+import { currentEmitterField, defaultEmitter, keepOlderMeaning, keptEmitters } from './link-defaults';
 import { percentDecode, quote } from './link-notice';
 import type { LinkNotice } from './link-notice';
 
@@ -130,12 +130,7 @@ export function readVersion1(entries: Entry[], defaults: Params, limits: ParamLi
   const params = structuredClone(defaults);
   const fields = params as unknown as Record<string, unknown>;
   const defaultFields = defaults as unknown as Record<string, unknown>;
-  const byKey = new Map<string, string>();
-  for (const [name, key] of Object.entries(KEYS)) {
-    byKey.set(key, name);
-    byKey.set(name, name);
-  }
-  for (const name of Object.keys(defaults)) if (!byKey.has(name)) byKey.set(name, name);
+  const byKey = namesByKey(KEYS, defaults);
 
   const seen = new Set<string>();
   const emitterTokens: string[] = [];
@@ -174,15 +169,20 @@ export function readVersion1(entries: Entry[], defaults: Params, limits: ParamLi
   keepOlderMeaning(params, defaults, seen);
 
   if (emitterTokens.length > 0) {
-    let tokens = emitterTokens;
-    const most = maxEmittersOf(limits);
-    if (tokens.length > most) {
-      notices.push({ field: 'emitters', message: `${tokens.length} in the link, at most ${most} are allowed; kept the first ${most}` });
-      tokens = tokens.slice(0, most);
-    }
-    params.emitters = tokens.map((token, i) => readEmitter(token, i, defaults, limits, notices));
+    params.emitters = keptEmitters(emitterTokens, limits, notices).map((token, i) => readEmitter(token, i, defaults, limits, notices));
   }
   return params;
+}
+
+/** A link key (short or full) → the field's name: the short keys given, and every field's full name. */
+function namesByKey(shortKeys: Record<string, string>, fields: object): Map<string, string> {
+  const byKey = new Map<string, string>();
+  for (const [name, key] of Object.entries(shortKeys)) {
+    byKey.set(key, name);
+    byKey.set(name, name);
+  }
+  for (const name of Object.keys(fields)) if (!byKey.has(name)) byKey.set(name, name);
+  return byKey;
 }
 
 function readEmitter(
@@ -195,12 +195,7 @@ function readEmitter(
   const base = defaultEmitter(defaults, index);
   const emitter = structuredClone(base) as unknown as Record<string, unknown>;
   const baseFields = base as unknown as Record<string, unknown>;
-  const byKey = new Map<string, string>();
-  for (const [name, key] of Object.entries(EMITTER_KEYS)) {
-    byKey.set(key, name);
-    byKey.set(name, name);
-  }
-  for (const name of Object.keys(base)) if (!byKey.has(name)) byKey.set(name, name);
+  const byKey = namesByKey(EMITTER_KEYS, base);
   const seen = new Set<string>();
   for (const part of token.split(';')) {
     if (part === '') continue;

@@ -4,7 +4,7 @@
 import type { EmitterParams, ParamLimits, Params } from '../core/billow';
 import { isPlainObject } from '../core/plain-object';
 import { checkValue } from './field-value';
-import { currentEmitterField, defaultEmitter, keepOlderMeaning, maxEmittersOf } from './link-defaults';
+import { currentEmitterField, defaultEmitter, keepOlderMeaning, keptEmitters } from './link-defaults';
 import type { LinkNotice } from './link-notice';
 
 /** The parameters a recipe object describes: its usable fields, defaults for the rest. */
@@ -17,7 +17,6 @@ export function readRecipeFields(
   const params = structuredClone(defaults);
   const fields = params as unknown as Record<string, unknown>;
   const defaultFields = defaults as unknown as Record<string, unknown>;
-  const most = maxEmittersOf(limits);
   for (const [name, v] of Object.entries(recipe)) {
     if (!(name in defaults)) {
       notices.push({ field: name, message: 'is not a parameter of this version of Billow; ignored' });
@@ -28,9 +27,9 @@ export function readRecipeFields(
         notices.push({ field: 'emitters', message: 'is not a list of emitters; used the default' });
         continue;
       }
-      if (v.length > most)
-        notices.push({ field: 'emitters', message: `${v.length} in the link, at most ${most} are allowed; kept the first ${most}` });
-      params.emitters = v.slice(0, most).map((item: unknown, i) => readEmitterFields(item, i, defaults, limits, notices));
+      params.emitters = keptEmitters(v as unknown[], limits, notices).map((item, i) =>
+        readEmitterFields(item, i, defaults, limits, notices),
+      );
       continue;
     }
     const checked = checkValue(v, defaultFields[name], name, limits);
