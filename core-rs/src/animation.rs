@@ -9,7 +9,7 @@ use crate::geometry::Rect;
 use crate::params::{Params, ParamsError, MAX_PEAKS};
 use crate::power_diagram::PowerDiagram;
 use crate::profile::{Profile, ValleyMark};
-use crate::template::{accumulate_face_normals, FreeEdges};
+use crate::template::{accumulate_face_normals, FreeEdges, TemplateError};
 use crate::temporal::{self, TemporalFilter};
 use crate::{Peak, Template};
 use glam::{Vec3, Vec3A};
@@ -127,11 +127,7 @@ impl Animation {
     pub fn new(template: Template, params: Params) -> Result<Animation, AnimationError> {
         Self::check(&template, &params)?;
         let n = template.vertex_count();
-        let geodesic = deformability::geodesic_distance(
-            template.positions(),
-            template.indices(),
-            template.pinned(),
-        );
+        let geodesic = Self::geodesic(&template);
         let rest_clearance = if template.hangs_on_avatar() {
             template
                 .positions()
@@ -166,6 +162,34 @@ impl Animation {
         Ok(animation)
     }
 
+    fn geodesic(template: &Template) -> Vec<f32> {
+        deformability::geodesic_distance(
+            template.positions(),
+            template.indices(),
+            template.pinned(),
+            &template.welds().representative,
+        )
+    }
+
+    /// Paints pins and response (one per vertex; `None` goes back to the template's own pins, or
+    /// to a response of 1) and re-evaluates the current frame. The geodesic distance is
+    /// recomputed only when the pins changed, so painting response alone is cheap. Welded
+    /// vertices take their representative's values. On error nothing changes.
+    pub fn set_paint(
+        &mut self,
+        pins: Option<&[bool]>,
+        response: Option<&[f32]>,
+    ) -> Result<(), TemplateError> {
+        let pins_changed = self.template.paint(pins, response)?;
+        if pins_changed {
+            self.geodesic = Self::geodesic(&self.template);
+        }
+        // The free-edge rule depends on the pins too (an edge with both ends pinned is not free).
+        self.derive();
+        self.seek(self.frame);
+        Ok(())
+    }
+
     fn check(template: &Template, params: &Params) -> Result<(), ParamsError> {
         check_params(params, template.bounds())
     }
@@ -175,6 +199,7 @@ impl Animation {
         self.deformability = deformability::deformability(
             &self.geodesic,
             self.template.pinned(),
+            self.template.response(),
             self.params.pin_radius,
         );
         let FreeEdges { loops, free } = self.template.free_edges();
@@ -322,6 +347,13 @@ impl Animation {
         let rest = self.template.positions();
         let normals = self.template.normals();
         let collide = self.params.collision && self.template.hangs_on_avatar();
+        // Welds: every vertex of a weld reads its representative's field, so co-located vertices
+        // (a UV seam) get the same offset and stay co-located to the bit (their rest positions,
+        // normals and deformability are equal already). The default cape has none.
+        let welds = self.template.welds();
+        for &m in &welds.members {
+            self.field[m as usize] = self.field[welds.representative[m as usize] as usize];
+        }
         // 6. Positions: along the template normal by k_v · m_v, pushed out of the body.
         let (positions, _) = self.positions.as_chunks_mut::<3>();
         for v in 0..rest.len() {
@@ -342,6 +374,17 @@ impl Animation {
         acc.iter_mut().for_each(|n| *n = Vec3A::ZERO);
         let (pos, _) = self.positions.as_chunks::<3>();
         accumulate_face_normals(|v| Vec3A::from(pos[v]), self.template.indices(), acc);
+        // Welds: a seam's vertices sum their triangles into the representative, which hands the
+        // sum back, so the normals across a seam are equal and shade as one surface.
+        let welds = self.template.welds();
+        for &m in &welds.members {
+            let r = welds.representative[m as usize] as usize;
+            let n = acc[m as usize];
+            acc[r] += n;
+        }
+        for &m in &welds.members {
+            acc[m as usize] = acc[welds.representative[m as usize] as usize];
+        }
         let (out, _) = self.normals.as_chunks_mut::<3>();
         for ((o, n), rest) in out.iter_mut().zip(acc.iter()).zip(self.template.normals()) {
             *o = Vec3::from(*n).try_normalize().unwrap_or(*rest).to_array();

@@ -28,12 +28,28 @@ impl Ord for Item {
 
 /// Shortest distance from every vertex to the nearest pinned one along mesh edges (Dijkstra over
 /// the edge graph with 3D edge lengths), `f32::INFINITY` where no pinned vertex is reachable.
-pub fn geodesic_distance(positions: &[glam::Vec3], indices: &[u32], pinned: &[bool]) -> Vec<f32> {
+///
+/// `welds` (each vertex's representative, or empty for none) sews the graph at UV seams: edges
+/// are taken between representatives, so the distance crosses a seam as if it were not there,
+/// and every vertex of a weld gets its representative's distance (equal to the bit).
+pub fn geodesic_distance(
+    positions: &[glam::Vec3],
+    indices: &[u32],
+    pinned: &[bool],
+    welds: &[u32],
+) -> Vec<f32> {
     let n = positions.len();
+    let rep = |v: u32| {
+        if welds.is_empty() {
+            v
+        } else {
+            welds[v as usize]
+        }
+    };
     let mut adjacency: Vec<Vec<(u32, f32)>> = vec![Vec::new(); n];
     for tri in indices.chunks_exact(3) {
         for k in 0..3 {
-            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            let (a, b) = (rep(tri[k]), rep(tri[(k + 1) % 3]));
             let len = positions[a as usize].distance(positions[b as usize]);
             adjacency[a as usize].push((b, len));
             adjacency[b as usize].push((a, len));
@@ -42,11 +58,12 @@ pub fn geodesic_distance(positions: &[glam::Vec3], indices: &[u32], pinned: &[bo
     let mut dist = vec![f32::INFINITY; n];
     let mut heap = BinaryHeap::new();
     for (v, &p) in pinned.iter().enumerate() {
-        if p {
-            dist[v] = 0.0;
+        let r = rep(v as u32);
+        if p && dist[r as usize] != 0.0 {
+            dist[r as usize] = 0.0;
             heap.push(Item {
                 distance: 0.0,
-                vertex: v as u32,
+                vertex: r,
             });
         }
     }
@@ -69,24 +86,39 @@ pub fn geodesic_distance(positions: &[glam::Vec3], indices: &[u32], pinned: &[bo
             }
         }
     }
+    if !welds.is_empty() {
+        for v in 0..n {
+            dist[v] = dist[welds[v] as usize];
+        }
+    }
     dist
 }
 
-/// k_v = smoothstep(dist_v / R_pin): 0 on pinned vertices, rising smoothly (zero slope at both
-/// ends) to 1 at distance `pin_radius`. With no pinned vertex at all every vertex moves freely.
-pub fn deformability(distance: &[f32], pinned: &[bool], pin_radius: f32) -> Vec<f32> {
+/// k_v = smoothstep(dist_v / R_pin) · response_v: 0 on pinned vertices, rising smoothly (zero
+/// slope at both ends) to the painted response (1 unless painted) at distance `pin_radius`. With
+/// no pinned vertex at all every vertex moves as freely as its response lets it.
+pub fn deformability(
+    distance: &[f32],
+    pinned: &[bool],
+    response: &[f32],
+    pin_radius: f32,
+) -> Vec<f32> {
     distance
         .iter()
         .zip(pinned)
-        .map(|(&d, &p)| {
-            if p {
+        .zip(response)
+        .map(|((&d, &p), &r)| {
+            let k = if p {
                 0.0
             } else if pin_radius <= 0.0 || !d.is_finite() {
                 1.0
             } else {
                 let x = (d / pin_radius).clamp(0.0, 1.0);
                 x * x * (3.0 - 2.0 * x)
-            }
+            };
+            // An unpainted response is 1, and k · 1 is k to the bit: the default cape keeps its
+            // deformability exactly.
+            k * r
         })
         .collect()
 }

@@ -67,7 +67,10 @@ pub use params::{
 };
 pub use power_diagram::PowerDiagram;
 pub use profile::{paper_displacement, ValleyMark};
-pub use template::{FreeEdges, Template, TemplateError};
+pub use template::{
+    CapeMesh, CapeSettings, FreeEdges, ImportReport, ImportedCape, PinSource, Template,
+    TemplateError,
+};
 
 /// Pieces of the model that tests check directly; nothing here is needed to animate a cape.
 pub mod internals {

@@ -1,5 +1,16 @@
 //! The template: the cape mesh at rest, with its pattern (material space), boundary and pins
-//! (docs/model.md §1).
+//! (docs/model.md §1). A template is Billow's default cape, any valid mesh ([`Template::from_mesh`]),
+//! or a user's cape imported with its UVs, welds and islands ([`Template::import`], `import.rs`;
+//! docs/model.md §15), whose pins and response can be painted (`pins.rs`).
+
+mod import;
+mod pins;
+
+pub use import::{
+    CapeMesh, CapeSettings, ImportReport, ImportedCape, IslandOverlap, NormalsSource,
+    OverlapHandling, PinSource, LAYER_DISTANCE, MAX_VERTICES,
+};
+pub use pins::{AvatarDistance, NoAvatar, PIN_DISTANCE, TOP_BAND, UPPER_PART};
 
 use crate::geometry::Rect;
 use glam::{Vec2, Vec3, Vec3A};
@@ -20,6 +31,28 @@ pub struct Template {
     loops: Vec<Vec<u32>>,
     bounds: Rect,
     on_avatar: bool,
+    welds: Welds,
+    /// Painted response per vertex (0–1), scaling the deformability.
+    response: Vec<f32>,
+    /// The pins the template came with (what a paint with no pins goes back to).
+    default_pinned: Vec<bool>,
+    /// Per boundary loop, per segment: true where the segment is a UV seam (welded to another
+    /// boundary segment), which is not where the cloth ends. Empty: no seams.
+    seams: Vec<Vec<bool>>,
+    /// Per boundary loop: false for the loops of a layer (a lining sharing another island's
+    /// material space), whose edges the free-edge rule takes from the layer it lies on. Empty:
+    /// every loop counts.
+    free_loops: Vec<bool>,
+}
+
+/// Co-located vertices (bit-identical rest positions): each vertex's representative, the lowest
+/// index of its group, and the vertices that are not their own representative.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Welds {
+    /// Per vertex, its representative; empty when no two vertices share a position.
+    pub(crate) representative: Vec<u32>,
+    /// Every vertex whose representative is another vertex, in increasing order.
+    pub(crate) members: Vec<u32>,
 }
 
 /// Why a mesh cannot be a template.
@@ -67,6 +100,49 @@ pub enum TemplateError {
         /// The vertex.
         vertex: usize,
     },
+    /// An imported cape without UVs.
+    NoUvs,
+    /// Every UV triangle of an imported cape has zero area.
+    ZeroAreaUvs,
+    /// More vertices than an imported cape may have.
+    TooManyVertices {
+        /// How many the mesh has.
+        count: usize,
+        /// The cap ([`MAX_VERTICES`]).
+        cap: usize,
+    },
+    /// A UV scale that is not a positive finite number.
+    BadUvScale {
+        /// The value given.
+        value: f32,
+    },
+    /// Painted pins or response whose length is not one per vertex.
+    PaintLength {
+        /// "pins" or "response".
+        what: &'static str,
+        /// Its length.
+        len: usize,
+        /// The number of vertices.
+        expected: usize,
+    },
+    /// A response outside [0, 1] or not a number.
+    BadResponse {
+        /// The vertex.
+        vertex: usize,
+        /// Its value.
+        value: f32,
+    },
+}
+
+impl TemplateError {
+    /// What the error is about, for a user interface: `"paint"` for painted pins and response,
+    /// `"cape"` for everything else.
+    pub fn field(&self) -> &'static str {
+        match self {
+            TemplateError::PaintLength { .. } | TemplateError::BadResponse { .. } => "paint",
+            _ => "cape",
+        }
+    }
 }
 
 impl fmt::Display for TemplateError {
@@ -102,6 +178,33 @@ impl fmt::Display for TemplateError {
             TemplateError::ZeroNormal { vertex } => {
                 write!(f, "normals: vertex {vertex} has length 0")
             }
+            TemplateError::NoUvs => write!(
+                f,
+                "the cape has no UVs (texture coordinates): unwrap it first, they are its pattern"
+            ),
+            TemplateError::ZeroAreaUvs => {
+                write!(f, "the cape's UVs all have zero area: unwrap it first")
+            }
+            TemplateError::TooManyVertices { count, cap } => write!(
+                f,
+                "the cape has {count} vertices, more than the {cap} Billow animates: decimate it"
+            ),
+            TemplateError::BadUvScale { value } => write!(
+                f,
+                "the UV scale {value} is not a positive number of metres per UV unit"
+            ),
+            TemplateError::PaintLength {
+                what,
+                len,
+                expected,
+            } => write!(
+                f,
+                "painted {what}: {len} values for a cape of {expected} vertices (one per vertex)"
+            ),
+            TemplateError::BadResponse { vertex, value } => write!(
+                f,
+                "painted response: vertex {vertex} has {value}, outside 0 to 1"
+            ),
         }
     }
 }
@@ -432,15 +535,21 @@ impl Template {
             bounds.min = bounds.min.min(p);
             bounds.max = bounds.max.max(p);
         }
+        let n = positions.len();
         Template {
             positions,
             normals,
             uvs,
             indices,
+            default_pinned: pinned.clone(),
             pinned,
             loops,
             bounds,
             on_avatar: false,
+            welds: Welds::default(),
+            response: vec![1.0; n],
+            seams: Vec::new(),
+            free_loops: Vec::new(),
         }
     }
 
@@ -477,6 +586,22 @@ impl Template {
     pub fn boundary_loops(&self) -> &[Vec<u32>] {
         &self.loops
     }
+    /// Painted response per vertex, 0–1 (1 unless painted): it scales the deformability.
+    pub fn response(&self) -> &[f32] {
+        &self.response
+    }
+    /// Per vertex, the representative of its weld (the lowest index among the vertices at
+    /// exactly its rest position; itself when it shares its position with none).
+    pub fn weld_representatives(&self) -> Vec<u32> {
+        if self.welds.representative.is_empty() {
+            (0..self.vertex_count() as u32).collect()
+        } else {
+            self.welds.representative.clone()
+        }
+    }
+    pub(crate) fn welds(&self) -> &Welds {
+        &self.welds
+    }
     /// True for the default cape, which hangs on Billow's avatar (see [`crate::body`]).
     pub fn hangs_on_avatar(&self) -> bool {
         self.on_avatar
@@ -486,26 +611,54 @@ impl Template {
         self.bounds
     }
 
-    /// The boundary loops as material-space points, with which of their segments are free.
+    /// The boundary loops as material-space points, with which of their segments are free: not
+    /// both ends pinned, and not a UV seam (a seam is sewn to another boundary segment, so the
+    /// cloth does not end there). A layer's loops are left out: the layer it lies on has the
+    /// same edges.
     pub fn free_edges(&self) -> FreeEdges {
-        let loops = self
-            .loops
-            .iter()
-            .map(|lp| lp.iter().map(|&v| self.uvs[v as usize]).collect())
+        let counts = |l: usize| self.free_loops.get(l).copied().unwrap_or(true);
+        let loops = (0..self.loops.len())
+            .filter(|&l| counts(l))
+            .map(|l| self.loops[l].iter().map(|&v| self.uvs[v as usize]).collect())
             .collect();
-        let free = self
-            .loops
-            .iter()
-            .map(|lp| {
+        let free = (0..self.loops.len())
+            .filter(|&l| counts(l))
+            .map(|l| {
+                let lp = &self.loops[l];
                 (0..lp.len())
                     .map(|k| {
                         let (a, b) = (lp[k] as usize, lp[(k + 1) % lp.len()] as usize);
-                        !(self.pinned[a] && self.pinned[b])
+                        let seam = self.seams.get(l).is_some_and(|s| s[k]);
+                        !(self.pinned[a] && self.pinned[b]) && !seam
                     })
                     .collect()
             })
             .collect();
         FreeEdges { loops, free }
+    }
+
+    /// Per boundary loop, per segment, whether it is a UV seam: its two ends' representatives
+    /// are the ends of another boundary segment too.
+    fn find_seams(&self) -> Vec<Vec<bool>> {
+        let rep = |v: u32| self.welds.representative[v as usize];
+        let key = |a: u32, b: u32| {
+            let (a, b) = (rep(a), rep(b));
+            (a.min(b), a.max(b))
+        };
+        let mut count: HashMap<(u32, u32), u32> = HashMap::new();
+        for lp in &self.loops {
+            for k in 0..lp.len() {
+                *count.entry(key(lp[k], lp[(k + 1) % lp.len()])).or_default() += 1;
+            }
+        }
+        self.loops
+            .iter()
+            .map(|lp| {
+                (0..lp.len())
+                    .map(|k| count[&key(lp[k], lp[(k + 1) % lp.len()])] >= 2)
+                    .collect()
+            })
+            .collect()
     }
 }
 
