@@ -74,6 +74,10 @@ pub struct Animation {
     positions: Vec<f32>,
     normals: Vec<f32>,
     normal_acc: Vec<Vec3A>,
+    /// Per weld, the sum of its vertices' fields (the seam blend's scratch).
+    weld_sum: Vec<f32>,
+    /// Per seam site, its weld's mean field minus its own.
+    site_delta: Vec<f32>,
 }
 
 /// One raw frame's peaks, partition and valleys.
@@ -154,6 +158,8 @@ impl Animation {
             positions: vec![0.0; 3 * n],
             normals: vec![0.0; 3 * n],
             normal_acc: vec![Vec3A::ZERO; n],
+            weld_sum: vec![0.0; template.welds().weld_share.len()],
+            site_delta: vec![0.0; template.welds().sites.len()],
             template,
             params,
         };
@@ -344,16 +350,10 @@ impl Animation {
 
     /// Steps 6 and 7: turns the current field into offsets, positions and normals.
     fn finish(&mut self) {
+        self.blend_seams();
         let rest = self.template.positions();
         let normals = self.template.normals();
         let collide = self.params.collision && self.template.hangs_on_avatar();
-        // Welds: every vertex of a weld reads its representative's field, so co-located vertices
-        // (a UV seam) get the same offset and stay co-located to the bit (their rest positions,
-        // normals and deformability are equal already). The default cape has none.
-        let welds = self.template.welds();
-        for &m in &welds.members {
-            self.field[m as usize] = self.field[welds.representative[m as usize] as usize];
-        }
         // 6. Positions: along the template normal by k_v · m_v, pushed out of the body.
         let (positions, _) = self.positions.as_chunks_mut::<3>();
         for v in 0..rest.len() {
@@ -367,6 +367,34 @@ impl Animation {
         }
         // 7. Normals.
         self.recompute_normals();
+    }
+
+    /// Welds (docs/model.md §15.2): the two sides of a UV seam lie apart in material space, so
+    /// their fields differ. Near a seam each vertex takes, eased out over `SEAM_BLEND`, the
+    /// difference between its weld's mean field and its nearest site's own, so the field meets
+    /// the mean at the seam from both sides without a step; then every vertex of a weld reads
+    /// its representative's field, so co-located vertices get the same offset and stay
+    /// co-located to the bit (their rest positions, normals and deformability are equal
+    /// already). The default cape has no welds.
+    fn blend_seams(&mut self) {
+        let welds = self.template.welds();
+        if welds.members.is_empty() {
+            return;
+        }
+        let (sum, delta) = (&mut self.weld_sum, &mut self.site_delta);
+        sum.iter_mut().for_each(|s| *s = 0.0);
+        for (&v, &w) in welds.sites.iter().zip(&welds.site_weld) {
+            sum[w as usize] += self.field[v as usize];
+        }
+        for ((d, &v), &w) in delta.iter_mut().zip(&welds.sites).zip(&welds.site_weld) {
+            *d = sum[w as usize] * welds.weld_share[w as usize] - self.field[v as usize];
+        }
+        for b in &welds.blend {
+            self.field[b.vertex as usize] += b.weight * delta[b.site as usize];
+        }
+        for &m in &welds.members {
+            self.field[m as usize] = self.field[welds.representative[m as usize] as usize];
+        }
     }
 
     fn recompute_normals(&mut self) {

@@ -122,3 +122,51 @@ pub fn deformability(
         })
         .collect()
 }
+
+/// Multi-source Dijkstra over `edges` (undirected, with lengths) from `sources`, out to `limit`:
+/// per vertex, its distance to the nearest source and that source's index in `sources`
+/// (`(f32::INFINITY, u32::MAX)` beyond the limit). Ties go to the lower source index.
+pub(crate) fn nearest_source(
+    n: usize,
+    edges: &[(u32, u32, f32)],
+    sources: &[u32],
+    limit: f32,
+) -> Vec<(f32, u32)> {
+    let mut adjacency: Vec<Vec<(u32, f32)>> = vec![Vec::new(); n];
+    for &(a, b, len) in edges {
+        adjacency[a as usize].push((b, len));
+        adjacency[b as usize].push((a, len));
+    }
+    let mut best = vec![(f32::INFINITY, u32::MAX); n];
+    let mut heap = BinaryHeap::new();
+    for (k, &s) in sources.iter().enumerate() {
+        if best[s as usize].0 != 0.0 {
+            best[s as usize] = (0.0, k as u32);
+            heap.push(Item {
+                distance: 0.0,
+                vertex: s,
+            });
+        }
+    }
+    while let Some(Item {
+        distance: d,
+        vertex: v,
+    }) = heap.pop()
+    {
+        if d > best[v as usize].0 {
+            continue;
+        }
+        let source = best[v as usize].1;
+        for &(w, len) in &adjacency[v as usize] {
+            let nd = d + len;
+            if nd <= limit && nd < best[w as usize].0 {
+                best[w as usize] = (nd, source);
+                heap.push(Item {
+                    distance: nd,
+                    vertex: w,
+                });
+            }
+        }
+    }
+    best
+}

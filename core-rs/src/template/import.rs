@@ -4,7 +4,9 @@
 //! pins come from the avatar, the top band or the user's paint.
 
 use super::pins::{self, check_paint, take_representatives, AvatarDistance};
-use super::{vertex_normals, Template, TemplateError, Welds};
+use super::{vertex_normals, SeamBlend, Template, TemplateError, Welds, SEAM_BLEND};
+use crate::curves::smoothstep;
+use crate::deformability;
 use glam::{Vec2, Vec3};
 use serde::Serialize;
 use std::collections::{HashMap, HashSet};
@@ -245,7 +247,52 @@ fn find_welds(positions: &[Vec3]) -> Welds {
     Welds {
         representative,
         members,
+        ..Welds::default()
     }
+}
+
+/// The seam blend of `welds` (docs/model.md §15.2): the welds' sites and shares, and the vertices
+/// within [`SEAM_BLEND`] of a site along the mesh's edges in material space (the graph not sewn,
+/// so each vertex finds a site on its own side of the seam).
+fn seam_blend(welds: &mut Welds, uvs: &[Vec2], indices: &[u32]) {
+    if welds.members.is_empty() {
+        return;
+    }
+    let rep = &welds.representative;
+    let mut weld_index = vec![u32::MAX; uvs.len()];
+    let mut sizes: Vec<u32> = Vec::new();
+    for &m in &welds.members {
+        let r = rep[m as usize] as usize;
+        if weld_index[r] == u32::MAX {
+            weld_index[r] = sizes.len() as u32;
+            sizes.push(1);
+        }
+        sizes[weld_index[r] as usize] += 1;
+    }
+    welds.sites = (0..uvs.len() as u32)
+        .filter(|&v| weld_index[rep[v as usize] as usize] != u32::MAX)
+        .collect();
+    welds.site_weld = welds
+        .sites
+        .iter()
+        .map(|&v| weld_index[rep[v as usize] as usize])
+        .collect();
+    welds.weld_share = sizes.iter().map(|&k| 1.0 / k as f32).collect();
+    let edges: Vec<(u32, u32, f32)> = unique_edges(indices)
+        .into_iter()
+        .map(|(a, b)| (a, b, uvs[a as usize].distance(uvs[b as usize])))
+        .collect();
+    let nearest = deformability::nearest_source(uvs.len(), &edges, &welds.sites, SEAM_BLEND);
+    welds.blend = nearest
+        .iter()
+        .enumerate()
+        .filter(|(_, &(d, _))| d < SEAM_BLEND)
+        .map(|(v, &(d, site))| SeamBlend {
+            vertex: v as u32,
+            site,
+            weight: 1.0 - smoothstep(d / SEAM_BLEND),
+        })
+        .collect();
 }
 
 /// No edge of the welded mesh (sewn at its seams) may be shared by more than two triangles, and
@@ -699,6 +746,8 @@ impl Template {
             in_group.iter().filter(|&&x| x).count()
         };
         let weld_groups = welded_vertices - welds.members.len();
+        let mut welds = welds;
+        seam_blend(&mut welds, &uvs, &indices);
         let mut template = Template::assemble(positions, normals, uvs, indices, pinned);
         template.default_pinned = default_pinned;
         template.response = response;

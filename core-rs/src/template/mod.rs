@@ -53,6 +53,29 @@ pub(crate) struct Welds {
     pub(crate) representative: Vec<u32>,
     /// Every vertex whose representative is another vertex, in increasing order.
     pub(crate) members: Vec<u32>,
+    /// Every vertex of a weld (representatives and members), in increasing order: the seams'
+    /// sites.
+    pub(crate) sites: Vec<u32>,
+    /// Per site, its weld's index among the welds.
+    pub(crate) site_weld: Vec<u32>,
+    /// Per weld, 1 / its number of vertices.
+    pub(crate) weld_share: Vec<f32>,
+    /// The seam blend (docs/model.md §15.2): vertices within [`SEAM_BLEND`] of a seam in
+    /// material space, each with its nearest site and the weight 1 − smoothstep(d / SEAM_BLEND)
+    /// with which it takes the difference between the weld's mean field and that site's own.
+    pub(crate) blend: Vec<SeamBlend>,
+}
+
+/// How far from a seam, in material space, the field blends across it (metres): about half the
+/// default wave spacing, so the seam's correction turns no faster than the waves do.
+pub const SEAM_BLEND: f32 = 0.15;
+
+/// One vertex of the seam blend.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SeamBlend {
+    pub(crate) vertex: u32,
+    pub(crate) site: u32,
+    pub(crate) weight: f32,
 }
 
 /// Why a mesh cannot be a template.
