@@ -10,10 +10,10 @@
 
 use billow_core::animation::check_params;
 use billow_core::params::MAX_EMITTERS;
-use billow_core::template::pattern;
+use billow_core::template::{pattern, NoAvatar};
 use billow_core::{
-    body, presets, Animation, AnimationError, Params, ParamsError, Template, FIELD_CHOICES,
-    FIELD_LIMITS,
+    body, presets, Animation, AnimationError, CapeMesh, CapeSettings, Params, ParamsError,
+    Template, TemplateError, FIELD_CHOICES, FIELD_LIMITS,
 };
 use js_sys::{Object, Reflect};
 use wasm_bindgen::prelude::*;
@@ -22,6 +22,8 @@ use wasm_bindgen::prelude::*;
 #[wasm_bindgen]
 pub struct BillowHandle {
     animation: Animation,
+    /// True while the cape is the user's (`setCape`): `resolution` then leaves the mesh alone.
+    imported: bool,
 }
 
 /// Sets `field` and `message` on a new object (an `Error`, or a plain object).
@@ -49,6 +51,16 @@ fn animation_error(e: &AnimationError) -> JsValue {
     }
 }
 
+fn template_error(e: &TemplateError) -> JsValue {
+    core_error(Some(e.field()), &e.to_string())
+}
+
+/// Painted pins from JavaScript: empty for the default pins, else one byte per vertex (non-zero
+/// pins it).
+fn pins_arg(pins: &[u8]) -> Option<Vec<bool>> {
+    (!pins.is_empty()).then(|| pins.iter().map(|&p| p != 0).collect())
+}
+
 fn parse(json: &str) -> Result<Params, JsValue> {
     Params::from_json(json).map_err(|e| params_error(&e))
 }
@@ -61,15 +73,108 @@ impl BillowHandle {
         let params = parse(params_json)?;
         let template = Template::default_cape(params.resolution as usize);
         let animation = Animation::new(template, params).map_err(|e| animation_error(&e))?;
-        Ok(BillowHandle { animation })
+        Ok(BillowHandle {
+            animation,
+            imported: false,
+        })
+    }
+
+    /// Replaces the cape by the user's (flat arrays; `normals` empty to compute them, `uvScale`
+    /// NaN for the median edge ratio, `pins` empty for the default pins, `response` empty for 1
+    /// everywhere) and returns the import report as JSON. The parameters and the frame number
+    /// are kept. On error (field `cape` or `paint`) the previous cape stays.
+    #[wasm_bindgen(js_name = setCape)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn set_cape(
+        &mut self,
+        positions: &[f32],
+        normals: &[f32],
+        uvs: &[f32],
+        indices: &[u32],
+        uv_scale: f32,
+        pins: &[u8],
+        response: &[f32],
+    ) -> Result<String, JsValue> {
+        let mesh = CapeMesh {
+            positions,
+            normals: (!normals.is_empty()).then_some(normals),
+            uvs,
+            indices,
+        };
+        let settings = CapeSettings {
+            uv_scale: (!uv_scale.is_nan()).then_some(uv_scale),
+            pins: pins_arg(pins),
+            response: (!response.is_empty()).then(|| response.to_vec()),
+        };
+        let imported =
+            Template::import(&mesh, &settings, &NoAvatar).map_err(|e| template_error(&e))?;
+        let frame = self.animation.frame();
+        let mut animation = Animation::new(imported.template, self.animation.params().clone())
+            .map_err(|e| {
+                core_error(
+                    Some("cape"),
+                    &format!("the current wind does not fit this cape's pattern: {e}"),
+                )
+            })?;
+        animation.seek(frame);
+        self.animation = animation;
+        self.imported = true;
+        Ok(imported.report.to_json())
+    }
+
+    /// Goes back to Billow's default cape at the current `resolution`, keeping the parameters
+    /// and the frame number. On error the previous cape stays.
+    #[wasm_bindgen(js_name = useDefaultCape)]
+    pub fn use_default_cape(&mut self) -> Result<(), JsValue> {
+        let params = self.animation.params().clone();
+        let frame = self.animation.frame();
+        let template = Template::default_cape(params.resolution as usize);
+        let mut animation = Animation::new(template, params).map_err(|e| animation_error(&e))?;
+        animation.seek(frame);
+        self.animation = animation;
+        self.imported = false;
+        Ok(())
+    }
+
+    /// Paints pins (one byte per vertex, non-zero pins; empty for the cape's default pins) and
+    /// response (0–1 per vertex; empty for 1 everywhere), and re-evaluates the frame. Throws
+    /// (field `paint`) on a wrong length or a response outside 0–1; the previous paint stays.
+    #[wasm_bindgen(js_name = setPaint)]
+    pub fn set_paint(&mut self, pins: &[u8], response: &[f32]) -> Result<(), JsValue> {
+        let pins = pins_arg(pins);
+        let response = (!response.is_empty()).then_some(response);
+        self.animation
+            .set_paint(pins.as_deref(), response)
+            .map_err(|e| template_error(&e))
+    }
+
+    /// The pins per vertex (1 pinned, 0 free; copy).
+    pub fn pinned(&self) -> Vec<u8> {
+        self.animation
+            .template()
+            .pinned()
+            .iter()
+            .map(|&p| p as u8)
+            .collect()
+    }
+
+    /// The response per vertex (0–1; copy).
+    pub fn response(&self) -> Vec<f32> {
+        self.animation.template().response().to_vec()
+    }
+
+    /// Per vertex, the representative of its weld: the lowest index at exactly its rest position
+    /// (itself when none shares it; copy).
+    pub fn welds(&self) -> Vec<u32> {
+        self.animation.template().weld_representatives()
     }
 
     /// Applies new parameters; on error the previous state stays. A new `resolution` rebuilds the
-    /// cape mesh. The frame number is kept.
+    /// default cape's mesh (an imported cape keeps its own). The frame number is kept.
     #[wasm_bindgen(js_name = setParams)]
     pub fn set_params(&mut self, params_json: &str) -> Result<(), JsValue> {
         let params = parse(params_json)?;
-        if params.resolution != self.animation.params().resolution {
+        if params.resolution != self.animation.params().resolution && !self.imported {
             let frame = self.animation.frame();
             let template = Template::default_cape(params.resolution as usize);
             let mut animation =
