@@ -229,21 +229,25 @@ fn check_mesh(mesh: &CapeMesh) -> Result<Checked, TemplateError> {
 }
 
 /// Co-located vertices: bit-identical positions, the lowest index representing each group.
+/// (Sorting by the positions' bits finds them; a hash map of 100k keys costs several times more.)
 fn find_welds(positions: &[Vec3]) -> Welds {
-    let mut first: HashMap<[u32; 3], u32> = HashMap::with_capacity(positions.len());
-    let mut representative = Vec::with_capacity(positions.len());
-    let mut members = Vec::new();
-    for (v, p) in positions.iter().enumerate() {
-        let key = p.to_array().map(f32::to_bits);
-        let r = *first.entry(key).or_insert(v as u32);
-        if r != v as u32 {
-            members.push(v as u32);
+    let key = |v: u32| positions[v as usize].to_array().map(f32::to_bits);
+    let mut order: Vec<u32> = (0..positions.len() as u32).collect();
+    order.sort_unstable_by_key(|&v| (key(v), v));
+    let mut representative: Vec<u32> = (0..positions.len() as u32).collect();
+    let mut any = false;
+    for run in order.chunk_by(|&a, &b| key(a) == key(b)) {
+        for &v in &run[1..] {
+            representative[v as usize] = run[0];
+            any = true;
         }
-        representative.push(r);
     }
-    if members.is_empty() {
-        representative.clear();
+    if !any {
+        return Welds::default();
     }
+    let members = (0..positions.len() as u32)
+        .filter(|&v| representative[v as usize] != v)
+        .collect();
     Welds {
         representative,
         members,
@@ -305,21 +309,27 @@ fn check_manifold(indices: &[u32], welds: &Welds) -> Result<(), TemplateError> {
             welds.representative[v as usize]
         }
     };
-    let mut directed: HashSet<(u32, u32)> = HashSet::with_capacity(indices.len());
-    let mut welded: HashMap<(u32, u32), u8> = HashMap::with_capacity(indices.len());
+    let pair = |a: u32, b: u32| ((a as u64) << 32) | b as u64;
+    let ends = |e: u64| ((e >> 32) as u32, e as u32);
+    let mut directed: Vec<u64> = Vec::with_capacity(indices.len());
+    let mut welded: Vec<u64> = Vec::with_capacity(indices.len());
     for tri in indices.chunks_exact(3) {
         for k in 0..3 {
             let (a, b) = (tri[k], tri[(k + 1) % 3]);
-            if !directed.insert((a, b)) {
-                return Err(TemplateError::NonManifoldEdge { a, b });
-            }
+            directed.push(pair(a, b));
             let (ra, rb) = (rep(a), rep(b));
-            let count = welded.entry((ra.min(rb), ra.max(rb))).or_default();
-            *count += 1;
-            if *count > 2 {
-                return Err(TemplateError::NonManifoldEdge { a, b });
-            }
+            welded.push(pair(ra.min(rb), ra.max(rb)));
         }
+    }
+    directed.sort_unstable();
+    if let Some(w) = directed.windows(2).find(|w| w[0] == w[1]) {
+        let (a, b) = ends(w[0]);
+        return Err(TemplateError::NonManifoldEdge { a, b });
+    }
+    welded.sort_unstable();
+    if let Some(w) = welded.windows(3).find(|w| w[0] == w[2]) {
+        let (a, b) = ends(w[0]);
+        return Err(TemplateError::NonManifoldEdge { a, b });
     }
     Ok(())
 }
@@ -634,7 +644,12 @@ impl Template {
         let mut layer = vec![false; islands];
         let mut handled = vec![false; islands];
         let reach = LAYER_DISTANCE + edge_length;
-        for (a, b) in overlapping_islands(&uvs, &indices, &island) {
+        let pairs = if islands > 1 {
+            overlapping_islands(&uvs, &indices, &island)
+        } else {
+            Vec::new()
+        };
+        for (a, b) in pairs {
             let (ai, bi) = (a as usize, b as usize);
             if handled[ai] && !layer[ai] {
                 continue; // `a` was moved away, so `b` no longer overlaps it

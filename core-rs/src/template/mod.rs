@@ -725,37 +725,41 @@ pub(crate) fn accumulate_face_normals(
     }
 }
 
-/// Chains the edges that belong to one triangle only into loops, longest first.
+/// Chains the edges that belong to one triangle only into loops, longest first. (Sorted edge
+/// lists rather than hash sets: a 100k-vertex import spends most of its time here otherwise.)
 fn boundary_loops(indices: &[u32], uvs: &[Vec2]) -> Vec<Vec<u32>> {
-    let mut directed = std::collections::HashSet::new();
-    for tri in indices.chunks_exact(3) {
-        for k in 0..3 {
-            directed.insert((tri[k], tri[(k + 1) % 3]));
-        }
-    }
-    let mut next: Vec<(u32, u32)> = directed
+    let mut directed: Vec<(u32, u32)> = indices
+        .chunks_exact(3)
+        .flat_map(|tri| (0..3).map(move |k| (tri[k], tri[(k + 1) % 3])))
+        .collect();
+    directed.sort_unstable();
+    directed.dedup();
+    // The boundary edges, in increasing order: their reverse belongs to no triangle.
+    let next: Vec<(u32, u32)> = directed
         .iter()
-        .filter(|&&(a, b)| !directed.contains(&(b, a)))
+        .filter(|&&(a, b)| directed.binary_search(&(b, a)).is_err())
         .copied()
         .collect();
-    next.sort_unstable();
-    let mut succ: HashMap<u32, u32> = HashMap::new();
-    for &(a, b) in &next {
-        succ.entry(a).or_insert(b);
+    // Each boundary vertex's successor: the first boundary edge leaving it.
+    let mut succ = vec![u32::MAX; uvs.len()];
+    for &(a, b) in next.iter().rev() {
+        succ[a as usize] = b;
     }
     let mut loops = Vec::new();
-    let mut seen = std::collections::HashSet::new();
+    let mut seen = vec![false; uvs.len()];
     for &(start, _) in &next {
-        if seen.contains(&start) {
+        if seen[start as usize] {
             continue;
         }
         let mut lp = vec![start];
-        seen.insert(start);
+        seen[start as usize] = true;
         let mut v = start;
-        while let Some(&w) = succ.get(&v) {
-            if w == start || !seen.insert(w) {
+        while succ[v as usize] != u32::MAX {
+            let w = succ[v as usize];
+            if w == start || seen[w as usize] {
                 break;
             }
+            seen[w as usize] = true;
             lp.push(w);
             v = w;
         }
