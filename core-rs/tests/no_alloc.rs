@@ -25,8 +25,13 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// The count is the whole process's: the tests take turns, so one's setup is not counted in
+/// another's frames.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[test]
 fn steps_do_not_allocate_once_running() {
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let mut a = Animation::new(Template::default_cape(2000), Params::default()).unwrap();
     // Warm up: buffers grow to the scene's largest frame.
     for _ in 0..600 {
@@ -43,4 +48,53 @@ fn steps_do_not_allocate_once_running() {
         "{} allocations in 300 frames",
         after - before
     );
+}
+
+/// An imported cape in two UV islands sewn by a seam: its welds and seam blend allocate nothing
+/// per frame either.
+#[test]
+fn steps_on_an_imported_cape_with_a_seam_do_not_allocate() {
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let (cols, rows) = (30, 24);
+    let (mut positions, mut uvs, mut indices) = (Vec::new(), Vec::new(), Vec::new());
+    for (c0, c1, shift) in [(0, cols / 2, 0.0), (cols / 2, cols, 0.2)] {
+        let base = (positions.len() / 3) as u32;
+        for j in 0..=rows {
+            for i in c0..=c1 {
+                let (u, v) = (1.3 * i as f32 / cols as f32, 1.1 * j as f32 / rows as f32);
+                positions.extend([0.65 - u, 0.4 + v, -0.2]);
+                uvs.extend([u + shift, v]);
+            }
+        }
+        let id = |i: usize, j: usize| base + (j * (c1 - c0 + 1) + i - c0) as u32;
+        for j in 0..rows {
+            for i in c0..c1 {
+                let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+                indices.extend([a, b, c, a, c, d]);
+            }
+        }
+    }
+    let mesh = billow_core::CapeMesh {
+        positions: &positions,
+        normals: None,
+        uvs: &uvs,
+        indices: &indices,
+    };
+    let imported = Template::import(
+        &mesh,
+        &billow_core::CapeSettings::default(),
+        &billow_core::template::NoAvatar,
+    )
+    .unwrap();
+    assert!(imported.report.weld_groups > 0, "the cape has a seam");
+    let mut a = Animation::new(imported.template, Params::default()).unwrap();
+    for _ in 0..600 {
+        a.step();
+    }
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for _ in 0..300 {
+        a.step();
+    }
+    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    assert_eq!(after - before, 0, "{} allocations in 300 frames", after - before);
 }
