@@ -9,6 +9,8 @@
 //!
 //! `cargo bench -p billow-core --bench import`; `BENCHMARKS.md` records the figures.
 
+// The shared bench scenes; this bench uses one of them.
+#[allow(dead_code)]
 mod common;
 
 use billow_core::template::NoAvatar;

@@ -70,7 +70,10 @@ fn grid(cols: usize, rows: usize, pieces: &[Piece]) -> Mesh {
         let across = piece.c1 - piece.c0 + 1;
         for j in 0..=rows {
             for i in piece.c0..=piece.c1 {
-                let (u, v) = (WIDTH * i as f32 / cols as f32, HEIGHT * j as f32 / rows as f32);
+                let (u, v) = (
+                    WIDTH * i as f32 / cols as f32,
+                    HEIGHT * j as f32 / rows as f32,
+                );
                 mesh.positions.extend((piece.at)(u, v).to_array());
                 mesh.uvs.extend((piece.uv)(u, v).to_array());
             }
@@ -186,7 +189,10 @@ fn the_uv_scale_is_the_median_edge_ratio_unless_set() {
     .unwrap();
     assert_eq!(set.report.uv_scale, 1.5);
     assert_eq!(set.report.median_uv_scale, imported.report.median_uv_scale);
-    assert_eq!(set.template.uvs()[7], Vec2::from_slice(&mesh.uvs[14..]) * 1.5);
+    assert_eq!(
+        set.template.uvs()[7],
+        Vec2::from_slice(&mesh.uvs[14..]) * 1.5
+    );
 }
 
 #[test]
@@ -280,7 +286,11 @@ fn a_lining_is_a_layer_that_moves_with_its_cloth() {
     let t = imported.template.clone();
     let half_n = t.vertex_count() / 2;
     for v in 0..half_n {
-        assert_eq!(t.uvs()[v], t.uvs()[v + half_n], "a layer shares material space");
+        assert_eq!(
+            t.uvs()[v],
+            t.uvs()[v + half_n],
+            "a layer shares material space"
+        );
         assert!(t.normals()[v].dot(t.normals()[v + half_n]) > 0.99);
     }
     // The lining's loop is left to the cloth's: one loop for the free-edge rule.
@@ -292,7 +302,8 @@ fn a_lining_is_a_layer_that_moves_with_its_cloth() {
         a.step();
         let p = a.positions();
         for v in 0..half_n {
-            let gap = Vec3::from_slice(&p[3 * v..]).distance(Vec3::from_slice(&p[3 * (v + half_n)..]));
+            let gap =
+                Vec3::from_slice(&p[3 * v..]).distance(Vec3::from_slice(&p[3 * (v + half_n)..]));
             largest = largest.max((gap - 0.005).abs());
         }
     }
@@ -337,7 +348,10 @@ fn mirrored_halves_are_moved_beside_the_pattern() {
     let left = (cols / 2 + 1) * (rows + 1);
     let left_max = t.uvs()[..left].iter().map(|p| p.x).fold(f32::MIN, f32::max);
     let right_min = t.uvs()[left..].iter().map(|p| p.x).fold(f32::MAX, f32::min);
-    assert!(right_min > left_max, "{right_min} ≤ {left_max}: still overlapping");
+    assert!(
+        right_min > left_max,
+        "{right_min} ≤ {left_max}: still overlapping"
+    );
     // The halves stay sewn at the centre line.
     assert_no_crack(imported.template, 120);
 }
@@ -347,7 +361,9 @@ fn a_mesh_with_a_vertex_per_face_stays_whole() {
     // Every quad its own UV island with its own four vertices (an unwrap per face), two
     // triangles each: every inner edge is a seam.
     let (cols, rows) = (12, 10);
-    let pieces: Vec<(usize, usize)> = (0..rows).flat_map(|j| (0..cols).map(move |i| (i, j))).collect();
+    let pieces: Vec<(usize, usize)> = (0..rows)
+        .flat_map(|j| (0..cols).map(move |i| (i, j)))
+        .collect();
     let mut mesh = Mesh::default();
     for &(i, j) in &pieces {
         let base = mesh.vertex_count() as u32;
@@ -358,9 +374,11 @@ fn a_mesh_with_a_vertex_per_face_stays_whole() {
             );
             mesh.positions.extend(drape(u, v).to_array());
             // Each face's UVs spread apart by 10% so that the islands do not touch.
-            mesh.uvs.extend((half(u, v) * 1.1 + Vec2::new(i as f32, j as f32) * 0.01).to_array());
+            mesh.uvs
+                .extend((half(u, v) * 1.1 + Vec2::new(i as f32, j as f32) * 0.01).to_array());
         }
-        mesh.indices.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+        mesh.indices
+            .extend([base, base + 1, base + 2, base, base + 2, base + 3]);
     }
     let imported = mesh.import();
     assert_eq!(imported.report.islands, cols * rows);
@@ -422,9 +440,10 @@ fn default_pins_lie_on_the_avatar_near_the_top() {
     // A patch around the top middle, not the whole top row (41 + 1 vertices).
     assert!(pinned > 3 && pinned < 42, "{pinned} pinned");
     // A closure is an avatar too.
-    let by_closure =
-        Template::import(&mesh.cape(), &CapeSettings::default(), &|p: Vec3| body.distance(p))
-            .unwrap();
+    let by_closure = Template::import(&mesh.cape(), &CapeSettings::default(), &|p: Vec3| {
+        body.distance(p)
+    })
+    .unwrap();
     assert_eq!(by_closure.template.pinned(), t.pinned());
 }
 
@@ -545,7 +564,11 @@ fn response_scales_the_deformability() {
     let mut a = plain.clone();
     a.set_paint(None, Some(&vec![0.5; n])).unwrap();
     assert_eq!(a.deformability(), halved.deformability());
-    assert_eq!(a.positions(), halved.positions(), "the frame is re-evaluated");
+    assert_eq!(
+        a.positions(),
+        halved.positions(),
+        "the frame is re-evaluated"
+    );
     let mut pins = vec![false; n];
     pins[0] = true;
     a.set_paint(Some(&pins), None).unwrap();
@@ -616,7 +639,10 @@ fn the_seam_and_pop_measures_hold_on_an_imported_cape() {
     // About 2,500 and 10,000 vertices: the edges halve.
     let (coarse, pop) = seam_and_pop(seamed(52, 44, &drape).import().template, 240);
     let (fine, _) = seam_and_pop(seamed(104, 88, &drape).import().template, 240);
-    println!("imported cape: seam ratio {:.3}, pop ratio {pop:.3}", fine / coarse);
+    println!(
+        "imported cape: seam ratio {:.3}, pop ratio {pop:.3}",
+        fine / coarse
+    );
     // As on the default cape (tests/metrics.rs): a continuous field keeps its slope as the edges
     // halve (≤ 1.2; a jump would double it, as copying the representative's field across the
     // seam without the seam blend does: about 1.97) …
@@ -627,7 +653,11 @@ fn the_seam_and_pop_measures_hold_on_an_imported_cape() {
         .iter()
         .map(|e| std::f32::consts::TAU * e.speed / e.spacing)
         .fold(0.0, f32::max);
-    assert!(pop <= 1.5 * travel, "pop ratio {pop}, target {}", 1.5 * travel);
+    assert!(
+        pop <= 1.5 * travel,
+        "pop ratio {pop}, target {}",
+        1.5 * travel
+    );
 }
 
 fn import_error(mesh: &Mesh) -> TemplateError {
@@ -711,7 +741,9 @@ fn bad_meshes_are_rejected_with_a_message_that_names_the_problem() {
     m.indices.extend([0, 1, n as u32]);
     let e = import_error(&m);
     assert!(matches!(e, TemplateError::NonManifoldEdge { .. }), "{e:?}");
-    assert!(e.to_string().contains("is shared by more than two triangles"));
+    assert!(e
+        .to_string()
+        .contains("is shared by more than two triangles"));
     let mut m = good.clone();
     m.indices[1] = m.indices[0];
     check(
@@ -749,7 +781,9 @@ fn bad_meshes_are_rejected_with_a_message_that_names_the_problem() {
     )
     .unwrap_err();
     assert_eq!(e.field(), "paint");
-    assert!(e.to_string().starts_with("painted response: vertex 0 has NaN"));
+    assert!(e
+        .to_string()
+        .starts_with("painted response: vertex 0 has NaN"));
 }
 
 #[test]

@@ -96,5 +96,10 @@ fn steps_on_an_imported_cape_with_a_seam_do_not_allocate() {
         a.step();
     }
     let after = ALLOCATIONS.load(Ordering::Relaxed);
-    assert_eq!(after - before, 0, "{} allocations in 300 frames", after - before);
+    assert_eq!(
+        after - before,
+        0,
+        "{} allocations in 300 frames",
+        after - before
+    );
 }

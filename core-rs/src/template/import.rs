@@ -207,7 +207,10 @@ fn check_mesh(mesh: &CapeMesh) -> Result<Checked, TemplateError> {
     let pos: Vec<Vec3> = positions.chunks_exact(3).map(Vec3::from_slice).collect();
     let uv: Vec<Vec2> = uvs.chunks_exact(2).map(Vec2::from_slice).collect();
     for v in 0..n {
-        for (what, ok) in [("positions", pos[v].is_finite()), ("uvs", uv[v].is_finite())] {
+        for (what, ok) in [
+            ("positions", pos[v].is_finite()),
+            ("uvs", uv[v].is_finite()),
+        ] {
             if !ok {
                 return Err(TemplateError::NotFinite { what, vertex: v });
             }
@@ -684,10 +687,13 @@ impl Template {
                 });
             } else {
                 let bounds = |keep: &dyn Fn(u32) -> bool| {
-                    island.iter().zip(&uvs).filter(|(&k, _)| keep(k)).fold(
-                        (f32::INFINITY, f32::NEG_INFINITY),
-                        |(lo, hi), (_, p)| (lo.min(p.x), hi.max(p.x)),
-                    )
+                    island
+                        .iter()
+                        .zip(&uvs)
+                        .filter(|(&k, _)| keep(k))
+                        .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), (_, p)| {
+                            (lo.min(p.x), hi.max(p.x))
+                        })
                 };
                 let (lo, hi) = bounds(&|k| k != u32::MAX);
                 let (b_lo, _) = bounds(&|k| k == b);
@@ -712,8 +718,7 @@ impl Template {
         for t in indices.chunks_exact(3) {
             let [a, b, c] = [t[0], t[1], t[2]].map(|v| v as usize);
             let face = (positions[b] - positions[a]).cross(positions[c] - positions[a]);
-            agreement[island[a] as usize] +=
-                face.dot(normals[a] + normals[b] + normals[c]) as f64;
+            agreement[island[a] as usize] += face.dot(normals[a] + normals[b] + normals[c]) as f64;
         }
         let reversed: Vec<bool> = agreement.iter().map(|&s| s < 0.0).collect();
         let reversed_islands = reversed.iter().filter(|&&r| r).count();

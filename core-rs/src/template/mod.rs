@@ -642,7 +642,12 @@ impl Template {
         let counts = |l: usize| self.free_loops.get(l).copied().unwrap_or(true);
         let loops = (0..self.loops.len())
             .filter(|&l| counts(l))
-            .map(|l| self.loops[l].iter().map(|&v| self.uvs[v as usize]).collect())
+            .map(|l| {
+                self.loops[l]
+                    .iter()
+                    .map(|&v| self.uvs[v as usize])
+                    .collect()
+            })
             .collect();
         let free = (0..self.loops.len())
             .filter(|&l| counts(l))
@@ -652,7 +657,7 @@ impl Template {
                     .map(|k| {
                         let (a, b) = (lp[k] as usize, lp[(k + 1) % lp.len()] as usize);
                         let seam = self.seams.get(l).is_some_and(|s| s[k]);
-                        !(self.pinned[a] && self.pinned[b]) && !seam
+                        !(seam || self.pinned[a] && self.pinned[b])
                     })
                     .collect()
             })

@@ -53,7 +53,13 @@ pub(crate) fn default_pins(
     used: &[bool],
     avatar: &dyn AvatarDistance,
 ) -> DefaultPins {
-    let heights = || positions.iter().zip(used).filter(|(_, &u)| u).map(|(p, _)| p.y);
+    let heights = || {
+        positions
+            .iter()
+            .zip(used)
+            .filter(|(_, &u)| u)
+            .map(|(p, _)| p.y)
+    };
     let top = heights().fold(f32::NEG_INFINITY, f32::max);
     let bottom = heights().fold(f32::INFINITY, f32::min);
     let height = top - bottom;
