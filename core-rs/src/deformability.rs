@@ -26,6 +26,41 @@ impl Ord for Item {
     }
 }
 
+/// An undirected graph's neighbours in compressed rows: vertex v's, with the edges' lengths, in
+/// the order its edges were given (one allocation, where a list per vertex costs 100k).
+struct Adjacency {
+    start: Vec<u32>,
+    to: Vec<(u32, f32)>,
+}
+
+impl Adjacency {
+    /// `edges(add)` calls `add(a, b, length)` for every edge; it is called twice (to count, then
+    /// to fill) and must give the same edges both times.
+    fn new(n: usize, edges: impl Fn(&mut dyn FnMut(u32, u32, f32))) -> Adjacency {
+        let mut start = vec![0u32; n + 1];
+        edges(&mut |a, b, _| {
+            start[a as usize + 1] += 1;
+            start[b as usize + 1] += 1;
+        });
+        for v in 0..n {
+            start[v + 1] += start[v];
+        }
+        let mut cursor = start.clone();
+        let mut to = vec![(0u32, 0.0f32); start[n] as usize];
+        edges(&mut |a, b, len| {
+            to[cursor[a as usize] as usize] = (b, len);
+            cursor[a as usize] += 1;
+            to[cursor[b as usize] as usize] = (a, len);
+            cursor[b as usize] += 1;
+        });
+        Adjacency { start, to }
+    }
+
+    fn of(&self, v: u32) -> &[(u32, f32)] {
+        &self.to[self.start[v as usize] as usize..self.start[v as usize + 1] as usize]
+    }
+}
+
 /// Shortest distance from every vertex to the nearest pinned one along mesh edges (Dijkstra over
 /// the edge graph with 3D edge lengths), `f32::INFINITY` where no pinned vertex is reachable.
 ///
@@ -46,15 +81,14 @@ pub fn geodesic_distance(
             welds[v as usize]
         }
     };
-    let mut adjacency: Vec<Vec<(u32, f32)>> = vec![Vec::new(); n];
-    for tri in indices.chunks_exact(3) {
-        for k in 0..3 {
-            let (a, b) = (rep(tri[k]), rep(tri[(k + 1) % 3]));
-            let len = positions[a as usize].distance(positions[b as usize]);
-            adjacency[a as usize].push((b, len));
-            adjacency[b as usize].push((a, len));
+    let adjacency = Adjacency::new(n, |edge| {
+        for tri in indices.chunks_exact(3) {
+            for k in 0..3 {
+                let (a, b) = (rep(tri[k]), rep(tri[(k + 1) % 3]));
+                edge(a, b, positions[a as usize].distance(positions[b as usize]));
+            }
         }
-    }
+    });
     let mut dist = vec![f32::INFINITY; n];
     let mut heap = BinaryHeap::new();
     for (v, &p) in pinned.iter().enumerate() {
@@ -75,7 +109,7 @@ pub fn geodesic_distance(
         if d > dist[v as usize] {
             continue;
         }
-        for &(w, len) in &adjacency[v as usize] {
+        for &(w, len) in adjacency.of(v) {
             let nd = d + len;
             if nd < dist[w as usize] {
                 dist[w as usize] = nd;
@@ -132,11 +166,11 @@ pub(crate) fn nearest_source(
     sources: &[u32],
     limit: f32,
 ) -> Vec<(f32, u32)> {
-    let mut adjacency: Vec<Vec<(u32, f32)>> = vec![Vec::new(); n];
-    for &(a, b, len) in edges {
-        adjacency[a as usize].push((b, len));
-        adjacency[b as usize].push((a, len));
-    }
+    let adjacency = Adjacency::new(n, |edge| {
+        for &(a, b, len) in edges {
+            edge(a, b, len);
+        }
+    });
     let mut best = vec![(f32::INFINITY, u32::MAX); n];
     let mut heap = BinaryHeap::new();
     for (k, &s) in sources.iter().enumerate() {
@@ -157,7 +191,7 @@ pub(crate) fn nearest_source(
             continue;
         }
         let source = best[v as usize].1;
-        for &(w, len) in &adjacency[v as usize] {
+        for &(w, len) in adjacency.of(v) {
             let nd = d + len;
             if nd <= limit && nd < best[w as usize].0 {
                 best[w as usize] = (nd, source);

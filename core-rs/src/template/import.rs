@@ -261,7 +261,7 @@ fn find_welds(positions: &[Vec3]) -> Welds {
 /// The seam blend of `welds` (docs/model.md §15.2): the welds' sites and shares, and the vertices
 /// within [`SEAM_BLEND`] of a site along the mesh's edges in material space (the graph not sewn,
 /// so each vertex finds a site on its own side of the seam).
-fn seam_blend(welds: &mut Welds, uvs: &[Vec2], indices: &[u32]) {
+fn seam_blend(welds: &mut Welds, uvs: &[Vec2], edges: &[(u32, u32)]) {
     if welds.members.is_empty() {
         return;
     }
@@ -285,9 +285,9 @@ fn seam_blend(welds: &mut Welds, uvs: &[Vec2], indices: &[u32]) {
         .map(|&v| weld_index[rep[v as usize] as usize])
         .collect();
     welds.weld_share = sizes.iter().map(|&k| 1.0 / k as f32).collect();
-    let edges: Vec<(u32, u32, f32)> = unique_edges(indices)
-        .into_iter()
-        .map(|(a, b)| (a, b, uvs[a as usize].distance(uvs[b as usize])))
+    let edges: Vec<(u32, u32, f32)> = edges
+        .iter()
+        .map(|&(a, b)| (a, b, uvs[a as usize].distance(uvs[b as usize])))
         .collect();
     let nearest = deformability::nearest_source(uvs.len(), &edges, &welds.sites, SEAM_BLEND);
     welds.blend = nearest
@@ -302,36 +302,36 @@ fn seam_blend(welds: &mut Welds, uvs: &[Vec2], indices: &[u32]) {
         .collect();
 }
 
-/// No edge of the welded mesh (sewn at its seams) may be shared by more than two triangles, and
-/// no edge of the UV mesh may run twice in the same direction (a fold or a flipped neighbour).
-fn check_manifold(indices: &[u32], welds: &Welds) -> Result<(), TemplateError> {
-    let rep = |v: u32| {
-        if welds.representative.is_empty() {
-            v
-        } else {
-            welds.representative[v as usize]
-        }
-    };
-    let pair = |a: u32, b: u32| ((a as u64) << 32) | b as u64;
-    let ends = |e: u64| ((e >> 32) as u32, e as u32);
-    let mut directed: Vec<u64> = Vec::with_capacity(indices.len());
-    let mut welded: Vec<u64> = Vec::with_capacity(indices.len());
-    for tri in indices.chunks_exact(3) {
-        for k in 0..3 {
-            let (a, b) = (tri[k], tri[(k + 1) % 3]);
-            directed.push(pair(a, b));
-            let (ra, rb) = (rep(a), rep(b));
-            welded.push(pair(ra.min(rb), ra.max(rb)));
-        }
-    }
-    directed.sort_unstable();
+/// No edge of the UV mesh may run twice in the same direction (a fold, a flipped neighbour, or a
+/// third triangle on an edge), and no edge of the welded mesh (sewn at its seams) may be shared by
+/// more than two triangles. `directed` is every directed edge, sorted, repeats kept.
+fn check_manifold(directed: &[(u32, u32)], welds: &Welds) -> Result<(), TemplateError> {
     if let Some(w) = directed.windows(2).find(|w| w[0] == w[1]) {
-        let (a, b) = ends(w[0]);
+        let (a, b) = w[0];
         return Err(TemplateError::NonManifoldEdge { a, b });
     }
+    if welds.members.is_empty() {
+        return Ok(());
+    }
+    // Only an edge with a welded end can share its welded ends with another edge: an edge
+    // between two unwelded vertices is its own, and three triangles on it repeat a direction.
+    let rep = &welds.representative;
+    let mut welded_vertex = vec![false; rep.len()];
+    for &m in &welds.members {
+        welded_vertex[m as usize] = true;
+        welded_vertex[rep[m as usize] as usize] = true;
+    }
+    let mut welded: Vec<(u32, u32)> = directed
+        .iter()
+        .filter(|&&(a, b)| welded_vertex[a as usize] || welded_vertex[b as usize])
+        .map(|&(a, b)| {
+            let (ra, rb) = (rep[a as usize], rep[b as usize]);
+            (ra.min(rb), ra.max(rb))
+        })
+        .collect();
     welded.sort_unstable();
     if let Some(w) = welded.windows(3).find(|w| w[0] == w[2]) {
-        let (a, b) = ends(w[0]);
+        let (a, b) = w[0];
         return Err(TemplateError::NonManifoldEdge { a, b });
     }
     Ok(())
@@ -347,15 +347,14 @@ fn median(mut values: Vec<f32>) -> Option<f32> {
     Some(*m)
 }
 
-/// The unique undirected edges of the triangles.
-fn unique_edges(indices: &[u32]) -> Vec<(u32, u32)> {
-    let mut edges: Vec<(u32, u32)> = indices
-        .chunks_exact(3)
-        .flat_map(|t| (0..3).map(move |k| (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]))))
-        .collect();
-    edges.sort_unstable();
-    edges.dedup();
-    edges
+/// The unique undirected edges, from the sorted directed ones (without repeats): each edge once,
+/// lower end first.
+fn undirected_edges(directed: &[(u32, u32)]) -> Vec<(u32, u32)> {
+    directed
+        .iter()
+        .filter(|&&(a, b)| a < b || directed.binary_search(&(b, a)).is_err())
+        .map(|&(a, b)| (a.min(b), a.max(b)))
+        .collect()
 }
 
 /// Union-find over vertices joined by triangles (not by welds): the UV islands. Returns each
@@ -448,25 +447,45 @@ fn overlapping_islands(uvs: &[Vec2], indices: &[u32], island: &[u32]) -> Vec<(u3
             (q.y.max(0.0) as usize).min(side - 1),
         )
     };
-    let mut bins: Vec<Vec<u32>> = vec![Vec::new(); side * side];
-    for (t, tri) in tris.iter().enumerate() {
+    // The cells each triangle's box covers (none for a triangle of no area, which overlaps
+    // nothing with positive area), binned in compressed rows.
+    let cover = |tri: &[Vec2; 3]| {
         if (tri[1] - tri[0]).perp_dot(tri[2] - tri[0]) == 0.0 {
-            continue; // no area, so no overlap with positive area
+            return ((1, 1), (0, 0));
         }
         let (bmin, bmax) = (
             tri[0].min(tri[1]).min(tri[2]),
             tri[0].max(tri[1]).max(tri[2]),
         );
-        let ((x0, y0), (x1, y1)) = (cell_of(bmin), cell_of(bmax));
+        (cell_of(bmin), cell_of(bmax))
+    };
+    let mut start = vec![0u32; side * side + 1];
+    for tri in &tris {
+        let ((x0, y0), (x1, y1)) = cover(tri);
         for y in y0..=y1 {
             for x in x0..=x1 {
-                bins[y * side + x].push(t as u32);
+                start[y * side + x + 1] += 1;
             }
         }
     }
+    for c in 0..side * side {
+        start[c + 1] += start[c];
+    }
+    let mut cursor = start.clone();
+    let mut binned = vec![0u32; start[side * side] as usize];
+    for (t, tri) in tris.iter().enumerate() {
+        let ((x0, y0), (x1, y1)) = cover(tri);
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                binned[cursor[y * side + x] as usize] = t as u32;
+                cursor[y * side + x] += 1;
+            }
+        }
+    }
+    let bins = (0..side * side).map(|c| &binned[start[c] as usize..start[c + 1] as usize]);
     let island_of = |t: u32| island[indices[3 * t as usize] as usize];
     let mut found: HashSet<(u32, u32)> = HashSet::new();
-    for bin in &bins {
+    for bin in bins {
         for (i, &s) in bin.iter().enumerate() {
             for &t in &bin[i + 1..] {
                 let (a, b) = (island_of(s), island_of(t));
@@ -549,11 +568,16 @@ impl Template {
         check_paint(n, settings.pins.as_deref(), settings.response.as_deref())?;
         let welds = find_welds(&positions);
         let mut indices = mesh.indices.to_vec();
-        check_manifold(&indices, &welds)?;
+        let mut directed: Vec<(u32, u32)> = indices
+            .chunks_exact(3)
+            .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])))
+            .collect();
+        directed.sort_unstable();
+        check_manifold(&directed, &welds)?;
         let mut notices = Vec::new();
 
         // Scale: metres per UV unit.
-        let edges = unique_edges(&indices);
+        let edges = undirected_edges(&directed);
         let ratios: Vec<f32> = edges
             .iter()
             .filter_map(|&(a, b)| {
@@ -727,6 +751,9 @@ impl Template {
                 t.swap(1, 2);
             }
         }
+        if reversed_islands > 0 {
+            directed = super::directed_edges(&indices);
+        }
 
         // Welds: one normal per group (the sum of its members', normalised).
         if !welds.members.is_empty() {
@@ -767,8 +794,10 @@ impl Template {
         };
         let weld_groups = welded_vertices - welds.members.len();
         let mut welds = welds;
-        seam_blend(&mut welds, &uvs, &indices);
-        let mut template = Template::assemble(positions, normals, uvs, indices, pinned);
+        seam_blend(&mut welds, &uvs, &edges);
+        let loops = super::loops_from_edges(&directed, &uvs);
+        let mut template =
+            Template::assemble_with_loops(positions, normals, uvs, indices, pinned, loops);
         template.default_pinned = default_pinned;
         template.response = response;
         template.welds = welds;

@@ -550,6 +550,17 @@ impl Template {
         pinned: Vec<bool>,
     ) -> Template {
         let loops = boundary_loops(&indices, &uvs);
+        Self::assemble_with_loops(positions, normals, uvs, indices, pinned, loops)
+    }
+
+    fn assemble_with_loops(
+        positions: Vec<Vec3>,
+        normals: Vec<Vec3>,
+        uvs: Vec<Vec2>,
+        indices: Vec<u32>,
+        pinned: Vec<bool>,
+        loops: Vec<Vec<u32>>,
+    ) -> Template {
         let mut bounds = Rect {
             min: Vec2::splat(f32::INFINITY),
             max: Vec2::splat(f32::NEG_INFINITY),
@@ -730,15 +741,25 @@ pub(crate) fn accumulate_face_normals(
     }
 }
 
-/// Chains the edges that belong to one triangle only into loops, longest first. (Sorted edge
-/// lists rather than hash sets: a 100k-vertex import spends most of its time here otherwise.)
-fn boundary_loops(indices: &[u32], uvs: &[Vec2]) -> Vec<Vec<u32>> {
+/// Every triangle's directed edges, sorted and without repeats.
+pub(crate) fn directed_edges(indices: &[u32]) -> Vec<(u32, u32)> {
     let mut directed: Vec<(u32, u32)> = indices
         .chunks_exact(3)
         .flat_map(|tri| (0..3).map(move |k| (tri[k], tri[(k + 1) % 3])))
         .collect();
     directed.sort_unstable();
     directed.dedup();
+    directed
+}
+
+/// Chains the edges that belong to one triangle only into loops, longest first. (Sorted edge
+/// lists rather than hash sets: a 100k-vertex import spends most of its time here otherwise.)
+fn boundary_loops(indices: &[u32], uvs: &[Vec2]) -> Vec<Vec<u32>> {
+    loops_from_edges(&directed_edges(indices), uvs)
+}
+
+/// [`boundary_loops`] from the triangles' sorted directed edges.
+fn loops_from_edges(directed: &[(u32, u32)], uvs: &[Vec2]) -> Vec<Vec<u32>> {
     // The boundary edges, in increasing order: their reverse belongs to no triangle.
     let next: Vec<(u32, u32)> = directed
         .iter()
