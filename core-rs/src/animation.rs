@@ -188,10 +188,13 @@ impl Animation {
     ) -> Result<(), TemplateError> {
         let pins_changed = self.template.paint(pins, response)?;
         if pins_changed {
+            // The free-edge rule depends on the pins too (an edge with both ends pinned is not
+            // free).
             self.geodesic = Self::geodesic(&self.template);
+            self.derive();
+        } else {
+            self.derive_deformability();
         }
-        // The free-edge rule depends on the pins too (an edge with both ends pinned is not free).
-        self.derive();
         self.seek(self.frame);
         Ok(())
     }
@@ -202,12 +205,7 @@ impl Animation {
 
     /// Per-template state that depends on the parameters.
     fn derive(&mut self) {
-        self.deformability = deformability::deformability(
-            &self.geodesic,
-            self.template.pinned(),
-            self.template.response(),
-            self.params.pin_radius,
-        );
+        self.derive_deformability();
         let FreeEdges { loops, free } = self.template.free_edges();
         self.free_edge = FreeEdge::new(
             &loops,
@@ -217,6 +215,16 @@ impl Animation {
             self.params.free_edge_strength,
         );
         self.derive_wind();
+    }
+
+    /// k_v · response_v from the geodesic distance, the pins and the painted response.
+    fn derive_deformability(&mut self) {
+        self.deformability = deformability::deformability(
+            &self.geodesic,
+            self.template.pinned(),
+            self.template.response(),
+            self.params.pin_radius,
+        );
     }
 
     /// Per-emitter state that depends on the parameters (cheap: no per-vertex work).
