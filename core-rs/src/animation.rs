@@ -179,18 +179,21 @@ impl Animation {
 
     /// Paints pins and response (one per vertex; `None` goes back to the template's own pins, or
     /// to a response of 1) and re-evaluates the current frame. The geodesic distance is
-    /// recomputed only when the pins changed, so painting response alone is cheap. Welded
+    /// recomputed only when the pins changed, and the free-edge rule only when a boundary
+    /// segment's freedom did, so painting response alone, or pins inside the cloth, is cheap. Welded
     /// vertices take their representative's values. On error nothing changes.
     pub fn set_paint(
         &mut self,
         pins: Option<&[bool]>,
         response: Option<&[f32]>,
     ) -> Result<(), TemplateError> {
-        let pins_changed = self.template.paint(pins, response)?;
-        if pins_changed {
-            // The free-edge rule depends on the pins too (an edge with both ends pinned is not
-            // free).
+        let free_before = self.template.free_edges().free;
+        if self.template.paint(pins, response)? {
             self.geodesic = Self::geodesic(&self.template);
+        }
+        // The free-edge rule depends on the pins only where both ends of a boundary segment are
+        // pinned: pins painted inside the cloth leave it (and its costly grid) alone.
+        if self.template.free_edges().free != free_before {
             self.derive();
         } else {
             self.derive_deformability();

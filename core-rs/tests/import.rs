@@ -582,6 +582,34 @@ fn response_scales_the_deformability() {
         })
         .unwrap();
     assert!(plain.deformability()[far_top] == 0.0 && a.deformability()[far_top] > 0.0);
+    // Painted afterwards or at import, the same pins give the same frames, whether they change
+    // which boundary segments are free (this one unpins the top) or not (the default pins and
+    // one inside the cloth, which leaves the free-edge rule as it was).
+    let painted_at_import = |pins: &[bool]| {
+        let t = Template::import(
+            &mesh.cape(),
+            &CapeSettings {
+                pins: Some(pins.to_vec()),
+                ..CapeSettings::default()
+            },
+            &NoAvatar,
+        )
+        .unwrap()
+        .template;
+        Animation::new(t, Params::default()).unwrap()
+    };
+    assert!(a.positions() == painted_at_import(&pins).positions());
+    let mut inside = plain.template().pinned().to_vec();
+    // Column 5, row 8 of the left piece (11 vertices a row): in the middle of the cloth.
+    let middle = 8 * 11 + 5;
+    inside[middle] = true;
+    a.set_paint(Some(&inside), None).unwrap();
+    assert!(a.positions() == painted_at_import(&inside).positions());
+    assert_eq!(a.deformability()[middle], 0.0);
+    assert!(
+        a.positions() != plain.positions(),
+        "the pin inside holds the cloth"
+    );
     // No paint goes back to the defaults.
     a.set_paint(None, None).unwrap();
     assert_eq!(a.deformability(), plain.deformability());
