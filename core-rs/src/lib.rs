@@ -26,7 +26,8 @@
 //!
 //! The public API is what a user of the model needs: [`Animation`] (with [`check_params`]),
 //! [`Params`] and its limits ([`FIELD_LIMITS`]), [`Template`] (and [`template::pattern`], the
-//! default cape's pattern), [`body`] (the avatar's proxy), [`presets`], the types an animation
+//! default cape's pattern; [`Template::import`] with [`CapeMesh`], [`CapeSettings`] and
+//! [`ImportReport`] for a user's own cape, docs/model.md §15), [`body`] (the avatar's proxy), [`presets`], the types an animation
 //! hands out ([`Peak`], [`LivePeak`], [`PowerDiagram`], [`ValleyMark`], [`Rect`]), and the
 //! brute-force oracle [`paper_displacement`]. [`internals`] holds a few pieces tests check
 //! directly.
