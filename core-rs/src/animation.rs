@@ -1,7 +1,7 @@
 //! The per-frame pipeline, in seven steps: peaks, the free-edge rule, the power diagram, the
 //! field (the profile), smoothing in time, positions (deformability and the body), normals.
 
-use crate::body;
+use crate::body::{self, Body};
 use crate::deformability;
 use crate::emitter::{self, Gusts, LivePeak};
 use crate::free_edge::FreeEdge;
@@ -53,6 +53,7 @@ impl From<ParamsError> for AnimationError {
 pub struct Animation {
     template: Template,
     params: Params,
+    body: Body,
     geodesic: Vec<f32>,
     rest_clearance: Vec<f32>,
     deformability: Vec<f32>,
@@ -123,8 +124,23 @@ impl fmt::Debug for Animation {
 }
 
 impl Animation {
-    /// An animation of `template` under `params`, at frame 0.
+    /// An animation of `template` under `params`, at frame 0, kept out of the mannequin when the
+    /// template hangs on it ([`Template::hangs_on_avatar`]) and free otherwise.
     pub fn new(template: Template, params: Params) -> Result<Animation, AnimationError> {
+        let body = if template.hangs_on_avatar() {
+            Body::Mannequin
+        } else {
+            Body::None
+        };
+        Self::with_body(template, body, params)
+    }
+
+    /// An animation of `template` under `params`, kept out of `body`, at frame 0.
+    pub fn with_body(
+        template: Template,
+        body: Body,
+        params: Params,
+    ) -> Result<Animation, AnimationError> {
         Self::check(&template, &params)?;
         let n = template.vertex_count();
         let geodesic = deformability::geodesic_distance(
@@ -132,15 +148,7 @@ impl Animation {
             template.indices(),
             template.pinned(),
         );
-        let rest_clearance = if template.hangs_on_avatar() {
-            template
-                .positions()
-                .iter()
-                .map(|&p| body::body_distance(p))
-                .collect()
-        } else {
-            vec![f32::INFINITY; n]
-        };
+        let rest_clearance = rest_clearance(&body, template.positions());
         let profile = Profile::new(&params, template.uvs(), template.bounds());
         let mut animation = Animation {
             deformability: Vec::new(),
@@ -160,6 +168,7 @@ impl Animation {
             normal_acc: vec![Vec3A::ZERO; n],
             template,
             params,
+            body,
         };
         animation.derive();
         animation.seek(0);
@@ -242,6 +251,13 @@ impl Animation {
         Ok(())
     }
 
+    /// Keeps the cape out of `body` from now on, and re-evaluates the current frame.
+    pub fn set_body(&mut self, body: Body) {
+        self.rest_clearance = rest_clearance(&body, self.template.positions());
+        self.body = body;
+        self.finish();
+    }
+
     /// Advances one frame and evaluates it.
     pub fn step(&mut self) {
         self.frame += 1;
@@ -319,19 +335,28 @@ impl Animation {
 
     /// Steps 6 and 7: turns the current field into offsets, positions and normals.
     fn finish(&mut self) {
-        let rest = self.template.positions();
-        let normals = self.template.normals();
-        let collide = self.params.collision && self.template.hangs_on_avatar();
-        // 6. Positions: along the template normal by k_v · m_v, pushed out of the body.
+        // 6. Positions: along the template normal by k_v · m_v, pushed out of the body. The body
+        // is matched once, outside the loop over the vertices.
+        let place = Placement {
+            rest: self.template.positions(),
+            normals: self.template.normals(),
+            deformability: &self.deformability,
+            field: &self.field,
+            rest_clearance: &self.rest_clearance,
+        };
         let (positions, _) = self.positions.as_chunks_mut::<3>();
-        for v in 0..rest.len() {
-            let offset = self.deformability[v] * self.field[v];
-            let mut y = rest[v] + normals[v] * offset;
-            if collide && body::may_touch(self.rest_clearance[v], offset) {
-                y = body::push_out(y);
+        let offsets = &mut self.offsets;
+        match (&self.body, self.params.collision) {
+            (Body::Mannequin, true) => {
+                place.run(offsets, positions, body::may_touch, body::push_out)
             }
-            self.offsets[v] = offset;
-            positions[v] = y.to_array();
+            (Body::Mesh(mesh), true) => place.run(
+                offsets,
+                positions,
+                |rest, offset| mesh.may_touch(rest, offset),
+                |p| mesh.push_out(p),
+            ),
+            _ => place.run(offsets, positions, |_, _| false, |p| p),
         }
         // 7. Normals.
         self.recompute_normals();
@@ -356,6 +381,10 @@ impl Animation {
     /// The template.
     pub fn template(&self) -> &Template {
         &self.template
+    }
+    /// The body the cape is kept out of.
+    pub fn body(&self) -> &Body {
+        &self.body
     }
     /// The parameters.
     pub fn params(&self) -> &Params {
@@ -430,5 +459,44 @@ impl Animation {
         }
         self.seek(keep);
         hash
+    }
+}
+
+/// Each rest position's distance from `body` (what [`Body::may_touch`] starts from).
+fn rest_clearance(body: &Body, rest: &[Vec3]) -> Vec<f32> {
+    match body {
+        Body::None => vec![f32::INFINITY; rest.len()],
+        _ => rest.iter().map(|&p| body.distance(p)).collect(),
+    }
+}
+
+/// What step 6 reads per vertex.
+struct Placement<'a> {
+    rest: &'a [Vec3],
+    normals: &'a [Vec3],
+    deformability: &'a [f32],
+    field: &'a [f32],
+    rest_clearance: &'a [f32],
+}
+
+impl Placement<'_> {
+    /// Y_v = X_v + n_v · k_v·m_v, then `push_out` for the vertices that `may_touch` the body.
+    #[inline(always)]
+    fn run(
+        &self,
+        offsets: &mut [f32],
+        positions: &mut [[f32; 3]],
+        may_touch: impl Fn(f32, f32) -> bool,
+        push_out: impl Fn(Vec3) -> Vec3,
+    ) {
+        for v in 0..self.rest.len() {
+            let offset = self.deformability[v] * self.field[v];
+            let mut y = self.rest[v] + self.normals[v] * offset;
+            if may_touch(self.rest_clearance[v], offset) {
+                y = push_out(y);
+            }
+            offsets[v] = offset;
+            positions[v] = y.to_array();
+        }
     }
 }

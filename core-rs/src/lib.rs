@@ -26,7 +26,7 @@
 //!
 //! The public API is what a user of the model needs: [`Animation`] (with [`check_params`]),
 //! [`Params`] and its limits ([`FIELD_LIMITS`]), [`Template`] (and [`template::pattern`], the
-//! default cape's pattern), [`body`] (the avatar's proxy), [`presets`], the types an animation
+//! default cape's pattern), [`body`] (what the cape is kept out of: the mannequin, or an avatar's mesh as [`MeshBody`]), [`presets`], the types an animation
 //! hands out ([`Peak`], [`LivePeak`], [`PowerDiagram`], [`ValleyMark`], [`Rect`]), and the
 //! brute-force oracle [`paper_displacement`]. [`internals`] holds a few pieces tests check
 //! directly.
@@ -37,7 +37,7 @@
 //! (peaks binned by position), `power_diagram` (cells, bisectors, where valleys lie), `profile`
 //! (the field: the paper profile with its cell bins and fan search; the smooth profile with its
 //! field model and sampling grid), `temporal` (smoothing in time), `deformability` (pinning),
-//! [`body`] (the avatar's proxy), [`template`] (the cape mesh), [`animation`] (the per-frame
+//! [`body`] (the mannequin's capsules, an avatar's signed distance field, the default cape's fit), [`template`] (the cape mesh), [`animation`] (the per-frame
 //! pipeline), [`presets`] (named winds).
 
 #![forbid(unsafe_code)]
@@ -60,6 +60,7 @@ pub mod template;
 mod temporal;
 
 pub use animation::{check_params, Animation, AnimationError};
+pub use body::{Body, BodyError, CapeFit, MeshBody};
 pub use emitter::LivePeak;
 pub use geometry::Rect;
 pub use params::{

@@ -596,3 +596,15 @@ fn boundary_loops(indices: &[u32], uvs: &[Vec2]) -> Vec<Vec<u32>> {
     loops.sort_by(|a, b| area(b).total_cmp(&area(a)));
     loops
 }
+
+impl Template {
+    /// This template placed on an avatar by `fit` (see [`crate::body::MeshBody::shoulder_fit`]):
+    /// rest positions scaled and moved; normals (unchanged by a uniform scale), the pattern and
+    /// the pins kept, so the waves keep their material-space sizes.
+    pub fn fitted(&self, fit: &crate::body::CapeFit) -> Template {
+        Template {
+            positions: self.positions.iter().map(|&p| fit.apply(p)).collect(),
+            ..self.clone()
+        }
+    }
+}

@@ -2,6 +2,8 @@
 #![allow(dead_code)]
 #![allow(clippy::field_reassign_with_default)]
 
+pub mod avatar;
+
 use billow_core::{Animation, EmitterParams, Params, Peak, Template};
 use glam::Vec2;
 

@@ -1,7 +1,8 @@
-//! The avatar's body proxy: capsules in metres, y up, the avatar facing +z (the cape hangs behind
-//! it, towards −z). The web app builds its mannequin from the same capsules, so what is drawn is
-//! what the cape is kept out of.
+//! The mannequin: capsules in metres, y up, the avatar facing +z (the cape hangs behind it,
+//! towards −z). The web app builds its mannequin from the same capsules, so what is drawn is what
+//! the cape is kept out of.
 
+use super::eased_distance;
 use glam::Vec3;
 
 /// A capsule: the points within `radius` of the segment from `a` to `b` (a sphere when a = b).
@@ -74,10 +75,6 @@ pub fn body_distance(p: Vec3) -> f32 {
         .fold(f32::INFINITY, f32::min)
 }
 
-/// How close the cloth may come to the body proxy (metres).
-pub const CLEARANCE: f32 = 0.006;
-/// Over how much distance above the clearance the push-out eases in (metres).
-pub const EASE: f32 = 0.012;
 /// The radius of the smooth union of the capsules (metres).
 const BLEND: f32 = 0.03;
 
@@ -111,21 +108,6 @@ pub fn smooth_body_distance_and_gradient(p: Vec3) -> (f32, Vec3) {
     (d, gradient)
 }
 
-/// A C¹ max(d, CLEARANCE) that eases in over [`EASE`]: it leaves every distance above
-/// CLEARANCE + EASE alone and lifts everything below to at least CLEARANCE without a crease.
-fn eased_distance(d: f32) -> f32 {
-    let lo = CLEARANCE - EASE;
-    let hi = CLEARANCE + EASE;
-    if d >= hi {
-        d
-    } else if d <= lo {
-        CLEARANCE
-    } else {
-        let u = d - lo;
-        CLEARANCE + u * u / (4.0 * EASE)
-    }
-}
-
 /// Moves `p` out along the body's distance gradient so that its distance becomes the eased
 /// distance: a smooth push-out, not a clamp. Points far from the body are returned unchanged.
 pub fn push_out(p: Vec3) -> Vec3 {
@@ -148,14 +130,9 @@ pub fn push_out(p: Vec3) -> Vec3 {
     q
 }
 
-/// Whether a vertex at rest distance `rest` that moved by `offset` may need pushing: the distance
-/// is 1-Lipschitz, so one whose rest distance minus its offset stays above the ease is safe.
-pub fn may_touch(rest: f32, offset: f32) -> bool {
-    rest - offset.abs() < CLEARANCE + EASE + 1e-4
-}
-
 #[cfg(test)]
 mod tests {
+    use super::super::{CLEARANCE, EASE};
     use super::*;
 
     /// Points in a box around the torso and the shoulders, from a fixed lattice.

@@ -1,0 +1,98 @@
+//! The body the cape is kept out of: none, Billow's mannequin (capsules), or an avatar's own
+//! triangles as a signed distance field.
+//!
+//! Frame: metres, y up, the avatar facing +z (glTF's convention), so the cape hangs behind it,
+//! towards −z. Distances are signed: negative inside the body.
+//!
+//! Every body pushes the cloth out the same way: a vertex closer than [`CLEARANCE`] + [`EASE`]
+//! is moved along the distance's gradient until its distance is the eased distance, a C¹
+//! max(d, CLEARANCE), so the push-out has no crease (docs/model.md §10).
+
+mod fit;
+mod mannequin;
+mod mesh;
+
+pub use fit::CapeFit;
+pub use mannequin::{
+    body_distance, push_out, smooth_body_distance, smooth_body_distance_and_gradient, Capsule, BODY,
+};
+pub use mesh::{BodyError, MeshBody, MAX_TRIANGLES};
+
+use glam::Vec3;
+use std::sync::Arc;
+
+/// How close the cloth may come to the body proxy (metres).
+pub const CLEARANCE: f32 = 0.006;
+/// Over how much distance above the clearance the push-out eases in (metres).
+pub const EASE: f32 = 0.012;
+
+/// A C¹ max(d, CLEARANCE) that eases in over [`EASE`]: it leaves every distance above
+/// CLEARANCE + EASE alone and lifts everything below to at least CLEARANCE without a crease.
+pub(crate) fn eased_distance(d: f32) -> f32 {
+    let lo = CLEARANCE - EASE;
+    let hi = CLEARANCE + EASE;
+    if d >= hi {
+        d
+    } else if d <= lo {
+        CLEARANCE
+    } else {
+        let u = d - lo;
+        CLEARANCE + u * u / (4.0 * EASE)
+    }
+}
+
+/// Whether a vertex at rest distance `rest` that moved by `offset` may need pushing: the distance
+/// is 1-Lipschitz, so one whose rest distance minus its offset stays above the ease is safe.
+pub fn may_touch(rest: f32, offset: f32) -> bool {
+    rest - offset.abs() < CLEARANCE + EASE + 1e-4
+}
+
+/// What the cape is kept out of.
+#[derive(Clone, Debug, Default)]
+pub enum Body {
+    /// Nothing: the cape moves freely.
+    #[default]
+    None,
+    /// Billow's mannequin, the smooth union of the capsules in [`BODY`].
+    Mannequin,
+    /// An avatar's own surface (see [`MeshBody`]).
+    Mesh(Arc<MeshBody>),
+}
+
+impl Body {
+    /// Signed distance from `p` to the body in metres (negative inside; `f32::INFINITY` for
+    /// [`Body::None`]). For the mannequin, the union of its capsules; for a mesh, its field (exact
+    /// to the field's documented error within its band, a lower bound beyond it).
+    pub fn distance(&self, p: Vec3) -> f32 {
+        match self {
+            Body::None => f32::INFINITY,
+            Body::Mannequin => body_distance(p),
+            Body::Mesh(mesh) => mesh.distance(p),
+        }
+    }
+
+    /// Whether a vertex whose rest position is at [`Body::distance`] `rest` from the body and
+    /// that moved by `offset` may come closer than the ease, so that [`Body::push_out`] may move
+    /// it. Only those vertices query the body in a frame.
+    pub fn may_touch(&self, rest: f32, offset: f32) -> bool {
+        match self {
+            Body::None => false,
+            Body::Mannequin => may_touch(rest, offset),
+            Body::Mesh(mesh) => mesh.may_touch(rest, offset),
+        }
+    }
+
+    /// `p` pushed out of the body to the eased clearance (unchanged when far from it).
+    pub fn push_out(&self, p: Vec3) -> Vec3 {
+        match self {
+            Body::None => p,
+            Body::Mannequin => push_out(p),
+            Body::Mesh(mesh) => mesh.push_out(p),
+        }
+    }
+
+    /// True for [`Body::None`].
+    pub fn is_none(&self) -> bool {
+        matches!(self, Body::None)
+    }
+}
