@@ -1,5 +1,5 @@
 //! Where the default cape goes on an avatar: its size and its anchor on the shoulders, measured
-//! from horizontal slices of the mesh (docs/model.md §10).
+//! from horizontal slices of the mesh (docs/model.md §15).
 
 use glam::Vec3;
 

@@ -1,4 +1,4 @@
-//! An avatar's triangles as a signed distance field, built once per avatar (docs/model.md §10).
+//! An avatar's triangles as a signed distance field, built once per avatar (docs/model.md §15).
 //!
 //! Inside is where the generalised winding number w(p) = Σ Ω_t(p) / 4π (Ω_t the signed solid
 //! angle of triangle t seen from p) has |w| ≥ ½. On a closed mesh w is 1 inside and 0 outside;

@@ -6,7 +6,7 @@
 //!
 //! Every body pushes the cloth out the same way: a vertex closer than [`CLEARANCE`] + [`EASE`]
 //! is moved along the distance's gradient until its distance is the eased distance, a C¹
-//! max(d, CLEARANCE), so the push-out has no crease (docs/model.md §10).
+//! max(d, CLEARANCE), so the push-out has no crease (docs/model.md §14, §15).
 
 mod fit;
 mod mannequin;

@@ -12,9 +12,10 @@ use billow_core::animation::check_params;
 use billow_core::params::MAX_EMITTERS;
 use billow_core::template::pattern;
 use billow_core::{
-    body, presets, Animation, AnimationError, Params, ParamsError, Template, FIELD_CHOICES,
-    FIELD_LIMITS,
+    body, presets, Animation, AnimationError, Body, MeshBody, Params, ParamsError, Template,
+    FIELD_CHOICES, FIELD_LIMITS,
 };
+use std::sync::Arc;
 use js_sys::{Object, Reflect};
 use wasm_bindgen::prelude::*;
 
@@ -22,6 +23,10 @@ use wasm_bindgen::prelude::*;
 #[wasm_bindgen]
 pub struct BillowHandle {
     animation: Animation,
+    /// The imported avatar, when there is one (else the mannequin).
+    avatar: Option<Arc<MeshBody>>,
+    /// Whether the default cape is fitted to the avatar's shoulders.
+    fitted: bool,
 }
 
 /// Sets `field` and `message` on a new object (an `Error`, or a plain object).
@@ -61,7 +66,20 @@ impl BillowHandle {
         let params = parse(params_json)?;
         let template = Template::default_cape(params.resolution as usize);
         let animation = Animation::new(template, params).map_err(|e| animation_error(&e))?;
-        Ok(BillowHandle { animation })
+        Ok(BillowHandle {
+            animation,
+            avatar: None,
+            fitted: false,
+        })
+    }
+
+    /// The default cape at `resolution`, fitted to the avatar when it is.
+    fn default_cape(&self, resolution: u32) -> Template {
+        let template = Template::default_cape(resolution as usize);
+        match (&self.avatar, self.fitted) {
+            (Some(avatar), true) => template.fitted(&avatar.shoulder_fit()),
+            _ => template,
+        }
     }
 
     /// Applies new parameters; on error the previous state stays. A new `resolution` rebuilds the
@@ -71,9 +89,10 @@ impl BillowHandle {
         let params = parse(params_json)?;
         if params.resolution != self.animation.params().resolution {
             let frame = self.animation.frame();
-            let template = Template::default_cape(params.resolution as usize);
+            let template = self.default_cape(params.resolution);
+            let body = self.animation.body().clone();
             let mut animation =
-                Animation::new(template, params).map_err(|e| animation_error(&e))?;
+                Animation::with_body(template, body, params).map_err(|e| animation_error(&e))?;
             animation.seek(frame);
             self.animation = animation;
             Ok(())
@@ -234,6 +253,67 @@ impl BillowHandle {
         Ok(format!("{:016x}", self.animation.frame_hash(frames)))
     }
 
+    /// Keeps the cape out of this avatar (xyz positions in metres, y up, facing +z; triangles)
+    /// instead of the mannequin: its signed distance field is built here, once. Returns JSON:
+    /// `{"triangles", "bounds": {"min": [x, y, z], "max": [...]}, "cellSize", "fit": {"scale",
+    /// "translation": [x, y, z]}}`. The cape stays as it is (see `avatarFitDefaultCape`). On
+    /// error (field `avatar`) the previous body stays.
+    #[wasm_bindgen(js_name = setAvatar)]
+    pub fn set_avatar(&mut self, positions: &[f32], indices: &[u32]) -> Result<String, JsValue> {
+        let avatar = MeshBody::new(positions, indices)
+            .map_err(|e| core_error(Some("avatar"), &e.to_string()))?;
+        let avatar = Arc::new(avatar);
+        let info = avatar_json(&avatar);
+        self.animation.set_body(Body::Mesh(avatar.clone()));
+        self.avatar = Some(avatar);
+        self.fitted = false;
+        Ok(info)
+    }
+
+    /// Back to the mannequin: the avatar is dropped, and a default cape fitted to it goes back
+    /// to the mannequin's shoulders. The frame number is kept.
+    #[wasm_bindgen(js_name = clearAvatar)]
+    pub fn clear_avatar(&mut self) -> Result<(), JsValue> {
+        let refit = self.fitted;
+        self.avatar = None;
+        self.fitted = false;
+        if refit {
+            let frame = self.animation.frame();
+            let params = self.animation.params().clone();
+            let template = self.default_cape(params.resolution);
+            let mut animation = Animation::with_body(template, Body::Mannequin, params)
+                .map_err(|e| animation_error(&e))?;
+            animation.seek(frame);
+            self.animation = animation;
+        } else {
+            self.animation.set_body(Body::Mannequin);
+        }
+        Ok(())
+    }
+
+    /// The default cape at the current resolution, fitted to the avatar's shoulders
+    /// (`MeshBody::shoulder_fit`), replacing the current cape. The frame number is kept. Throws
+    /// (field `avatar`) when there is no avatar.
+    #[wasm_bindgen(js_name = avatarFitDefaultCape)]
+    pub fn avatar_fit_default_cape(&mut self) -> Result<(), JsValue> {
+        let Some(avatar) = self.avatar.clone() else {
+            return Err(core_error(
+                Some("avatar"),
+                "avatar: none set, so there are no shoulders to fit the cape to",
+            ));
+        };
+        let frame = self.animation.frame();
+        let params = self.animation.params().clone();
+        let template = Template::default_cape(params.resolution as usize)
+            .fitted(&avatar.shoulder_fit());
+        let mut animation = Animation::with_body(template, Body::Mesh(avatar), params)
+            .map_err(|e| animation_error(&e))?;
+        animation.seek(frame);
+        self.animation = animation;
+        self.fitted = true;
+        Ok(())
+    }
+
     /// The avatar's body proxy, stride 7: ax, ay, az, bx, by, bz, radius.
     #[wasm_bindgen(js_name = bodyCapsules)]
     pub fn body_capsules(&self) -> Vec<f32> {
@@ -242,6 +322,19 @@ impl BillowHandle {
             .flat_map(|c| [c.a.x, c.a.y, c.a.z, c.b.x, c.b.y, c.b.z, c.radius])
             .collect()
     }
+}
+
+/// What `setAvatar` reports about an avatar (no timings: the same avatar gives the same text).
+fn avatar_json(avatar: &MeshBody) -> String {
+    let (min, max) = avatar.bounds();
+    let fit = avatar.shoulder_fit();
+    serde_json::json!({
+        "triangles": avatar.triangle_count(),
+        "bounds": { "min": min.to_array(), "max": max.to_array() },
+        "cellSize": avatar.cell_size(),
+        "fit": { "scale": fit.scale, "translation": fit.translation.to_array() },
+    })
+    .to_string()
 }
 
 /// A frame number from JavaScript: a whole, non-negative number that fits 32 bits (wasm-bindgen
