@@ -151,7 +151,12 @@ fn the_push_out_has_no_crease() {
                 .map(|w| (w[1] - w[0]).length())
                 .fold(0.0f32, f32::max)
         };
-        worst_mesh = worst_mesh.max(crease(&|p| body.push_out(p)));
+        let c = crease(&|p| body.push_out(p));
+        println!(
+            "line from {start} along {dir}: {c}, field at the end {}",
+            body.distance(start + dir * (s + 79.0 * step))
+        );
+        worst_mesh = worst_mesh.max(c);
         worst_mannequin = worst_mannequin.max(crease(&billow_core::body::push_out));
     }
     println!(

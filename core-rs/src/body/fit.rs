@@ -81,14 +81,15 @@ pub(crate) fn shoulder_fit(tris: &[[Vec3; 3]], min: Vec3, max: Vec3) -> CapeFit 
         if last < 0.0 {
             continue;
         }
-        for k in first..=(last as usize).min(SLICES - 1) {
+        let last = (last as usize).min(SLICES - 1);
+        for (k, cut) in cuts.iter_mut().enumerate().take(last + 1).skip(first) {
             let y = y_at(k);
             for e in 0..3 {
                 let (a, b) = (t[e], t[(e + 1) % 3]);
                 if (a.y - y) * (b.y - y) <= 0.0 && a.y != b.y {
                     let p = a + (b - a) * ((y - a.y) / (b.y - a.y));
                     if (p.x - middle_x).abs() <= reach {
-                        cuts[k].push((p.x, p.z));
+                        cut.push((p.x, p.z));
                     }
                 }
             }

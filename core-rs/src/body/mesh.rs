@@ -4,17 +4,17 @@
 //! angle of triangle t seen from p) has |w| ≥ ½. On a closed mesh w is 1 inside and 0 outside;
 //! where closed parts overlap it is 2 (still inside); across a hole it falls smoothly from 1 to
 //! 0, so an open mesh (no cap at the neck or wrists) still has an inside; and a mesh wound the
-//! other way round (w = −1 inside) reads the same. It is summed over a bounding volume hierarchy
-//! of the triangles: a cluster seen from farther than [`BETA`] times its radius counts as its
-//! dipole (the area-weighted normal at the area-weighted centre), nearer ones triangle by
-//! triangle with the exact solid angle.
+//! other way round (w = −1 inside) reads the same. The grid gets it exactly: each hole is closed
+//! by a cap, the closed mesh's winding number (a whole number) is counted along rows of nodes,
+//! and the caps' own solid angles are taken off near them.
 //!
 //! The unsigned distance is the distance to the closest point of any triangle (a nearest query
-//! in the same hierarchy). Both are sampled once on a grid over the avatar's box, with the signed
-//! distance's gradient at each node; a query interpolates both trilinearly, so the distance and
-//! the direction the cloth is pushed in are continuous everywhere (no creases from cell to cell).
-//! Nodes farther than the band from every triangle keep ±band and no gradient: the push-out only
-//! ever needs the field within [`CLEARANCE`] + [`EASE`] of the surface.
+//! in a bounding volume hierarchy). It is sampled once on a grid over the avatar's box, signed,
+//! with its gradient at each node (smoothed over a few cells, so the push-out turns smoothly at
+//! creases); a query interpolates both trilinearly, so the distance and the direction the cloth is
+//! pushed in are continuous everywhere. Nodes farther than the band from every triangle keep
+//! ±band and no gradient: the push-out only ever needs the field within [`CLEARANCE`] + [`EASE`]
+//! of the surface.
 
 use super::fit::{self, CapeFit};
 use super::{eased_distance, CLEARANCE, EASE};
@@ -31,6 +31,13 @@ const BAND: f32 = 0.025;
 const MAX_NODES: usize = 4 << 20;
 /// A cluster seen from farther than BETA times its radius counts as its dipole.
 const BETA: f32 = 2.0;
+/// How far [`MeshBody::distance`] looks beyond the band (metres): farther points read FAR.
+pub const FAR: f32 = 0.5;
+/// Passes of the [1, 2, 1]/4 filter along each axis over the sampled gradient (a Gaussian of
+/// σ = √(passes/2) cells): where two surfaces meet at a concave crease the closest point jumps
+/// from one to the other, and the distance's gradient with it; smoothed, the direction of the
+/// push-out turns over a few centimetres there, as on the mannequin's smooth union.
+const SMOOTHING: usize = 4;
 /// Triangles per leaf of the hierarchy.
 const LEAF: usize = 4;
 /// Nodes per side of the blocks the grid is first culled in.
@@ -107,6 +114,7 @@ pub struct MeshBody {
     triangles: usize,
     min: Vec3,
     max: Vec3,
+    bvh: Bvh,
     grid: Grid,
     fit: CapeFit,
 }
@@ -167,6 +175,7 @@ impl MeshBody {
             triangles,
             min,
             max,
+            bvh,
             grid,
             fit,
         })
@@ -200,11 +209,20 @@ impl MeshBody {
         self.grid.band
     }
 
-    /// Signed distance from `p` (metres, negative inside): the field, clamped to ± the band
-    /// where no triangle is within the band, and a lower bound (at least the band) outside the
-    /// grid.
+    /// Signed distance from `p` (metres, negative inside): the field within the band; beyond
+    /// it, the distance to the closest point of any triangle (a nearest query, so slower), up
+    /// to [`FAR`]: the rest distances that decide which vertices query the field per frame are
+    /// read here, and a far vertex must not be taken for one at the band.
     pub fn distance(&self, p: Vec3) -> f32 {
-        self.grid.sample(p).0
+        let d = self.grid.sample(p).0;
+        if d.abs() < self.grid.band - self.grid.cell {
+            return d;
+        }
+        let sign = if d < 0.0 { -1.0 } else { 1.0 };
+        match self.bvh.nearest(p, FAR * FAR, 0) {
+            Some((d2, _, _)) => sign * d2.sqrt(),
+            None => sign * FAR,
+        }
     }
 
     /// The field's distance and its (interpolated, not normalised) gradient at `p`.
@@ -251,13 +269,13 @@ impl MeshBody {
 
 /// Validates the arrays; returns the number of triangles.
 fn check(positions: &[f32], indices: &[u32]) -> Result<usize, BodyError> {
-    if positions.len() % 3 != 0 {
+    if !positions.len().is_multiple_of(3) {
         return Err(BodyError::LengthMismatch {
             what: "positions",
             len: positions.len(),
         });
     }
-    if indices.len() % 3 != 0 {
+    if !indices.len().is_multiple_of(3) {
         return Err(BodyError::LengthMismatch {
             what: "indices",
             len: indices.len(),
@@ -346,25 +364,18 @@ struct Node {
 }
 
 /// A bounding volume hierarchy of triangles, for nearest-point queries and the winding number.
+#[derive(Clone)]
 struct Bvh {
     tris: Vec<[Vec3; 3]>,
     nodes: Vec<Node>,
-    /// Every edge has a twin running the other way (positions compared exactly): the winding
-    /// number is then a whole number off the surface.
-    closed: bool,
 }
 
 impl Bvh {
     fn new(mut tris: Vec<[Vec3; 3]>) -> Bvh {
-        let closed = is_closed(&tris);
         let mut nodes = Vec::with_capacity(2 * tris.len() / LEAF + 1);
         let n = tris.len();
         build(&mut tris, 0, n, &mut nodes);
-        Bvh {
-            tris,
-            nodes,
-            closed,
-        }
+        Bvh { tris, nodes }
     }
 
     /// The closest point of any triangle to `p` closer than √`limit2` (distance squared, point,
@@ -496,21 +507,126 @@ fn build(tris: &mut [[Vec3; 3]], start: usize, end: usize, nodes: &mut Vec<Node>
     index
 }
 
-/// Whether every directed edge (a, b) of the triangles is matched by one (b, a), vertices
-/// compared by their exact coordinates (so copies of a vertex along a seam count as one).
-fn is_closed(tris: &[[Vec3; 3]]) -> bool {
+/// The holes of a mesh and the caps that close them: the edges not matched by one running the
+/// other way (vertices compared by their exact coordinates, so copies of a vertex along a seam
+/// count as one), grouped by the vertices they share, each group closed by a fan of triangles
+/// from its centroid. The mesh with its caps has every edge matched.
+fn holes(tris: &[[Vec3; 3]]) -> Vec<Hole> {
+    use std::collections::HashMap;
     let key = |p: Vec3| p.to_array().map(f32::to_bits);
-    let mut balance: std::collections::HashMap<([u32; 3], [u32; 3]), i32> =
-        std::collections::HashMap::with_capacity(3 * tris.len());
+    let mut balance: HashMap<([u32; 3], [u32; 3]), i32> = HashMap::with_capacity(3 * tris.len());
+    let mut position: HashMap<[u32; 3], Vec3> = HashMap::new();
     for t in tris {
         for k in 0..3 {
-            let (a, b) = (key(t[k]), key(t[(k + 1) % 3]));
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            let (ka, kb) = (key(a), key(b));
             // +1 for a → b, −1 for b → a, on the edge's key with its ends in order.
-            let (edge, step) = if a < b { ((a, b), 1) } else { ((b, a), -1) };
+            let (edge, step) = if ka < kb {
+                ((ka, kb), 1)
+            } else {
+                ((kb, ka), -1)
+            };
             *balance.entry(edge).or_insert(0) += step;
+            position.entry(ka).or_insert(a);
         }
     }
-    balance.values().all(|&b| b == 0)
+    // Each unmatched edge, as often as it is unmatched, running the way the mesh has it.
+    let mut open: Vec<Edge> = Vec::new();
+    let mut edges: Vec<_> = balance.into_iter().filter(|&(_, b)| b != 0).collect();
+    edges.sort_unstable();
+    for ((lo, hi), b) in edges {
+        for _ in 0..b.unsigned_abs() {
+            open.push(if b > 0 { (lo, hi) } else { (hi, lo) });
+        }
+    }
+    if open.is_empty() {
+        return Vec::new();
+    }
+    // Groups: vertices joined by unmatched edges (union-find).
+    let mut ids: HashMap<[u32; 3], usize> = HashMap::new();
+    for &(a, b) in &open {
+        for k in [a, b] {
+            let n = ids.len();
+            ids.entry(k).or_insert(n);
+        }
+    }
+    let mut parent: Vec<usize> = (0..ids.len()).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    for &(a, b) in &open {
+        let (ra, rb) = (root(&mut parent, ids[&a]), root(&mut parent, ids[&b]));
+        parent[ra] = rb;
+    }
+    let mut groups: HashMap<usize, Vec<Edge>> = HashMap::new();
+    for &(a, b) in &open {
+        let r = root(&mut parent, ids[&a]);
+        groups.entry(r).or_default().push((a, b));
+    }
+    let mut groups: Vec<_> = groups.into_values().collect();
+    groups.sort_unstable();
+    groups
+        .into_iter()
+        .map(|edges| {
+            let centre = edges.iter().map(|(a, _)| position[a]).sum::<Vec3>() / edges.len() as f32;
+            let cap: Vec<[Vec3; 3]> = edges
+                .iter()
+                .map(|(a, b)| [centre, position[b], position[a]])
+                .collect();
+            let radius = cap
+                .iter()
+                .map(|t| t[1].distance(centre))
+                .fold(0.0f32, f32::max);
+            Hole {
+                centre,
+                radius,
+                cap,
+            }
+        })
+        .collect()
+}
+
+/// An edge between two vertices named by their coordinates' bits.
+type Edge = ([u32; 3], [u32; 3]);
+
+/// A hole of a mesh: its cap (a fan of triangles closing it) and the ball around its centroid
+/// that holds the cap.
+struct Hole {
+    centre: Vec3,
+    radius: f32,
+    cap: Vec<[Vec3; 3]>,
+}
+
+/// `passes` passes of the [1, 2, 1]/4 filter along x, y and z over the gradient (the distances
+/// stay exact; the border nodes, all far from the surface, keep their values).
+fn smooth(nodes: &mut [[f32; 4]], dims: [usize; 3], passes: usize) {
+    let strides = [1, dims[0], dims[0] * dims[1]];
+    let mut copy = nodes.to_vec();
+    for _ in 0..passes {
+        for axis in 0..3 {
+            copy.copy_from_slice(nodes);
+            let s = strides[axis];
+            for z in 0..dims[2] {
+                for y in 0..dims[1] {
+                    for x in 0..dims[0] {
+                        let at = [x, y, z][axis];
+                        if at == 0 || at + 1 == dims[axis] {
+                            continue;
+                        }
+                        let i = x + dims[0] * (y + dims[1] * z);
+                        let (a, b, c) = (copy[i - s], copy[i], copy[i + s]);
+                        for k in 1..4 {
+                            nodes[i][k] = 0.25 * a[k] + 0.5 * b[k] + 0.25 * c[k];
+                        }
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// Squared distance from `p` to the box (0 inside).
@@ -561,19 +677,28 @@ impl Grid {
         // Blocks of BLOCK³ nodes none of which is within the band of a triangle: one query at
         // the block's centre rules out them all.
         let blocks = dims.map(|n| n.div_ceil(BLOCK));
+        let block_centre = |bx: usize, by: usize, bz: usize| {
+            let lo = node(bx * BLOCK, by * BLOCK, bz * BLOCK);
+            let hi = node(
+                (bx * BLOCK + BLOCK - 1).min(dims[0] - 1),
+                (by * BLOCK + BLOCK - 1).min(dims[1] - 1),
+                (bz * BLOCK + BLOCK - 1).min(dims[2] - 1),
+            );
+            (0.5 * (lo + hi), 0.5 * (hi - lo).length())
+        };
         let mut near_block = vec![false; blocks.iter().product()];
+        let mut guess = 0;
         for bz in 0..blocks[2] {
             for by in 0..blocks[1] {
                 for bx in 0..blocks[0] {
-                    let lo = node(bx * BLOCK, by * BLOCK, bz * BLOCK);
-                    let hi = node(
-                        (bx * BLOCK + BLOCK - 1).min(dims[0] - 1),
-                        (by * BLOCK + BLOCK - 1).min(dims[1] - 1),
-                        (bz * BLOCK + BLOCK - 1).min(dims[2] - 1),
-                    );
-                    let reach = band + 0.5 * (hi - lo).length();
+                    let (centre, half_diagonal) = block_centre(bx, by, bz);
+                    let reach = band + half_diagonal;
+                    let Some((d2, _, t)) = bvh.nearest(centre, reach * reach, guess) else {
+                        continue;
+                    };
+                    guess = t;
                     near_block[bx + blocks[0] * (by + blocks[1] * bz)] =
-                        bvh.nearest(0.5 * (lo + hi), reach * reach, 0).is_some();
+                        d2.sqrt() < band + half_diagonal;
                 }
             }
         }
@@ -608,36 +733,38 @@ impl Grid {
                 }
             }
         }
-        // Inside or out. On a closed mesh the winding number is a whole number that changes by
-        // one at each crossing of the surface, so counting crossings along each row of nodes from
-        // the grid's border (outside: 0) gives it exactly. On an open mesh it is summed at every
-        // node within the band; farther nodes, in blocks far from every triangle, take the side
-        // the block's corners agree on (the winding number varies slowly there) when they agree
-        // clearly, and are summed otherwise.
-        let inside = if bvh.closed {
-            rows_inside(&bvh.tris, dims, origin, cell)
-        } else {
-            let mut inside = vec![false; total];
-            let mut corners = CornerWindings::new(bvh, dims, node);
-            for z in 0..dims[2] {
-                for y in 0..dims[1] {
-                    for x in 0..dims[0] {
-                        let i = index(x, y, z);
-                        let block = x / BLOCK + blocks[0] * (y / BLOCK + blocks[1] * (z / BLOCK));
-                        if closest[i].is_none() && !near_block[block] {
-                            if let Some(side) = corners.side(x, y, z) {
-                                inside[i] = side;
-                                continue;
-                            }
+        // Inside or out. Closed by caps over its holes, the mesh's winding number is a whole
+        // number off the surface that changes by one at each crossing, so counting crossings
+        // along each row of nodes from the grid's border (outside: 0) gives it exactly. The
+        // mesh's own is that less the caps': summed exactly near each cap, and less than 0.06
+        // farther than twice the cap's radius from its centre (a disk of radius R seen from 2R
+        // subtends at most 2π(1 − 2/√5)), which cannot move a whole number across ½.
+        let holes = holes(&bvh.tris);
+        let mut closed = bvh.tris.clone();
+        closed.extend(holes.iter().flat_map(|h| h.cap.iter().copied()));
+        let whole = rows_winding(&closed, dims, origin, cell);
+        let mut winding: Vec<f32> = whole.iter().map(|&w| w as f32).collect();
+        for hole in &holes {
+            let reach = 2.0 * hole.radius + cell;
+            let lo = ((hole.centre - Vec3::splat(reach) - origin) / cell)
+                .floor()
+                .max(Vec3::ZERO);
+            let hi = ((hole.centre + Vec3::splat(reach) - origin) / cell).ceil();
+            for z in lo.z as usize..=(hi.z as usize).min(dims[2] - 1) {
+                for y in lo.y as usize..=(hi.y as usize).min(dims[1] - 1) {
+                    for x in lo.x as usize..=(hi.x as usize).min(dims[0] - 1) {
+                        let p = node(x, y, z);
+                        if p.distance(hole.centre) <= reach {
+                            let cap: f32 = hole.cap.iter().map(|t| solid_angle(p, t)).sum();
+                            winding[index(x, y, z)] -= cap / (4.0 * std::f32::consts::PI);
                         }
-                        inside[i] = bvh.winding(node(x, y, z)).abs() >= 0.5;
                     }
                 }
             }
-            inside
-        };
+        }
+        let inside: Vec<bool> = winding.iter().map(|w| w.abs() >= 0.5).collect();
 
-        let nodes = (0..total)
+        let mut nodes: Vec<[f32; 4]> = (0..total)
             .map(|i| {
                 let sign = if inside[i] { -1.0 } else { 1.0 };
                 let Some((c, t)) = closest[i] else {
@@ -663,6 +790,8 @@ impl Grid {
                 [sign * d, gradient.x, gradient.y, gradient.z]
             })
             .collect();
+
+        smooth(&mut nodes, dims, SMOOTHING);
         Grid {
             origin,
             cell,
@@ -708,15 +837,15 @@ impl Grid {
     }
 }
 
-/// Inside (|w| ≥ ½) per node of a closed mesh, from the surface's crossings along each row of
-/// nodes in x: each triangle adds ∓1 (by the sign of its normal's x) to the winding number of
-/// every node beyond the point where the row's line meets it.
+/// The winding number per node of a closed mesh (every edge matched), from the surface's
+/// crossings along each row of nodes in x: each triangle adds ∓1 (by the sign of its normal's x)
+/// to the winding number of every node beyond the point where the row's line meets it.
 ///
 /// A line through a shared edge or vertex must meet exactly one of the triangles there, or two
 /// that cancel: the test is on the triangles' projections onto (y, z), turned counter-clockwise,
 /// with exact orientation signs (f32 differences and their products are exact in f64) and, for
 /// points on an edge, a fixed infinitesimal shift of the row (a top-left rule).
-fn rows_inside(tris: &[[Vec3; 3]], dims: [usize; 3], origin: Vec3, cell: f32) -> Vec<bool> {
+fn rows_winding(tris: &[[Vec3; 3]], dims: [usize; 3], origin: Vec3, cell: f32) -> Vec<i32> {
     let (ny, nz) = (dims[1], dims[2]);
     let row_y = |j: usize| origin.y + j as f32 * cell;
     let row_z = |k: usize| origin.z + k as f32 * cell;
@@ -784,7 +913,7 @@ fn rows_inside(tris: &[[Vec3; 3]], dims: [usize; 3], origin: Vec3, cell: f32) ->
             }
         }
     }
-    let mut inside = vec![false; dims.iter().product()];
+    let mut windings = vec![0; dims.iter().product()];
     for (row, list) in crossings.iter_mut().enumerate() {
         list.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut winding = 0i32;
@@ -795,64 +924,106 @@ fn rows_inside(tris: &[[Vec3; 3]], dims: [usize; 3], origin: Vec3, cell: f32) ->
                 winding += list[next].1;
                 next += 1;
             }
-            inside[x + dims[0] * row] = winding != 0;
+            windings[x + dims[0] * row] = winding;
         }
     }
-    inside
+    windings
 }
 
-/// Winding numbers at the corners of the blocks (every BLOCK-th node), computed when first
-/// asked for.
-struct CornerWindings<'a, F: Fn(usize, usize, usize) -> Vec3> {
-    bvh: &'a Bvh,
-    dims: [usize; 3],
-    node: F,
-    lattice: [usize; 3],
-    values: Vec<Option<f32>>,
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-impl<'a, F: Fn(usize, usize, usize) -> Vec3> CornerWindings<'a, F> {
-    fn new(bvh: &'a Bvh, dims: [usize; 3], node: F) -> Self {
-        // Corners up to the block past the last node (clamped to the grid).
-        let lattice = dims.map(|n| (n - 1) / BLOCK + 2);
-        CornerWindings {
-            bvh,
-            dims,
-            node,
-            lattice,
-            values: vec![None; lattice.iter().product()],
+    /// A unit cube's 12 triangles, counter-clockwise seen from outside, from `lo` with side `s`.
+    fn cube(lo: Vec3, s: f32) -> Vec<[Vec3; 3]> {
+        let v =
+            |i: usize| lo + s * Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, (i >> 2) as f32);
+        let quads = [
+            [0, 2, 3, 1], // z = 0, normal −z
+            [4, 5, 7, 6], // z = 1
+            [0, 1, 5, 4], // y = 0
+            [2, 6, 7, 3], // y = 1
+            [0, 4, 6, 2], // x = 0
+            [1, 3, 7, 5], // x = 1
+        ];
+        quads
+            .iter()
+            .flat_map(|q| [[v(q[0]), v(q[1]), v(q[2])], [v(q[0]), v(q[2]), v(q[3])]])
+            .collect()
+    }
+
+    #[test]
+    fn the_closest_point_is_no_farther_than_any_point_of_the_triangle() {
+        let t = [
+            Vec3::ZERO,
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(0.2, 0.8, 0.1),
+        ];
+        for k in 0..500 {
+            let f = k as f32;
+            let p = Vec3::new(
+                (f * 0.37).sin() * 2.0,
+                (f * 0.61).cos() * 2.0,
+                (f * 0.13).sin(),
+            );
+            let c = closest_point(p, &t);
+            let best = (0..=40)
+                .flat_map(|i| (0..=40 - i).map(move |j| (i as f32 / 40.0, j as f32 / 40.0)))
+                .map(|(a, b)| t[0] + (t[1] - t[0]) * a + (t[2] - t[0]) * b)
+                .map(|q| q.distance(p))
+                .fold(f32::INFINITY, f32::min);
+            // The 40-step lattice of the triangle is within 0.02 of every point of it.
+            assert!(c.distance(p) <= best + 1e-5, "{p}");
+            assert!(c.distance(p) >= best - 0.03, "{p}");
         }
     }
 
-    /// The side the corners of the block holding node (x, y, z) agree on, when every |w| is at
-    /// least 0.2 from ½ on the same side.
-    fn side(&mut self, x: usize, y: usize, z: usize) -> Option<bool> {
-        let (bx, by, bz) = (x / BLOCK, y / BLOCK, z / BLOCK);
-        let mut sides = [false; 8];
-        for (k, side) in sides.iter_mut().enumerate() {
-            let (cx, cy, cz) = (bx + (k & 1), by + ((k >> 1) & 1), bz + (k >> 2));
-            let w = self.corner(cx, cy, cz).abs();
-            if (w - 0.5).abs() < 0.2 {
-                return None;
+    #[test]
+    fn a_closed_cube_winds_once_inside_and_its_rows_agree() {
+        let tris = cube(Vec3::splat(-0.1), 0.2);
+        assert!(holes(&tris).is_empty());
+        let bvh = Bvh::new(tris.clone());
+        assert!((bvh.winding(Vec3::ZERO) - 1.0).abs() < 1e-4);
+        assert!(bvh.winding(Vec3::splat(0.3)).abs() < 1e-3);
+        // Rows through the cube's corners and edges exactly (cell 0.05 from −0.2 hits ±0.1).
+        let (dims, origin, cell) = ([9, 9, 9], Vec3::splat(-0.2), 0.05);
+        let inside: Vec<bool> = rows_winding(&tris, dims, origin, cell)
+            .iter()
+            .map(|&w| w != 0)
+            .collect();
+        let mut count = 0;
+        for z in 0..9 {
+            for y in 0..9 {
+                for x in 0..9 {
+                    let p = origin + Vec3::new(x as f32, y as f32, z as f32) * cell;
+                    let strictly = p.abs().max_element() < 0.1 - 1e-6;
+                    let outside = p.abs().max_element() > 0.1 + 1e-6;
+                    let i = x + 9 * (y + 9 * z);
+                    if strictly || outside {
+                        assert_eq!(inside[i], strictly, "{p}");
+                        count += strictly as usize;
+                    }
+                }
             }
-            *side = w > 0.5;
         }
-        sides.iter().all(|&s| s == sides[0]).then_some(sides[0])
+        // The 3³ nodes strictly inside.
+        assert_eq!(count, 27);
     }
 
-    fn corner(&mut self, cx: usize, cy: usize, cz: usize) -> f32 {
-        let k = cx + self.lattice[0] * (cy + self.lattice[1] * cz);
-        if let Some(w) = self.values[k] {
-            return w;
-        }
-        let at = |c: usize, n: usize| (c * BLOCK).min(n - 1);
-        let p = (self.node)(
-            at(cx, self.dims[0]),
-            at(cy, self.dims[1]),
-            at(cz, self.dims[2]),
-        );
-        let w = self.bvh.winding(p);
-        self.values[k] = Some(w);
-        w
+    #[test]
+    fn a_cube_without_its_lid_is_open_and_still_has_an_inside() {
+        let mut tris = cube(Vec3::splat(-0.1), 0.2);
+        tris.remove(3);
+        tris.remove(2); // the lid z = 1
+        let holes = holes(&tris);
+        assert_eq!(holes.len(), 1);
+        // The lid's four edges, closed by a fan from its centre.
+        assert_eq!(holes[0].cap.len(), 4);
+        assert!(holes[0].centre.distance(Vec3::new(0.0, 0.0, 0.1)) < 1e-6);
+        let bvh = Bvh::new(tris);
+        // Deep inside, the open lid's solid angle is a fifth or so of the sphere.
+        let w = bvh.winding(Vec3::new(0.0, 0.0, -0.05));
+        assert!(w > 0.5 && w < 1.0, "{w}");
+        assert!(bvh.winding(Vec3::new(0.0, 0.0, 0.3)).abs() < 0.5);
     }
 }

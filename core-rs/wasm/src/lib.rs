@@ -15,8 +15,8 @@ use billow_core::{
     body, presets, Animation, AnimationError, Body, MeshBody, Params, ParamsError, Template,
     FIELD_CHOICES, FIELD_LIMITS,
 };
-use std::sync::Arc;
 use js_sys::{Object, Reflect};
+use std::sync::Arc;
 use wasm_bindgen::prelude::*;
 
 /// One cape animation: template, parameters and per-frame buffers.
@@ -304,8 +304,8 @@ impl BillowHandle {
         };
         let frame = self.animation.frame();
         let params = self.animation.params().clone();
-        let template = Template::default_cape(params.resolution as usize)
-            .fitted(&avatar.shoulder_fit());
+        let template =
+            Template::default_cape(params.resolution as usize).fitted(&avatar.shoulder_fit());
         let mut animation = Animation::with_body(template, Body::Mesh(avatar), params)
             .map_err(|e| animation_error(&e))?;
         animation.seek(frame);
