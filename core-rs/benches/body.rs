@@ -1,13 +1,15 @@
 //! The avatar's body field: building it for a ~50k-triangle avatar (the mannequin's capsules as
 //! closed, overlapping meshes of 48 vertices around), and one frame of the default cape at 100k
-//! vertices kept out of it, beside the same frame on the mannequin's capsules.
+//! vertices kept out of it, beside the same frame on the mannequin's capsules (under the "Slow
+//! billow" preset, whose waves lay the cape on the shoulders and back, so vertices are pushed).
 //!
 //! `cargo bench -p billow-core --bench body`; `BENCHMARKS.md` records the table.
 
 #[path = "../tests/common/avatar.rs"]
 mod avatar;
 
-use billow_core::{Animation, Body, MeshBody, Params, Template};
+use billow_core::presets::presets;
+use billow_core::{Animation, Body, MeshBody, Template};
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::sync::Arc;
 
@@ -22,10 +24,14 @@ fn body(c: &mut Criterion) {
     let field = Arc::new(MeshBody::new(&mesh.positions, &mesh.indices).unwrap());
     let template = Template::default_cape(100_000);
     let n = template.vertex_count();
-    let mut mannequin = Animation::new(template.clone(), Params::default()).unwrap();
+    let params = presets()
+        .into_iter()
+        .find(|(name, _)| *name == "Slow billow")
+        .expect("the preset")
+        .1;
+    let mut mannequin = Animation::new(template.clone(), params.clone()).unwrap();
     let fitted = template.fitted(&field.shoulder_fit());
-    let mut on_mesh =
-        Animation::with_body(fitted, Body::Mesh(field.clone()), Params::default()).unwrap();
+    let mut on_mesh = Animation::with_body(fitted, Body::Mesh(field.clone()), params).unwrap();
     group.sample_size(30);
     group.bench_function(BenchmarkId::new("frame/mannequin", format!("{n}v")), |b| {
         b.iter(|| mannequin.step())
