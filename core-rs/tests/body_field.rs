@@ -177,7 +177,9 @@ fn inside_over_every_preset(
     fit: &CapeFit,
     candidate: impl Fn(Vec3) -> bool,
 ) {
-    let template = Template::default_cape(1000).fitted(fit);
+    // A coarse cape (400 vertices) keeps 6000 frames quick in a debug build; the body sees the
+    // same drape.
+    let template = Template::default_cape(400).fitted(fit);
     for (name, params) in presets() {
         let mut a =
             Animation::with_body(template.clone(), Body::Mesh(body.clone()), params).unwrap();
