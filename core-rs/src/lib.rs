@@ -27,7 +27,7 @@
 //! The public API is what a user of the model needs: [`Animation`] (with [`check_params`]),
 //! [`Params`] and its limits ([`FIELD_LIMITS`]), [`Template`] (and [`template::pattern`], the
 //! default cape's pattern; [`Template::import`] with [`CapeMesh`], [`CapeSettings`] and
-//! [`ImportReport`] for a user's own cape, docs/model.md §15), [`body`] (the avatar's proxy), [`presets`], the types an animation
+//! [`ImportReport`] for a user's own cape, docs/model.md §15), [`body`] (what the cape is kept out of: the mannequin, or an avatar's mesh as [`MeshBody`]), [`presets`], the types an animation
 //! hands out ([`Peak`], [`LivePeak`], [`PowerDiagram`], [`ValleyMark`], [`Rect`]), and the
 //! brute-force oracle [`paper_displacement`]. [`internals`] holds a few pieces tests check
 //! directly.
@@ -38,7 +38,7 @@
 //! (peaks binned by position), `power_diagram` (cells, bisectors, where valleys lie), `profile`
 //! (the field: the paper profile with its cell bins and fan search; the smooth profile with its
 //! field model and sampling grid), `temporal` (smoothing in time), `deformability` (pinning),
-//! [`body`] (the avatar's proxy), [`template`] (the cape mesh), [`animation`] (the per-frame
+//! [`body`] (the mannequin's capsules, an avatar's signed distance field, the default cape's fit), [`template`] (the cape mesh), [`animation`] (the per-frame
 //! pipeline), [`presets`] (named winds).
 
 #![forbid(unsafe_code)]
@@ -61,6 +61,7 @@ pub mod template;
 mod temporal;
 
 pub use animation::{check_params, Animation, AnimationError};
+pub use body::{Body, BodyError, CapeFit, MeshBody};
 pub use emitter::LivePeak;
 pub use geometry::Rect;
 pub use params::{
