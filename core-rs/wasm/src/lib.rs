@@ -119,17 +119,16 @@ impl BillowHandle {
             Some(avatar) => Body::Mesh(avatar.clone()),
             None => Body::None,
         };
-        let imported =
-            Template::import(&mesh, &settings, &body).map_err(|e| template_error(&e))?;
+        let imported = Template::import(&mesh, &settings, &body).map_err(|e| template_error(&e))?;
         let frame = self.animation.frame();
         let mut animation =
             Animation::with_body(imported.template, body, self.animation.params().clone())
-            .map_err(|e| {
-                core_error(
-                    Some("cape"),
-                    &format!("the current wind does not fit this cape's pattern: {e}"),
-                )
-            })?;
+                .map_err(|e| {
+                    core_error(
+                        Some("cape"),
+                        &format!("the current wind does not fit this cape's pattern: {e}"),
+                    )
+                })?;
         animation.seek(frame);
         self.animation = animation;
         self.imported = true;
