@@ -13,12 +13,14 @@ function record(sha256 = HASH_A): StoredImport {
   return {
     sha256,
     fileName: 'cape.glb',
-    kind: 'cape',
     bytes: new Uint8Array([1, 2, 3, 250]),
-    mesh: { index: 1, name: 'Cape' },
-    uvScale: 0.75,
-    rotation: 90,
-    paint: { pins: new Uint8Array([1, 0, 0]), response: new Float32Array([1, 0.25, 0.5]) },
+    cape: {
+      mesh: { index: 1, name: 'Cape' },
+      uvScale: 0.75,
+      rotation: 90,
+      paint: { pins: new Uint8Array([1, 0, 0]), response: new Float32Array([1, 0.25, 0.5]) },
+    },
+    avatar: null,
   };
 }
 
@@ -56,29 +58,31 @@ describe('ImportStore', () => {
     const found = await second.get(HASH_A);
     expect(found.ok).toBe(true);
     expect(found.value).toEqual(record());
-    expect(found.value?.paint?.response).toBeInstanceOf(Float32Array);
+    expect(found.value?.cape?.paint?.response).toBeInstanceOf(Float32Array);
     expect((await second.keys()).value).toEqual([HASH_A]);
   });
 
-  it('updates the choices and paint of a record, keeping its bytes', async () => {
+  it('updates how a file is used, as cape and as avatar, keeping its bytes', async () => {
     const factory = new IDBFactory();
     const store = await ImportStore.open(factory);
     await store.put(record());
     const paint = { pins: new Uint8Array([0, 0, 1]), response: new Float32Array([0, 1, 1]) };
-    const updated = await store.update(HASH_A, { rotation: 180, paint });
+    const cape = { ...record().cape!, rotation: 180, paint };
+    const avatar = { mesh: { index: 0, name: 'Body' } };
+    const updated = await store.update(HASH_A, { cape, avatar });
     expect(updated.ok).toBe(true);
     store.close();
     const reopened = await ImportStore.open(factory);
     const found = (await reopened.get(HASH_A)).value;
-    expect(found?.rotation).toBe(180);
-    expect(found?.paint).toEqual(paint);
+    expect(found?.cape).toEqual(cape);
+    expect(found?.avatar).toEqual(avatar);
     expect(found?.bytes).toEqual(record().bytes);
   });
 
   it('answers undefined for a file it does not have, and for an update of one', async () => {
     const store = await ImportStore.open(new IDBFactory());
     expect(await store.get(HASH_B)).toEqual({ ok: true, value: undefined });
-    expect(await store.update(HASH_B, { rotation: 1 })).toEqual({ ok: true, value: undefined });
+    expect(await store.update(HASH_B, { avatar: null })).toEqual({ ok: true, value: undefined });
   });
 
   it('deletes a record', async () => {
@@ -125,7 +129,10 @@ describe('ImportStore', () => {
     const store = await ImportStore.open(new IDBFactory());
     const outcome = await store.put({ ...record(), sha256: 'not-a-hash' });
     expect(outcome).toEqual({ ok: false, value: undefined, message: 'not stored: its key is not a SHA-256' });
-    const uneven = await store.put({ ...record(), paint: { pins: new Uint8Array(2), response: new Float32Array(3) } });
+    const uneven = await store.put({
+      ...record(),
+      cape: { ...record().cape!, paint: { pins: new Uint8Array(2), response: new Float32Array(3) } },
+    });
     expect(uneven.ok ? '' : uneven.message).toMatch(/pins and response differ in length/);
   });
 
@@ -141,7 +148,7 @@ describe('ImportStore', () => {
     });
     await new Promise<void>((resolve) => {
       const tx = db.transaction('imports', 'readwrite');
-      tx.objectStore('imports').put({ ...record(), rotation: 'ninety' });
+      tx.objectStore('imports').put({ ...record(), cape: { ...record().cape, rotation: 'ninety' } });
       tx.oncomplete = () => resolve();
     });
     db.close();

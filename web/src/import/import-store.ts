@@ -14,27 +14,45 @@ export const IMPORT_DB_NAME = 'billow-imports';
 const DB_VERSION = 1;
 const STORE = 'imports';
 
-/** Pins (1 = pinned, 0 = free) and response (0–1) per vertex of the chosen mesh, as painted. */
+/** Pins (1 = pinned, 0 = free) and response (0–1) per vertex of the cape's mesh, as painted. */
 export interface StoredPaint {
   pins: Uint8Array;
   response: Float32Array;
 }
 
-/** One imported file and the choices made for it. */
-export interface StoredImport {
-  /** The bytes' SHA-256 (hex): the record's key. */
-  sha256: string;
-  fileName: string;
-  kind: 'cape' | 'avatar';
-  bytes: Uint8Array;
-  /** The mesh used from the file: its index among the reader's meshes and its name. */
-  mesh: { index: number; name: string };
+/** The mesh used from a file: its index among the reader's meshes and its name. */
+export interface StoredMeshChoice {
+  index: number;
+  name: string;
+}
+
+/** How a file is used as the cape. */
+export interface StoredCape {
+  mesh: StoredMeshChoice;
   /** Metres per UV unit the user chose; null = the median ratio the core measures. */
   uvScale: number | null;
   /** The pattern view's rotation in degrees (UV layouts are not always upright). */
   rotation: number;
-  /** The painted pins and response, or null when nothing was painted (the core's defaults hold). */
+  /** The pins and response painted on `mesh`, or null when nothing was painted (the core's defaults hold). */
   paint: StoredPaint | null;
+}
+
+/** How a file is used as the avatar. */
+export interface StoredAvatar {
+  mesh: StoredMeshChoice;
+}
+
+/**
+ * One imported file and the choices made for it. A file modelled with both the cape and the
+ * character in it is one record used both ways, so each use has its own choices.
+ */
+export interface StoredImport {
+  /** The bytes' SHA-256 (hex): the record's key. */
+  sha256: string;
+  fileName: string;
+  bytes: Uint8Array;
+  cape: StoredCape | null;
+  avatar: StoredAvatar | null;
 }
 
 /** What a store call did: `message` names the failure when storage did not keep the change. */
@@ -97,13 +115,10 @@ export class ImportStore {
   }
 
   /**
-   * Changes the choices or paint of a stored record (the bytes stay). Resolves with the updated
+   * Changes how a stored file is used (its cape choices and paint, its avatar choice; the bytes stay). Resolves with the updated
    * record, or undefined when there is no record of that hash.
    */
-  async update(
-    sha256: string,
-    change: Partial<Pick<StoredImport, 'mesh' | 'uvScale' | 'rotation' | 'paint'>>,
-  ): Promise<StoreOutcome<StoredImport | undefined>> {
+  async update(sha256: string, change: Partial<Pick<StoredImport, 'cape' | 'avatar'>>): Promise<StoreOutcome<StoredImport | undefined>> {
     const found = await this.get(sha256);
     if (!found.value) return found;
     const record = { ...found.value, ...change };
@@ -194,17 +209,24 @@ function describeError(error: unknown): string {
 function checkRecord(r: StoredImport): string | undefined {
   if (!isSha256(r.sha256)) return 'its key is not a SHA-256';
   if (typeof r.fileName !== 'string') return 'it has no file name';
-  if (r.kind !== 'cape' && r.kind !== 'avatar') return 'its kind is neither cape nor avatar';
   if (!(r.bytes instanceof Uint8Array)) return 'it has no bytes';
-  if (!r.mesh || !Number.isInteger(r.mesh.index) || r.mesh.index < 0 || typeof r.mesh.name !== 'string')
-    return 'its mesh choice is unreadable';
-  if (r.uvScale !== null && !(Number.isFinite(r.uvScale) && r.uvScale > 0)) return 'its UV scale is not a positive number';
-  if (!Number.isFinite(r.rotation)) return 'its rotation is not a number';
-  if (r.paint !== null) {
-    if (!(r.paint.pins instanceof Uint8Array) || !(r.paint.response instanceof Float32Array)) return 'its paint is unreadable';
-    if (r.paint.pins.length !== r.paint.response.length) return 'its pins and response differ in length';
+  if (r.cape === undefined || r.avatar === undefined) return 'it says neither how it is used as a cape nor as an avatar';
+  if (r.avatar !== null && !isMeshChoice(r.avatar.mesh)) return 'its avatar mesh is unreadable';
+  if (r.cape !== null) {
+    const { mesh, uvScale, rotation, paint } = r.cape;
+    if (!isMeshChoice(mesh)) return 'its cape mesh is unreadable';
+    if (uvScale !== null && !(Number.isFinite(uvScale) && uvScale > 0)) return 'its UV scale is not a positive number';
+    if (!Number.isFinite(rotation)) return 'its rotation is not a number';
+    if (paint !== null) {
+      if (!(paint.pins instanceof Uint8Array) || !(paint.response instanceof Float32Array)) return 'its paint is unreadable';
+      if (paint.pins.length !== paint.response.length) return 'its pins and response differ in length';
+    }
   }
   return undefined;
+}
+
+function isMeshChoice(mesh: StoredMeshChoice | undefined): boolean {
+  return typeof mesh === 'object' && mesh !== null && Number.isInteger(mesh.index) && mesh.index >= 0 && typeof mesh.name === 'string';
 }
 
 /** Stored as plain fields; the typed arrays go through the structured clone as they are. */
@@ -212,12 +234,14 @@ function toStored(r: StoredImport): StoredImport {
   return {
     sha256: r.sha256,
     fileName: r.fileName,
-    kind: r.kind,
     bytes: r.bytes,
-    mesh: { index: r.mesh.index, name: r.mesh.name },
-    uvScale: r.uvScale,
-    rotation: r.rotation,
-    paint: r.paint ? { pins: r.paint.pins, response: r.paint.response } : null,
+    cape: r.cape && {
+      mesh: { index: r.cape.mesh.index, name: r.cape.mesh.name },
+      uvScale: r.cape.uvScale,
+      rotation: r.cape.rotation,
+      paint: r.cape.paint && { pins: r.cape.paint.pins, response: r.cape.paint.response },
+    },
+    avatar: r.avatar && { mesh: { index: r.avatar.mesh.index, name: r.avatar.mesh.name } },
   };
 }
 
