@@ -6,6 +6,8 @@ import type { CoreError, ParamLimits, Params } from '../core/billow';
 import { readLegacyRecipe } from './legacy-recipe';
 import { quote } from './link-notice';
 import type { LinkNotice } from './link-notice';
+import { isImportKey, readImports } from './link-imports';
+import type { LinkImports } from './link-imports';
 import { LINK_VERSION, readVersion1, splitEntries } from './link-v1';
 import { readRecipeFields } from './read-recipe-fields';
 import { repairParams } from './repair-params';
@@ -20,6 +22,11 @@ export interface DecodedLink {
   notices: LinkNotice[];
   /** What the hash held: nothing, a version-1 link, or the legacy `p=` JSON recipe. */
   format: 'empty' | 'v1' | 'json' | 'unknown';
+  /**
+   * The imported files the link names by hash; absent when it names none (the default cape on the
+   * mannequin), so a decoded default link is what it always was.
+   */
+  imports?: LinkImports;
 }
 
 export interface DecodeLinkOptions {
@@ -49,9 +56,17 @@ export function decodeLink(hash: string, options: DecodeLinkOptions): DecodedLin
   const has = (key: string): boolean => entries.some((e) => e.key === key);
   let params: Params;
   let format: DecodedLink['format'];
+  let imports: LinkImports | undefined;
   if (has('v')) {
     format = 'v1';
-    params = readVersion1(entries, defaults, limits, notices);
+    params = readVersion1(
+      entries.filter((e) => !isImportKey(e.key)),
+      defaults,
+      limits,
+      notices,
+    );
+    const named = readImports(entries, notices);
+    if (named.cape || named.avatar) imports = named;
   } else if (has('p')) {
     format = 'json';
     const legacy = readLegacyRecipe(entries.find((e) => e.key === 'p')?.raw ?? '');
@@ -68,5 +83,6 @@ export function decodeLink(hash: string, options: DecodeLinkOptions): DecodedLin
     });
     return { params: structuredClone(defaults), notices, format: 'unknown' };
   }
-  return { params: validate ? repairParams(params, validate, defaults, notices) : params, notices, format };
+  const repaired = validate ? repairParams(params, validate, defaults, notices) : params;
+  return imports ? { params: repaired, notices, format, imports } : { params: repaired, notices, format };
 }

@@ -5,12 +5,16 @@
 // - `v=1` is the format version. Top-level fields use short keys (KEYS); fields this table does not
 //   know (added by a later core) use their own camelCase name, and full names are accepted for all.
 // - Each `e=` is one emitter, in order: `key:value` parts separated by `;` (EMITTER_KEYS).
+// - `cape=`, `avatar=` and their `…Mesh=`/`…Name=` name imported files by SHA-256 (link-imports.ts),
+//   written last and only when an import is in use.
 // - Numbers are the shortest decimals that give the core the same f32 (format-number.ts), pairs and
 //   points are `a,b`, booleans `1`/`0`, strings percent-encoded. Every field is written, defaults
 //   included, so a link keeps its meaning when a later version changes a default.
 import type { EmitterParams, ParamLimits, Params } from '../core/billow';
 import { checkValue, tokenToValue } from './field-value';
 import { formatF32 } from './format-number';
+import { encodeImports } from './link-imports';
+import type { LinkImports } from './link-imports';
 import { currentEmitterField, defaultEmitter, keepOlderMeaning, keptEmitters } from './link-defaults';
 import { percentDecode, quote } from './link-notice';
 import type { LinkNotice } from './link-notice';
@@ -53,8 +57,11 @@ const EMITTER_KEYS: Record<string, string> = {
 
 // --- encoding -------------------------------------------------------------------------------------
 
-/** The hash (without `#`) that reproduces `params`. */
-export function encodeLink(params: Params): string {
+/**
+ * The hash (without `#`) that reproduces `params`, with the imports in use (link-imports.ts) after
+ * every parameter; without imports the link is the default cape's.
+ */
+export function encodeLink(params: Params, imports?: LinkImports): string {
   const fields = params as unknown as Record<string, unknown>;
   const parts = [`v=${LINK_VERSION}`];
   for (const name of orderedKeys(fields)) {
@@ -67,12 +74,13 @@ export function encodeLink(params: Params): string {
       parts.push(`${key}=${encodeValue(value)}`);
     }
   }
+  parts.push(...encodeImports(imports));
   return parts.join('&');
 }
 
 /** A full link to `base` (any URL; its hash is replaced). */
-export function linkTo(base: string, params: Params): string {
-  return `${base.replace(/#.*$/, '')}#${encodeLink(params)}`;
+export function linkTo(base: string, params: Params, imports?: LinkImports): string {
+  return `${base.replace(/#.*$/, '')}#${encodeLink(params, imports)}`;
 }
 
 function orderedKeys(params: Record<string, unknown>): string[] {
