@@ -16,6 +16,7 @@ import { drawStaticLayer } from './draw-static-layer';
 import { EDITOR_LAYER_DEFAULTS } from './editor-layers';
 import type { EditorLayers } from './editor-layers';
 import { HitLayer } from './hit-layer';
+import { drawPaintOverlay } from './paint-overlay';
 import { readPatternFrame, readPatternTemplate } from './pattern-data';
 import type { PatternFrame, PatternTemplate } from './pattern-data';
 import { showTooltip } from './pattern-tooltip';
@@ -40,6 +41,9 @@ export class PatternEditor {
   private readonly resizeObserver: ResizeObserver;
   private selectedEmitter = -1;
   private handlePositions: ArrowHandles[] = [];
+  /** While the brush is on: the values the overlay colours, the pins it dots, the brush's radius (m). */
+  private paintOverlay: { values: Float32Array; pins: Uint8Array | undefined } | undefined;
+  private brushRadius: number | undefined;
 
   constructor(
     private readonly canvas: HTMLCanvasElement,
@@ -75,6 +79,23 @@ export class PatternEditor {
   /** Lets a kind of hit target own pointer drags (the emitter handles). */
   setDragHandler(kind: string, handler: DragHandler): void {
     this.input.setDragHandler(kind, handler);
+  }
+
+  /**
+   * Turns the brush on (drags paint through `handler`, the brush's outline of `radius` metres
+   * follows the pointer) or off (undefined).
+   */
+  setPaintHandler(handler: DragHandler | undefined, radius?: number): void {
+    this.input.setPaintHandler(handler);
+    this.brushRadius = handler ? radius : undefined;
+    this.dirty = true;
+  }
+
+  /** Colours the pattern by `values` (0–1 per vertex) with `pins` dotted; undefined hides it. */
+  setPaintOverlay(values: Float32Array | undefined, pins?: Uint8Array): void {
+    this.paintOverlay = values ? { values, pins } : undefined;
+    this.staticDirty = true;
+    this.dirty = true;
   }
 
   /** Marks one emitter as selected (drawn highlighted); -1 for none. */
@@ -123,6 +144,7 @@ export class PatternEditor {
     if (this.staticDirty) {
       this.staticDirty = false;
       drawStaticLayer(this.staticLayer, this.transform, this.dpr, this.template, this.layers);
+      this.drawOverlay();
     }
     const { ctx, dpr } = this;
     ctx.setTransform(1, 0, 0, 1, 0, 0);
@@ -137,9 +159,31 @@ export class PatternEditor {
         })
       : [];
     drawScaleBar(ctx, this.transform);
+    this.drawBrush(ctx);
     // What is under a still pointer now is drawn highlighted from the next frame on.
     this.input.pickAgain();
     showTooltip(this.tooltip, this.frame, this.input.hovered, this.input.pointer, this.transform.width, this.transform.height);
+  }
+
+  private drawOverlay(): void {
+    const overlay = this.paintOverlay;
+    const template = this.template;
+    const ctx = this.staticLayer.getContext('2d');
+    if (!overlay || !template || !ctx || overlay.values.length !== template.uvs.length / 2) return;
+    const [a, b, c, d, e, f] = this.transform.canvasMatrix(this.dpr);
+    ctx.setTransform(a, b, c, d, e, f);
+    drawPaintOverlay(ctx, template.uvs, template.indices, overlay.values, overlay.pins, 1 / (this.transform.scale * this.dpr));
+    ctx.setTransform(1, 0, 0, 1, 0, 0);
+  }
+
+  private drawBrush(ctx: CanvasRenderingContext2D): void {
+    const at = this.input.pointer;
+    if (this.brushRadius === undefined || !at) return;
+    ctx.beginPath();
+    ctx.arc(at.x, at.y, this.transform.toScreenLength(this.brushRadius), 0, 2 * Math.PI);
+    ctx.strokeStyle = 'rgba(255, 255, 255, 0.9)';
+    ctx.lineWidth = 1.5;
+    ctx.stroke();
   }
 
   dispose(): void {

@@ -1,6 +1,8 @@
 // The editor's pointer input: hover, drags and the view's pan and zoom. A press on a hit target
 // whose kind has a DragHandler (the emitter handles) goes to that handler as model points; a press
 // anywhere else pans; the wheel zooms about the pointer; a double click frames the pattern again.
+// While a paint handler is set (the brush is on), every left-button drag paints instead: the middle
+// button still pans and the wheel still zooms, so the view can move between strokes.
 import type { HitLayer, HitTarget } from './hit-layer';
 import type { ModelPoint, ViewTransform } from './view-transform';
 
@@ -29,6 +31,7 @@ export class PointerInput {
   private pan: { pointerId: number; x: number; y: number } | undefined;
   private drag: { pointerId: number; handler: DragHandler } | undefined;
   private readonly dragHandlers = new Map<string, DragHandler>();
+  private paintHandler: DragHandler | undefined;
 
   constructor(
     private readonly canvas: HTMLCanvasElement,
@@ -42,6 +45,7 @@ export class PointerInput {
     canvas.addEventListener('pointercancel', (e) => this.onPointerUp(e));
     canvas.addEventListener('pointerleave', () => {
       this.pointerAt = undefined;
+      if (this.paintHandler) this.host.hoverChanged();
       this.setHovered(undefined);
     });
     canvas.addEventListener('wheel', (e) => this.onWheel(e), { passive: false });
@@ -64,6 +68,16 @@ export class PointerInput {
     this.dragHandlers.set(kind, handler);
   }
 
+  /** Makes left-button drags paint (a handler) or behave as usual again (undefined). */
+  setPaintHandler(handler: DragHandler | undefined): void {
+    if (this.drag && this.drag.handler === this.paintHandler) {
+      this.drag.handler.end();
+      this.drag = undefined;
+    }
+    this.paintHandler = handler;
+    this.updateCursor();
+  }
+
   /**
    * Hovers what is under a still pointer now. Peaks move and come and go under it, so the editor
    * calls this after each redraw of the hit targets; during a pan or a drag the hover stays.
@@ -81,9 +95,12 @@ export class PointerInput {
 
   private onPointerDown(e: PointerEvent): void {
     const p = this.local(e);
-    const target = e.button === 0 ? this.hits.pick(p.x, p.y) : undefined;
+    const target = e.button === 0 && !this.paintHandler ? this.hits.pick(p.x, p.y) : undefined;
     const handler = target ? this.dragHandlers.get(target.kind) : undefined;
-    if (target && handler) {
+    if (e.button === 0 && this.paintHandler) {
+      this.drag = { pointerId: e.pointerId, handler: this.paintHandler };
+      this.paintHandler.start({ kind: 'paint', index: -1 }, this.transform.toModel(p.x, p.y));
+    } else if (target && handler) {
       this.drag = { pointerId: e.pointerId, handler };
       this.setHovered(target);
       handler.start(target, this.transform.toModel(p.x, p.y));
@@ -100,6 +117,8 @@ export class PointerInput {
   private onPointerMove(e: PointerEvent): void {
     const p = this.local(e);
     this.pointerAt = p;
+    // The brush's outline follows the pointer.
+    if (this.paintHandler) this.host.hoverChanged();
     if (this.drag?.pointerId === e.pointerId) {
       this.drag.handler.move(this.transform.toModel(p.x, p.y), e);
       return;
@@ -142,6 +161,10 @@ export class PointerInput {
 
   private updateCursor(): void {
     if (this.pan) return;
+    if (this.paintHandler) {
+      this.canvas.style.cursor = this.paintHandler.cursor;
+      return;
+    }
     const handler = this.hoveredTarget ? this.dragHandlers.get(this.hoveredTarget.kind) : undefined;
     this.canvas.style.cursor = handler ? handler.cursor : this.hoveredTarget ? 'help' : 'grab';
   }
