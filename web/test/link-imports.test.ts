@@ -6,7 +6,7 @@ import { beforeAll, describe, expect, it } from 'vitest';
 import { defaultParams, paramLimits, presets, validateParams } from '../src/core/billow';
 import type { Params } from '../src/core/billow';
 import type { StoredImport } from '../src/import/import-store';
-import { missingNotice, resolveImports, supplyFile } from '../src/import/resolve-imports';
+import { missingNotice, recordForSupplied, resolveImports, supplyFile } from '../src/import/resolve-imports';
 import { decodeLink } from '../src/links/decode-link';
 import type { DecodeLinkOptions } from '../src/links/decode-link';
 import type { LinkImports } from '../src/links/link-imports';
@@ -156,5 +156,19 @@ describe('resolveImports', () => {
       ['avatar', 1],
     ]);
     expect(right.missing).toEqual([]);
+  });
+
+  it('makes a record of a supplied file for each use the link names, with the link’s meshes', () => {
+    const { missing } = resolveImports({ cape: { sha256: CAPE, mesh: 2 }, avatar: { sha256: AVATAR, mesh: 1 } }, new Map());
+    const bytes = new Uint8Array([7]);
+    expect(recordForSupplied(missing, CAPE, 'c.glb', bytes)).toEqual({
+      sha256: CAPE,
+      fileName: 'c.glb',
+      bytes,
+      cape: { mesh: { index: 2, name: '' }, uvScale: null, rotation: 0, paint: null },
+      avatar: null,
+    });
+    expect(recordForSupplied(missing, AVATAR, 'a.obj', bytes)?.avatar).toEqual({ mesh: { index: 1, name: '' } });
+    expect(recordForSupplied(missing, 'c'.repeat(64), 'x.glb', bytes)).toBeUndefined();
   });
 });

@@ -1,8 +1,11 @@
 // Scene files: what is saved opens exactly, and a damaged, tampered or incomplete scene file gives a
 // message naming what is wrong instead of opening something else.
+import { IDBFactory } from 'fake-indexeddb';
 import { strFromU8, strToU8, unzipSync, zipSync } from 'fflate';
 import { describe, expect, it } from 'vitest';
+import { ImportStore } from '../src/import/import-store';
 import type { StoredImport } from '../src/import/import-store';
+import { openSceneFile } from '../src/import/scene-actions';
 import { readScene, writeScene } from '../src/import/scene-file';
 import { sha256Hex } from '../src/import/sha256';
 
@@ -135,5 +138,26 @@ describe('scene files', () => {
     expect(await messageOf(editedJson(zip, (j) => (j.files = [(j.files as unknown[])[0]])))).toMatch(
       new RegExp(`its link uses an avatar file \\(${records[1].sha256.slice(0, 12)}…\\) the scene does not hold`),
     );
+  });
+});
+
+describe('openSceneFile', () => {
+  it('keeps the scene’s imports in the store and gives back its link', async () => {
+    const { zip, link, records } = await savedScene();
+    const store = await ImportStore.open(new IDBFactory());
+    const opened = await openSceneFile(new Blob([zip as Uint8Array<ArrayBuffer>]), store);
+    expect(opened).toEqual({ ok: true, link, notices: [] });
+    expect((await store.get(records[0].sha256)).value).toEqual(records[0]);
+    expect((await store.get(records[1].sha256)).value).toEqual(records[1]);
+  });
+
+  it('gives the reader’s message for a damaged file and stores nothing', async () => {
+    const store = await ImportStore.open(new IDBFactory());
+    const opened = await openSceneFile(new Blob(['PK not really']), store);
+    expect(opened).toEqual({
+      ok: false,
+      message: expect.stringMatching(/^This scene file cannot be opened: it is not a readable zip/) as string,
+    });
+    expect((await store.keys()).value).toEqual([]);
   });
 });

@@ -70,6 +70,31 @@ export function supplyFile(
   return { matched: load.length > 0, load, missing: still };
 }
 
+/**
+ * A new store record for a supplied file the browser did not have: used the ways the missing
+ * entries with its hash name (cape, avatar or both), with the link's mesh and the core's defaults
+ * for everything else (the mesh's name is filled in once the file is read). Undefined when no
+ * missing entry names `sha256`.
+ */
+export function recordForSupplied(
+  missing: readonly MissingImport[],
+  sha256: string,
+  fileName: string,
+  bytes: Uint8Array,
+): StoredImport | undefined {
+  const uses = missing.filter((m) => m.sha256 === sha256);
+  if (uses.length === 0) return undefined;
+  const cape = uses.find((m) => m.kind === 'cape');
+  const avatar = uses.find((m) => m.kind === 'avatar');
+  return {
+    sha256,
+    fileName,
+    bytes,
+    cape: cape ? { mesh: { index: cape.mesh, name: '' }, uvScale: null, rotation: 0, paint: null } : null,
+    avatar: avatar ? { mesh: { index: avatar.mesh, name: '' } } : null,
+  };
+}
+
 /** The notice for the files a link names that this browser lacks. */
 export function missingNotice(missing: readonly MissingImport[]): string {
   const parts = missing.map((m) => `the ${m.kind} ${m.label}`);
