@@ -7,6 +7,9 @@ import { addEmitter, deleteEmitter, duplicateEmitter } from './editor/emitter-ed
 import type { EmitterEdit } from './editor/emitter-edits';
 import { createEmitterDragHandlers } from './editor/emitter-handles';
 import { PatternEditor } from './editor/pattern-editor';
+import { ImportStore } from './import/import-store';
+import type { StoredImport } from './import/import-store';
+import { downloadScene, openSceneFile } from './import/scene-actions';
 import { decodeLink } from './links/decode-link';
 import { formatNotice } from './links/link-notice';
 import type { LinkNotice } from './links/link-notice';
@@ -91,6 +94,10 @@ export class App {
   private readonly limits: ParamLimits;
   private readonly undo: UndoStack<Params>;
   private readonly url = new UrlSync();
+  /** Imported files kept across reloads (IndexedDB; in memory when the browser refuses storage). */
+  private readonly store = ImportStore.open();
+  /** The stored records of the imports in use, which Save scene… writes with the link. */
+  private sceneImports: StoredImport[] = [];
   private readonly shortcuts: ShortcutsOverlay;
   private selected = 0;
   private gestureOpen = false;
@@ -147,6 +154,8 @@ export class App {
       actions: [
         { label: 'Export…', run: () => void this.openExport(), primary: true },
         { label: 'Copy link', run: () => void this.copyLink() },
+        { label: 'Save scene…', run: () => this.saveScene() },
+        { label: 'Open scene…', run: () => this.chooseScene() },
         { label: 'Undo', run: () => this.undoStep() },
         { label: 'Redo', run: () => this.redoStep() },
         { label: 'New seed', run: () => this.requestParams({ ...this.getParams(), seed: randomSeed() }) },
@@ -364,6 +373,39 @@ export class App {
     if (notices.length > 12) lines.push(`• … and ${notices.length - 12} more`);
     // Text only (Notices uses textContent): a link is untrusted input.
     this.notices.show(`Parts of this link could not be used; those fields take their defaults:\n${lines.join('\n')}`, 'error', 0);
+  }
+
+  /** Downloads a .billow.zip of the link and the imports in use (docs/links.md, Scene files). */
+  private saveScene(): void {
+    this.url.flush();
+    downloadScene(encodeLink(this.latest()), this.sceneImports);
+  }
+
+  /** Asks for a .billow.zip; its imports go to the store and its link opens (one undo step). */
+  private chooseScene(): void {
+    const input = document.createElement('input');
+    input.type = 'file';
+    input.accept = '.zip,application/zip';
+    input.dataset.testid = 'open-scene';
+    input.hidden = true;
+    input.addEventListener('cancel', () => input.remove());
+    input.addEventListener('change', () => {
+      const file = input.files?.[0];
+      input.remove();
+      if (file) void this.openScene(file);
+    });
+    document.body.append(input);
+    input.click();
+  }
+
+  private async openScene(file: File): Promise<void> {
+    const opened = await openSceneFile(file, await this.store);
+    if (!opened.ok) {
+      this.notices.show(opened.message, 'error', 0);
+      return;
+    }
+    for (const message of opened.notices) this.notices.show(message, 'error');
+    this.openHash(opened.link, { push: true });
   }
 
   private async copyLink(): Promise<void> {
