@@ -1,6 +1,7 @@
 import { assignDefaults } from './assign-defaults.js';
 import { ExportCancelledError, ExportInputError } from './types.js';
-import type { Bake, FrameSource, ProgressCallback } from './types.js';
+import { toSourceSpace } from './source-space.js';
+import type { Bake, CapeSource, FrameSource, ProgressCallback } from './types.js';
 
 /** Options of {@link bakeFrames}. */
 interface BakeFramesOptions {
@@ -19,12 +20,14 @@ interface BakeFramesOptions {
   seek: boolean;
   /** The recipe, copied into glTF extras. */
   params?: unknown;
+  /** The user's file the cape came from: the bake is moved into its node's space. */
+  source?: CapeSource;
   onProgress?: ProgressCallback;
   /** Aborting it stops the bake with an {@link ExportCancelledError}. */
   signal?: AbortSignal;
 }
 
-const BAKE_FRAMES_DEFAULTS: Required<Omit<BakeFramesOptions, 'params' | 'onProgress' | 'signal'>> = {
+const BAKE_FRAMES_DEFAULTS: Required<Omit<BakeFramesOptions, 'params' | 'source' | 'onProgress' | 'signal'>> = {
   startFrame: 0,
   frameCount: 240,
   fps: 30,
@@ -58,7 +61,7 @@ export function bakeFrames(source: FrameSource, options: Partial<BakeFramesOptio
     offsets.set(source.offsets(), j * n);
     if (o.onProgress && (j % every === 0 || j === F - 1)) o.onProgress({ phase: 'bake', done: j + 1, total: F });
   }
-  return {
+  return toSourceSpace({
     vertexCount: n,
     frameCount: F,
     startFrame: o.startFrame,
@@ -73,10 +76,11 @@ export function bakeFrames(source: FrameSource, options: Partial<BakeFramesOptio
     normals,
     offsets,
     params: o.params,
-  };
+    source: o.source,
+  });
 }
 
-function checkBakeOptions(o: Omit<BakeFramesOptions, 'onProgress' | 'signal' | 'seek'>, n: number): void {
+function checkBakeOptions(o: Omit<BakeFramesOptions, 'onProgress' | 'signal' | 'seek' | 'source'>, n: number): void {
   if (!Number.isInteger(o.frameCount) || o.frameCount < 1) {
     throw new ExportInputError(`frames must be a whole number of at least 1 (got ${o.frameCount})`);
   }

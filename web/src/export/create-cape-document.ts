@@ -2,6 +2,7 @@ import { assignDefaults } from './assign-defaults.js';
 import { Document } from '@gltf-transform/core';
 import type { Mesh, Node, Primitive, TypedArray } from '@gltf-transform/core';
 import { capsuleMesh } from './capsule-mesh.js';
+import { createMaterial } from './material-snapshot.js';
 import type { Bake } from './types.js';
 
 /** Options of {@link createCapeDocument}. */
@@ -25,7 +26,9 @@ interface CapeDocument {
 /**
  * The part every glb export shares: a scene with the cape's rest mesh (positions, normals, material
  * coordinates as TEXCOORD_0, double-sided material), optionally the avatar, and `extras.billow` on
- * the scene recording the recipe and the frame range, so a file can be traced back and re-baked.
+ * the scene recording the recipe and the frame range, so a file can be traced back and re-baked. A
+ * cape from the user's file keeps the file's vertex order, texture coordinates, node name, transform
+ * and material (the bake is already in the node's space).
  */
 export function createCapeDocument(bake: Bake, options: Partial<CreateCapeDocumentOptions> = {}): CapeDocument {
   const o = assignDefaults(CREATE_CAPE_DOCUMENT_DEFAULTS, options);
@@ -40,12 +43,15 @@ export function createCapeDocument(bake: Bake, options: Partial<CreateCapeDocume
       .setArray(array as TypedArray);
   const indexArray = (indices: Uint32Array, vertexCount: number) => (vertexCount <= 65535 ? Uint16Array.from(indices) : indices);
 
-  const capeMaterial = document
-    .createMaterial('Cape')
-    .setBaseColorFactor([0.55, 0.06, 0.09, 1])
-    .setRoughnessFactor(0.85)
-    .setMetallicFactor(0)
-    .setDoubleSided(true);
+  const source = bake.source;
+  const capeMaterial = source?.material
+    ? createMaterial(document, source.material)
+    : document
+        .createMaterial('Cape')
+        .setBaseColorFactor([0.55, 0.06, 0.09, 1])
+        .setRoughnessFactor(0.85)
+        .setMetallicFactor(0)
+        .setDoubleSided(true);
   const primitive = document
     .createPrimitive()
     .setAttribute('POSITION', accessor(bake.restPositions, 'VEC3'))
@@ -53,8 +59,11 @@ export function createCapeDocument(bake: Bake, options: Partial<CreateCapeDocume
     .setAttribute('TEXCOORD_0', accessor(bake.uvs, 'VEC2'))
     .setIndices(accessor(indexArray(bake.indices, bake.vertexCount), 'SCALAR'))
     .setMaterial(capeMaterial);
-  const mesh = document.createMesh('Cape').addPrimitive(primitive);
-  const cape = document.createNode('Cape').setMesh(mesh);
+  // The user's own cape keeps its name and transform, so the file's cape node can be swapped for it.
+  const name = source?.name || 'Cape';
+  const mesh = document.createMesh(name).addPrimitive(primitive);
+  const cape = document.createNode(name).setMesh(mesh);
+  if (source) cape.setMatrix(source.worldMatrix as Parameters<Node['setMatrix']>[0]);
   const scene = document.createScene('Billow').addChild(cape);
   scene.setExtras({
     billow: {

@@ -5,8 +5,9 @@ import { writeCompactGlb } from './write-compact-glb.js';
 import { writeGlb } from './write-glb.js';
 import { writeObj } from './write-obj.js';
 import { writePc2 } from './write-pc2.js';
+import { sourceScale } from './source-space.js';
 import { ExportInputError } from './types.js';
-import type { Bake, ExportFile, ExportFormat, ExportResult, FrameSource, ProgressCallback } from './types.js';
+import type { Bake, CapeSource, ExportFile, ExportFormat, ExportResult, FrameSource, ProgressCallback } from './types.js';
 
 /** Options of {@link exportAnimation} and {@link encodeBake}. */
 export interface ExportAnimationOptions {
@@ -33,6 +34,8 @@ export interface ExportAnimationOptions {
   baseName: string;
   /** The recipe, recorded in glTF extras and the OBJ header. */
   params?: Record<string, unknown>;
+  /** The user's file the cape came from: the export writes it back in the file's terms. */
+  source?: CapeSource;
   onProgress?: ProgressCallback;
   signal?: AbortSignal;
 }
@@ -64,6 +67,7 @@ export async function exportAnimation(source: FrameSource, options: Partial<Expo
     fps: o.fps ?? recipeTiming(o.params).fps,
     loop: o.loop ?? loopsByDefault(recipeTiming(o.params), o.frameCount),
     params: o.params,
+    source: o.source,
     onProgress: o.onProgress,
     signal: o.signal,
   });
@@ -81,9 +85,16 @@ export async function encodeBake(bake: Bake, options: Partial<ExportAnimationOpt
     fps: bake.fps,
     loop: bake.loop,
   };
+  // A bake of the user's cape is in its node's units; errors are reported, and asked for, in metres.
+  const scale = sourceScale(bake);
   const done = (files: ExportFile[], rest: Omit<ExportResult, keyof typeof common | 'files' | 'byteLength'>): ExportResult => ({
     ...common,
     ...rest,
+    error: {
+      rms: rest.error.rms * scale,
+      max: rest.error.max * scale,
+      ...(rest.error.bound !== undefined ? { bound: rest.error.bound * scale } : {}),
+    },
     files,
     byteLength: files.reduce((s, f) => s + f.bytes.length, 0),
   });
@@ -98,7 +109,7 @@ export async function encodeBake(bake: Bake, options: Partial<ExportAnimationOpt
       const out = await writeCompactGlb(bake, {
         ...glbOptions,
         relativeError: o.relativeError,
-        absoluteError: o.absoluteError,
+        absoluteError: o.absoluteError === undefined ? undefined : o.absoluteError / scale,
       });
       return done([glb(out.bytes)], {
         morphTargets: out.morphTargets,
@@ -111,7 +122,7 @@ export async function encodeBake(bake: Bake, options: Partial<ExportAnimationOpt
       const pc2 = writePc2(bake);
       const obj = writeObj(bake, {
         comments: [
-          `Billow rest mesh: ${bake.vertexCount} vertices, in the vertex order of ${o.baseName}.pc2`,
+          `Billow rest mesh: ${bake.source?.sourceVertexCount ?? bake.vertexCount} vertices, in the vertex order of ${o.baseName}.pc2`,
           `Point cache: ${bake.frameCount} frames at ${bake.fps} fps${bake.loop ? ', looping (last sample = first)' : ''}`,
         ],
       });

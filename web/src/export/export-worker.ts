@@ -92,6 +92,7 @@ async function bakeInChunks(
         loop: options.loop ?? loopsByDefault(recipeTiming(params), total),
         seek: done === 0,
         params,
+        source: options.source,
         signal,
       }),
     );

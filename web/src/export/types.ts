@@ -50,6 +50,70 @@ export interface Bake {
   offsets: Float32Array;
   /** The recipe, stored in glTF extras so a file can be traced back to its parameters. */
   params?: unknown;
+  /**
+   * The displacement of each vertex per metre of offset (3n): the rest normals unless the bake was
+   * moved into a node's space ({@link toSourceSpace}), where a transform may scale them. The compact
+   * glb's basis shapes run along it.
+   */
+  offsetDirections?: Float32Array;
+  /**
+   * The user's file the cape came from; absent for Billow's own cape. A bake with a source is in
+   * the node's space, with the file's texture coordinates (bakeFrames moves it there).
+   */
+  source?: CapeSource;
+}
+
+/**
+ * What an export needs of the user's own cape to write it back in the file's terms, so the exported
+ * cape replaces the original in the user's scene: the node's name, transform and material, the file's
+ * texture coordinates and its vertex order.
+ */
+export interface CapeSource {
+  /** The node's (or mesh's) name in the file. */
+  name: string;
+  /** Column-major 4×4 world matrix of the node: the core works in world space, exports in the node's. */
+  worldMatrix: number[];
+  /** TEXCOORD_0 as a glTF file stores it (v down), 2 per core vertex. */
+  textureUvs: Float32Array;
+  /** Per core vertex, its index in the file's vertex list (an OBJ's `v` lines). */
+  sourceVertex: Uint32Array;
+  /** Vertices in the file's list; equal to the core's count (and sourceVertex the identity) for glTF. */
+  sourceVertexCount: number;
+  /**
+   * The file's own positions in the node's space (3 per file vertex), for file vertices no triangle
+   * uses (an OBJ may list some); null when every file vertex is used.
+   */
+  filePositions: Float32Array | null;
+  /** The cape's material as the file has it, or null for Billow's cape material. */
+  material: MaterialSnapshot | null;
+}
+
+/** A glTF metallic-roughness material, copied out of the user's file with its textures. */
+export interface MaterialSnapshot {
+  name: string;
+  baseColorFactor: [number, number, number, number];
+  metallicFactor: number;
+  roughnessFactor: number;
+  emissiveFactor: [number, number, number];
+  alphaMode: 'OPAQUE' | 'MASK' | 'BLEND';
+  alphaCutoff: number;
+  doubleSided: boolean;
+  /** Textures by slot: baseColor, metallicRoughness, normal, occlusion, emissive. */
+  textures: Partial<Record<MaterialTextureSlot, TextureSnapshot>>;
+}
+
+export type MaterialTextureSlot = 'baseColor' | 'metallicRoughness' | 'normal' | 'occlusion' | 'emissive';
+
+/** One texture of a {@link MaterialSnapshot}: its image bytes and how the material samples it. */
+export interface TextureSnapshot {
+  image: Uint8Array;
+  mimeType: string;
+  name: string;
+  texCoord: number;
+  magFilter: number | null;
+  minFilter: number | null;
+  wrapS: number;
+  wrapT: number;
 }
 
 /** The export formats. */

@@ -162,6 +162,7 @@ function unitWeightLayout(bake: Bake, factors: OffsetFactors, withNormals: boole
   const names = ['bias'];
   for (let j = 0; j < F; j++) weights[j * T] = 1;
   const normalProjections = withNormals ? projectNormalDeltas(bake, factors, tick) : [];
+  const directions = bake.offsetDirections ?? bake.restNormals;
   for (let k = 0; k < K; k++) {
     const track = factors.temporal.subarray(k * F, (k + 1) * F);
     let a = Infinity;
@@ -171,11 +172,12 @@ function unitWeightLayout(bake: Bake, factors: OffsetFactors, withNormals: boole
       b = Math.max(b, w);
     }
     const range = b - a;
-    // Shape k at weight 1: the scalar basis along the template normal (docs/model.md §1).
+    // Shape k at weight 1: the scalar basis along the template normal (docs/model.md §1), in the
+    // bake's space.
     const shape = new Float64Array(n3);
     for (let v = 0; v < n; v++) {
       const s = factors.basis[k * n + v];
-      for (let c = 0; c < 3; c++) shape[v * 3 + c] = s * bake.restNormals[v * 3 + c];
+      for (let c = 0; c < 3; c++) shape[v * 3 + c] = s * directions[v * 3 + c];
     }
     for (let i = 0; i < n3; i++) biasP[i] += a * shape[i];
     positions.push(Float32Array.from(shape, (x) => x * range));
