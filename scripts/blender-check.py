@@ -10,7 +10,9 @@ or inside Blender: blender -b -P scripts/blender-check.py -- <same arguments>.
 
 For the glb: File > Import > glTF 2.0 (shape keys with an action). For the PC2: File > Import >
 Wavefront OBJ, then a Mesh Cache modifier (format PC2) on the imported object. Both steps use the
-settings docs/export.md tells artists to use. It prints vertex counts, the shape-key count, the
+settings docs/export.md tells artists to use. With --original (the user's cape file the export was
+made from) it also imports that file and compares, vertex by vertex, its cape with the export's rest
+mesh: the same count and order mean the export can replace the original. It prints vertex counts, the shape-key count, the
 action's frame range and the position of one vertex at one frame, in Billow's coordinates (metres,
 y up; Blender's importers turn y-up into z-up, which this script turns back), as JSON last so a
 test or a person can compare it with the core's frame.
@@ -32,6 +34,10 @@ def parse_args():
     p.add_argument("--frame", type=float, default=10, help="Blender frame to sample (0 = first exported frame)")
     p.add_argument("--vertex", type=int, default=0, help="vertex index to sample (Billow's vertex order)")
     p.add_argument("--fps", type=int, default=30, help="scene frame rate to set before importing (the export's fps)")
+    p.add_argument(
+        "--original",
+        help="the user's cape file the export was made from (.glb/.gltf/.obj): its vertex count and order are compared with the export's",
+    )
     return p.parse_args(argv)
 
 
@@ -71,6 +77,8 @@ def check_glb(path, args):
     meshes = {o.name: len(o.data.vertices) for o in scene.objects if o.type == "MESH"}
     return {
         "file": path,
+        "cape": cape.name,
+        "rest": rest_positions(cape),
         "meshes": meshes,
         "vertices": len(cape.data.vertices),
         "shape_keys": len(keys.key_blocks) - 1,  # without the Basis
@@ -80,6 +88,39 @@ def check_glb(path, args):
     }
 
 
+def import_any(path):
+    if path.lower().endswith(".obj"):
+        bpy.ops.wm.obj_import(filepath=path, forward_axis="NEGATIVE_Z", up_axis="Y")
+    else:
+        bpy.ops.import_scene.gltf(filepath=path, merge_vertices=False)
+
+
+def rest_positions(obj):
+    """World positions of the object's own vertices (the basis, no shape keys or modifiers), in order."""
+    return [to_billow(obj.matrix_world @ v.co) for v in obj.data.vertices]
+
+
+def original_meshes(path, fps):
+    fresh_scene(fps)
+    import_any(path)
+    return {o.name: rest_positions(o) for o in bpy.context.scene.objects if o.type == "MESH"}
+
+
+def compare_with_original(original, name, positions):
+    """The original's mesh of the same name (or its only mesh) against the export's rest positions, vertex by vertex."""
+    candidates = [k for k in original if k == name or k.startswith(name + ".")] or list(original)
+    if len(candidates) != 1 and name not in original:
+        raise SystemExit(f"the original has meshes {sorted(original)}; none is named {name}")
+    key = name if name in original else candidates[0]
+    theirs = original[key]
+    out = {"mesh": key, "vertices": len(theirs), "same_count": len(theirs) == len(positions)}
+    if out["same_count"]:
+        out["max_rest_distance"] = max(
+            (sum((a - b) ** 2 for a, b in zip(p, q)) ** 0.5 for p, q in zip(theirs, positions)), default=0.0
+        )
+    return out
+
+
 def check_pc2(obj_path, pc2_path, args):
     scene = fresh_scene(args.fps)
     # Billow writes y up; with forward -Z, up Y (the importer's defaults) the importer keeps the
@@ -87,6 +128,7 @@ def check_pc2(obj_path, pc2_path, args):
     bpy.ops.wm.obj_import(filepath=obj_path, forward_axis="NEGATIVE_Z", up_axis="Y")
     cape = [o for o in scene.objects if o.type == "MESH"][0]
     rest = sample(cape, scene, 0, args.vertex)
+    rest_all = rest_positions(cape)
     modifier = cape.modifiers.new("Billow", "MESH_CACHE")
     modifier.cache_format = "PC2"
     modifier.filepath = pc2_path
@@ -100,6 +142,8 @@ def check_pc2(obj_path, pc2_path, args):
     magic, version, points, start, rate, samples = struct.unpack("<12siiffi", header)
     return {
         "file": pc2_path,
+        "cape": cape.name,
+        "rest": rest_all,
         "obj_vertices": len(cape.data.vertices),
         "pc2_header": {"magic": magic.rstrip(b"\0").decode(), "version": version, "points": points, "start": start, "sample_rate": rate, "samples": samples},
         "rest_sample": {"vertex": args.vertex, "position": rest},
@@ -111,19 +155,32 @@ def main():
     args = parse_args()
     print(f"Blender {bpy.app.version_string}")
     report = {"blender": bpy.app.version_string}
+    original = original_meshes(args.original, args.fps) if args.original else None
     if args.glb:
         r = check_glb(args.glb, args)
+        if original is not None:
+            r["original"] = compare_with_original(original, r["cape"], r.pop("rest"))
+        else:
+            r.pop("rest")
         report["glb"] = r
         print(f"glb: {r['vertices']} vertices, {r['shape_keys']} shape keys, action {r['action']} frames {r['frame_range']}")
         print(f"     vertex {args.vertex} at frame {args.frame}: {r['sample']['position']}")
+        if "original" in r:
+            print(f"     original {r['original']}")
     if args.pc2:
         if not args.obj:
             raise SystemExit("--pc2 needs --obj (the rest mesh)")
         r = check_pc2(args.obj, args.pc2, args)
+        if original is not None:
+            r["original"] = compare_with_original(original, r["cape"], r.pop("rest"))
+        else:
+            r.pop("rest")
         report["pc2"] = r
         h = r["pc2_header"]
         print(f"obj: {r['obj_vertices']} vertices; pc2: {h['points']} points, {h['samples']} samples from frame {h['start']}")
         print(f"     vertex {args.vertex} at rest {r['rest_sample']['position']}, at frame {args.frame}: {r['sample']['position']}")
+        if "original" in r:
+            print(f"     original {r['original']}")
     print(json.dumps(report))
 
 
