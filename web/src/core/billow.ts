@@ -159,6 +159,64 @@ export function validateParams(p: Params): CoreError | undefined {
   return problem === undefined ? undefined : { field: problem.field, message: problem.message };
 }
 
+/**
+ * What the core did with an imported cape (setCape's JSON ImportReport). `uvScale` is the metres
+ * per UV unit used, `medianUvScale` the median ratio of 3D to UV edge lengths it would use by
+ * itself; `pins` says where the pinned vertices came from.
+ */
+export interface CapeImportReport {
+  uvScale: number;
+  medianUvScale: number;
+  welded?: number;
+  islands?: number;
+  pins?: 'Painted' | 'Avatar' | 'TopBand' | string;
+  notices?: string[];
+  [key: string]: unknown;
+}
+
+/** What the core made of an imported avatar (setAvatar's JSON). */
+export interface AvatarInfo {
+  triangles: number;
+  bounds?: number[];
+  [key: string]: unknown;
+}
+
+/** A cape mesh as setCape takes it: positions in metres, UVs in the file's units. */
+export interface CapeInput {
+  positions: Float32Array;
+  /** Null: the core computes them. */
+  normals: Float32Array | null;
+  uvs: Float32Array;
+  indices: Uint32Array;
+  /** Metres per UV unit; undefined: the median ratio of 3D to UV edge lengths. */
+  uvScale?: number | undefined;
+  /** Painted pins per vertex (1 = pinned); undefined: the core's default pins. */
+  pins?: Uint8Array | undefined;
+  /** Painted response per vertex (0–1); undefined: all 1. */
+  response?: Float32Array | undefined;
+}
+
+/** The handle's calls for imported capes and avatars (core-rs/wasm/API.md). */
+interface ImportCalls {
+  setCape(
+    positions: Float32Array,
+    normals: Float32Array,
+    uvs: Float32Array,
+    indices: Uint32Array,
+    uvScale: number,
+    pins: Uint8Array,
+    response: Float32Array,
+  ): string;
+  useDefaultCape(): void;
+  setAvatar(positions: Float32Array, indices: Uint32Array): string;
+  clearAvatar(): void;
+  avatarFitDefaultCape(): void;
+  setPaint(pins: Uint8Array, response: Float32Array): void;
+  pinned(): Uint8Array;
+  response(): Float32Array;
+  welds(): Uint32Array;
+}
+
 /** A reusable typed-array view over wasm memory, rebuilt only when the pointer or buffer changes. */
 class MemoryView {
   private view: Float32Array = new Float32Array(0);
@@ -321,6 +379,78 @@ export class Billow {
   frameHash(frames: number): string {
     const h = this.h;
     return guarded(() => h.frameHash(frames));
+  }
+
+  /** The import calls, or a BillowError when this build of the core lacks them. */
+  private importCalls(name: keyof ImportCalls): ImportCalls {
+    const h = this.h as unknown as Partial<ImportCalls>;
+    if (typeof h[name] !== 'function') throw new BillowError(`This build of the core cannot ${name}: rebuild it (npm run build:wasm).`);
+    return h as ImportCalls;
+  }
+
+  /**
+   * Replaces the cape by an imported mesh (the animation keeps its parameters and frame). Throws
+   * BillowError naming the problem and keeps the previous cape on bad input.
+   */
+  setCape(cape: CapeInput): CapeImportReport {
+    const h = this.importCalls('setCape');
+    const json = guarded(() =>
+      h.setCape(
+        cape.positions,
+        cape.normals ?? new Float32Array(0),
+        cape.uvs,
+        cape.indices,
+        cape.uvScale ?? Number.NaN,
+        cape.pins ?? new Uint8Array(0),
+        cape.response ?? new Float32Array(0),
+      ),
+    );
+    return JSON.parse(json) as CapeImportReport;
+  }
+
+  /** Back to the core's own cape, built from the parameters. */
+  useDefaultCape(): void {
+    const h = this.importCalls('useDefaultCape');
+    guarded(() => h.useDefaultCape());
+  }
+
+  /** Replaces the mannequin by an avatar mesh (metres, y up, facing +z); the cape stays outside it. */
+  setAvatar(positions: Float32Array, indices: Uint32Array): AvatarInfo {
+    const h = this.importCalls('setAvatar');
+    return JSON.parse(guarded(() => h.setAvatar(positions, indices))) as AvatarInfo;
+  }
+
+  /** Back to the mannequin. */
+  clearAvatar(): void {
+    const h = this.importCalls('clearAvatar');
+    guarded(() => h.clearAvatar());
+  }
+
+  /** The default cape, fitted to the avatar's shoulders. */
+  avatarFitDefaultCape(): void {
+    const h = this.importCalls('avatarFitDefaultCape');
+    guarded(() => h.avatarFitDefaultCape());
+  }
+
+  /** Painted pins (1 = pinned) and response (0–1) per vertex of the current cape. */
+  setPaint(pins: Uint8Array, response: Float32Array): void {
+    const h = this.importCalls('setPaint');
+    guarded(() => h.setPaint(pins, response));
+  }
+
+  /** Which vertices are pinned (copy, 1 = pinned). */
+  pinned(): Uint8Array {
+    return this.importCalls('pinned').pinned();
+  }
+
+  /** The response per vertex (copy, 0–1). */
+  response(): Float32Array {
+    return this.importCalls('response').response();
+  }
+
+  /** Each vertex's weld representative (copy): co-located vertices share one. */
+  welds(): Uint32Array {
+    return this.importCalls('welds').welds();
   }
 
   /** Frees the core's memory for this cape. Safe to call twice. */
