@@ -92,3 +92,78 @@ describe('ViewTransform', () => {
     expect(unionBounds()).toEqual([0, 0, 1, 1]);
   });
 });
+
+describe('ViewTransform turned', () => {
+  function turned(angle: number): ViewTransform {
+    const t = new ViewTransform();
+    t.setSize(800, 600);
+    t.setRotation(angle);
+    t.fit([0, 0, 1.3, 1.1]);
+    return t;
+  }
+
+  it('maps model to screen and back at any rotation', () => {
+    fc.assert(
+      fc.property(
+        fc.double({ min: -Math.PI, max: Math.PI, noNaN: true }),
+        fc.double({ min: -5, max: 5, noNaN: true }),
+        fc.double({ min: -5, max: 5, noNaN: true }),
+        (angle, u, v) => {
+          const t = turned(angle);
+          const s = t.toScreen(u, v);
+          const m = t.toModel(s.x, s.y);
+          expect(m.u).toBeCloseTo(u, 9);
+          expect(m.v).toBeCloseTo(v, 9);
+        },
+      ),
+      SEED,
+    );
+  });
+
+  it('a quarter turn counter-clockwise puts the pattern’s +u side at the top', () => {
+    const t = turned(Math.PI / 2);
+    // u grows upwards on screen (y down), v grows to the left.
+    expect(t.toScreen(1, 0).y).toBeLessThan(t.toScreen(0, 0).y);
+    expect(t.toScreen(1, 0).x).toBe(t.toScreen(0, 0).x);
+    expect(t.toScreen(0, 1).x).toBeLessThan(t.toScreen(0, 0).x);
+  });
+
+  it('draws paths where it draws points: canvasMatrix agrees with toScreen', () => {
+    const t = turned(0.7);
+    const [a, b, c, d, e, f] = t.canvasMatrix(2);
+    for (const [u, v] of [
+      [0, 0],
+      [1.3, 0.2],
+      [-0.4, 1.1],
+    ]) {
+      const s = t.toScreen(u, v);
+      // dpr 2: device pixels are twice the CSS pixels toScreen gives.
+      expect((a * u + c * v + e) / 2).toBeCloseTo(s.x, 9);
+      expect((b * u + d * v + f) / 2).toBeCloseTo(s.y, 9);
+    }
+  });
+
+  it('fits the turned pattern inside the canvas with the margin', () => {
+    const t = turned(0.5);
+    for (const [u, v] of [
+      [0, 0],
+      [1.3, 0],
+      [0, 1.1],
+      [1.3, 1.1],
+    ]) {
+      const p = t.toScreen(u, v);
+      expect(p.x).toBeGreaterThanOrEqual(32 - 1e-9);
+      expect(p.x).toBeLessThanOrEqual(800 - 32 + 1e-9);
+      expect(p.y).toBeGreaterThanOrEqual(32 - 1e-9);
+      expect(p.y).toBeLessThanOrEqual(600 - 32 + 1e-9);
+    }
+  });
+
+  it('turns directions as it turns points', () => {
+    const t = turned(Math.PI / 2);
+    // Model +u is screen up (−y) after a quarter turn counter-clockwise.
+    const d = t.toScreenDirection(1, 0);
+    expect(d.x).toBe(0);
+    expect(d.y).toBe(-t.scale);
+  });
+});

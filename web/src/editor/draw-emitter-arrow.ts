@@ -30,11 +30,11 @@ export function drawEmitterArrow(
   const [dx, dy] = emitter.direction;
   const norm = Math.hypot(dx, dy) || 1;
   const length = Math.max(MIN_ARROW_PX, t.toScreenLength(emitter.speed * frameRate * EMITTER_ARROW_SECONDS));
-  const x0 = t.toScreenX(emitter.origin[0]);
-  const y0 = t.toScreenY(emitter.origin[1]);
-  // Screen y points down, model v up.
-  const ux = dx / norm;
-  const uy = -dy / norm;
+  const { x: x0, y: y0 } = t.toScreen(emitter.origin[0], emitter.origin[1]);
+  // On screen (y down, the view maybe turned), per pixel of length.
+  const direction = t.toScreenDirection(dx / norm, dy / norm);
+  const ux = direction.x / t.scale;
+  const uy = direction.y / t.scale;
   const x1 = x0 + ux * length;
   const y1 = y0 + uy * length;
   const head = 11;

@@ -48,8 +48,10 @@ function drawCellEdges(ctx: CanvasRenderingContext2D, t: ViewTransform, frame: P
   ctx.beginPath();
   const edges = frame.cellEdges;
   for (let i = 0; i + 3 < edges.length; i += 4) {
-    ctx.moveTo(t.toScreenX(edges[i]), t.toScreenY(edges[i + 1]));
-    ctx.lineTo(t.toScreenX(edges[i + 2]), t.toScreenY(edges[i + 3]));
+    const a = t.toScreen(edges[i], edges[i + 1]);
+    const b = t.toScreen(edges[i + 2], edges[i + 3]);
+    ctx.moveTo(a.x, a.y);
+    ctx.lineTo(b.x, b.y);
   }
   ctx.stroke();
 }
@@ -66,7 +68,8 @@ function drawPeaks(
   const hoveredPeak = hovered?.kind === 'peak' ? hovered.index : -1;
   for (let i = 0; i + 4 < peaks.length; i += 5) {
     ctx.beginPath();
-    ctx.arc(t.toScreenX(peaks[i]), t.toScreenY(peaks[i + 1]), Math.max(0, t.toScreenLength(peaks[i + 3])), 0, Math.PI * 2);
+    const at = t.toScreen(peaks[i], peaks[i + 1]);
+    ctx.arc(at.x, at.y, Math.max(0, t.toScreenLength(peaks[i + 3])), 0, Math.PI * 2);
     ctx.fillStyle = EDITOR_COLOURS.peakFill;
     ctx.fill();
     ctx.lineWidth = 1.5;
@@ -74,8 +77,7 @@ function drawPeaks(
     ctx.stroke();
   }
   for (let i = 0, n = 0; i + 4 < peaks.length; i += 5, n++) {
-    const x = t.toScreenX(peaks[i]);
-    const y = t.toScreenY(peaks[i + 1]);
+    const { x, y } = t.toScreen(peaks[i], peaks[i + 1]);
     if (n === hoveredPeak) {
       ctx.beginPath();
       ctx.arc(x, y, Math.max(0, t.toScreenLength(peaks[i + 3])), 0, Math.PI * 2);
@@ -96,7 +98,8 @@ function drawValleys(ctx: CanvasRenderingContext2D, t: ViewTransform, frame: Pat
   ctx.fillStyle = EDITOR_COLOURS.valley;
   for (let i = 0; i + 3 < valleys.length; i += 4) {
     ctx.beginPath();
-    ctx.arc(t.toScreenX(valleys[i]), t.toScreenY(valleys[i + 1]), 2.5, 0, Math.PI * 2);
+    const at = t.toScreen(valleys[i], valleys[i + 1]);
+    ctx.arc(at.x, at.y, 2.5, 0, Math.PI * 2);
     ctx.fill();
   }
 }

@@ -77,17 +77,18 @@ export function drawStaticLayer(
 function drawGrid(ctx: CanvasRenderingContext2D, t: ViewTransform): void {
   // 10 cm grid, or 1 m when zoomed far out, so lines never crowd closer than ~12 px.
   const spacing = t.scale * 0.1 >= 12 ? 0.1 : 1;
-  const topLeft = t.toModel(0, 0);
-  const bottomRight = t.toModel(t.width, t.height);
+  // In the view frame: the grid stays square to the canvas when the pattern is turned.
+  const topLeft = t.toViewAt(0, 0);
+  const bottomRight = t.toViewAt(t.width, t.height);
   ctx.strokeStyle = EDITOR_COLOURS.grid;
   ctx.lineWidth = 1;
   ctx.beginPath();
-  for (let u = Math.ceil(topLeft.u / spacing) * spacing; u <= bottomRight.u; u += spacing) {
+  for (let u = Math.ceil(topLeft.p / spacing) * spacing; u <= bottomRight.p; u += spacing) {
     const x = Math.round(t.toScreenX(u)) + 0.5;
     ctx.moveTo(x, 0);
     ctx.lineTo(x, t.height);
   }
-  for (let v = Math.ceil(bottomRight.v / spacing) * spacing; v <= topLeft.v; v += spacing) {
+  for (let v = Math.ceil(bottomRight.q / spacing) * spacing; v <= topLeft.q; v += spacing) {
     const y = Math.round(t.toScreenY(v)) + 0.5;
     ctx.moveTo(0, y);
     ctx.lineTo(t.width, y);

@@ -94,6 +94,17 @@ export class PatternEditor {
     return this.handlePositions.map((h) => ({ origin: [...h.origin], tip: [...h.tip] }));
   }
 
+  /** The pattern's turn on screen (radians, counter-clockwise). */
+  get rotation(): number {
+    return this.transform.rotation;
+  }
+
+  /** Turns the pattern on screen (radians, counter-clockwise) and frames it again. */
+  setRotation(angle: number): void {
+    this.transform.setRotation(angle);
+    this.fitView();
+  }
+
   /** Takes the template's pattern from the core (after construction or a template rebuild). */
   setTemplate(billow: Billow): void {
     this.template = readPatternTemplate(billow);
@@ -147,7 +158,7 @@ export class PatternEditor {
   }
 
   /** Frames the pattern and the emitters. */
-  private fitView(): void {
+  fitView(): void {
     if (!this.template) return;
     const boxes: Bounds[] = [this.template.bounds];
     for (const e of this.frame?.emitters ?? []) boxes.push([e.origin[0], e.origin[1], e.origin[0], e.origin[1]]);
