@@ -2,11 +2,19 @@
 // only place that calls into the core per frame; views receive the core and copy what they need
 // right away (wasm views are never kept across calls).
 import { Billow, defaultParams, paramLimits, presets, toBillowError, validateParams } from './core/billow';
-import type { CoreError, ParamLimits, Params } from './core/billow';
+import type { AvatarInfo, CapeImportReport, CoreError, ParamLimits, Params } from './core/billow';
 import { addEmitter, deleteEmitter, duplicateEmitter } from './editor/emitter-edits';
 import type { EmitterEdit } from './editor/emitter-edits';
 import { createEmitterDragHandlers } from './editor/emitter-handles';
 import { PatternEditor } from './editor/pattern-editor';
+import { createRotationControls } from './editor/rotation-controls';
+import type { RotationControls } from './editor/rotation-controls';
+import { capeProblem } from './import/check-cape-mesh';
+import { ImportError } from './import/imported-mesh';
+import type { ImportedMesh } from './import/imported-mesh';
+import { ImportPanel } from './import/import-panel';
+import type { ImportSource } from './import/import-panel';
+import { pinsUpRotation, placeEmitters } from './import/place-emitters';
 import { decodeLink } from './links/decode-link';
 import { formatNotice } from './links/link-notice';
 import type { LinkNotice } from './links/link-notice';
@@ -48,6 +56,10 @@ interface BillowTestHook {
   frameHash(frames: number): string;
   /** Where each emitter's handles are drawn, in CSS pixels from the pattern canvas's top left. */
   emitterHandles(): { origin: [number, number]; tip: [number, number] }[];
+  /** What is imported now (mesh names, null for the default cape / the mannequin) and the cape's size. */
+  imports(): { cape: string | null; avatar: string | null; vertexCount: number; uvScale: number | null };
+  /** The sum of the current frame's positions: it changes from frame to frame while the cape moves. */
+  positionsSum(): number;
 }
 
 declare global {
@@ -94,6 +106,10 @@ export class App {
   private readonly shortcuts: ShortcutsOverlay;
   private selected = 0;
   private gestureOpen = false;
+  private readonly rotation: RotationControls;
+  private readonly importPanel: ImportPanel;
+  private importedCape: { mesh: ImportedMesh; source: ImportSource; report: CapeImportReport } | undefined;
+  private importedAvatar: { mesh: ImportedMesh; source: ImportSource; info: AvatarInfo } | undefined;
 
   constructor(el: AppElements) {
     this.notices = new Notices(el.notices);
@@ -119,6 +135,7 @@ export class App {
     this.editor.setFrame(this.billow, this.params.emitters, this.params.frameRate);
     this.editor.setTemplate(this.billow);
     this.editor.setSelectedEmitter(this.selected);
+    this.rotation = createRotationControls(el.patternPane, this.editor);
     const handles = createEmitterDragHandlers({
       params: () => this.getParams(),
       rules: () => ({ frameRate: this.params.frameRate, minArrowLength: this.editor.minArrowLength(), limits: this.limits }),
@@ -155,6 +172,17 @@ export class App {
       describe: {
         pointRange: pointSliderRange(this.billow.patternBounds()),
       },
+    });
+
+    this.importPanel = new ImportPanel(el.panel, {
+      cape: (mesh, source) => this.importCape(mesh, source),
+      avatar: (mesh, source) => this.importAvatar(mesh, source),
+      defaultCape: () => this.backToDefaultCape(),
+      mannequin: () => this.backToMannequin(),
+      setUvScale: (scale) => {
+        if (this.importedCape) this.importCape(this.importedCape.mesh, this.importedCape.source, scale);
+      },
+      notify: (message, kind) => this.notices.show(message, kind, kind === 'error' ? 0 : 6000),
     });
 
     const range = `${Math.round(OFFSET_COLOUR_RANGE * 100)} cm`;
@@ -204,6 +232,13 @@ export class App {
     window.__billow = {
       frameHash: (frames) => this.billow.frameHash(frames),
       emitterHandles: () => this.editor.emitterHandles(),
+      imports: () => ({
+        cape: this.importedCape?.mesh.name ?? null,
+        avatar: this.importedAvatar?.mesh.name ?? null,
+        vertexCount: this.billow.vertexCount,
+        uvScale: this.importedCape?.report.uvScale ?? null,
+      }),
+      positionsSum: () => this.billow.positions().reduce((sum, x) => sum + x, 0),
     };
     requestAnimationFrame(this.tick);
   }
@@ -233,6 +268,79 @@ export class App {
       this.url.flush();
     }
     this.gestureOpen = false;
+  }
+
+  /**
+   * Replaces the cape by an imported mesh (`uvScale` metres per UV unit; undefined: the core's
+   * median ratio). Throws with a message and keeps the previous cape when the mesh or the core
+   * refuses.
+   */
+  private importCape(mesh: ImportedMesh, source: ImportSource, uvScale?: number): void {
+    const problem = capeProblem(mesh);
+    if (problem !== null) throw new ImportError(problem);
+    const t0 = performance.now();
+    let report: CapeImportReport;
+    try {
+      report = this.billow.setCape({ positions: mesh.positions, normals: mesh.normals, uvs: mesh.uvs!, indices: mesh.indices, uvScale });
+    } finally {
+      this.stats.recordCore(performance.now() - t0);
+    }
+    this.importedCape = { mesh, source, report };
+    this.capeChanged({ placeEmitters: true });
+    this.importPanel.showCape({ name: mesh.name, fileName: source.fileName, uvScale: report.uvScale, medianUvScale: report.medianUvScale });
+    for (const notice of report.notices ?? []) this.notices.show(notice, 'info', 10_000);
+  }
+
+  /** Puts an imported avatar in place of the mannequin; with the default cape, fits it to the avatar. */
+  private importAvatar(mesh: ImportedMesh, source: ImportSource): void {
+    const info = this.billow.setAvatar(mesh.positions, mesh.indices);
+    this.importedAvatar = { mesh, source, info };
+    this.capeView.setAvatarMesh(mesh);
+    this.importPanel.showAvatar({ name: mesh.name, fileName: source.fileName, triangles: info.triangles });
+    if (!this.importedCape) this.billow.avatarFitDefaultCape();
+    // The pins follow the avatar's shoulders: the pattern's shading and the emitters follow them.
+    this.capeChanged({ placeEmitters: true });
+  }
+
+  private backToDefaultCape(): void {
+    this.billow.useDefaultCape();
+    if (this.importedAvatar) this.billow.avatarFitDefaultCape();
+    this.importedCape = undefined;
+    this.importPanel.showCape(null);
+    this.capeChanged({ placeEmitters: this.importedAvatar !== undefined });
+  }
+
+  private backToMannequin(): void {
+    this.billow.clearAvatar();
+    this.importedAvatar = undefined;
+    this.capeView.setAvatarMesh(null);
+    this.importPanel.showAvatar(null);
+    // The default cape was fitted to the avatar: back to the one that fits the mannequin.
+    if (!this.importedCape) this.billow.useDefaultCape();
+    this.capeChanged({ placeEmitters: this.importedCape !== undefined });
+  }
+
+  /**
+   * The core has a new cape (or new pins): the views take its template, the pattern view turns
+   * its pins to the top, and the emitters are placed for it (the default emitters on the default
+   * cape, so the scene is the default scene again).
+   */
+  private capeChanged(options: { placeEmitters: boolean }): void {
+    this.capeView.setTemplate(this.billow);
+    this.capeView.setBody(this.billow.bodyCapsules());
+    this.editor.setTemplate(this.billow);
+    this.deformability = this.billow.deformability();
+    this.editor.setDeformability(this.deformability);
+    this.stats.setVertexCount(this.billow.vertexCount);
+    const k = this.deformability;
+    const pattern = { uvs: this.billow.uvs(), pinned: (v: number) => k[v] === 0 };
+    const angle = pinsUpRotation(pattern);
+    this.editor.setRotation(angle);
+    this.rotation.show(angle);
+    const latest = this.latest();
+    const emitters = options.placeEmitters ? placeEmitters(pattern, latest.emitters) : structuredClone(this.defaults.emitters);
+    this.requestParams({ ...latest, emitters });
+    this.frameDirty = true;
   }
 
   /** The parameters of the running animation (what an export or a link must reproduce). */

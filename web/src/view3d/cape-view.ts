@@ -1,5 +1,7 @@
 import {
   ACESFilmicToneMapping,
+  BufferAttribute,
+  BufferGeometry,
   CircleGeometry,
   Color,
   DirectionalLight,
@@ -14,7 +16,7 @@ import {
   SRGBColorSpace,
   WebGLRenderer,
 } from 'three';
-import type { BufferGeometry, Group, Material, Object3D } from 'three';
+import type { Group, Material, Object3D } from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import type { Billow } from '../core/billow';
 import { buildAvatar, lowestPoint } from './avatar';
@@ -35,7 +37,11 @@ export class CapeView {
   readonly controls: OrbitControls;
   readonly cape: CapeMesh;
   private avatar: Group | undefined;
+  /** An imported avatar, shown instead of the mannequin while set. */
+  private avatarMesh: Mesh | undefined;
   private capsulesKey = '';
+  private capsules = new Float32Array(0);
+  private groundY = 0;
   private dirty = true;
   private keyLight: DirectionalLight | undefined;
   private showAvatar = true;
@@ -116,15 +122,56 @@ export class CapeView {
     const key = Array.from(capsules).join(',');
     if (key === this.capsulesKey) return;
     this.capsulesKey = key;
+    this.capsules = capsules.slice();
     if (this.avatar) {
       this.scene.remove(this.avatar);
       disposeTree(this.avatar);
     }
     this.avatar = buildAvatar(capsules);
-    this.avatar.visible = this.showAvatar;
+    this.avatar.visible = this.showAvatar && this.avatarMesh === undefined;
     this.scene.add(this.avatar);
+    if (this.avatarMesh === undefined) this.setGround(lowestPoint(capsules));
+    this.invalidate();
+  }
 
-    const groundY = lowestPoint(capsules);
+  /**
+   * Shows an imported avatar (positions in metres, y up; triangles) instead of the mannequin, or
+   * the mannequin again with null.
+   */
+  setAvatarMesh(mesh: { positions: Float32Array; indices: Uint32Array } | null): void {
+    if (this.avatarMesh) {
+      this.scene.remove(this.avatarMesh);
+      disposeTree(this.avatarMesh);
+      this.avatarMesh = undefined;
+    }
+    if (mesh === null) {
+      if (this.avatar) this.avatar.visible = this.showAvatar;
+      this.setGround(lowestPoint(this.capsules));
+      this.invalidate();
+      return;
+    }
+    const geometry = new BufferGeometry();
+    geometry.setAttribute('position', new BufferAttribute(mesh.positions.slice(), 3));
+    geometry.setIndex(new BufferAttribute(mesh.indices.slice(), 1));
+    geometry.computeVertexNormals();
+    const material = new MeshStandardMaterial({ color: '#c9c4bb', roughness: 0.55, metalness: 0.02 });
+    this.avatarMesh = new Mesh(geometry, material);
+    this.avatarMesh.name = 'imported-avatar';
+    this.avatarMesh.castShadow = true;
+    this.avatarMesh.receiveShadow = true;
+    this.avatarMesh.visible = this.showAvatar;
+    this.scene.add(this.avatarMesh);
+    if (this.avatar) this.avatar.visible = false;
+    let lowest = Infinity;
+    for (let i = 1; i < mesh.positions.length; i += 3) lowest = Math.min(lowest, mesh.positions[i]);
+    this.setGround(Number.isFinite(lowest) ? lowest : 0);
+    this.invalidate();
+  }
+
+  /** The ground under the avatar's soles. */
+  private setGround(groundY: number): void {
+    if (groundY === this.groundY && this.scene.getObjectByName('ground')) return;
+    this.groundY = groundY;
     const old = this.scene.getObjectByName('ground');
     if (old) {
       this.scene.remove(old);
@@ -148,7 +195,8 @@ export class CapeView {
   setDisplay(options: { showAvatar?: boolean; shadows?: boolean }): void {
     if (options.showAvatar !== undefined) {
       this.showAvatar = options.showAvatar;
-      if (this.avatar) this.avatar.visible = options.showAvatar;
+      if (this.avatar) this.avatar.visible = options.showAvatar && this.avatarMesh === undefined;
+      if (this.avatarMesh) this.avatarMesh.visible = options.showAvatar;
     }
     if (options.shadows !== undefined && this.keyLight) this.keyLight.castShadow = options.shadows;
     this.invalidate();
