@@ -86,6 +86,33 @@ describe('glb', () => {
   });
 });
 
+describe('compressed and strip geometry', () => {
+  it('decodes a meshopt-compressed glb to the same cape', async () => {
+    const { meshes } = await readMeshFile([file('cape-meshopt.glb')]);
+    const cape = seamCape();
+    // QUANTIZE keeps float32 positions: the decoded bytes are the encoded ones.
+    expect(Array.from(meshes[0].positions)).toEqual(Array.from(cape.positions));
+    expect(Array.from(meshes[0].indices)).toEqual(Array.from(cape.indices));
+  });
+
+  it('turns a triangle strip into triangles of one winding', async () => {
+    const { meshes } = await readMeshFile([file('cape-strip.glb')]);
+    const n = 2 * (CAPE_COLS + 1);
+    // A strip of n vertices is n − 2 triangles; odd ones swap their first two corners.
+    expect(meshes[0].indices.length).toBe(3 * (n - 2));
+    expect(Array.from(meshes[0].indices.slice(0, 6))).toEqual([0, 1, 2, 2, 1, 3]);
+    // Every triangle faces the same way: the signed UV areas share one sign.
+    const uv = meshes[0].uvs!;
+    const t = meshes[0].indices;
+    const signs = new Set<number>();
+    for (let k = 0; k < t.length; k += 3) {
+      const [a, b, c] = [2 * t[k], 2 * t[k + 1], 2 * t[k + 2]];
+      signs.add(Math.sign((uv[b] - uv[a]) * (uv[c + 1] - uv[a + 1]) - (uv[c] - uv[a]) * (uv[b + 1] - uv[a + 1])));
+    }
+    expect([...signs]).toHaveLength(1);
+  });
+});
+
 describe('gltf', () => {
   it('reads a .gltf whose buffer is a data URI', async () => {
     const { meshes, format } = await readMeshFile([file('cape-embedded.gltf')]);

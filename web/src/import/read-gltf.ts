@@ -21,6 +21,7 @@ export type GltfResources = ReadonlyMap<string, Uint8Array>;
 interface GltfBufferDef {
   uri?: string;
   byteLength?: number;
+  extensions?: { EXT_meshopt_compression?: { fallback?: boolean } };
 }
 interface GltfJson {
   asset?: { version?: string };
@@ -126,6 +127,11 @@ function checkedDocument(
   const lengths: number[] = [];
   (json.buffers ?? []).forEach((buffer, i) => {
     let data: Uint8Array<ArrayBuffer>;
+    if (buffer.uri === undefined && buffer.extensions?.EXT_meshopt_compression?.fallback === true) {
+      // meshopt's fallback buffer has no bytes: its views are decoded from the compressed ones.
+      lengths.push(Infinity);
+      return;
+    }
     if (buffer.uri === undefined) {
       if (bin === null) throw new ImportError(`${fileName} is truncated: buffer ${i} should be its glb binary chunk, which is missing.`);
       data = bin;
