@@ -106,7 +106,16 @@ describe('import', () => {
     expect((await imports(page)).vertexCount).toBe(defaultVertices);
   });
 
-  it('names what is wrong with a corrupt file and keeps the previous cape animating', async () => {
+  it('names what is wrong with a corrupt file and keeps the default cape animating', async () => {
+    const before = await imports(page);
+    await choose(page, 'bad-garbage.glb');
+    await page.waitForSelector('.import-panel[data-state="error"]', { timeout: 60_000 });
+    await expect.poll(() => page.locator('.notice-error').last().textContent()).toContain('bad-garbage.glb is not a mesh file');
+    expect(await imports(page)).toEqual(before);
+    await expectAnimating(page);
+  });
+
+  it('names what is wrong with a corrupt file and keeps the imported cape animating', async () => {
     await choose(page, 'cape-seams.glb');
     expect(await importEnded(page)).toBe('done');
     const before = await imports(page);
