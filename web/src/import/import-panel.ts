@@ -6,7 +6,8 @@
 import { obviousKind } from './check-cape-mesh';
 import { type ImportedMesh, ImportError } from './imported-mesh';
 import { openMeshPicker, type MeshUse } from './mesh-picker';
-import { readMeshFile, type SourceFile } from './read-mesh-file';
+import { readInWorker } from './read-in-worker';
+import type { SourceFile } from './read-mesh-file';
 
 /** Where an imported mesh came from. */
 export interface ImportSource {
@@ -147,7 +148,7 @@ export class ImportPanel {
       const sources: SourceFile[] = await Promise.all(
         files.map(async (file) => ({ name: file.name, bytes: new Uint8Array(await file.arrayBuffer()) })),
       );
-      read = await readMeshFile(sources);
+      read = await readInWorker(sources);
     } catch (error) {
       this.fail(error);
       return;
