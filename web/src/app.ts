@@ -288,7 +288,7 @@ export class App {
     this.importedCape = { mesh, source, report };
     this.capeChanged({ placeEmitters: true });
     this.importPanel.showCape({ name: mesh.name, fileName: source.fileName, uvScale: report.uvScale, medianUvScale: report.medianUvScale });
-    for (const notice of report.notices ?? []) this.notices.show(notice, 'info', 10_000);
+    for (const notice of report.notices) this.notices.show(notice, 'info', 10_000);
   }
 
   /** Puts an imported avatar in place of the mannequin; with the default cape, fits it to the avatar. */
@@ -315,8 +315,7 @@ export class App {
     this.importedAvatar = undefined;
     this.capeView.setAvatarMesh(null);
     this.importPanel.showAvatar(null);
-    // The default cape was fitted to the avatar: back to the one that fits the mannequin.
-    if (!this.importedCape) this.billow.useDefaultCape();
+    // A default cape fitted to the avatar goes back to the mannequin's with it.
     this.capeChanged({ placeEmitters: this.importedCape !== undefined });
   }
 

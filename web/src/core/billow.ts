@@ -159,26 +159,39 @@ export function validateParams(p: Params): CoreError | undefined {
   return problem === undefined ? undefined : { field: problem.field, message: problem.message };
 }
 
-/**
- * What the core did with an imported cape (setCape's JSON ImportReport). `uvScale` is the metres
- * per UV unit used, `medianUvScale` the median ratio of 3D to UV edge lengths it would use by
- * itself; `pins` says where the pinned vertices came from.
- */
+/** What the core did with an imported cape: setCape's JSON import report (core-rs/wasm/API.md). */
 export interface CapeImportReport {
+  vertices: number;
+  triangles: number;
+  /** The scale used, metres per UV unit. */
   uvScale: number;
+  /** The median ratio of 3D to UV edge lengths (the default scale). */
   medianUvScale: number;
-  welded?: number;
-  islands?: number;
-  pins?: 'Painted' | 'Avatar' | 'TopBand' | string;
-  notices?: string[];
-  [key: string]: unknown;
+  /** Vertices sharing their exact position with another (UV seams). */
+  weldedVertices: number;
+  weldGroups: number;
+  seamSegments: number;
+  /** Connected pieces of the UV layout. */
+  islands: number;
+  overlaps: { island: number; overlaps: number; handling: 'layer' | 'movedBeside'; normalsFlipped: boolean; movedBy: number }[];
+  pinSource: 'painted' | 'avatar' | 'topBand';
+  pinnedVertices: number;
+  normals: 'file' | 'repaired' | 'computed';
+  normalsFlipped: boolean;
+  reversedIslands: number;
+  zeroAreaUvTriangles: number;
+  /** Sentences for the user: what was repaired or assumed. */
+  notices: string[];
 }
 
-/** What the core made of an imported avatar (setAvatar's JSON). */
+/** What the core made of an imported avatar: setAvatar's JSON (deterministic, no timings). */
 export interface AvatarInfo {
   triangles: number;
-  bounds?: number[];
-  [key: string]: unknown;
+  bounds: { min: [number, number, number]; max: [number, number, number] };
+  /** The signed distance field's grid spacing, metres. */
+  cellSize: number;
+  /** Where avatarFitDefaultCape puts the default cape: X → scale · X + translation. */
+  fit: { scale: number; translation: [number, number, number] };
 }
 
 /** A cape mesh as setCape takes it: positions in metres, UVs in the file's units. */
