@@ -5,14 +5,11 @@
 // One pass over the text; every other statement (mtllib, s, l, p, curves) is skipped.
 import { IDENTITY_MATRIX, type ImportedMesh, ImportError, MAX_IMPORT_VERTICES } from './imported-mesh';
 
-/** A line whose fields are separated by single spaces splits without a regular expression. */
-const SIMPLE_SPACING = /^[^\t\r ]+(?: [^\t\r ]+)*$/;
-
 interface Building {
   name: string;
   material: string | null;
   /** The first vertex made from each `v` (most `v` make one vertex); further (vt, vn) pairs in `corners`. */
-  firstOfV: Map<number, number>;
+  firstOfV: number[];
   corners: Map<string, number>;
   sourceVertex: number[];
   uvOf: number[];
@@ -47,15 +44,15 @@ export function readObj(bytes: Uint8Array, fileName: string): ImportedMesh[] {
     const vi = resolve(vs, v.length / 3, 'v', token);
     const ti = ts === '' ? -1 : resolve(ts, vt.length / 2, 'vt', token);
     const ni = ns === '' ? -1 : resolve(ns, vn.length / 3, 'vn', token);
-    let at = mesh.firstOfV.get(vi);
+    let at: number | undefined = mesh.firstOfV[vi];
     if (at !== undefined && (mesh.uvOf[at] !== ti || mesh.normalOf[at] !== ni)) at = mesh.corners.get(`${vi}/${ti}/${ni}`);
     if (at === undefined) {
       at = mesh.sourceVertex.length;
       if (++vertexTotal > MAX_IMPORT_VERTICES) {
         throw new ImportError(`${fileName} has more than ${MAX_IMPORT_VERTICES} vertices; at most that many are imported.`);
       }
-      if (mesh.firstOfV.has(vi)) mesh.corners.set(`${vi}/${ti}/${ni}`, at);
-      else mesh.firstOfV.set(vi, at);
+      if (mesh.firstOfV[vi] !== undefined) mesh.corners.set(`${vi}/${ti}/${ni}`, at);
+      else mesh.firstOfV[vi] = at;
       mesh.sourceVertex.push(vi);
       mesh.uvOf.push(ti);
       mesh.normalOf.push(ni);
@@ -82,7 +79,8 @@ export function readObj(bytes: Uint8Array, fileName: string): ImportedMesh[] {
     start = end + 1;
     lineNumber++;
     if (line === '' || line.charCodeAt(0) === 0x23) continue; // "#"
-    const parts = SIMPLE_SPACING.test(line) ? line.split(' ') : line.split(/\s+/);
+    let parts = line.split(' ');
+    if (parts.includes('') || line.includes('\t')) parts = line.split(/\s+/);
     const head = parts[0];
     if (head === 'v') {
       if (v.length / 3 >= MAX_IMPORT_VERTICES) {
@@ -111,7 +109,7 @@ export function readObj(bytes: Uint8Array, fileName: string): ImportedMesh[] {
       current ??= {
         name: groupName,
         material,
-        firstOfV: new Map(),
+        firstOfV: [],
         corners: new Map(),
         sourceVertex: [],
         uvOf: [],
