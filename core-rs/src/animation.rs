@@ -548,7 +548,8 @@ impl Animation {
 fn rest_clearance(body: &Body, rest: &[Vec3]) -> Vec<f32> {
     match body {
         Body::None => vec![f32::INFINITY; rest.len()],
-        _ => rest.iter().map(|&p| body.distance(p)).collect(),
+        Body::Mesh(mesh) => mesh.distances(rest.iter().copied()),
+        Body::Mannequin => rest.iter().map(|&p| body.distance(p)).collect(),
     }
 }
 

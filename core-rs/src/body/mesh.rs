@@ -214,13 +214,33 @@ impl MeshBody {
     /// to [`FAR`]: the rest distances that decide which vertices query the field per frame are
     /// read here, and a far vertex must not be taken for one at the band.
     pub fn distance(&self, p: Vec3) -> f32 {
+        self.distance_near(p, &mut 0)
+    }
+
+    /// [`MeshBody::distance`] of many points (the same values). Each nearest query starts from
+    /// the triangle the previous point's found: a mesh's neighbouring vertices lie near each other
+    /// in memory and in space, so the search starts tightly bounded.
+    pub fn distances(&self, points: impl IntoIterator<Item = Vec3>) -> Vec<f32> {
+        let mut guess = 0;
+        points
+            .into_iter()
+            .map(|p| self.distance_near(p, &mut guess))
+            .collect()
+    }
+
+    /// [`MeshBody::distance`], the nearest query starting from triangle `guess`, which becomes
+    /// the one found.
+    fn distance_near(&self, p: Vec3, guess: &mut usize) -> f32 {
         let d = self.grid.sample(p).0;
         if d.abs() < self.grid.band - self.grid.cell {
             return d;
         }
         let sign = if d < 0.0 { -1.0 } else { 1.0 };
-        match self.bvh.nearest(p, FAR * FAR, 0) {
-            Some((d2, _, _)) => sign * d2.sqrt(),
+        match self.bvh.nearest(p, FAR * FAR, *guess) {
+            Some((d2, _, t)) => {
+                *guess = t;
+                sign * d2.sqrt()
+            }
             None => sign * FAR,
         }
     }

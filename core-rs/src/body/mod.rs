@@ -102,4 +102,11 @@ impl crate::template::AvatarDistance for Body {
     fn distance(&self, p: Vec3) -> f32 {
         Body::distance(self, p)
     }
+
+    fn distances(&self, points: &[Vec3]) -> Vec<f32> {
+        match self {
+            Body::Mesh(mesh) => mesh.distances(points.iter().copied()),
+            _ => points.iter().map(|&p| Body::distance(self, p)).collect(),
+        }
+    }
 }

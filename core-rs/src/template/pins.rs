@@ -20,6 +20,12 @@ pub const TOP_BAND: f32 = 0.05;
 pub trait AvatarDistance {
     /// Signed distance from `p` to the avatar's surface.
     fn distance(&self, p: Vec3) -> f32;
+
+    /// The distances of many points, in order (an avatar may answer nearby points faster
+    /// together).
+    fn distances(&self, points: &[Vec3]) -> Vec<f32> {
+        points.iter().map(|&p| self.distance(p)).collect()
+    }
 }
 
 impl<F: Fn(Vec3) -> f32> AvatarDistance for F {
@@ -64,19 +70,16 @@ pub(crate) fn default_pins(
     let bottom = heights().fold(f32::INFINITY, f32::min);
     let height = top - bottom;
     let upper = top - UPPER_PART * height;
-    let mut any_finite = false;
-    let near: Vec<bool> = positions
-        .iter()
-        .zip(used)
-        .map(|(&p, &u)| {
-            if !u || p.y < upper {
-                return false;
-            }
-            let d = avatar.distance(p);
-            any_finite |= d.is_finite();
-            d <= PIN_DISTANCE
-        })
+    let candidates: Vec<usize> = (0..positions.len())
+        .filter(|&v| used[v] && positions[v].y >= upper)
         .collect();
+    let points: Vec<Vec3> = candidates.iter().map(|&v| positions[v]).collect();
+    let distances = avatar.distances(&points);
+    let any_finite = distances.iter().any(|d| d.is_finite());
+    let mut near = vec![false; positions.len()];
+    for (&v, &d) in candidates.iter().zip(&distances) {
+        near[v] = d <= PIN_DISTANCE;
+    }
     if near.iter().any(|&p| p) {
         return DefaultPins {
             pinned: near,
