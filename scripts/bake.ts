@@ -1,6 +1,7 @@
-// The headless bake: `npm run bake -- <link-or-params.json> --format glb|compact|pc2 --frames N
-// --fps F -o FILE [--resolution N]`. A thin layer over web/src/export (the same code the app's export
-// worker runs): parse arguments, load the core, read the recipe, export, write the files atomically.
+// The headless bake: `npm run bake -- <link-or-params.json|scene.billow.zip> [--cape FILE] [--avatar
+// FILE] --format glb|compact|pc2 --frames N -o FILE`. A thin layer over web/src/export and
+// web/src/import (the same code the app and its export worker run): parse arguments, load the core,
+// read the recipe and the imports, set the scene up (applyScene), export, write the files atomically.
 import { rmSync } from 'node:fs';
 import { readFile, rename, rm, stat, writeFile } from 'node:fs/promises';
 import { basename, dirname, extname, join } from 'node:path';
@@ -10,13 +11,34 @@ import type { Params } from '../web/src/core/billow.js';
 import { EXPORT_FORMATS, exportAnimation } from '../web/src/export/export-animation.js';
 import { readRecipe, RecipeError } from '../web/src/export/read-recipe.js';
 import { ExportInputError } from '../web/src/export/types.js';
-import type { ExportFormat, ExportResult } from '../web/src/export/types.js';
+import type { CapeSource, ExportFormat, ExportResult } from '../web/src/export/types.js';
+import { applyScene, capeSource } from '../web/src/import/apply-scene.js';
+import type { SceneImports } from '../web/src/import/apply-scene.js';
+import { ImportError } from '../web/src/import/imported-mesh.js';
+import type { ImportedMesh } from '../web/src/import/imported-mesh.js';
+import { readMeshFile } from '../web/src/import/read-mesh-file.js';
+import type { SourceFile } from '../web/src/import/read-mesh-file.js';
+import { readScene } from '../web/src/import/scene-file.js';
+import { sha256Hex } from '../web/src/import/sha256.js';
+import { decodeLink } from '../web/src/links/decode-link.js';
+import type { LinkImport, LinkImports } from '../web/src/links/link-imports.js';
 
 const USAGE = `usage: npm run bake -- <link-or-params.json> --format glb|compact|pc2 --frames N -o FILE
-       [--fps F] [--start S] [--resolution N] [--error PERCENT] [--loop | --no-loop] [--avatar] [--no-quantize]
+       [--cape FILE [--cape-mesh N|NAME] [--uv-scale S]] [--avatar FILE [--avatar-mesh N|NAME]]
+       [--fps F] [--start S] [--resolution N] [--error PERCENT] [--loop | --no-loop] [--with-mannequin] [--no-quantize]
+       npm run bake -- scene.billow.zip --format glb|compact|pc2 --frames N -o FILE [options above but the imports]
 
   <link-or-params.json>  an app link (http://localhost:5173/ = the default scene, …/#v=1&… as copied from the app)
                          or a params JSON file
+  scene.billow.zip       a scene saved by the app: its link, imported files and paints
+  --cape       the cape: a .glb, .gltf (its .bin and textures beside it) or .obj with UVs; the export keeps
+               its vertex count and order, UVs, node name, material and transform
+  --cape-mesh  which mesh of the cape's file, by index (from 0) or name (default: the link's, or the only one)
+  --uv-scale   metres per UV unit of the cape (default: the median ratio of 3D to UV edge lengths)
+  --avatar     the avatar: a .glb, .gltf or .obj in its bind pose, replacing the mannequin; the cape stays
+               outside it. Alone, the default cape is fitted to its shoulders. Pins are the app's defaults:
+               where the cape lies on the avatar's shoulders, else the pattern's top band
+  --avatar-mesh which mesh of the avatar's file, by index or name
   --format     glb (one morph target per frame), compact (SVD basis), pc2 (point cache + .obj beside it)
   --frames     number of frames to export (>= 1)
   --fps        playback rate (default: the recipe's frameRate)
@@ -24,7 +46,8 @@ const USAGE = `usage: npm run bake -- <link-or-params.json> --format glb|compact
   --resolution target vertex count of the cape mesh (overrides the recipe)
   --error      compact: RMS error bound in percent of the largest offset (default 0.5)
   --loop       close the loop (last frame = first) and mark it; default: the recipe's setting
-  --avatar     glb/compact: include the avatar's body capsules
+  --with-mannequin glb/compact: include the mannequin's body capsules (not with --avatar: the user's
+               avatar is already in the user's scene, so it is not written again)
   --no-quantize glb/compact: store morph targets as floats (for importers without KHR_mesh_quantization)
   -o, --output file to write`;
 
@@ -53,7 +76,12 @@ async function main(argv: string[]): Promise<void> {
         resolution: { type: 'string' },
         error: { type: 'string' },
         loop: { type: 'boolean' },
-        avatar: { type: 'boolean' },
+        cape: { type: 'string' },
+        'cape-mesh': { type: 'string' },
+        'uv-scale': { type: 'string' },
+        avatar: { type: 'string' },
+        'avatar-mesh': { type: 'string' },
+        'with-mannequin': { type: 'boolean' },
         quantize: { type: 'boolean', default: true },
         output: { type: 'string', short: 'o' },
         help: { type: 'boolean', short: 'h' },
@@ -94,20 +122,28 @@ async function main(argv: string[]): Promise<void> {
   await loadCore().catch((error: Error) => {
     throw new UsageError(`cannot load the core (${error.message}); build it with \`npm run build:wasm\``);
   });
-  const source = positionals[0];
-  let text = source;
-  if (!/^[a-z][a-z0-9+.-]*:\/\//i.test(source)) {
-    text = await readFile(source, 'utf8').catch((error: NodeJS.ErrnoException) => {
-      throw new UsageError(`cannot read params file ${source}: ${error.code === 'ENOENT' ? 'no such file' : error.message}`);
-    });
+  const uvScale = number('uv-scale', values['uv-scale']);
+  if (uvScale !== undefined && !(uvScale > 0)) throw new UsageError(`--uv-scale must be above 0 (got ${values['uv-scale']})`);
+  if (values['with-mannequin'] && values.avatar !== undefined) {
+    throw new UsageError('--with-mannequin adds the mannequin, which --avatar replaces; give one of them');
   }
-  const params = readRecipe(text, { defaults: defaultParams() }) as Params;
+  const source = positionals[0];
+  const { params, scene } = await readInput(source, {
+    cape: values.cape,
+    capeMesh: values['cape-mesh'],
+    uvScale,
+    avatar: values.avatar,
+    avatarMesh: values['avatar-mesh'],
+  });
   const resolution = number('resolution', values.resolution);
   if (resolution !== undefined) params.resolution = resolution;
 
   const billow = new Billow(params);
   let result: ExportResult;
   try {
+    const applied = applyScene(billow, scene);
+    const capeSourceOfScene: CapeSource | undefined = scene.cape ? capeSource(scene.cape.mesh) : undefined;
+    for (const notice of applied.cape?.notices ?? []) console.error(`bake: ${notice}`);
     const progress = process.stderr.isTTY
       ? (p: { phase: string; done: number; total: number }) =>
           process.stderr.write(`\r${p.phase} ${Math.round((100 * p.done) / p.total)}%   `)
@@ -118,11 +154,12 @@ async function main(argv: string[]): Promise<void> {
       fps: number('fps', values.fps),
       startFrame: number('start', values.start) ?? 0,
       loop: values.loop,
-      avatar: values.avatar ?? false,
+      avatar: values['with-mannequin'] ?? false,
       quantize: values.quantize,
       relativeError: errorPercent === undefined ? undefined : errorPercent / 100,
       baseName: basename(output, extname(output)),
       params: billow.params,
+      source: capeSourceOfScene,
       onProgress: progress,
     });
     if (progress) process.stderr.write('\r\x1b[K');
@@ -150,6 +187,153 @@ async function main(argv: string[]): Promise<void> {
     `${result.format}: ${result.vertexCount} vertices, ${result.frameCount} frames at ${result.fps} fps${result.loop ? ', looping' : ''}` +
       `${targets}, ${result.byteLength} bytes, error ${error}`,
   );
+}
+
+/** The command line's imports: a file and which of its meshes, for the cape and the avatar. */
+interface ImportArguments {
+  cape?: string;
+  capeMesh?: string;
+  uvScale?: number;
+  avatar?: string;
+  avatarMesh?: string;
+}
+
+/**
+ * The recipe and the imports: from a scene file (its link, files and paints), or from a link or
+ * params file with the imports named on the command line. Every file is read, and every mesh
+ * checked, before the core is set up: a bad file fails the bake before anything is baked.
+ */
+async function readInput(source: string, args: ImportArguments): Promise<{ params: Params; scene: SceneImports }> {
+  const isLink = /^[a-z][a-z0-9+.-]*:\/\//i.test(source);
+  const bytes = isLink
+    ? null
+    : await readFile(source).catch((error: NodeJS.ErrnoException) => {
+        throw new UsageError(`cannot read params file ${source}: ${error.code === 'ENOENT' ? 'no such file' : error.message}`);
+      });
+  if (bytes !== null && isZip(bytes)) {
+    if (args.cape !== undefined || args.avatar !== undefined || args.capeMesh !== undefined || args.avatarMesh !== undefined) {
+      throw new UsageError('a scene file brings its own cape and avatar; --cape, --avatar and their meshes go with a link');
+    }
+    return readSceneInput(source, bytes, args.uvScale);
+  }
+  const text = bytes === null ? source : new TextDecoder().decode(bytes);
+  const params = readRecipe(text, { defaults: defaultParams() }) as Params;
+  const named = isLink ? linkImports(source) : {};
+  const scene: SceneImports = {};
+  if (args.cape !== undefined) {
+    const mesh = await readMesh(args.cape, 'cape', args.capeMesh, named.cape);
+    scene.cape = { mesh, uvScale: args.uvScale ?? null, paint: null };
+  } else if (named.cape) {
+    throw new UsageError(`the link names a cape (${describe(named.cape)}); give its file with --cape FILE`);
+  } else if (args.capeMesh !== undefined || args.uvScale !== undefined) {
+    throw new UsageError('--cape-mesh and --uv-scale go with --cape FILE');
+  }
+  if (args.avatar !== undefined) scene.avatar = await readMesh(args.avatar, 'avatar', args.avatarMesh, named.avatar);
+  else if (named.avatar) throw new UsageError(`the link names an avatar (${describe(named.avatar)}); give its file with --avatar FILE`);
+  else if (args.avatarMesh !== undefined) throw new UsageError('--avatar-mesh goes with --avatar FILE');
+  return { params, scene };
+}
+
+function isZip(bytes: Uint8Array): boolean {
+  return bytes.length >= 4 && bytes[0] === 0x50 && bytes[1] === 0x4b && bytes[2] === 0x03 && bytes[3] === 0x04;
+}
+
+function describe(use: LinkImport): string {
+  return `${use.name ?? 'a file'}, SHA-256 ${use.sha256.slice(0, 12)}…`;
+}
+
+/** The imports a link names (its cape= and avatar= keys), if any. */
+function linkImports(link: string): LinkImports {
+  const hash = new URL(link).hash.replace(/^#/, '');
+  if (!new URLSearchParams(hash).has('v')) return {};
+  return decodeLink(hash, { defaults: defaultParams() }).imports ?? {};
+}
+
+/** A scene file's link, and its cape and avatar with the choices and paints saved for them. */
+async function readSceneInput(
+  path: string,
+  bytes: Uint8Array,
+  uvScale: number | undefined,
+): Promise<{ params: Params; scene: SceneImports }> {
+  const read = await readScene(bytes);
+  if (!read.ok) throw new UsageError(read.message);
+  const { link, imports, records } = read.scene;
+  const params = readRecipe(`http://localhost/#${link}`, { defaults: defaultParams() }) as Params;
+  const record = (use: LinkImport) => {
+    const found = records.find((r) => r.sha256 === use.sha256);
+    if (!found) throw new UsageError(`${path} names ${describe(use)} but does not hold it`);
+    return found;
+  };
+  const scene: SceneImports = {};
+  if (imports.cape) {
+    const r = record(imports.cape);
+    const mesh = pickMesh((await readMeshFile([{ name: r.fileName, bytes: r.bytes }])).meshes, r.fileName, String(imports.cape.mesh));
+    scene.cape = { mesh, uvScale: uvScale ?? r.cape?.uvScale ?? null, paint: r.cape?.paint ?? null };
+  }
+  if (imports.avatar) {
+    const r = record(imports.avatar);
+    scene.avatar = pickMesh((await readMeshFile([{ name: r.fileName, bytes: r.bytes }])).meshes, r.fileName, String(imports.avatar.mesh));
+  }
+  return { params, scene };
+}
+
+/**
+ * Reads a mesh file named on the command line (a .gltf with the files its buffers and images name,
+ * from its folder) and picks one mesh: by `choice`, else the link's, else the only one.
+ */
+async function readMesh(
+  path: string,
+  kind: 'cape' | 'avatar',
+  choice: string | undefined,
+  named: LinkImport | undefined,
+): Promise<ImportedMesh> {
+  const bytes = await readFile(path).catch((error: NodeJS.ErrnoException) => {
+    throw new UsageError(`cannot read the ${kind} ${path}: ${error.code === 'ENOENT' ? 'no such file' : error.message}`);
+  });
+  if (named) {
+    const hash = await sha256Hex(bytes);
+    if (hash !== named.sha256) {
+      throw new UsageError(`${path} is not the ${kind} the link names (${describe(named)}): its SHA-256 is ${hash.slice(0, 12)}…`);
+    }
+  }
+  const files: SourceFile[] = [{ name: basename(path), bytes }, ...(await gltfResources(path, bytes))];
+  const read = await readMeshFile(files);
+  return pickMesh(read.meshes, read.fileName, choice ?? (named ? String(named.mesh) : undefined));
+}
+
+/** The external files (buffers, images) a .gltf names by relative URI, read from beside it when present. */
+async function gltfResources(path: string, bytes: Uint8Array): Promise<SourceFile[]> {
+  if (!/\.gltf$/i.test(path)) return [];
+  let json: { buffers?: { uri?: unknown }[]; images?: { uri?: unknown }[] };
+  try {
+    json = JSON.parse(new TextDecoder().decode(bytes)) as typeof json;
+  } catch {
+    return []; // the reader names the problem
+  }
+  const uris = [...(json.buffers ?? []), ...(json.images ?? [])]
+    .map((entry) => entry?.uri)
+    .filter((uri): uri is string => typeof uri === 'string' && !uri.startsWith('data:') && !/^[a-z][a-z0-9+.-]*:/i.test(uri));
+  const files: SourceFile[] = [];
+  for (const uri of new Set(uris)) {
+    const name = decodeURIComponent(uri);
+    // A missing file is left to the reader, whose message names it.
+    const data = await readFile(join(dirname(path), name)).catch(() => null);
+    if (data !== null) files.push({ name, bytes: data });
+  }
+  return files;
+}
+
+/** One mesh of a file, by index or name; the only mesh when no choice is given. */
+function pickMesh(meshes: ImportedMesh[], fileName: string, choice: string | undefined): ImportedMesh {
+  const list = () => meshes.map((m, i) => `${i}: ${m.name} (${m.positions.length / 3} vertices)`).join(', ');
+  if (choice === undefined) {
+    if (meshes.length === 1) return meshes[0];
+    throw new UsageError(`${fileName} has ${meshes.length} meshes; pick one by index or name (${list()})`);
+  }
+  const index = /^\d+$/.test(choice) ? Number(choice) : meshes.findIndex((m) => m.name === choice);
+  const mesh = meshes[index];
+  if (mesh === undefined) throw new UsageError(`${fileName} has no mesh "${choice}" (it has ${list()})`);
+  return mesh;
 }
 
 function mm(metres: number): string {
@@ -183,7 +367,11 @@ async function writeAtomically(paths: string[], contents: Uint8Array[]): Promise
 
 main(process.argv.slice(2)).catch((error: unknown) => {
   const known =
-    error instanceof UsageError || error instanceof RecipeError || error instanceof BillowError || error instanceof ExportInputError;
+    error instanceof UsageError ||
+    error instanceof RecipeError ||
+    error instanceof BillowError ||
+    error instanceof ExportInputError ||
+    error instanceof ImportError;
   const e = error instanceof Error ? error : new Error(String(error));
   console.error(`bake: ${known ? e.message : (e.stack ?? e.message)}`);
   if (error instanceof UsageError && /required|expected exactly|unknown|Unknown option/.test(error.message)) console.error(`\n${USAGE}`);

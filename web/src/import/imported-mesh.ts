@@ -1,6 +1,7 @@
 // What every reader (glb, gltf, obj) returns: the meshes of one file in the scene's space, with
 // enough of the file's own layout kept (sourceVertex, worldMatrix, name, material) that an export
 // can put the animated cape back in place of the original.
+import type { MaterialSnapshot } from '../export/types';
 
 /** One mesh of an imported file, as triangles in the scene's space. */
 export interface ImportedMesh {
@@ -21,6 +22,16 @@ export interface ImportedMesh {
   /** Column-major 4×4 world matrix of the node (identity for OBJ). */
   worldMatrix: number[];
   material: string | null;
+  /**
+   * The material with its factors and textures (glTF), so an export writes the cape with the file's
+   * own look; absent or null when the file has none (an OBJ names its material only).
+   */
+  materialSnapshot?: MaterialSnapshot | null;
+  /**
+   * The file's whole vertex list in the scene's space (3 per `sourceVertexCount`), when the file
+   * may list vertices no face uses (OBJ): an export writes those back as the file had them.
+   */
+  filePositions?: Float32Array;
   skinned: boolean;
 }
 

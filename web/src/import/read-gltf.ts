@@ -6,6 +6,7 @@
 import { type Accessor, type Document, type mat4, type Node, Primitive, type JSONDocument, WebIO } from '@gltf-transform/core';
 import { ALL_EXTENSIONS } from '@gltf-transform/extensions';
 import { MeshoptDecoder } from 'meshoptimizer';
+import { snapshotMaterial } from '../export/material-snapshot';
 import { type ImportedMesh, ImportError, MAX_IMPORT_VERTICES } from './imported-mesh';
 
 const GLB_MAGIC = 0x46546c67; // "glTF"
@@ -329,6 +330,7 @@ function readPrimitive(primitive: Primitive, node: Node, fileName: string, name:
 
   const sourceVertex = new Uint32Array(n);
   for (let i = 0; i < n; i++) sourceVertex[i] = i;
+  const material = primitive.getMaterial();
   return {
     name,
     positions,
@@ -338,7 +340,8 @@ function readPrimitive(primitive: Primitive, node: Node, fileName: string, name:
     sourceVertex,
     sourceVertexCount: n,
     worldMatrix: Array.from(m),
-    material: primitive.getMaterial()?.getName() || null,
+    material: material?.getName() || null,
+    materialSnapshot: material ? snapshotMaterial(material) : null,
     skinned: node.getSkin() !== null,
   };
 }

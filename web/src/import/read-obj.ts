@@ -138,10 +138,11 @@ export function readObj(bytes: Uint8Array, fileName: string): ImportedMesh[] {
   }
   finish();
   if (done.length === 0) throw new ImportError(`${fileName} holds no faces: it is not a mesh.`);
-  return done.map((mesh) => toImported(mesh, v, vt, vn));
+  const filePositions = Float32Array.from(v);
+  return done.map((mesh) => toImported(mesh, v, vt, vn, filePositions));
 }
 
-function toImported(mesh: Building, v: number[], vt: number[], vn: number[]): ImportedMesh {
+function toImported(mesh: Building, v: number[], vt: number[], vn: number[], filePositions: Float32Array): ImportedMesh {
   const n = mesh.sourceVertex.length;
   const positions = new Float32Array(3 * n);
   // A mesh has UVs (or normals) only when every one of its corners gives them.
@@ -165,6 +166,8 @@ function toImported(mesh: Building, v: number[], vt: number[], vn: number[]): Im
     sourceVertexCount: v.length / 3,
     worldMatrix: [...IDENTITY_MATRIX],
     material: mesh.material,
+    // Shared by the file's meshes: each one's export writes the file's whole `v` list.
+    filePositions,
     skinned: false,
   };
 }

@@ -1,0 +1,102 @@
+// A scene's imports put into a core: the one place that decides the order (avatar before cape, so
+// the cape's default pins are where it lies on the avatar) and what an avatar without a cape means
+// (the default cape fitted to its shoulders). The bake command, the export worker and the app all
+// call it, so an export bakes the scene the app shows. Also `capeSource`: what an export needs of
+// an imported cape to write it back in its file's terms.
+import type { AvatarInfo, Billow, CapeImportReport } from '../core/billow';
+import type { CapeSource } from '../export/types';
+import { capeProblem } from './check-cape-mesh';
+import { type ImportedMesh, ImportError } from './imported-mesh';
+
+/** The imported cape of a scene and the choices made for it. */
+export interface SceneCape {
+  mesh: ImportedMesh;
+  /** Metres per UV unit; null or undefined: the core's median ratio. */
+  uvScale?: number | null;
+  /** Painted pins (1 = pinned) and response (0–1) per vertex of `mesh`; null or undefined: the core's defaults. */
+  paint?: { pins: Uint8Array; response: Float32Array } | null;
+}
+
+/** What a scene imports; a kind absent or null keeps Billow's own (default cape, mannequin). */
+export interface SceneImports {
+  cape?: SceneCape | null;
+  avatar?: ImportedMesh | null;
+}
+
+/** What the core made of the imports. */
+export interface AppliedScene {
+  cape: CapeImportReport | null;
+  avatar: AvatarInfo | null;
+}
+
+/**
+ * Sets up `billow` (freshly made from the scene's parameters) with the scene's imports. Throws
+ * ImportError for a mesh that cannot be a cape, and the core's BillowError for one it refuses,
+ * each naming the problem.
+ */
+export function applyScene(billow: Billow, scene: SceneImports): AppliedScene {
+  const cape = scene.cape ?? null;
+  if (cape !== null) {
+    const problem = capeProblem(cape.mesh);
+    if (problem !== null) throw new ImportError(problem);
+  }
+  const avatar = scene.avatar ? billow.setAvatar(scene.avatar.positions, scene.avatar.indices) : null;
+  if (cape === null) {
+    if (avatar !== null) billow.avatarFitDefaultCape();
+    return { cape: null, avatar };
+  }
+  const mesh = cape.mesh;
+  const report = billow.setCape({
+    positions: mesh.positions,
+    normals: mesh.normals,
+    uvs: mesh.uvs!,
+    indices: mesh.indices,
+    uvScale: cape.uvScale ?? undefined,
+    pins: cape.paint?.pins,
+    response: cape.paint?.response,
+  });
+  return { cape: report, avatar };
+}
+
+/**
+ * The {@link CapeSource} of an imported cape: its name, node transform and material, its texture
+ * coordinates as a glTF file stores them (v down: the reader turned them v-up), and its vertex
+ * order, so every export writes the cape back in the file's terms.
+ */
+export function capeSource(mesh: ImportedMesh): CapeSource {
+  const n = mesh.positions.length / 3;
+  if (mesh.uvs === null) throw new ImportError(`${mesh.name} has no UVs (TEXCOORD_0 or vt): a cape's UVs are its pattern.`);
+  const textureUvs = new Float32Array(2 * n);
+  for (let i = 0; i < n; i++) {
+    textureUvs[2 * i] = mesh.uvs[2 * i];
+    textureUvs[2 * i + 1] = 1 - mesh.uvs[2 * i + 1];
+  }
+  const used = new Uint8Array(mesh.sourceVertexCount);
+  for (const s of mesh.sourceVertex) used[s] = 1;
+  const everyVertexUsed = used.every((u) => u === 1);
+  const filePositions = !everyVertexUsed && mesh.filePositions !== undefined ? mesh.filePositions.slice() : null;
+  return {
+    name: mesh.name,
+    worldMatrix: [...mesh.worldMatrix],
+    textureUvs,
+    sourceVertex: mesh.sourceVertex.slice(),
+    sourceVertexCount: mesh.sourceVertexCount,
+    filePositions,
+    material: mesh.materialSnapshot ?? (mesh.material !== null ? namedMaterial(mesh.material) : null),
+  };
+}
+
+/** A material known by its name only (an OBJ's `usemtl`): glTF's default factors. */
+function namedMaterial(name: string): NonNullable<CapeSource['material']> {
+  return {
+    name,
+    baseColorFactor: [1, 1, 1, 1],
+    metallicFactor: 1,
+    roughnessFactor: 1,
+    emissiveFactor: [0, 0, 0],
+    alphaMode: 'OPAQUE',
+    alphaCutoff: 0.5,
+    doubleSided: false,
+    textures: {},
+  };
+}
