@@ -15,6 +15,7 @@ import type { RotationControls } from './editor/rotation-controls';
 import { capeProblem } from './import/check-cape-mesh';
 import { ImportError } from './import/imported-mesh';
 import type { ImportedMesh } from './import/imported-mesh';
+import type { SceneImports } from './import/apply-scene';
 import { ImportPanel } from './import/import-panel';
 import type { ImportSource } from './import/import-panel';
 import { pinsUpRotation, placeEmitters } from './import/place-emitters';
@@ -652,12 +653,30 @@ export class App {
     try {
       // Loaded on first use: glTF-Transform and the writers stay out of the page's first load.
       const { openExportDialog } = await import('./export/export-dialog');
-      openExportDialog(() => this.getParams());
+      openExportDialog(
+        () => this.getParams(),
+        () => this.exportScene(),
+      );
     } catch (error) {
       this.notices.show(`Export could not open: ${toBillowError(error).message}`, 'error');
     } finally {
       this.exporting = false;
     }
+  }
+
+  /**
+   * The imports as the export worker must set its core up to bake what this page shows: the cape
+   * with the scale used and the core's current pins and response (painted or the defaults, the
+   * same pins either way), and the avatar.
+   */
+  private exportScene(): SceneImports {
+    const cape = this.importedCape;
+    return {
+      cape: cape
+        ? { mesh: cape.mesh, uvScale: cape.report.uvScale, paint: { pins: this.billow.pinned(), response: this.billow.response() } }
+        : null,
+      avatar: this.importedAvatar?.mesh ?? null,
+    };
   }
 
   dispose(): void {

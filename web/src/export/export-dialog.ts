@@ -4,6 +4,7 @@
 import type { Params } from '../core/billow.js';
 import { estimateExportSize } from './estimate-export-size.js';
 import { loopsByDefault, recipeTiming } from './recipe-timing.js';
+import type { SceneImports } from '../import/apply-scene.js';
 import { runExportInWorker } from './run-export-in-worker.js';
 import type { ExportJob } from './run-export-in-worker.js';
 import { ExportCancelledError } from './types.js';
@@ -62,9 +63,10 @@ let openDialog: HTMLElement | undefined;
 
 /**
  * Opens the export dialog. `getParams` is called when the user starts an export, so the current
- * scene is exported even if it changed while the dialog was open. One dialog at a time.
+ * scene is exported even if it changed while the dialog was open; `getScene` likewise gives the
+ * imported cape and avatar (none: Billow's own). One dialog at a time.
  */
-export function openExportDialog(getParams: () => Params): void {
+export function openExportDialog(getParams: () => Params, getScene?: () => SceneImports): void {
   if (openDialog) {
     openDialog.querySelector<HTMLElement>('select, input, button')?.focus();
     return;
@@ -208,6 +210,7 @@ export function openExportDialog(getParams: () => Params): void {
     setBusy(true);
     const current = runExportInWorker(getParams(), {
       export: s,
+      scene: getScene?.(),
       onProgress: (p) => {
         // The bake is most of the time for glb and pc2; factoring dominates for compact.
         // Shares of the time per phase, from bench:export (240 frames of the default cape).

@@ -1,7 +1,8 @@
 /// <reference lib="webworker" />
 // The export worker: loads its own instance of the core, bakes and encodes off the main thread and
 // reports progress, so the app never freezes. Protocol (see run-export-in-worker.ts):
-//   in:  { type: 'export', params, options }     options = ExportAnimationOptions without callbacks
+//   in:  { type: 'export', params, options, scene? }  options = ExportAnimationOptions without callbacks;
+//                                                     scene = the imported cape and avatar (apply-scene.ts)
 //        { type: 'cancel' }                       honoured between frames of the bake
 //   out: { type: 'progress', progress } ... then { type: 'done', result } | { type: 'error', message, cancelled }
 // Baking yields to the event loop between chunks of frames so a 'cancel' message gets through; the
@@ -9,6 +10,8 @@
 // worker when a cancel is not acknowledged quickly.
 import { Billow, loadCore } from '../core/billow.js';
 import type { Params } from '../core/billow.js';
+import { applyScene, capeSource } from '../import/apply-scene.js';
+import type { SceneImports } from '../import/apply-scene.js';
 import { encodeBake } from './export-animation.js';
 import type { ExportAnimationOptions } from './export-animation.js';
 import { bakeFrames } from './bake-frames.js';
@@ -18,7 +21,8 @@ import type { Bake, ExportProgress, ExportResult } from './types.js';
 
 /** Messages to the worker. */
 export type ExportWorkerRequest =
-  { type: 'export'; params: Params; options: Omit<Partial<ExportAnimationOptions>, 'onProgress' | 'signal'> } | { type: 'cancel' };
+  | { type: 'export'; params: Params; options: Omit<Partial<ExportAnimationOptions>, 'onProgress' | 'signal'>; scene?: SceneImports }
+  | { type: 'cancel' };
 
 /** Messages from the worker. */
 export type ExportWorkerResponse =
@@ -41,7 +45,7 @@ self.addEventListener('message', (event: MessageEvent<ExportWorkerRequest>) => {
   controller?.abort();
   const current = new AbortController();
   controller = current;
-  run(request.params, request.options, current.signal).catch((error: unknown) => {
+  run(request.params, request.options, request.scene, current.signal).catch((error: unknown) => {
     const cancelled = error instanceof ExportCancelledError;
     post({ type: 'error', message: cancelled ? 'Export cancelled.' : ((error as Error).message ?? String(error)), cancelled });
   });
@@ -49,14 +53,19 @@ self.addEventListener('message', (event: MessageEvent<ExportWorkerRequest>) => {
 
 async function run(
   params: Params,
-  options: Omit<Partial<ExportAnimationOptions>, 'onProgress' | 'signal'>,
+  requested: Omit<Partial<ExportAnimationOptions>, 'onProgress' | 'signal'>,
+  scene: SceneImports | undefined,
   signal: AbortSignal,
 ): Promise<void> {
   await loadCore();
   const billow = new Billow(params);
   const onProgress = (progress: ExportProgress) => post({ type: 'progress', progress });
   let bake: Bake;
+  let options = requested;
   try {
+    // The same setup as the app's core, so the worker bakes the scene the app shows.
+    if (scene) applyScene(billow, scene);
+    if (scene?.cape) options = { ...requested, source: capeSource(scene.cape.mesh) };
     bake = await bakeInChunks(billow, params, options, signal, onProgress);
   } finally {
     billow.dispose();

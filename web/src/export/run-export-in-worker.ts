@@ -1,4 +1,5 @@
 import type { Params } from '../core/billow.js';
+import type { SceneImports } from '../import/apply-scene.js';
 import type { ExportAnimationOptions } from './export-animation.js';
 import type { ExportWorkerRequest, ExportWorkerResponse } from './export-worker.js';
 import { ExportCancelledError } from './types.js';
@@ -9,6 +10,8 @@ import { assignDefaults } from './assign-defaults.js';
 interface RunExportInWorkerOptions {
   /** The export's settings (format, frame range, ...). */
   export: Omit<Partial<ExportAnimationOptions>, 'onProgress' | 'signal'>;
+  /** The imported cape and avatar the app shows (and the paint); the worker sets its core up with them. */
+  scene?: SceneImports;
   onProgress?: (progress: ExportProgress) => void;
   /** How long a cancel may take before the worker is terminated, ms (factor/encode cannot stop midway). */
   cancelGraceMs: number;
@@ -16,7 +19,7 @@ interface RunExportInWorkerOptions {
   createWorker: () => Worker;
 }
 
-const RUN_EXPORT_IN_WORKER_DEFAULTS: Omit<RunExportInWorkerOptions, 'export' | 'onProgress'> = {
+const RUN_EXPORT_IN_WORKER_DEFAULTS: Omit<RunExportInWorkerOptions, 'export' | 'onProgress' | 'scene'> = {
   cancelGraceMs: 300,
   createWorker: () => new Worker(new URL('./export-worker.ts', import.meta.url), { type: 'module' }),
 };
@@ -59,8 +62,10 @@ export function runExportInWorker(params: Params, options: Partial<RunExportInWo
     finish();
     settle?.reject(new Error(`the export worker failed: ${event.message || 'could not start (is the core built?)'}`));
   });
-  const request: ExportWorkerRequest = { type: 'export', params: structuredClone(params), options: o.export ?? {} };
-  worker.postMessage(request);
+  // A copy of the scene, its arrays moved rather than copied again: the app keeps its own.
+  const scene = o.scene ? structuredClone(o.scene) : undefined;
+  const request: ExportWorkerRequest = { type: 'export', params: structuredClone(params), options: o.export ?? {}, scene };
+  worker.postMessage(request, scene ? buffersOf(scene) : []);
   return {
     result,
     cancel() {
@@ -73,4 +78,14 @@ export function runExportInWorker(params: Params, options: Partial<RunExportInWo
       }, o.cancelGraceMs);
     },
   };
+}
+
+/** Every ArrayBuffer under `value`, once each (a buffer listed twice in a transfer list is an error). */
+export function buffersOf(value: unknown, found = new Set<ArrayBuffer>()): ArrayBuffer[] {
+  if (ArrayBuffer.isView(value)) {
+    if (value.buffer instanceof ArrayBuffer) found.add(value.buffer);
+  } else if (typeof value === 'object' && value !== null) {
+    for (const item of Object.values(value)) buffersOf(item, found);
+  }
+  return [...found];
 }
