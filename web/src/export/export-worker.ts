@@ -65,7 +65,10 @@ async function run(
   try {
     // The same setup as the app's core, so the worker bakes the scene the app shows.
     if (scene) applyScene(billow, scene);
-    if (scene?.cape) options = { ...requested, source: capeSource(scene.cape.mesh) };
+    if (scene?.cape) options = { ...options, source: capeSource(scene.cape.mesh) };
+    // The avatar in a glb is the mannequin's capsules; an imported avatar is already in the user's
+    // scene, and the capsules would stand where it is not.
+    if (scene?.avatar) options = { ...options, avatar: false };
     bake = await bakeInChunks(billow, params, options, signal, onProgress);
   } finally {
     billow.dispose();
