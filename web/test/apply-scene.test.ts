@@ -98,7 +98,7 @@ describe('capeSource', () => {
     const text = 'o Patch\nusemtl Felt\nv 0 0 0\nv 1 0 0\nv 9 9 9\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nf 1/1 2/2 4/3\n';
     const [mesh] = (await readMeshFile([{ name: 'patch.obj', bytes: new TextEncoder().encode(text) }])).meshes;
     const source = capeSource(mesh);
-    expect(source.material?.name).toBe('Felt');
+    expect(source.material).toMatchObject({ name: 'Felt', baseColorFactor: [1, 1, 1, 1], doubleSided: true, textures: {} });
     expect(source.sourceVertexCount).toBe(4);
     expect(Array.from(source.sourceVertex)).toEqual([0, 1, 3]);
     // The unused third `v` is kept as the file has it.

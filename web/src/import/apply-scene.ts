@@ -86,7 +86,10 @@ export function capeSource(mesh: ImportedMesh): CapeSource {
   };
 }
 
-/** A material known by its name only (an OBJ's `usemtl`): glTF's default factors. */
+/**
+ * A material known by its name only (an OBJ's `usemtl`): glTF's default factors, double-sided as
+ * Billow's own cape material is (a cape is seen from both sides; an OBJ does not say).
+ */
 function namedMaterial(name: string): NonNullable<CapeSource['material']> {
   return {
     name,
@@ -96,7 +99,7 @@ function namedMaterial(name: string): NonNullable<CapeSource['material']> {
     emissiveFactor: [0, 0, 0],
     alphaMode: 'OPAQUE',
     alphaCutoff: 0.5,
-    doubleSided: false,
+    doubleSided: true,
     textures: {},
   };
 }
