@@ -142,7 +142,7 @@ async function main(argv: string[]): Promise<void> {
   let result: ExportResult;
   try {
     const applied = applyScene(billow, scene);
-    const capeSourceOfScene: CapeSource | undefined = scene.cape ? capeSource(scene.cape.mesh) : undefined;
+    const capeSourceOfScene: CapeSource | undefined = scene.cape ? capeSource(scene.cape.mesh, applied.cape ?? undefined) : undefined;
     for (const notice of applied.cape?.notices ?? []) console.error(`bake: ${notice}`);
     const progress = process.stderr.isTTY
       ? (p: { phase: string; done: number; total: number }) =>

@@ -129,7 +129,7 @@ function maxDifference(a: ArrayLike<number>, b: ArrayLike<number>): number {
 }
 
 /**
- * Each triangle of unrolled corners (3 positions and uvs per triangle) as its set of corners, to a
+ * Each triangle of unrolled corners (3 positions and uvs per triangle), its corners in order, to a
  * micrometre (far below the capes' spacing of centimetres, far above float32 rounding of 1 − v).
  */
 function triangleCorners(positions: Float32Array, uvs: Float32Array): string[] {
@@ -137,7 +137,7 @@ function triangleCorners(positions: Float32Array, uvs: Float32Array): string[] {
   for (let t = 0; t < positions.length / 9; t++) {
     const corner = (c: number) =>
       [...positions.subarray(3 * c, 3 * c + 3), ...uvs.subarray(2 * c, 2 * c + 2)].map((x) => x.toFixed(6)).join(' ');
-    out.push([corner(3 * t), corner(3 * t + 1), corner(3 * t + 2)].sort().join(' | '));
+    out.push([corner(3 * t), corner(3 * t + 1), corner(3 * t + 2)].join(' | '));
   }
   return out;
 }
@@ -205,9 +205,8 @@ describe.each(INPUTS)('bake --cape $file', (input) => {
       const cape = (await loadGlb(bytes)).cape;
       // OBJLoader gives one vertex per face corner, in the file's order of faces and corners
       // (quads split 0-1-2, 0-2-3, as the reader does): the export's triangles, unrolled, must be
-      // the same corners, triangle by triangle. Each triangle's corners are compared as a set:
-      // the core turns the winding of a UV island laid out mirrored (the report's
-      // reversedIslands), so a triangle's corners may come in the other turning order.
+      // the same corners, triangle by triangle, in the same turning order (exports write the
+      // file's triangles, though the core turns a mirrored island's round: reversedIslands).
       const text = new TextDecoder().decode(inputBytes);
       const original = objMesh(text);
       const corners = cape.geometry.toNonIndexed();

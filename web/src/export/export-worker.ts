@@ -64,8 +64,8 @@ async function run(
   let options = requested;
   try {
     // The same setup as the app's core, so the worker bakes the scene the app shows.
-    if (scene) applyScene(billow, scene);
-    if (scene?.cape) options = { ...options, source: capeSource(scene.cape.mesh) };
+    const applied = scene ? applyScene(billow, scene) : undefined;
+    if (scene?.cape) options = { ...options, source: capeSource(scene.cape.mesh, applied?.cape ?? undefined) };
     // The avatar in a glb is the mannequin's capsules; an imported avatar is already in the user's
     // scene, and the capsules would stand where it is not.
     if (scene?.avatar) options = { ...options, avatar: false };

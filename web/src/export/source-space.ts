@@ -6,10 +6,10 @@ import type { Bake } from './types.js';
  * file written from it, with the node's transform, puts the cape back where the user's scene had
  * it: positions by the inverse world matrix, normals by the transpose of its linear part (the
  * inverse of the inverse transpose), and the offsets' directions by the inverse linear part, which
- * keeps rest + offset × direction exact under any affine transform. The texture coordinates become
- * the file's own. Works in place (a bake is large; the world-space copy is not needed after this)
- * and returns the same bake. Without a source, or with an identity transform, only the texture
- * coordinates change, so the bits stay the core's.
+ * keeps rest + offset × direction exact under any affine transform. The texture coordinates, the
+ * triangles and the way the normals face become the file's own. Works in place (a bake is large;
+ * the world-space copy is not needed after this) and returns the same bake. Without a source, or
+ * with an identity transform, the positions keep the core's bits.
  */
 export function toSourceSpace(bake: Bake): Bake {
   const source = bake.source;
@@ -19,8 +19,22 @@ export function toSourceSpace(bake: Bake): Bake {
     throw new RangeError(`the cape's source has ${source.sourceVertex.length} vertices, the bake ${n}`);
   }
   bake.uvs = source.textureUvs;
+  if (source.indices) {
+    if (source.indices.length !== bake.indices.length) {
+      throw new RangeError(`the cape's source has ${source.indices.length / 3} triangles, the bake ${bake.indices.length / 3}`);
+    }
+    bake.indices = source.indices;
+  }
   const world = new Matrix4().fromArray(source.worldMatrix);
-  if (world.equals(new Matrix4())) return bake;
+  if (world.equals(new Matrix4())) {
+    if (source.normalsFlipped) {
+      // The offsets run along the core's normals, whichever way the file's face.
+      bake.offsetDirections = bake.restNormals.slice();
+      negate(bake.restNormals);
+      negate(bake.normals);
+    }
+    return bake;
+  }
   const toLocal = world.clone().invert();
   const normalToLocal = new Matrix3().setFromMatrix4(world).transpose();
   const directionToLocal = new Matrix3().setFromMatrix4(toLocal);
@@ -44,7 +58,15 @@ export function toSourceSpace(bake: Bake): Bake {
   points(bake.positions);
   normals(bake.restNormals);
   normals(bake.normals);
+  if (source.normalsFlipped) {
+    negate(bake.restNormals);
+    negate(bake.normals);
+  }
   return bake;
+}
+
+function negate(array: Float32Array): void {
+  for (let i = 0; i < array.length; i++) array[i] = -array[i];
 }
 
 /**

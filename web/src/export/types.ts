@@ -86,6 +86,14 @@ export interface CapeSource {
   filePositions: Float32Array | null;
   /** The cape's material as the file has it, or null for Billow's cape material. */
   material: MaterialSnapshot | null;
+  /**
+   * The file's triangles (over the core's vertices, which are in the file's order), written in
+   * place of the core's: the core turns a UV-mirrored island's triangles, or all of them with
+   * normals that pointed into the avatar, round to its own convention. Absent: the core's.
+   */
+  indices?: Uint32Array;
+  /** Whether the core turned the file's normals round (they pointed into the avatar): exports turn them back. */
+  normalsFlipped?: boolean;
 }
 
 /** A glTF metallic-roughness material, copied out of the user's file with its textures. */

@@ -63,7 +63,7 @@ export function applyScene(billow: Billow, scene: SceneImports): AppliedScene {
  * coordinates as a glTF file stores them (v down: the reader turned them v-up), and its vertex
  * order, so every export writes the cape back in the file's terms.
  */
-export function capeSource(mesh: ImportedMesh): CapeSource {
+export function capeSource(mesh: ImportedMesh, report?: Pick<CapeImportReport, 'normalsFlipped'>): CapeSource {
   const n = mesh.positions.length / 3;
   if (mesh.uvs === null) throw new ImportError(`${mesh.name} has no UVs (TEXCOORD_0 or vt): a cape's UVs are its pattern.`);
   const textureUvs = new Float32Array(2 * n);
@@ -83,6 +83,8 @@ export function capeSource(mesh: ImportedMesh): CapeSource {
     sourceVertexCount: mesh.sourceVertexCount,
     filePositions,
     material: mesh.materialSnapshot ?? (mesh.material !== null ? namedMaterial(mesh.material) : null),
+    indices: mesh.indices.slice(),
+    normalsFlipped: report?.normalsFlipped ?? false,
   };
 }
 
