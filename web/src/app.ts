@@ -8,7 +8,14 @@ import type { EmitterEdit } from './editor/emitter-edits';
 import { createEmitterDragHandlers } from './editor/emitter-handles';
 import { PatternEditor } from './editor/pattern-editor';
 import { ImportStore } from './import/import-store';
-import type { StoredImport } from './import/import-store';
+import type { StoredImport, StoredPaint } from './import/import-store';
+import { LinkImportsSession } from './import/link-imports-session';
+import type { ImportToLoad } from './import/resolve-imports';
+import { showMissingImportsPrompt } from './import/missing-imports-prompt';
+import type { MissingImportsPrompt } from './import/missing-imports-prompt';
+import { readInWorker } from './import/read-in-worker';
+import { sha256Hex } from './import/sha256';
+import { PaintSession } from './editor/paint-session';
 import { downloadScene, openSceneFile } from './import/scene-actions';
 import { createRotationControls } from './editor/rotation-controls';
 import type { RotationControls } from './editor/rotation-controls';
@@ -22,6 +29,7 @@ import { decodeLink } from './links/decode-link';
 import { formatNotice } from './links/link-notice';
 import type { LinkNotice } from './links/link-notice';
 import { encodeLink } from './links/link-v1';
+import type { LinkImports } from './links/link-imports';
 import { repairParams } from './links/repair-params';
 import { copyText, UrlSync } from './links/url-sync';
 import { Notices } from './ui/notices';
@@ -39,6 +47,20 @@ import { CapeView } from './view3d/cape-view';
 
 /** Playback loops back to frame 0 after this many seconds unless the user sets another end. */
 const DEFAULT_LENGTH_SECONDS = 10;
+
+const DEGREES = 180 / Math.PI;
+
+/** One undo step: the parameters and the paint's revision (paint-history.ts) they go with. */
+interface UndoState {
+  params: Params;
+  paint: number;
+}
+
+/** How the app uses an imported file: its store record and the mesh (the link names both). */
+interface ImportInUse {
+  record: StoredImport;
+  mesh: number;
+}
 
 /** One requested edit, applied on the next frame. */
 interface Edit {
@@ -63,6 +85,10 @@ interface BillowTestHook {
   imports(): { cape: string | null; avatar: string | null; vertexCount: number; uvScale: number | null };
   /** The sum of the current frame's positions: it changes from frame to frame while the cape moves. */
   positionsSum(): number;
+  /** The deformability the pattern editor shows now (per vertex; 0 = pinned). */
+  deformability(): number[];
+  /** The link the address bar holds (without `#`). */
+  link(): string;
 }
 
 declare global {
@@ -104,12 +130,22 @@ export class App {
   private exporting = false;
   private readonly defaults: Params;
   private readonly limits: ParamLimits;
-  private readonly undo: UndoStack<Params>;
+  private undo: UndoStack<UndoState>;
   private readonly url = new UrlSync();
   /** Imported files kept across reloads (IndexedDB; in memory when the browser refuses storage). */
   private readonly store = ImportStore.open();
   /** The stored records of the imports in use, which Save scene… writes with the link. */
   private sceneImports: StoredImport[] = [];
+  /** The imported cape's and avatar's files as the link names them. */
+  private capeInUse: ImportInUse | undefined;
+  private avatarInUse: ImportInUse | undefined;
+  /** The imports of the link being opened, and the request for the files this browser lacks. */
+  private linkImports: LinkImportsSession | undefined;
+  /** What the opened link names that is not in use (yet): still loading, or asked for. The link keeps it. */
+  private requested: LinkImports = {};
+  private missingPrompt: MissingImportsPrompt | undefined;
+  private readonly noticesRoot: HTMLElement;
+  private readonly paint: PaintSession;
   private readonly shortcuts: ShortcutsOverlay;
   private selected = 0;
   private gestureOpen = false;
@@ -122,10 +158,14 @@ export class App {
     this.notices = new Notices(el.notices);
     this.defaults = defaultParams();
     this.limits = paramLimits();
-    this.billow = this.openLink(location.hash);
+    this.noticesRoot = el.notices;
+    const opened = this.openLink(location.hash);
+    this.billow = opened.billow;
     this.params = this.billow.params;
-    this.undo = new UndoStack(this.params);
-    this.url.write(encodeLink(this.params), 'replace');
+    this.undo = new UndoStack<UndoState>({ params: this.params, paint: 0 });
+    // A link naming imports keeps them in the address bar while they load (or are asked for).
+    this.requested = { ...opened.imports };
+    this.url.write(encodeLink(this.params, opened.imports), 'replace');
     this.shortcuts = new ShortcutsOverlay(document.body);
     this.clock.fps = this.params.frameRate;
     this.end = Math.round(DEFAULT_LENGTH_SECONDS * this.params.frameRate);
@@ -153,12 +193,13 @@ export class App {
     this.editor.setDragHandler('emitter-origin', handles.origin);
     this.editor.setDragHandler('emitter-tip', handles.tip);
 
-    // Each preset is a link: choosing one opens its hash, as pasting the link would.
+    // Each preset is a link: choosing one opens its hash, as pasting the link would, except that a
+    // preset changes the wind, not the cape: the imports in use stay.
     const winds = presets().map((p) => ({ name: p.name, hash: encodeLink(p.params) }));
     this.panel = new ParamsPanel(el.panel, this.params, this.limits, {
       presets: {
         names: winds.map((p) => p.name),
-        choose: (index) => this.openHash(winds[index].hash, { push: true }),
+        choose: (index) => this.openHash(winds[index].hash, { push: true, keepImports: true }),
       },
       onChange: (next, group) => this.requestParams(next, { group }),
       onCommit: () => this.endGesture(),
@@ -189,9 +230,19 @@ export class App {
       defaultCape: () => this.backToDefaultCape(),
       mannequin: () => this.backToMannequin(),
       setUvScale: (scale) => {
-        if (this.importedCape) this.importCape(this.importedCape.mesh, this.importedCape.source, scale);
+        if (this.importedCape)
+          this.importCape(this.importedCape.mesh, this.importedCape.source, scale, { paint: this.capeInUse?.record.cape?.paint });
       },
       notify: (message, kind) => this.notices.show(message, kind, kind === 'error' ? 0 : 6000),
+    });
+
+    this.paint = new PaintSession(this.editor, el.panel, {
+      strokeEnded: (revision) => {
+        this.undo.commit({ params: this.params, paint: revision });
+        this.updateUndoButtons();
+      },
+      problem: (message) => this.notices.show(message, 'error'),
+      paintChanged: (paint) => this.paintChanged(paint),
     });
 
     const range = `${Math.round(OFFSET_COLOUR_RANGE * 100)} cm`;
@@ -248,8 +299,11 @@ export class App {
         uvScale: this.importedCape?.report.uvScale ?? null,
       }),
       positionsSum: () => this.billow.positions().reduce((sum, x) => sum + x, 0),
+      deformability: () => Array.from(this.deformability),
+      link: () => this.url.written,
     };
     requestAnimationFrame(this.tick);
+    if (opened.imports) void this.openImports(opened.imports);
   }
 
   /**
@@ -281,59 +335,250 @@ export class App {
 
   /**
    * Replaces the cape by an imported mesh (`uvScale` metres per UV unit; undefined: the core's
-   * median ratio). Throws with a message and keeps the previous cape when the mesh or the core
-   * refuses.
+   * median ratio; `paint`: pins and response painted on it). Throws with a message and keeps the
+   * previous cape when the mesh or the core refuses. `fromLink`: the link's parameters (emitters
+   * included) stay as they are, so a reload shows the same frames.
    */
-  private importCape(mesh: ImportedMesh, source: ImportSource, uvScale?: number): void {
+  private importCape(
+    mesh: ImportedMesh,
+    source: ImportSource,
+    uvScale?: number,
+    options: { paint?: StoredPaint | null; rotation?: number; fromLink?: boolean } = {},
+  ): void {
     const problem = capeProblem(mesh);
     if (problem !== null) throw new ImportError(problem);
+    const paint = options.paint ?? undefined;
     const t0 = performance.now();
     let report: CapeImportReport;
     try {
-      report = this.billow.setCape({ positions: mesh.positions, normals: mesh.normals, uvs: mesh.uvs!, indices: mesh.indices, uvScale });
+      report = this.billow.setCape({
+        positions: mesh.positions,
+        normals: mesh.normals,
+        uvs: mesh.uvs!,
+        indices: mesh.indices,
+        uvScale,
+        pins: paint?.pins,
+        response: paint?.response,
+      });
     } finally {
       this.stats.recordCore(performance.now() - t0);
     }
     this.importedCape = { mesh, source, report };
-    this.capeChanged({ placeEmitters: true });
+    if (!options.fromLink) delete this.requested.cape;
+    this.paint.setCape(this.billow, this.billow.uvs());
+    // The paint's revisions belong to this mesh: undo steps before it would point at another one.
+    this.restartUndo();
+    this.capeChanged({ placeEmitters: options.fromLink !== true, keepParams: options.fromLink === true });
+    if (options.rotation !== undefined && options.rotation !== 0) {
+      this.editor.setRotation(options.rotation / DEGREES);
+      this.rotation.show(options.rotation / DEGREES);
+    }
     this.importPanel.showCape({ name: mesh.name, fileName: source.fileName, uvScale: report.uvScale, medianUvScale: report.medianUvScale });
     for (const notice of report.notices) this.notices.show(notice, 'info', 10_000);
+    const cape = {
+      mesh: { index: source.meshIndex, name: mesh.name },
+      uvScale: uvScale ?? null,
+      rotation: this.editor.rotation * DEGREES,
+      paint: paint ?? null,
+    };
+    void this.keepImport('cape', source, (record) => ({ ...record, cape }));
   }
 
   /** Puts an imported avatar in place of the mannequin; with the default cape, fits it to the avatar. */
-  private importAvatar(mesh: ImportedMesh, source: ImportSource): void {
+  private importAvatar(mesh: ImportedMesh, source: ImportSource, options: { fromLink?: boolean } = {}): void {
     const info = this.billow.setAvatar(mesh.positions, mesh.indices);
     this.importedAvatar = { mesh, source, info };
+    if (!options.fromLink) delete this.requested.avatar;
     this.capeView.setAvatarMesh(mesh);
     this.importPanel.showAvatar({ name: mesh.name, fileName: source.fileName, triangles: info.triangles });
     if (!this.importedCape) this.billow.avatarFitDefaultCape();
     // The pins follow the avatar's shoulders: the pattern's shading and the emitters follow them.
-    this.capeChanged({ placeEmitters: true });
+    this.capeChanged({ placeEmitters: options.fromLink !== true, keepParams: options.fromLink === true });
+    const avatar = { mesh: { index: source.meshIndex, name: mesh.name } };
+    void this.keepImport('avatar', source, (record) => ({ ...record, avatar }));
   }
 
   private backToDefaultCape(): void {
     this.billow.useDefaultCape();
     if (this.importedAvatar) this.billow.avatarFitDefaultCape();
     this.importedCape = undefined;
+    this.capeInUse = undefined;
+    delete this.requested.cape;
+    this.paint.setCape(undefined);
+    this.restartUndo();
     this.importPanel.showCape(null);
     this.capeChanged({ placeEmitters: this.importedAvatar !== undefined });
+    this.importsChanged();
   }
 
   private backToMannequin(): void {
     this.billow.clearAvatar();
     this.importedAvatar = undefined;
+    this.avatarInUse = undefined;
+    delete this.requested.avatar;
     this.capeView.setAvatarMesh(null);
     this.importPanel.showAvatar(null);
     // A default cape fitted to the avatar goes back to the mannequin's with it.
     this.capeChanged({ placeEmitters: this.importedCape !== undefined });
+    this.importsChanged();
+  }
+
+  /**
+   * Keeps an imported file in the store (by its SHA-256, with how it is used) and names it in the
+   * link. A file used both as the cape and the avatar is one record. Storage problems are notices:
+   * the store keeps the record in memory for this page.
+   */
+  private async keepImport(kind: 'cape' | 'avatar', source: ImportSource, use: (record: StoredImport) => StoredImport): Promise<void> {
+    const imported = kind === 'cape' ? this.importedCape : this.importedAvatar;
+    let sha256: string;
+    try {
+      sha256 = await sha256Hex(source.bytes);
+    } catch (error) {
+      this.notices.show(`“${source.fileName}” is not kept across reloads: ${toBillowError(error).message}`, 'error');
+      return;
+    }
+    const store = await this.store;
+    const found = await store.get(sha256);
+    const base: StoredImport = found.value ?? { sha256, fileName: source.fileName, bytes: source.bytes, cape: null, avatar: null };
+    const record = use(base);
+    const stored = await store.put(record);
+    if (!stored.ok) this.notices.show(stored.message, 'error');
+    // Another import may have replaced this one while the hash was computed.
+    if ((kind === 'cape' ? this.importedCape : this.importedAvatar) !== imported) return;
+    const inUse = { record, mesh: source.meshIndex };
+    if (kind === 'cape') this.capeInUse = inUse;
+    else this.avatarInUse = inUse;
+    // One record per file in use, with both uses when cape and avatar come from the same file.
+    if (this.capeInUse && this.avatarInUse && this.capeInUse.record.sha256 === this.avatarInUse.record.sha256) {
+      const both = { ...record, cape: this.capeInUse.record.cape, avatar: this.avatarInUse.record.avatar };
+      this.capeInUse.record = both;
+      this.avatarInUse.record = both;
+      const again = await store.put(both);
+      if (!again.ok) this.notices.show(again.message, 'error');
+    }
+    this.importsChanged();
+  }
+
+  /** The imports in use changed: Save scene… writes them, and the link names them. */
+  private importsChanged(): void {
+    const records = [this.capeInUse?.record, this.avatarInUse?.record].filter((r): r is StoredImport => r !== undefined);
+    this.sceneImports = records.filter((r, i) => records.findIndex((o) => o.sha256 === r.sha256) === i);
+    this.url.write(this.linkOf(this.latest()), 'replace');
+  }
+
+  /** The imports the link names (undefined for the default cape on the mannequin: today's links). */
+  private importsInUse(): LinkImports | undefined {
+    if (!this.capeInUse && !this.avatarInUse && !this.requested.cape && !this.requested.avatar) return undefined;
+    const imports: LinkImports = { ...this.requested };
+    for (const [kind, use] of [
+      ['cape', this.capeInUse],
+      ['avatar', this.avatarInUse],
+    ] as const) {
+      if (use) imports[kind] = { sha256: use.record.sha256, mesh: use.mesh, name: use.record.fileName };
+    }
+    return imports;
+  }
+
+  /** The link of `params` with the imports in use. */
+  private linkOf(params: Params): string {
+    return encodeLink(params, this.importsInUse());
+  }
+
+  /** A stroke, undo or redo changed the paint: the core has it (paint-session.ts); the store keeps it. */
+  private paintChanged(paint: { pins: Uint8Array; response: Float32Array }): void {
+    const use = this.capeInUse;
+    if (!use?.record.cape) return;
+    const cape = { ...use.record.cape, paint: { pins: paint.pins.slice(), response: paint.response.slice() } };
+    use.record = { ...use.record, cape };
+    if (this.avatarInUse?.record.sha256 === use.record.sha256) this.avatarInUse.record = use.record;
+    this.importsChanged();
+    void this.store.then(async (store) => {
+      const stored = await store.update(use.record.sha256, { cape });
+      if (!stored.ok) this.notices.show(stored.message, 'error');
+    });
+  }
+
+  /** Undo starts over (a new cape's paint history starts over with it). */
+  private restartUndo(): void {
+    this.undo = new UndoStack<UndoState>({ params: this.latest(), paint: this.paint.revision });
+    this.updateUndoButtons();
+  }
+
+  /**
+   * Opens a link's imports: stored files load (the default cape shows meanwhile), missing ones are
+   * asked for by name in a notice with a drop target.
+   */
+  private async openImports(imports: LinkImports | undefined): Promise<void> {
+    const store = await this.store;
+    const session = new LinkImportsSession(store, {
+      load: (item) => this.loadStored(item),
+      ask: (missing, problem) => {
+        if (this.linkImports !== session) return;
+        if (missing.length === 0) {
+          this.missingPrompt?.remove();
+          this.missingPrompt = undefined;
+        } else if (this.missingPrompt?.element.isConnected) {
+          this.missingPrompt.update(missing, problem);
+        } else {
+          this.missingPrompt = showMissingImportsPrompt(this.noticesRoot, missing, (files) => void this.supplyFiles(session, files));
+          this.missingPrompt.update(missing, problem);
+        }
+      },
+      problem: (message) => this.notices.show(message, 'error', 0),
+    });
+    this.linkImports = session;
+    this.requested = { ...imports };
+    await session.open(imports);
+  }
+
+  private async supplyFiles(session: LinkImportsSession, files: File[]): Promise<void> {
+    const supplied = [];
+    for (const file of files) supplied.push({ name: file.name, bytes: new Uint8Array(await file.arrayBuffer()) });
+    await session.supply(supplied);
+  }
+
+  /** Loads a stored file the link names, with the choices and paint kept for it; a message when it cannot. */
+  private async loadStored(item: ImportToLoad): Promise<string | undefined> {
+    const message = await this.useStored(item);
+    // What cannot be shown leaves the link: the link describes what shows.
+    if (message !== undefined) {
+      delete this.requested[item.kind];
+      this.importsChanged();
+    }
+    return message;
+  }
+
+  private async useStored(item: ImportToLoad): Promise<string | undefined> {
+    const { record } = item;
+    let meshes: ImportedMesh[];
+    try {
+      meshes = (await readInWorker([{ name: record.fileName, bytes: record.bytes }])).meshes;
+    } catch (error) {
+      return `“${record.fileName}” could not be read again: ${toBillowError(error).message}`;
+    }
+    const mesh = meshes[item.mesh];
+    if (!mesh)
+      return `“${record.fileName}” has ${meshes.length} meshes; the link names mesh ${item.mesh + 1}. Showing the default instead.`;
+    const source = { fileName: record.fileName, bytes: record.bytes, meshIndex: item.mesh };
+    try {
+      if (item.kind === 'cape') {
+        const cape = item.cape;
+        this.importCape(mesh, source, cape?.uvScale ?? undefined, { paint: cape?.paint ?? null, rotation: cape?.rotation, fromLink: true });
+      } else {
+        this.importAvatar(mesh, source, { fromLink: true });
+      }
+    } catch (error) {
+      return `“${record.fileName}” could not be used as the ${item.kind}: ${toBillowError(error).message}`;
+    }
+    return undefined;
   }
 
   /**
    * The core has a new cape (or new pins): the views take its template, the pattern view turns
    * its pins to the top, and the emitters are placed for it (the default emitters on the default
-   * cape, so the scene is the default scene again).
+   * cape, so the scene is the default scene again). `keepParams`: the emitters stay (a link's).
    */
-  private capeChanged(options: { placeEmitters: boolean }): void {
+  private capeChanged(options: { placeEmitters: boolean; keepParams?: boolean }): void {
     this.capeView.setTemplate(this.billow);
     this.capeView.setBody(this.billow.bodyCapsules());
     this.editor.setTemplate(this.billow);
@@ -345,6 +590,8 @@ export class App {
     const angle = pinsUpRotation(pattern);
     this.editor.setRotation(angle);
     this.rotation.show(angle);
+    this.frameDirty = true;
+    if (options.keepParams) return;
     const latest = this.latest();
     const emitters = options.placeEmitters ? placeEmitters(pattern, latest.emitters) : structuredClone(this.defaults.emitters);
     this.requestParams({ ...latest, emitters });
@@ -412,11 +659,11 @@ export class App {
     const after = this.billow.params;
     this.params = after;
     this.clock.fps = after.frameRate;
-    if (edit.record !== false) this.undo.commit(after, edit.group);
+    if (edit.record !== false) this.undo.commit({ params: after, paint: this.paint.revision }, edit.group);
     if (edit.endsGesture) this.undo.endGroup();
     this.updateUndoButtons();
     const continuing = edit.group !== undefined && !edit.endsGesture && this.gestureOpen;
-    this.url.write(encodeLink(after), edit.push ? 'push' : continuing ? 'throttled' : 'replace');
+    this.url.write(this.linkOf(after), edit.push ? 'push' : continuing ? 'throttled' : 'replace');
     if (this.selected >= after.emitters.length) this.select(after.emitters.length - 1);
     if (this.billow.vertexCount !== vertexCount || this.billow.triangleCount !== triangleCount || after.resolution !== before.resolution) {
       this.capeView.setTemplate(this.billow);
@@ -450,7 +697,7 @@ export class App {
    * The animation a hash describes (at startup). Problems become one notice naming each field; the
    * core's own objections to building it reset the field they name, as the link's validation does.
    */
-  private openLink(hash: string): Billow {
+  private openLink(hash: string): { billow: Billow; imports: LinkImports | undefined } {
     const link = decodeLink(hash, { defaults: this.defaults, limits: this.limits, validate: validateParams });
     const notices = [...link.notices];
     let billow: Billow | undefined;
@@ -464,14 +711,24 @@ export class App {
     };
     repairParams(link.params, build, this.defaults, notices);
     this.showLinkNotices(notices);
-    return billow ?? new Billow(structuredClone(this.defaults));
+    return { billow: billow ?? new Billow(structuredClone(this.defaults)), imports: link.imports };
   }
 
-  /** Opens a hash in the running app (a preset, a pasted link, Back): one undo step. */
-  private openHash(hash: string, options: { push?: boolean }): void {
+  /**
+   * Opens a hash in the running app (a preset, a pasted link, Back, a scene): one undo step. Its
+   * imports replace those in use, unless `keepImports` (a preset: the wind changes, not the cape).
+   */
+  private openHash(hash: string, options: { push?: boolean; keepImports?: boolean }): void {
     const link = decodeLink(hash, { defaults: this.defaults, limits: this.limits, validate: validateParams });
     this.showLinkNotices(link.notices);
     this.requestParams(link.params, { push: options.push === true });
+    if (!options.keepImports && !sameImports(link.imports, this.importsInUse())) {
+      if (this.importedCape && !link.imports?.cape) this.backToDefaultCape();
+      if (this.importedAvatar && !link.imports?.avatar) this.backToMannequin();
+      // The link's parameters hold, not the emitters placed for the defaults just put back.
+      this.requestParams(link.params, { push: options.push === true });
+      void this.openImports(link.imports);
+    }
   }
 
   private showLinkNotices(notices: LinkNotice[]): void {
@@ -485,7 +742,7 @@ export class App {
   /** Downloads a .billow.zip of the link and the imports in use (docs/links.md, Scene files). */
   private saveScene(): void {
     this.url.flush();
-    downloadScene(encodeLink(this.latest()), this.sceneImports);
+    downloadScene(this.linkOf(this.latest()), this.sceneImports);
   }
 
   /** Asks for a .billow.zip; its imports go to the store and its link opens (one undo step). */
@@ -516,7 +773,7 @@ export class App {
   }
 
   private async copyLink(): Promise<void> {
-    const link = `${location.href.replace(/#.*$/, '')}#${encodeLink(this.pending?.params ?? this.params)}`;
+    const link = `${location.href.replace(/#.*$/, '')}#${this.linkOf(this.pending?.params ?? this.params)}`;
     this.url.flush();
     const ok = await copyText(link);
     if (ok) {
@@ -531,16 +788,22 @@ export class App {
   private undoStep(): void {
     this.url.flush();
     const state = this.undo.undo();
-    if (state) this.requestParams(structuredClone(state), { record: false });
+    if (state) this.goTo(state);
     else this.notices.show('Nothing to undo.', 'info', 1500);
     this.updateUndoButtons();
   }
 
   private redoStep(): void {
     const state = this.undo.redo();
-    if (state) this.requestParams(structuredClone(state), { record: false });
+    if (state) this.goTo(state);
     else this.notices.show('Nothing to redo.', 'info', 1500);
     this.updateUndoButtons();
+  }
+
+  /** Undo/redo arrived at `state`: its parameters and its paint. */
+  private goTo(state: UndoState): void {
+    this.requestParams(structuredClone(state.params), { record: false });
+    this.paint.goTo(state.paint);
   }
 
   private updateUndoButtons(): void {
@@ -612,6 +875,14 @@ export class App {
       this.applyParams(edit);
     }
 
+    // The paint reaches the core at most once a frame; its deformability shows as a pin-radius change does.
+    const painted = this.paint.frame();
+    if (painted) {
+      this.deformability = painted;
+      this.editor.setDeformability(painted);
+      this.frameDirty = true;
+    }
+
     if (this.playing) {
       const steps = this.clock.advance(dt);
       if (steps > 0) {
@@ -678,6 +949,13 @@ function randomSeed(): number {
 function pointSliderRange(bounds: [number, number, number, number]): { min: number; max: number } {
   const margin = 0.5;
   return { min: Math.min(bounds[0], bounds[1]) - margin, max: Math.max(bounds[2], bounds[3]) + margin };
+}
+
+/** Whether two links name the same files (and meshes) for the cape and the avatar. */
+function sameImports(a: LinkImports | undefined, b: LinkImports | undefined): boolean {
+  const same = (x?: { sha256: string; mesh: number }, y?: { sha256: string; mesh: number }): boolean =>
+    x === undefined ? y === undefined : y !== undefined && x.sha256 === y.sha256 && x.mesh === y.mesh;
+  return same(a?.cape, b?.cape) && same(a?.avatar, b?.avatar);
 }
 
 function sameValues(a: Float32Array, b: Float32Array): boolean {
