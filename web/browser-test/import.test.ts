@@ -5,7 +5,7 @@
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, afterEach, beforeAll, beforeEach, describe, expect, inject, it } from 'vitest';
 import { makeFixtures } from '../test/fixtures/make-fixtures';
-import { launchChromium, OpenedPages, waitFrames } from './app-driver';
+import { launchChromium, OpenedPages, pause, waitFrames } from './app-driver';
 
 let browser: Browser;
 let fixtures: Map<string, Uint8Array>;
@@ -28,6 +28,18 @@ interface Imports {
 
 function imports(page: Page): Promise<Imports> {
   return page.evaluate(() => window.__billow!.imports());
+}
+
+function deformability(page: Page): Promise<number[]> {
+  return page.evaluate(() => window.__billow!.deformability());
+}
+
+function link(page: Page): Promise<string> {
+  return page.evaluate(() => window.__billow!.link());
+}
+
+function frameHash(page: Page, frames: number): Promise<string> {
+  return page.evaluate((n) => window.__billow!.frameHash(n), frames);
 }
 
 function positionsSum(page: Page): Promise<number> {
@@ -135,5 +147,79 @@ describe('import', () => {
     await page.locator('.mesh-picker-close').click();
     expect((await imports(page)).cape).toBeNull();
     await expectAnimating(page);
+  });
+
+  it('keeps the imported cape and avatar across a reload, with the same frames', async () => {
+    await choose(page, 'cape-and-avatar.glb');
+    expect(await importEnded(page)).toBe('picking');
+    await page.locator('.mesh-picker li[data-mesh="Cape"] button', { hasText: 'as cape' }).click();
+    await expect.poll(async () => (await imports(page)).cape).toBe('Cape');
+    await page.locator('.mesh-picker li[data-mesh="Avatar"] button', { hasText: 'as avatar' }).click();
+    await expect.poll(async () => (await imports(page)).avatar).toBe('Avatar');
+    await page.locator('.mesh-picker-close').click();
+    await waitFrames(page, 2);
+    // The link names both by hash once they are stored (both come from one file: one hash).
+    await expect
+      .poll(() => link(page))
+      .toMatch(/&cape=[0-9a-f]{64}&capeMesh=\d+&capeName=cape-and-avatar\.glb&avatar=[0-9a-f]{64}&avatarMesh=\d+/);
+    const before = { imports: await imports(page), link: await link(page), frames: await frameHash(page, 30) };
+    await page.reload();
+    await page.waitForSelector('body[data-state="ready"]', { timeout: 60_000 });
+    await expect.poll(async () => (await imports(page)).avatar, { timeout: 60_000 }).toBe('Avatar');
+    await expect.poll(async () => (await imports(page)).cape).toBe('Cape');
+    expect(await imports(page)).toEqual(before.imports);
+    expect(await link(page)).toBe(before.link);
+    // The same cape, avatar, pins and parameters: the core computes the same 30 frames, bit for bit.
+    expect(await frameHash(page, 30)).toBe(before.frames);
+    await expectAnimating(page);
+  });
+
+  it('asks for a linked file this browser lacks by name, and loads it once supplied', async () => {
+    await choose(page, 'cape-seams.glb');
+    expect(await importEnded(page)).toBe('done');
+    await expect.poll(() => link(page)).toContain('&capeName=cape-seams.glb');
+    // The emitters placed for the cape are applied on the next frame; the link already has them.
+    await waitFrames(page, 2);
+    const shared = await link(page);
+    const frames = await frameHash(page, 20);
+    // A new page is a new browser context: its IndexedDB has never seen the file.
+    const { page: other } = await pages.open(browser, `${inject('baseUrl')}#${shared}`);
+    const prompt = other.locator('[data-testid="missing-imports"]');
+    await expect.poll(() => prompt.textContent()).toContain('the cape “cape-seams.glb”');
+    expect((await imports(other)).cape).toBeNull();
+    await expectAnimating(other);
+    await other.setInputFiles('[data-testid="missing-imports"] input[type="file"]', {
+      name: 'cape-seams.glb',
+      mimeType: 'application/octet-stream',
+      buffer: Buffer.from(fixtures.get('cape-seams.glb')!),
+    });
+    await expect.poll(async () => (await imports(other)).cape, { timeout: 60_000 }).toBe('Cape');
+    await expect.poll(() => prompt.count()).toBe(0);
+    expect(await link(other)).toBe(shared);
+    expect(await frameHash(other, 20)).toBe(frames);
+  });
+
+  it('paints a stroke that changes the deformability, and undo restores it exactly', async () => {
+    await choose(page, 'cape-seams.glb');
+    expect(await importEnded(page)).toBe('done');
+    await pause(page);
+    const before = await deformability(page);
+    const paintGui = page.locator('.lil-gui.lil-root', { has: page.locator('[data-field="paint.painting"]') });
+    await paintGui.locator('.lil-title').first().click();
+    await paintGui.locator('[data-field="paint.painting"] input').check();
+    // The default brush paints a response of 0 across the middle of the pattern, where the cape is free.
+    const box = (await page.locator('#pattern-canvas').boundingBox())!;
+    const y = box.y + box.height * 0.6;
+    await page.mouse.move(box.x + box.width * 0.35, y);
+    await page.mouse.down();
+    for (let i = 1; i <= 10; i++) await page.mouse.move(box.x + box.width * (0.35 + 0.03 * i), y);
+    await page.mouse.up();
+    await expect.poll(() => deformability(page)).not.toEqual(before);
+    const painted = await deformability(page);
+    expect(painted.length).toBe(before.length);
+    await page.locator('button', { hasText: /^Undo$/ }).click();
+    await expect.poll(() => deformability(page)).toEqual(before);
+    await page.locator('button', { hasText: /^Redo$/ }).click();
+    await expect.poll(() => deformability(page)).toEqual(painted);
   });
 });

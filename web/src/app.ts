@@ -151,7 +151,9 @@ export class App {
   private gestureOpen = false;
   private readonly rotation: RotationControls;
   private readonly importPanel: ImportPanel;
-  private importedCape: { mesh: ImportedMesh; source: ImportSource; report: CapeImportReport } | undefined;
+  private importedCape:
+    | { mesh: ImportedMesh; source: ImportSource; report: CapeImportReport; uvScale: number | undefined; paint: StoredPaint | null }
+    | undefined;
   private importedAvatar: { mesh: ImportedMesh; source: ImportSource; info: AvatarInfo } | undefined;
 
   constructor(el: AppElements) {
@@ -230,8 +232,7 @@ export class App {
       defaultCape: () => this.backToDefaultCape(),
       mannequin: () => this.backToMannequin(),
       setUvScale: (scale) => {
-        if (this.importedCape)
-          this.importCape(this.importedCape.mesh, this.importedCape.source, scale, { paint: this.capeInUse?.record.cape?.paint });
+        if (this.importedCape) this.importCape(this.importedCape.mesh, this.importedCape.source, scale, { paint: this.importedCape.paint });
       },
       notify: (message, kind) => this.notices.show(message, kind, kind === 'error' ? 0 : 6000),
     });
@@ -363,7 +364,7 @@ export class App {
     } finally {
       this.stats.recordCore(performance.now() - t0);
     }
-    this.importedCape = { mesh, source, report };
+    this.importedCape = { mesh, source, report, uvScale, paint: paint ?? null };
     if (!options.fromLink) delete this.requested.cape;
     this.paint.setCape(this.billow, this.billow.uvs());
     // The paint's revisions belong to this mesh: undo steps before it would point at another one.
@@ -393,7 +394,8 @@ export class App {
     this.importPanel.showAvatar({ name: mesh.name, fileName: source.fileName, triangles: info.triangles });
     if (!this.importedCape) this.billow.avatarFitDefaultCape();
     // The pins follow the avatar's shoulders: the pattern's shading and the emitters follow them.
-    this.capeChanged({ placeEmitters: options.fromLink !== true, keepParams: options.fromLink === true });
+    if (!this.repinCape(options.fromLink === true))
+      this.capeChanged({ placeEmitters: options.fromLink !== true, keepParams: options.fromLink === true });
     const avatar = { mesh: { index: source.meshIndex, name: mesh.name } };
     void this.keepImport('avatar', source, (record) => ({ ...record, avatar }));
   }
@@ -419,8 +421,26 @@ export class App {
     this.capeView.setAvatarMesh(null);
     this.importPanel.showAvatar(null);
     // A default cape fitted to the avatar goes back to the mannequin's with it.
-    this.capeChanged({ placeEmitters: this.importedCape !== undefined });
+    if (!this.repinCape(false)) this.capeChanged({ placeEmitters: this.importedCape !== undefined });
     this.importsChanged();
+  }
+
+  /**
+   * An imported cape's default pins are where it lies on the body (the top band with none): on a
+   * new body, a cape with no painted pins is imported again, so its pins depend on the cape and the
+   * body only, never on which was imported first (a reload loads them in its own order). True when
+   * it was; a refusal is a notice and the cape stays as it was.
+   */
+  private repinCape(fromLink: boolean): boolean {
+    const cape = this.importedCape;
+    if (!cape || cape.paint) return false;
+    try {
+      this.importCape(cape.mesh, cape.source, cape.uvScale, { rotation: this.editor.rotation * DEGREES, fromLink });
+      return true;
+    } catch (error) {
+      this.notices.show(`The cape's pins could not follow the new body: ${toBillowError(error).message}`, 'error');
+      return false;
+    }
   }
 
   /**
@@ -486,6 +506,7 @@ export class App {
 
   /** A stroke, undo or redo changed the paint: the core has it (paint-session.ts); the store keeps it. */
   private paintChanged(paint: { pins: Uint8Array; response: Float32Array }): void {
+    if (this.importedCape) this.importedCape.paint = { pins: paint.pins.slice(), response: paint.response.slice() };
     const use = this.capeInUse;
     if (!use?.record.cape) return;
     const cape = { ...use.record.cape, paint: { pins: paint.pins.slice(), response: paint.response.slice() } };
