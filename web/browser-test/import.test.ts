@@ -222,4 +222,18 @@ describe('import', () => {
     await page.locator('button', { hasText: /^Redo$/ }).click();
     await expect.poll(() => deformability(page)).toEqual(painted);
   });
+
+  it('keeps the imported cape and its link keys when a preset changes the wind', async () => {
+    await choose(page, 'cape-seams.glb');
+    expect(await importEnded(page)).toBe('done');
+    await expect.poll(() => link(page)).toContain('&capeName=cape-seams.glb');
+    const before = await link(page);
+    const keys = before.slice(before.indexOf('&cape='));
+    await page.locator('.panel-preset-select').selectOption({ label: 'Gale' });
+    // The preset's wind is in the link (its own parameters), the cape's keys stay at its end.
+    await expect.poll(() => link(page)).not.toBe(before);
+    expect((await link(page)).endsWith(keys)).toBe(true);
+    expect((await imports(page)).cape).toBe('Cape');
+    await expectAnimating(page);
+  });
 });
