@@ -2,7 +2,7 @@
 //! towards −z). The web app builds its mannequin from the same capsules, so what is drawn is what
 //! the cape is kept out of.
 
-use super::eased_distance;
+use super::eased_push_out;
 use glam::Vec3;
 
 /// A capsule: the points within `radius` of the segment from `a` to `b` (a sphere when a = b).
@@ -111,28 +111,12 @@ pub fn smooth_body_distance_and_gradient(p: Vec3) -> (f32, Vec3) {
 /// Moves `p` out along the body's distance gradient so that its distance becomes the eased
 /// distance: a smooth push-out, not a clamp. Points far from the body are returned unchanged.
 pub fn push_out(p: Vec3) -> Vec3 {
-    let (mut d, mut gradient) = smooth_body_distance_and_gradient(p);
-    let target = eased_distance(d);
-    let mut q = p;
-    // Two Newton iterations towards the target distance: the proxy is curved, one can fall short.
-    for iteration in 0..2 {
-        if d >= target {
-            break;
-        }
-        let Some(n) = gradient.try_normalize() else {
-            break;
-        };
-        q += n * (target - d);
-        if iteration == 0 {
-            (d, gradient) = smooth_body_distance_and_gradient(q);
-        }
-    }
-    q
+    eased_push_out(p, smooth_body_distance_and_gradient)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::super::{CLEARANCE, EASE};
+    use super::super::{eased_distance, CLEARANCE, EASE};
     use super::*;
 
     /// Points in a box around the torso and the shoulders, from a fixed lattice.

@@ -17,7 +17,7 @@
 //! of the surface.
 
 use super::fit::{self, CapeFit};
-use super::{eased_distance, CLEARANCE, EASE};
+use super::{eased_push_out, CLEARANCE, EASE};
 use glam::Vec3;
 use std::fmt;
 
@@ -261,24 +261,7 @@ impl MeshBody {
     /// mannequin's push-out, on this field): points at least CLEARANCE + EASE away are returned
     /// unchanged.
     pub fn push_out(&self, p: Vec3) -> Vec3 {
-        let (mut d, mut gradient) = self.grid.sample(p);
-        let target = eased_distance(d);
-        let mut q = p;
-        // Two Newton iterations towards the target distance: the surface is curved, one can
-        // fall short.
-        for iteration in 0..2 {
-            if d >= target {
-                break;
-            }
-            let Some(n) = gradient.try_normalize() else {
-                break;
-            };
-            q += n * (target - d);
-            if iteration == 0 {
-                (d, gradient) = self.grid.sample(q);
-            }
-        }
-        q
+        eased_push_out(p, |q| self.grid.sample(q))
     }
 
     /// Where the default cape goes on this avatar, from the mesh's shape (see [`CapeFit`]).

@@ -41,6 +41,32 @@ pub(crate) fn eased_distance(d: f32) -> f32 {
     }
 }
 
+/// Moves `p` out along a body's distance gradient until its distance is the eased distance: a
+/// smooth push-out, not a clamp; points at least CLEARANCE + EASE away are returned unchanged.
+/// `sample` gives the body's signed distance and gradient at a point (the mannequin's smooth
+/// capsule union, or an avatar's field).
+#[inline]
+pub(crate) fn eased_push_out(p: Vec3, sample: impl Fn(Vec3) -> (f32, Vec3)) -> Vec3 {
+    let (mut d, mut gradient) = sample(p);
+    let target = eased_distance(d);
+    let mut q = p;
+    // Two Newton iterations towards the target distance: the surface is curved, one can fall
+    // short.
+    for iteration in 0..2 {
+        if d >= target {
+            break;
+        }
+        let Some(n) = gradient.try_normalize() else {
+            break;
+        };
+        q += n * (target - d);
+        if iteration == 0 {
+            (d, gradient) = sample(q);
+        }
+    }
+    q
+}
+
 /// Whether a vertex at rest distance `rest` that moved by `offset` may need pushing: the distance
 /// is 1-Lipschitz, so one whose rest distance minus its offset stays above the ease is safe.
 pub fn may_touch(rest: f32, offset: f32) -> bool {
