@@ -16,7 +16,7 @@
 //! ±band and no gradient: the push-out only ever needs the field within [`CLEARANCE`] + [`EASE`]
 //! of the surface.
 
-use super::fit::{self, CapeFit};
+use super::fit::{self, AvatarFit, CapeFit, Joint};
 use super::{eased_push_out, CLEARANCE, EASE};
 use glam::Vec3;
 use std::fmt;
@@ -267,6 +267,32 @@ impl MeshBody {
     /// Where the default cape goes on this avatar, from the mesh's shape (see [`CapeFit`]).
     pub fn shoulder_fit(&self) -> CapeFit {
         self.fit
+    }
+
+    /// Where the default cape goes on this avatar given its skeleton's joints (bind pose, in
+    /// the mesh's space): from the neck and upper-arm joints where they are plausible, else from
+    /// the mesh's shape ([`MeshBody::shoulder_fit`]) with the reason (docs/model.md §16).
+    ///
+    /// ```
+    /// use billow_core::body::{FitSource, Joint, MeshBody, SkeletonProblem};
+    ///
+    /// let positions = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+    /// let indices = [0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3];
+    /// let body = MeshBody::new(&positions, &indices).unwrap();
+    /// let fit = body.fit(&[]);
+    /// assert_eq!(fit.from, FitSource::Mesh);
+    /// assert_eq!(fit.problem, Some(SkeletonProblem::NoJoints));
+    /// assert_eq!(fit.fit, body.shoulder_fit());
+    /// ```
+    pub fn fit(&self, joints: &[Joint]) -> AvatarFit {
+        fit::skeleton_fit(
+            joints,
+            &self.bvh.tris,
+            self.min,
+            self.max,
+            |p| self.distance(p),
+            self.fit,
+        )
     }
 }
 

@@ -12,7 +12,7 @@ mod fit;
 mod mannequin;
 mod mesh;
 
-pub use fit::CapeFit;
+pub use fit::{AvatarFit, CapeFit, FitBones, FitSource, Joint, SkeletonProblem};
 pub use mannequin::{
     body_distance, push_out, smooth_body_distance, smooth_body_distance_and_gradient, Capsule, BODY,
 };
