@@ -15,6 +15,8 @@ use billow_core::{
     body, presets, Animation, AnimationError, Body, CapeMesh, CapeSettings, MeshBody, Params,
     ParamsError, Template, TemplateError, FIELD_CHOICES, FIELD_LIMITS,
 };
+use billow_core::body::{AvatarFit, FitSource, Joint};
+use glam::Vec3;
 use js_sys::{Object, Reflect};
 use std::sync::Arc;
 use wasm_bindgen::prelude::*;
@@ -25,8 +27,9 @@ pub struct BillowHandle {
     animation: Animation,
     /// True while the cape is the user's (`setCape`): `resolution` then leaves the mesh alone.
     imported: bool,
-    /// The imported avatar, when there is one (else the mannequin).
-    avatar: Option<Arc<MeshBody>>,
+    /// The imported avatar and where the default cape goes on it, when there is one (else the
+    /// mannequin).
+    avatar: Option<(Arc<MeshBody>, AvatarFit)>,
     /// Whether the default cape is fitted to the avatar's shoulders.
     fitted: bool,
 }
@@ -116,7 +119,7 @@ impl BillowHandle {
         // A cape of the user's own is pinned to and kept out of their avatar; it was not made
         // for the mannequin, so without an avatar it takes the top band's pins and no body.
         let body = match &self.avatar {
-            Some(avatar) => Body::Mesh(avatar.clone()),
+            Some((avatar, _)) => Body::Mesh(avatar.clone()),
             None => Body::None,
         };
         let imported = Template::import(&mesh, &settings, &body).map_err(|e| template_error(&e))?;
@@ -143,7 +146,7 @@ impl BillowHandle {
         let frame = self.animation.frame();
         let template = self.default_cape(params.resolution);
         let body = match &self.avatar {
-            Some(avatar) => Body::Mesh(avatar.clone()),
+            Some((avatar, _)) => Body::Mesh(avatar.clone()),
             None => Body::Mannequin,
         };
         let mut animation =
@@ -191,7 +194,7 @@ impl BillowHandle {
     fn default_cape(&self, resolution: u32) -> Template {
         let template = Template::default_cape(resolution as usize);
         match (&self.avatar, self.fitted) {
-            (Some(avatar), true) => template.fitted(&avatar.shoulder_fit()),
+            (Some((_, fit)), true) => template.fitted(&fit.fit),
             _ => template,
         }
     }
@@ -368,18 +371,29 @@ impl BillowHandle {
     }
 
     /// Keeps the cape out of this avatar (xyz positions in metres, y up, facing +z; triangles)
-    /// instead of the mannequin: its signed distance field is built here, once. Returns JSON:
-    /// `{"triangles", "bounds": {"min": [x, y, z], "max": [...]}, "cellSize", "fit": {"scale",
-    /// "translation": [x, y, z]}}`. The cape stays as it is (see `avatarFitDefaultCape`). On
+    /// instead of the mannequin: its signed distance field is built here, once. `jointNames` and
+    /// `jointPositions` (xyz per joint, bind pose, the mesh's space; both absent or empty for an
+    /// avatar without a skeleton) are its skeleton, from which the default cape is fitted where
+    /// the humanoid joints are plausible. Returns JSON: `{"triangles", "bounds": {"min": [x, y,
+    /// z], "max": [...]}, "cellSize", "fit": {"from": "skeleton" | "mesh", "scale", "translation":
+    /// [x, y, z], "reason"?, "bones"?}}`. The cape stays as it is (see `avatarFitDefaultCape`). On
     /// error (field `avatar`) the previous body stays.
     #[wasm_bindgen(js_name = setAvatar)]
-    pub fn set_avatar(&mut self, positions: &[f32], indices: &[u32]) -> Result<String, JsValue> {
+    pub fn set_avatar(
+        &mut self,
+        positions: &[f32],
+        indices: &[u32],
+        joint_names: Option<Vec<String>>,
+        joint_positions: Option<Vec<f32>>,
+    ) -> Result<String, JsValue> {
+        let joints = joints_arg(joint_names.unwrap_or_default(), &joint_positions.unwrap_or_default())?;
         let avatar = MeshBody::new(positions, indices)
             .map_err(|e| core_error(Some("avatar"), &e.to_string()))?;
+        let fit = avatar.fit(&joints);
         let avatar = Arc::new(avatar);
-        let info = avatar_json(&avatar);
+        let info = avatar_json(&avatar, &fit);
         self.animation.set_body(Body::Mesh(avatar.clone()));
-        self.avatar = Some(avatar);
+        self.avatar = Some((avatar, fit));
         self.fitted = false;
         Ok(info)
     }
@@ -408,12 +422,12 @@ impl BillowHandle {
         Ok(())
     }
 
-    /// The default cape at the current resolution, fitted to the avatar's shoulders
-    /// (`MeshBody::shoulder_fit`), replacing the current cape. The frame number is kept. Throws
-    /// (field `avatar`) when there is no avatar.
+    /// The default cape at the current resolution, fitted to the avatar's shoulders (the fit
+    /// `setAvatar` reports: from its skeleton, or its mesh's shape), replacing the current cape.
+    /// The frame number is kept. Throws (field `avatar`) when there is no avatar.
     #[wasm_bindgen(js_name = avatarFitDefaultCape)]
     pub fn avatar_fit_default_cape(&mut self) -> Result<(), JsValue> {
-        let Some(avatar) = self.avatar.clone() else {
+        let Some((avatar, fit)) = self.avatar.clone() else {
             return Err(core_error(
                 Some("avatar"),
                 "avatar: none set, so there are no shoulders to fit the cape to",
@@ -421,8 +435,7 @@ impl BillowHandle {
         };
         let frame = self.animation.frame();
         let params = self.animation.params().clone();
-        let template =
-            Template::default_cape(params.resolution as usize).fitted(&avatar.shoulder_fit());
+        let template = Template::default_cape(params.resolution as usize).fitted(&fit.fit);
         let mut animation = Animation::with_body(template, Body::Mesh(avatar), params)
             .map_err(|e| animation_error(&e))?;
         animation.seek(frame);
@@ -442,15 +455,65 @@ impl BillowHandle {
     }
 }
 
+/// A skeleton from JavaScript: one name per three coordinates, every coordinate finite.
+fn joints_arg(names: Vec<String>, positions: &[f32]) -> Result<Vec<Joint>, JsValue> {
+    if positions.len() != 3 * names.len() {
+        return Err(core_error(
+            Some("avatar"),
+            &format!(
+                "avatar: {} joint names but {} joint coordinates (3 per joint)",
+                names.len(),
+                positions.len()
+            ),
+        ));
+    }
+    let (points, _) = positions.as_chunks::<3>();
+    names
+        .into_iter()
+        .zip(points)
+        .map(|(name, &p)| {
+            if p.iter().all(|c| c.is_finite()) {
+                Ok(Joint {
+                    name,
+                    position: Vec3::from_array(p),
+                })
+            } else {
+                Err(core_error(
+                    Some("avatar"),
+                    &format!("avatar: the joint {name} has a NaN or infinite coordinate"),
+                ))
+            }
+        })
+        .collect()
+}
+
 /// What `setAvatar` reports about an avatar (no timings: the same avatar gives the same text).
-fn avatar_json(avatar: &MeshBody) -> String {
+fn avatar_json(avatar: &MeshBody, fit: &AvatarFit) -> String {
     let (min, max) = avatar.bounds();
-    let fit = avatar.shoulder_fit();
+    let mut fit_json = serde_json::json!({
+        "from": match fit.from {
+            FitSource::Skeleton => "skeleton",
+            FitSource::Mesh => "mesh",
+        },
+        "scale": fit.fit.scale,
+        "translation": fit.fit.translation.to_array(),
+    });
+    if let Some(problem) = &fit.problem {
+        fit_json["reason"] = problem.to_string().into();
+    }
+    if let Some(bones) = &fit.bones {
+        fit_json["bones"] = serde_json::json!({
+            "neck": bones.neck,
+            "shoulders": bones.shoulders,
+            "shoulderPoints": bones.shoulder_points.map(|p| p.to_array()),
+            "movedBack": bones.moved_back,
+        });
+    }
     serde_json::json!({
         "triangles": avatar.triangle_count(),
         "bounds": { "min": min.to_array(), "max": max.to_array() },
         "cellSize": avatar.cell_size(),
-        "fit": { "scale": fit.scale, "translation": fit.translation.to_array() },
+        "fit": fit_json,
     })
     .to_string()
 }
