@@ -33,6 +33,20 @@ export interface ImportedMesh {
    */
   filePositions?: Float32Array;
   skinned: boolean;
+  /**
+   * A skinned mesh's skeleton: its skin's joints with their names and bind-pose positions in the
+   * same space as `positions`, which the core fits the default cape to (docs/model.md §16). Absent
+   * for a mesh without a skin.
+   */
+  joints?: ImportedJoint[];
+}
+
+/** One joint of a skinned mesh's skeleton. */
+export interface ImportedJoint {
+  /** The joint node's name in the file (empty when it has none). */
+  name: string;
+  /** Where the joint is at bind pose, in the scene's space (as the mesh's positions), metres. */
+  position: [number, number, number];
 }
 
 /** An imported file: what it is used as, its bytes (kept for storage and scene files) and meshes. */

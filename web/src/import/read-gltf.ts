@@ -3,11 +3,11 @@
 // accessors claim, compression extensions) is checked here before glTF-Transform reads anything,
 // so a truncated or hostile file is refused with a message instead of a RangeError deep inside a
 // reader, and a file that claims millions of vertices is refused before any allocation.
-import { type Accessor, type Document, type mat4, type Node, Primitive, type JSONDocument, WebIO } from '@gltf-transform/core';
+import { type Accessor, type Document, type mat4, type Node, Primitive, type JSONDocument, type Skin, WebIO } from '@gltf-transform/core';
 import { ALL_EXTENSIONS } from '@gltf-transform/extensions';
 import { MeshoptDecoder } from 'meshoptimizer';
 import { snapshotMaterial } from '../export/material-snapshot';
-import { type ImportedMesh, ImportError, MAX_IMPORT_VERTICES } from './imported-mesh';
+import { type ImportedJoint, type ImportedMesh, ImportError, MAX_IMPORT_VERTICES } from './imported-mesh';
 
 const GLB_MAGIC = 0x46546c67; // "glTF"
 const CHUNK_JSON = 0x4e4f534a;
@@ -331,6 +331,7 @@ function readPrimitive(primitive: Primitive, node: Node, fileName: string, name:
   const sourceVertex = new Uint32Array(n);
   for (let i = 0; i < n; i++) sourceVertex[i] = i;
   const material = primitive.getMaterial();
+  const skin = node.getSkin();
   return {
     name,
     positions,
@@ -342,8 +343,55 @@ function readPrimitive(primitive: Primitive, node: Node, fileName: string, name:
     worldMatrix: Array.from(m),
     material: material?.getName() || null,
     materialSnapshot: material ? snapshotMaterial(material) : null,
-    skinned: node.getSkin() !== null,
+    skinned: skin !== null,
+    ...(skin !== null ? { joints: skinJoints(skin, m) } : {}),
   };
+}
+
+/**
+ * A skin's joints at bind pose in the space the mesh's positions are read into: the origin of
+ * each joint's bind matrix (the inverse of its inverse bind matrix, which takes the mesh's own
+ * coordinates into the joint's), through the mesh node's world matrix `m`, as the positions are.
+ * So the joints sit in the mesh as it was bound, whatever pose the file's nodes are left in. A
+ * joint without a usable inverse bind matrix (none given: glTF's identity; or a singular one)
+ * is where its node is in the file's scene.
+ */
+function skinJoints(skin: Skin, m: mat4): ImportedJoint[] {
+  const ibm = skin.getInverseBindMatrices();
+  const element: number[] = [];
+  return skin.listJoints().map((joint, k) => {
+    let local: [number, number, number] | null = null;
+    if (ibm !== null && k < ibm.getCount()) {
+      ibm.getElement(k, element);
+      local = bindOrigin(element);
+    }
+    let position: [number, number, number];
+    if (local === null) {
+      position = joint.getWorldTranslation();
+    } else {
+      const [x, y, z] = local;
+      position = [0, 1, 2].map((r) => m[r] * x + m[4 + r] * y + m[8 + r] * z + m[12 + r]) as [number, number, number];
+    }
+    return { name: joint.getName(), position };
+  });
+}
+
+/**
+ * The point an inverse bind matrix (column-major 4×4, affine) takes to the joint's origin: the p
+ * with A·p + t = 0, by Cramer's rule; null when A is singular or anything is not finite.
+ */
+function bindOrigin(e: readonly number[]): [number, number, number] | null {
+  const [a, b, c, , d, f, g, , h, i, j, , tx, ty, tz] = e;
+  // Columns of A: (a, b, c), (d, f, g), (h, i, j); solve A·p = −t.
+  const det = a * (f * j - g * i) - d * (b * j - c * i) + h * (b * g - c * f);
+  if (!Number.isFinite(det) || Math.abs(det) < 1e-12) return null;
+  const [rx, ry, rz] = [-tx, -ty, -tz];
+  const p: [number, number, number] = [
+    (rx * (f * j - g * i) - d * (ry * j - rz * i) + h * (ry * g - rz * f)) / det,
+    (a * (ry * j - rz * i) - rx * (b * j - c * i) + h * (b * rz - c * ry)) / det,
+    (a * (f * rz - g * ry) - d * (b * rz - c * ry) + rx * (b * g - c * f)) / det,
+  ];
+  return p.every(Number.isFinite) ? p : null;
 }
 
 /** The inverse transpose of a 4×4's upper 3×3 (column-major out), for normals. */
