@@ -22,7 +22,7 @@ import type { RotationControls } from './editor/rotation-controls';
 import { capeProblem } from './import/check-cape-mesh';
 import { ImportError } from './import/imported-mesh';
 import type { ImportedMesh } from './import/imported-mesh';
-import type { SceneImports } from './import/apply-scene';
+import { fitNotice, type SceneImports } from './import/apply-scene';
 import { ImportPanel } from './import/import-panel';
 import type { ImportSource } from './import/import-panel';
 import { pinsUpRotation, placeEmitters } from './import/place-emitters';
@@ -388,12 +388,15 @@ export class App {
 
   /** Puts an imported avatar in place of the mannequin; with the default cape, fits it to the avatar. */
   private importAvatar(mesh: ImportedMesh, source: ImportSource, options: { fromLink?: boolean } = {}): void {
-    const info = this.billow.setAvatar(mesh.positions, mesh.indices);
+    const info = this.billow.setAvatar(mesh.positions, mesh.indices, mesh.joints);
     this.importedAvatar = { mesh, source, info };
     if (!options.fromLink) delete this.requested.avatar;
     this.capeView.setAvatarMesh(mesh);
     this.importPanel.showAvatar({ name: mesh.name, fileName: source.fileName, triangles: info.triangles });
-    if (!this.importedCape) this.billow.avatarFitDefaultCape();
+    if (!this.importedCape) {
+      this.billow.avatarFitDefaultCape();
+      this.notices.show(fitNotice(info.fit), 'info', 10_000);
+    }
     // The pins follow the avatar's shoulders: the pattern's shading and the emitters follow them.
     if (!this.repinCape(options.fromLink === true))
       this.capeChanged({ placeEmitters: options.fromLink !== true, keepParams: options.fromLink === true });

@@ -191,7 +191,40 @@ export interface AvatarInfo {
   /** The signed distance field's grid spacing, metres. */
   cellSize: number;
   /** Where avatarFitDefaultCape puts the default cape: X → scale · X + translation. */
-  fit: { scale: number; translation: [number, number, number] };
+  fit: AvatarFit;
+}
+
+/**
+ * Where the default cape goes on an avatar: from its skeleton's neck and upper-arm joints, or from
+ * its mesh's shape with the reason the skeleton was not used (docs/model.md §16).
+ */
+export type AvatarFit = {
+  scale: number;
+  translation: [number, number, number];
+} & (
+  | {
+      from: 'skeleton';
+      bones: {
+        /** The neck joint's name (or the top of the spine's, standing in). */
+        neck: string;
+        /** The left and right shoulder joints' names (upper arms; clavicles standing in). */
+        shoulders: [string, string];
+        shoulderPoints: [[number, number, number], [number, number, number]];
+        /** How far the cape was moved back from the neck to be outside the body, metres. */
+        movedBack: number;
+      };
+    }
+  | {
+      from: 'mesh';
+      /** Why the skeleton was not used, for people ("the avatar has no skeleton", …). */
+      reason: string;
+    }
+);
+
+/** An avatar's skeleton as setAvatar takes it: joint names and bind-pose positions (the mesh's space). */
+export interface AvatarJoint {
+  name: string;
+  position: readonly [number, number, number];
 }
 
 /** A cape mesh as setCape takes it: positions in metres, UVs in the file's units. */
@@ -221,7 +254,7 @@ interface ImportCalls {
     response: Float32Array,
   ): string;
   useDefaultCape(): void;
-  setAvatar(positions: Float32Array, indices: Uint32Array): string;
+  setAvatar(positions: Float32Array, indices: Uint32Array, jointNames: string[], jointPositions: Float32Array): string;
   clearAvatar(): void;
   avatarFitDefaultCape(): void;
   setPaint(pins: Uint8Array, response: Float32Array): void;
@@ -427,10 +460,16 @@ export class Billow {
     guarded(() => h.useDefaultCape());
   }
 
-  /** Replaces the mannequin by an avatar mesh (metres, y up, facing +z); the cape stays outside it. */
-  setAvatar(positions: Float32Array, indices: Uint32Array): AvatarInfo {
+  /**
+   * Replaces the mannequin by an avatar mesh (metres, y up, facing +z); the cape stays outside it.
+   * `joints`, a skinned avatar's skeleton, is what the default cape is fitted to where it is a
+   * plausible humanoid's (AvatarInfo.fit says which fit was made, and why).
+   */
+  setAvatar(positions: Float32Array, indices: Uint32Array, joints: readonly AvatarJoint[] = []): AvatarInfo {
     const h = this.importCalls('setAvatar');
-    return JSON.parse(guarded(() => h.setAvatar(positions, indices))) as AvatarInfo;
+    const names = joints.map((j) => j.name);
+    const points = Float32Array.from(joints.flatMap((j) => j.position));
+    return JSON.parse(guarded(() => h.setAvatar(positions, indices, names, points))) as AvatarInfo;
   }
 
   /** Back to the mannequin. */
@@ -439,7 +478,7 @@ export class Billow {
     guarded(() => h.clearAvatar());
   }
 
-  /** The default cape, fitted to the avatar's shoulders. */
+  /** The default cape, fitted to the avatar's shoulders (where AvatarInfo.fit says). */
   avatarFitDefaultCape(): void {
     const h = this.importCalls('avatarFitDefaultCape');
     guarded(() => h.avatarFitDefaultCape());

@@ -3,7 +3,7 @@
 // (the default cape fitted to its shoulders). The bake command, the export worker and the app all
 // call it, so an export bakes the scene the app shows. Also `capeSource`: what an export needs of
 // an imported cape to write it back in its file's terms.
-import type { AvatarInfo, Billow, CapeImportReport } from '../core/billow';
+import type { AvatarFit, AvatarInfo, Billow, CapeImportReport } from '../core/billow';
 import type { CapeSource } from '../export/types';
 import { capeProblem } from './check-cape-mesh';
 import { type ImportedMesh, ImportError } from './imported-mesh';
@@ -40,7 +40,7 @@ export function applyScene(billow: Billow, scene: SceneImports): AppliedScene {
     const problem = capeProblem(cape.mesh);
     if (problem !== null) throw new ImportError(problem);
   }
-  const avatar = scene.avatar ? billow.setAvatar(scene.avatar.positions, scene.avatar.indices) : null;
+  const avatar = scene.avatar ? billow.setAvatar(scene.avatar.positions, scene.avatar.indices, scene.avatar.joints) : null;
   if (cape === null) {
     if (avatar !== null) billow.avatarFitDefaultCape();
     return { cape: null, avatar };
@@ -56,6 +56,15 @@ export function applyScene(billow: Billow, scene: SceneImports): AppliedScene {
     response: cape.paint?.response,
   });
   return { cape: report, avatar };
+}
+
+/** A sentence for the user on where the default cape was fitted on an avatar, and from what. */
+export function fitNotice(fit: AvatarFit): string {
+  if (fit.from === 'skeleton') {
+    const [left, right] = fit.bones.shoulders;
+    return `The cape is fitted to the avatar's skeleton: its neck (${fit.bones.neck}) and shoulders (${left}, ${right}).`;
+  }
+  return `The cape is fitted to the avatar's shape, not its skeleton: ${fit.reason}.`;
 }
 
 /**
