@@ -5,7 +5,7 @@ import { capeProblem, obviousKind } from '../src/import/check-cape-mesh';
 import { ImportError, MAX_IMPORT_BYTES } from '../src/import/imported-mesh';
 import { detectFormat, readMeshFile, type SourceFile } from '../src/import/read-mesh-file';
 import { readObj } from '../src/import/read-obj';
-import { CAPE_COLS, CAPE_ROWS, avatarBody, makeFixtures, seamCape } from './fixtures/make-fixtures';
+import { CAPE_COLS, CAPE_ROWS, HUMANOID_JOINTS, avatarBody, makeFixtures, seamCape } from './fixtures/make-fixtures';
 
 let fixtures: Map<string, Uint8Array>;
 beforeAll(async () => {
@@ -83,6 +83,24 @@ describe('glb', () => {
     expect(meshes[0].skinned).toBe(true);
     expect(Array.from(meshes[0].positions)).toEqual(Array.from(avatarBody().positions));
     expect(obviousKind(meshes[0])).toBeNull();
+  });
+
+  it('reads a skinned avatar’s joints with their names and bind-pose positions, in the scene’s space', async () => {
+    const skinned = (await readMeshFile([file('avatar-skinned.glb')])).meshes[0];
+    // The fixture's inverse bind matrices undo the joints' world translations (0, 1, 0) and
+    // (0, 1.55, 0): their origins are those points (float32 of 1.55).
+    expect(skinned.joints?.map((j) => j.name)).toEqual(['Hips', 'Neck']);
+    expect(skinned.joints?.[0].position).toEqual([0, 1, 0]);
+    expect(skinned.joints?.[1].position[1]).toBeCloseTo(1.55, 6);
+    const humanoid = (await readMeshFile([file('avatar-humanoid.glb')])).meshes[0];
+    expect(humanoid.joints?.map((j) => j.name)).toEqual(HUMANOID_JOINTS.map((j) => j.name));
+    for (const [k, joint] of HUMANOID_JOINTS.entries()) {
+      // float32 inverse bind matrices: 1e-6 m.
+      for (let c = 0; c < 3; c++) expect(Math.abs(humanoid.joints![k].position[c] - joint.position[c])).toBeLessThan(1e-6);
+    }
+    // A mesh without a skin has no joints.
+    const { meshes } = await readMeshFile([file('cape-and-avatar.glb')]);
+    expect(meshes[1].joints).toBeUndefined();
   });
 });
 
