@@ -1,39 +1,18 @@
 // The bake command end to end on the default scene, against the real core: every format validates
 // (Khronos glTF-Validator: 0 errors, 0 warnings), reads back in three.js to the core's frames, and bad
 // input fails clearly without leaving a file behind.
-import { execFile } from 'node:child_process';
 import { mkdtemp, readdir, readFile, rm, writeFile } from 'node:fs/promises';
 import { tmpdir } from 'node:os';
-import { join, resolve } from 'node:path';
-import { promisify } from 'node:util';
+import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { Billow, defaultParams, loadCore, presets } from '../src/core/billow.js';
 import { recipeLink } from '../src/export/read-recipe.js';
 import { linkTo } from '../src/links/link-v1.js';
-import { blendedPositions, loadGlb, maxDistance, validateGlb } from './export-helpers.js';
+import { type Bake, bake, blendedPositions, loadGlb, maxDistance, validateGlb } from './export-helpers.js';
 
-const run = promisify(execFile);
-const root = resolve(import.meta.dirname, '../..');
-const tsx = join(root, 'node_modules', '.bin', 'tsx');
 // Modest so the suite stays quick; long enough to cover several wave periods of the default scene.
 const FRAMES = 48;
 const FPS = 30;
-
-interface Bake {
-  code: number;
-  stdout: string;
-  stderr: string;
-}
-
-async function bake(...args: string[]): Promise<Bake> {
-  try {
-    const { stdout, stderr } = await run(tsx, ['scripts/bake.ts', ...args], { cwd: root });
-    return { code: 0, stdout, stderr };
-  } catch (error) {
-    const e = error as { code: number; stdout: string; stderr: string };
-    return { code: e.code, stdout: e.stdout, stderr: e.stderr };
-  }
-}
 
 let dir: string;
 let core: Billow;

@@ -1,5 +1,9 @@
 // Shared by the export tests: a synthetic frame source (so the encoders can be tested without the
-// wasm), the Khronos validator and a three.js read-back of a glb in Node.
+// wasm), the Khronos validator, a three.js read-back of a glb in Node, and the bake command run as
+// its own process.
+import { execFile } from 'node:child_process';
+import { join, resolve } from 'node:path';
+import { promisify } from 'node:util';
 import { AnimationMixer, Mesh, Vector3 } from 'three';
 import type { AnimationClip, Object3D } from 'three';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
@@ -147,4 +151,26 @@ export function maxDistance(a: ArrayLike<number>, b: ArrayLike<number>): number 
     max = Math.max(max, Math.hypot(a[i] - b[i], a[i + 1] - b[i + 1], a[i + 2] - b[i + 2]));
   }
   return max;
+}
+
+/** What one run of the bake command gave: its exit code and output. */
+export interface Bake {
+  code: number;
+  stdout: string;
+  stderr: string;
+}
+
+const run = promisify(execFile);
+const root = resolve(import.meta.dirname, '../..');
+const tsx = join(root, 'node_modules', '.bin', 'tsx');
+
+/** Runs `npm run bake`'s script (scripts/bake.ts) with `args` from the repository's root, in a process of its own. */
+export async function bake(...args: string[]): Promise<Bake> {
+  try {
+    const { stdout, stderr } = await run(tsx, ['scripts/bake.ts', ...args], { cwd: root });
+    return { code: 0, stdout, stderr };
+  } catch (error) {
+    const e = error as { code: number; stdout: string; stderr: string };
+    return { code: e.code, stdout: e.stdout, stderr: e.stderr };
+  }
 }

@@ -3,8 +3,8 @@
 // three.js and checked against the input file read by three.js too, an independent path), an avatar
 // alone fits the default cape, a scene file bakes with its paints, and every bad file fails with the
 // readers' message and writes nothing. Blender's own importers check the same when bpy is at hand.
-import { execFile } from 'node:child_process';
 import { existsSync } from 'node:fs';
+import { execFile } from 'node:child_process';
 import { copyFile, mkdir, mkdtemp, readdir, readFile, rm, writeFile } from 'node:fs/promises';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
@@ -22,7 +22,7 @@ import { readMeshFile } from '../src/import/read-mesh-file.js';
 import { writeScene } from '../src/import/scene-file.js';
 import { sha256Hex } from '../src/import/sha256.js';
 import { linkTo } from '../src/links/link-v1.js';
-import { loadGlb, maxDistance, validateGlb } from './export-helpers.js';
+import { type Bake, bake, loadGlb, maxDistance, validateGlb } from './export-helpers.js';
 import { writeFixtures } from './fixtures/make-fixtures.js';
 
 // Each bake is a fresh process that loads the core: seconds each on a busy machine.
@@ -30,25 +30,8 @@ vi.setConfig({ testTimeout: 120_000, hookTimeout: 180_000 });
 
 const run = promisify(execFile);
 const root = resolve(import.meta.dirname, '../..');
-const tsx = join(root, 'node_modules', '.bin', 'tsx');
 // Enough frames for the cape to move away from rest; few, so the suite stays quick.
 const FRAMES = 12;
-
-interface Bake {
-  code: number;
-  stdout: string;
-  stderr: string;
-}
-
-async function bake(...args: string[]): Promise<Bake> {
-  try {
-    const { stdout, stderr } = await run(tsx, ['scripts/bake.ts', ...args], { cwd: root });
-    return { code: 0, stdout, stderr };
-  } catch (error) {
-    const e = error as { code: number; stdout: string; stderr: string };
-    return { code: e.code, stdout: e.stdout, stderr: e.stderr };
-  }
-}
 
 let dir: string;
 let fixtures: string;
