@@ -1,10 +1,12 @@
 // Drives the built app in Debian's chromium (WebGL2 through SwiftShader) the way a user would, for
-// the browser tests and for `npm run screenshot`. Nothing here asserts: it opens pages, reads the
-// state the app publishes on the page (data attributes, window.__billow) and takes screenshots.
+// the browser tests and for `npm run screenshot`. It opens pages, reads the state the app publishes
+// on the page (data attributes, window.__billow) and takes screenshots; the one thing that asserts
+// is pagePerTest, the browser tests' page setup (a test whose page had errors fails).
 import { mkdirSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 import type { Browser, Page } from 'playwright-core';
+import { afterEach, beforeEach, expect, inject } from 'vitest';
 import { decodePng } from './png';
 import type { Image } from './png';
 
@@ -133,6 +135,23 @@ export class OpenedPages {
     await Promise.all(pages.map(({ page }) => page.close()));
     return pages.flatMap(({ problems }) => problems);
   }
+}
+
+/**
+ * Gives every test of the enclosing describe a fresh app page at the default link, handed to
+ * `opened` before the test, and closes every page the test opened after it, failing the test on
+ * any console error, page error or dialog they had. The browser is a getter because it is launched
+ * in a beforeAll, after describe blocks run. Returns the pages, for a test that opens more.
+ */
+export function pagePerTest(browser: () => Browser, opened: (app: AppPage) => void): OpenedPages {
+  const pages = new OpenedPages();
+  beforeEach(async () => {
+    opened(await pages.open(browser(), inject('baseUrl')));
+  });
+  afterEach(async () => {
+    expect(await pages.closeAll(), 'console errors, page errors and dialogs').toEqual([]);
+  });
+  return pages;
 }
 
 /** The peak colour of the editor (EDITOR_COLOURS.peak, #4ea1ff). */

@@ -5,7 +5,7 @@
 // fresh from the default link, and ends with no console or page errors on it. Screenshots go to
 // test-results/.
 import type { Browser, Page } from 'playwright-core';
-import { afterAll, afterEach, beforeAll, beforeEach, describe, expect, inject, it } from 'vitest';
+import { afterAll, beforeAll, describe, expect, inject, it } from 'vitest';
 import {
   boxOf,
   enter,
@@ -13,7 +13,7 @@ import {
   frame,
   hoverAPeak,
   launchChromium,
-  OpenedPages,
+  pagePerTest,
   panes,
   pause,
   playing,
@@ -40,16 +40,11 @@ afterAll(async () => {
 });
 
 describe('the app', () => {
-  const pages = new OpenedPages();
   let page: Page;
-
-  beforeEach(async () => {
-    ({ page } = await pages.open(browser, inject('baseUrl')));
-  });
-
-  afterEach(async () => {
-    expect(await pages.closeAll(), 'console errors, page errors and dialogs').toEqual([]);
-  });
+  pagePerTest(
+    () => browser,
+    (app) => (page = app.page),
+  );
 
   it('starts playing the default cape', async () => {
     expect(await playing(page)).toBe(true);

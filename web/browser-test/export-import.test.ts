@@ -1,9 +1,9 @@
 // The Export dialog on an imported cape: the export worker bakes the scene the app shows (its own
 // core set up with the app's imports), not the default cape.
 import type { Browser, Page } from 'playwright-core';
-import { afterAll, afterEach, beforeAll, beforeEach, describe, expect, inject, it } from 'vitest';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { makeFixtures } from '../test/fixtures/make-fixtures';
-import { launchChromium, OpenedPages } from './app-driver';
+import { launchChromium, pagePerTest } from './app-driver';
 
 let browser: Browser;
 let fixtures: Map<string, Uint8Array>;
@@ -18,16 +18,11 @@ afterAll(async () => {
 });
 
 describe('export of an imported cape', () => {
-  const pages = new OpenedPages();
   let page: Page;
-
-  beforeEach(async () => {
-    ({ page } = await pages.open(browser, inject('baseUrl')));
-  });
-
-  afterEach(async () => {
-    expect(await pages.closeAll(), 'console errors, page errors and dialogs').toEqual([]);
-  });
+  pagePerTest(
+    () => browser,
+    (app) => (page = app.page),
+  );
 
   it("bakes the imported cape in the worker: the file has the cape's vertices", async () => {
     await page.setInputFiles('#import-input', [
