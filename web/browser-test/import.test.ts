@@ -3,9 +3,9 @@
 // imported cape and avatar animate, and a corrupt file gets its message while the cape in place
 // keeps animating. Each test has a fresh page and ends with no console or page errors.
 import type { Browser, Page } from 'playwright-core';
-import { afterAll, afterEach, beforeAll, beforeEach, describe, expect, inject, it } from 'vitest';
+import { afterAll, beforeAll, describe, expect, inject, it } from 'vitest';
 import { makeFixtures } from '../test/fixtures/make-fixtures';
-import { launchChromium, OpenedPages, pause, waitFrames } from './app-driver';
+import { launchChromium, pagePerTest, pause, waitFrames } from './app-driver';
 
 let browser: Browser;
 let fixtures: Map<string, Uint8Array>;
@@ -70,16 +70,11 @@ async function expectAnimating(page: Page): Promise<void> {
 }
 
 describe('import', () => {
-  const pages = new OpenedPages();
   let page: Page;
-
-  beforeEach(async () => {
-    ({ page } = await pages.open(browser, inject('baseUrl')));
-  });
-
-  afterEach(async () => {
-    expect(await pages.closeAll(), 'console errors, page errors and dialogs').toEqual([]);
-  });
+  const pages = pagePerTest(
+    () => browser,
+    (app) => (page = app.page),
+  );
 
   it('imports a cape with UV seams and animates it', async () => {
     await choose(page, 'cape-seams.glb');
@@ -116,6 +111,28 @@ describe('import', () => {
     await page.locator('.import-avatar button', { hasText: 'Mannequin' }).click();
     await expect.poll(async () => (await imports(page)).avatar).toBeNull();
     expect((await imports(page)).vertexCount).toBe(defaultVertices);
+  });
+
+  it('fits the default cape to a humanoid avatar’s skeleton and says so; a mirrored skeleton gets the shape’s fit and why', async () => {
+    await choose(page, 'avatar-humanoid.glb');
+    expect(await importEnded(page)).toBe('picking');
+    await page.locator('.mesh-picker li[data-mesh="Humanoid"] button', { hasText: 'as avatar' }).click();
+    await expect.poll(async () => (await imports(page)).avatar).toBe('Humanoid');
+    await expect
+      .poll(() => page.locator('.notice-info').last().textContent())
+      .toContain(
+        "The cape is fitted to the avatar's skeleton: its neck (mixamorig:Neck) and shoulders (mixamorig:LeftArm, mixamorig:RightArm).",
+      );
+    await page.locator('.mesh-picker-close').click();
+    await expectAnimating(page);
+    await choose(page, 'avatar-humanoid-mirrored.glb');
+    expect(await importEnded(page)).toBe('picking');
+    await page.locator('.mesh-picker li[data-mesh="Humanoid"] button', { hasText: 'as avatar' }).click();
+    await expect
+      .poll(() => page.locator('.notice-info').last().textContent())
+      .toContain(
+        "The cape is fitted to the avatar's shape, not its skeleton: the joint mixamorig:LeftArm is on the wrong side of the neck",
+      );
   });
 
   it('names what is wrong with a corrupt file and keeps the default cape animating', async () => {
