@@ -1,5 +1,5 @@
 // The headless bake: `npm run bake -- <link-or-params.json|scene.billow.zip> [--cape FILE] [--avatar
-// FILE] --format glb|compact|pc2 --frames N -o FILE`. A thin layer over web/src/export and
+// FILE] --format glb|compact|pc2|usd --frames N -o FILE`. A thin layer over web/src/export and
 // web/src/import (the same code the app and its export worker run): parse arguments, load the core,
 // read the recipe and the imports, set the scene up (applyScene), export, write the files atomically.
 import { rmSync } from 'node:fs';
@@ -23,10 +23,10 @@ import { sha256Hex } from '../web/src/import/sha256.js';
 import { decodeLink } from '../web/src/links/decode-link.js';
 import type { LinkImport, LinkImports } from '../web/src/links/link-imports.js';
 
-const USAGE = `usage: npm run bake -- <link-or-params.json> --format glb|compact|pc2 --frames N -o FILE
+const USAGE = `usage: npm run bake -- <link-or-params.json> --format glb|compact|pc2|usd --frames N -o FILE
        [--cape FILE [--cape-mesh N|NAME] [--uv-scale S]] [--avatar FILE [--avatar-mesh N|NAME]]
        [--fps F] [--start S] [--resolution N] [--error PERCENT] [--loop | --no-loop] [--with-mannequin] [--no-quantize]
-       npm run bake -- scene.billow.zip --format glb|compact|pc2 --frames N -o FILE [options above but the imports]
+       npm run bake -- scene.billow.zip --format glb|compact|pc2|usd --frames N -o FILE [options above but the imports]
 
   <link-or-params.json>  an app link (http://localhost:5173/ = the default scene, …/#v=1&… as copied from the app)
                          or a params JSON file
@@ -39,14 +39,15 @@ const USAGE = `usage: npm run bake -- <link-or-params.json> --format glb|compact
                outside it. Alone, the default cape is fitted to its shoulders. Pins are the app's defaults:
                where the cape lies on the avatar's shoulders, else the pattern's top band
   --avatar-mesh which mesh of the avatar's file, by index or name
-  --format     glb (one morph target per frame), compact (SVD basis), pc2 (point cache + .obj beside it)
+  --format     glb (one morph target per frame), compact (SVD basis), pc2 (point cache + .obj beside it),
+               usd (a .usda with time-sampled points)
   --frames     number of frames to export (>= 1)
   --fps        playback rate (default: the recipe's frameRate)
   --start      first frame (default 0)
   --resolution target vertex count of the cape mesh (overrides the recipe)
   --error      compact: RMS error bound in percent of the largest offset (default 0.5)
   --loop       close the loop (last frame = first) and mark it; default: the recipe's setting
-  --with-mannequin glb/compact: include the mannequin's body capsules (not with --avatar: the user's
+  --with-mannequin glb/compact/usd: include the mannequin's body capsules (not with --avatar: the user's
                avatar is already in the user's scene, so it is not written again)
   --no-quantize glb/compact: store morph targets as floats (for importers without KHR_mesh_quantization)
   -o, --output file to write`;
@@ -177,7 +178,7 @@ async function main(argv: string[]): Promise<void> {
   );
 
   const error =
-    result.format === 'pc2'
+    result.format === 'pc2' || result.format === 'usd'
       ? "exact (the core's float32 positions)"
       : `RMS ${mm(result.error.rms)}, max ${mm(result.error.max)}${result.error.bound !== undefined ? ` (bound ${mm(result.error.bound)})` : ''}`;
   const targets =

@@ -5,12 +5,15 @@ Runs with Blender's Python module (bpy 4.5 from PyPI, Python 3.11):
     python3.11 -m venv /tmp/bpyenv && /tmp/bpyenv/bin/pip install 'bpy==4.5.*'
     /tmp/bpyenv/bin/python scripts/blender-check.py --glb cape.glb --obj cape.obj --pc2 cape.pc2 \
         --frame 17 --vertex 1234 [--fps 30]
+    /tmp/bpyenv/bin/python scripts/blender-check.py --usd cape.usda --frame 17 --vertex 1234 --fps 30
 
 or inside Blender: blender -b -P scripts/blender-check.py -- <same arguments>.
 
 For the glb: File > Import > glTF 2.0 (shape keys with an action). For the PC2: File > Import >
-Wavefront OBJ, then a Mesh Cache modifier (format PC2) on the imported object. Both steps use the
-settings docs/export.md tells artists to use. With --original (the user's cape file the export was
+Wavefront OBJ, then a Mesh Cache modifier (format PC2) on the imported object. For the USD: File >
+Import > Universal Scene Description, which gives the cape a Mesh Sequence Cache modifier reading
+its time-sampled points; with --usd the report also holds every vertex's position at the frame.
+Each step uses the settings docs/export.md tells artists to use. With --original (the user's cape file the export was
 made from) it also imports that file and compares, vertex by vertex, its cape with the export's rest
 mesh: the same count and order mean the export can replace the original. It prints vertex counts, the shape-key count, the
 action's frame range and the position of one vertex at one frame, in Billow's coordinates (metres,
@@ -31,6 +34,7 @@ def parse_args():
     p.add_argument("--glb", help="a .glb from the exact or compact export")
     p.add_argument("--obj", help="the rest mesh of a PC2 export")
     p.add_argument("--pc2", help="the point cache (needs --obj)")
+    p.add_argument("--usd", help="a .usda from the USD export")
     p.add_argument("--frame", type=float, default=10, help="Blender frame to sample (0 = first exported frame)")
     p.add_argument("--vertex", type=int, default=0, help="vertex index to sample (Billow's vertex order)")
     p.add_argument("--fps", type=int, default=30, help="scene frame rate to set before importing (the export's fps)")
@@ -151,6 +155,37 @@ def check_pc2(obj_path, pc2_path, args):
     }
 
 
+def check_usd(path, args):
+    scene = fresh_scene(args.fps)
+    # The importer's defaults: set the scene's frame range from the stage, read UVs and normals.
+    bpy.ops.wm.usd_import(filepath=path)
+    cached = [o for o in scene.objects if o.type == "MESH" and any(m.type == "MESH_SEQUENCE_CACHE" for m in o.modifiers)]
+    if not cached:
+        raise SystemExit(f"{path}: no mesh with a Mesh Sequence Cache modifier was imported")
+    cape = cached[0]
+    modifier = next(m for m in cape.modifiers if m.type == "MESH_SEQUENCE_CACHE")
+    scene.frame_set(int(args.frame), subframe=args.frame - int(args.frame))
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    evaluated = cape.evaluated_get(depsgraph)
+    mesh = evaluated.to_mesh()
+    try:
+        positions = [to_billow(cape.matrix_world @ v.co) for v in mesh.vertices]
+    finally:
+        evaluated.to_mesh_clear()
+    return {
+        "file": path,
+        "cape": cape.name,
+        "rest": rest_positions(cape),
+        "meshes": {o.name: len(o.data.vertices) for o in scene.objects if o.type == "MESH"},
+        "vertices": len(cape.data.vertices),
+        "uv_layers": [layer.name for layer in cape.data.uv_layers],
+        "modifier": {"type": modifier.type, "object_path": modifier.object_path, "read_data": sorted(modifier.read_data)},
+        "frame_range": [scene.frame_start, scene.frame_end],
+        "sample": {"frame": args.frame, "vertex": args.vertex, "position": positions[args.vertex]},
+        "positions": positions,
+    }
+
+
 def main():
     args = parse_args()
     print(f"Blender {bpy.app.version_string}")
@@ -179,6 +214,17 @@ def main():
         h = r["pc2_header"]
         print(f"obj: {r['obj_vertices']} vertices; pc2: {h['points']} points, {h['samples']} samples from frame {h['start']}")
         print(f"     vertex {args.vertex} at rest {r['rest_sample']['position']}, at frame {args.frame}: {r['sample']['position']}")
+        if "original" in r:
+            print(f"     original {r['original']}")
+    if args.usd:
+        r = check_usd(args.usd, args)
+        if original is not None:
+            r["original"] = compare_with_original(original, r["cape"], r.pop("rest"))
+        else:
+            r.pop("rest")
+        report["usd"] = r
+        print(f"usd: {r['cape']} {r['vertices']} vertices, {r['modifier']['type']} {r['modifier']['object_path']}, frames {r['frame_range']}")
+        print(f"     vertex {args.vertex} at frame {args.frame}: {r['sample']['position']}")
         if "original" in r:
             print(f"     original {r['original']}")
     print(json.dumps(report))

@@ -5,6 +5,7 @@ import { writeCompactGlb } from './write-compact-glb.js';
 import { writeGlb } from './write-glb.js';
 import { writeObj } from './write-obj.js';
 import { writePc2 } from './write-pc2.js';
+import { writeUsd } from './write-usd.js';
 import { sourceScale } from './source-space.js';
 import { ExportInputError } from './types.js';
 import type { Bake, CapeSource, ExportFile, ExportFormat, ExportResult, FrameSource, ProgressCallback } from './types.js';
@@ -20,7 +21,7 @@ export interface ExportAnimationOptions {
   fps?: number;
   /** Close the loop (frame F = frame 0) and mark it; undefined = on when the recipe loops (`loopFrames`) and the range is whole loops. */
   loop?: boolean;
-  /** Include the avatar in a glb. */
+  /** Include the avatar (the mannequin) in a glb or USD. */
   avatar: boolean;
   /** Compact only: RMS error bound as a fraction of the largest offset. */
   relativeError: number;
@@ -28,7 +29,7 @@ export interface ExportAnimationOptions {
   absoluteError?: number;
   /** glb: store morph targets as 16-bit integers where the error allows. */
   quantize: boolean;
-  /** glb: add NORMAL morph targets. */
+  /** glb: add NORMAL morph targets; USD: time-sample the normals. */
   normals: boolean;
   /** File name without extension. */
   baseName: string;
@@ -52,7 +53,7 @@ const EXPORT_ANIMATION_DEFAULTS: ExportAnimationOptions = {
 };
 
 /** The formats, for UIs and argument checks. */
-export const EXPORT_FORMATS: readonly ExportFormat[] = ['glb', 'compact', 'pc2'];
+export const EXPORT_FORMATS: readonly ExportFormat[] = ['glb', 'compact', 'pc2', 'usd'];
 
 /**
  * Bakes a frame range of `source` and encodes it in one format: the one entry point the app's worker,
@@ -135,6 +136,11 @@ export async function encodeBake(bake: Bake, options: Partial<ExportAnimationOpt
         // PC2 stores the core's float32 positions unchanged.
         { error: { rms: 0, max: 0 } },
       );
+    }
+    case 'usd': {
+      const out = writeUsd(bake, { avatar: o.avatar, normals: o.normals, onProgress: o.onProgress, signal: o.signal });
+      // Written as the shortest text of each float32, so read back bit for bit.
+      return done([{ name: `${o.baseName}.usda`, mimeType: 'model/vnd.usda', bytes: out.bytes }], { error: { rms: 0, max: 0 } });
     }
   }
 }

@@ -14,6 +14,7 @@ const FORMATS: { value: ExportFormat; label: string }[] = [
   { value: 'glb', label: 'glTF binary, exact (.glb)' },
   { value: 'compact', label: 'glTF binary, compact (.glb)' },
   { value: 'pc2', label: 'Point cache (.pc2 + .obj)' },
+  { value: 'usd', label: 'USD point cache (.usda)' },
 ];
 
 const PHASES: Record<ExportProgress['phase'], string> = {
@@ -157,9 +158,9 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
 
   const refresh = () => {
     const s = settings();
-    const glb = s.format !== 'pc2';
+    const glb = s.format === 'glb' || s.format === 'compact';
     rows.error.classList.toggle('hidden', s.format !== 'compact');
-    rows.avatar.classList.toggle('hidden', !glb);
+    rows.avatar.classList.toggle('hidden', !glb && s.format !== 'usd');
     rows.quantize.classList.toggle('hidden', !glb);
     // A finished export no longer matches changed settings.
     result = undefined;
@@ -218,6 +219,7 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
           glb: { bake: [0, 0.25], factor: [0.25, 0.25], encode: [0.25, 1] },
           compact: { bake: [0, 0.05], factor: [0.05, 0.2], encode: [0.2, 1] },
           pc2: { bake: [0, 0.8], factor: [0.8, 0.8], encode: [0.8, 1] },
+          usd: { bake: [0, 0.3], factor: [0.3, 0.3], encode: [0.3, 1] },
         }[s.format];
         const [a, b] = share[p.phase];
         progress.value = a + ((b - a) * p.done) / Math.max(1, p.total);
@@ -282,7 +284,7 @@ function describe(r: ExportResult): (string | HTMLElement)[] {
   const parts: (string | HTMLElement)[] = ['Actual size: ', el('strong', { textContent: formatBytes(r.byteLength) })];
   parts.push(` · ${r.vertexCount.toLocaleString()} vertices × ${r.frameCount} frames`);
   if (r.format === 'compact') parts.push(` · K = ${r.components} basis shapes (+1 bias target)`);
-  if (r.format === 'pc2') parts.push(' · exact positions');
+  if (r.format === 'pc2' || r.format === 'usd') parts.push(' · exact positions');
   else {
     parts.push(
       el('br', {}),
