@@ -12,6 +12,7 @@ const ROWS: { label: string; format: ExportFormat; quantize: boolean }[] = [
   { label: 'glb (exact, float)', format: 'glb', quantize: false },
   { label: 'compact (SVD, 16/8-bit)', format: 'compact', quantize: true },
   { label: 'pc2 + obj', format: 'pc2', quantize: true },
+  { label: 'usd (.usda)', format: 'usd', quantize: true },
 ];
 
 await loadCore();

@@ -34,7 +34,8 @@ interface SizeEstimate {
 /**
  * Predicts the file size from the layout the encoders write, without baking: shown in the export
  * dialog before anything runs. Exact for PC2, within a few kB for the exact glb (JSON overhead),
- * an upper bound for compact (K = frames; the real K is known after factoring).
+ * an upper bound for compact (K = frames; the real K is known after factoring), within a few per
+ * cent for USD text (the length of each number's text varies).
  */
 export function estimateExportSize(options: Partial<EstimateExportSizeOptions> = {}): SizeEstimate {
   const o = assignDefaults(ESTIMATE_EXPORT_SIZE_DEFAULTS, options);
@@ -43,6 +44,13 @@ export function estimateExportSize(options: Partial<EstimateExportSizeOptions> =
   if (o.format === 'pc2') {
     // PC2 header + float32 xyz per vertex per sample; the OBJ at roughly 90 bytes per vertex and 40 per triangle.
     return { bytes: 32 + keys * n * 12 + n * 90 + o.triangleCount * 40, upperBound: false };
+  }
+  if (o.format === 'usd') {
+    // Measured on the default cape: about 39 bytes per vertex per sampled attribute (three shortest
+    // float32 texts and their punctuation), 21 per triangle, 26 per vertex for st; the mannequin 0.8 MB.
+    const attributes = o.normals ? 2 : 1;
+    const avatar = o.avatar ? 820_000 : 0;
+    return { bytes: 3000 + keys * (n * attributes * 39 + 80) + o.triangleCount * 21 + n * 26 + avatar, upperBound: false };
   }
   const restMesh = n * (12 + 12 + 8) + o.triangleCount * 3 * (n <= 65535 ? 2 : 4);
   // The default avatar: about 17 capsules of ~15 kB each.

@@ -144,10 +144,11 @@ export class UsdaWriter {
     return this.ascii(Object.is(x, -0) ? '0' : String(x));
   }
 
-  /** A float32 in its shortest round-trip text ({@link shortestFloat32}). */
+  /** A float32 in its shortest round-trip text ({@link shortestFloat32}); NaN and infinities as usda spells them. */
   f32(x: number): this {
     const f = Math.fround(x);
-    if (f === 0) return this.ascii('0');
+    // −0 keeps its sign (a normal's zero component may be one), so the text reads back bit for bit.
+    if (f === 0) return this.ascii(Object.is(f, -0) ? '-0' : '0');
     if (!Number.isFinite(f)) return this.ascii(Number.isNaN(f) ? 'nan' : f > 0 ? 'inf' : '-inf');
     const s = shortestFloat32(f);
     if (!s) return this.ascii(String(f));

@@ -54,8 +54,8 @@ export function writeUsd(bake: Bake, options: Partial<WriteUsdOptions> = {}): Us
   const samples = F + (bake.loop ? 1 : 0);
   const triangles = bake.indices.length / 3;
   const source = bake.source;
-  // About 11 bytes per coordinate as written (sign, 8–9 digits, point, separators).
-  const w = new UsdaWriter(samples * n3 * (o.normals ? 2 : 1) * 11 + n * 24 + triangles * 24 + 4096);
+  // About 13 bytes per coordinate as written (sign, 8–9 digits, point, separators; estimate-export-size.ts).
+  const w = new UsdaWriter(samples * n3 * (o.normals ? 2 : 1) * 13 + n * 26 + triangles * 21 + 4096);
 
   const capeName = usdIdentifier(source?.name ?? '', 'Cape');
   const avatarName = capeName === 'Avatar' ? 'Avatar_1' : 'Avatar';
