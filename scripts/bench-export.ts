@@ -15,6 +15,8 @@ const ROWS: { label: string; format: ExportFormat; quantize: boolean }[] = [
   { label: 'usd (.usda)', format: 'usd', quantize: true },
 ];
 
+// BENCH_ROWS=usd,pc2 measures only the rows of those formats.
+const only = process.env.BENCH_ROWS?.split(',');
 await loadCore();
 const params = defaultParams();
 const mm = (m: number) => (m * 1000).toFixed(3);
@@ -26,7 +28,7 @@ console.log(
 );
 console.log('| format | vertices | morph targets | size (MB) | bake (s) | encode (s) | total (s) | RMS error (mm) | max error (mm) |');
 console.log('|---|---|---|---|---|---|---|---|---|');
-for (const row of ROWS) {
+for (const row of ROWS.filter((r) => !only || only.includes(r.format))) {
   const billow = new Billow(params);
   const start = performance.now();
   let bakeEnd = start;
