@@ -110,15 +110,16 @@ def original_meshes(path, fps):
     return {o.name: rest_positions(o) for o in bpy.context.scene.objects if o.type == "MESH"}
 
 
-def compare_with_original(original, name, positions):
-    """The original's mesh of the same name (or its only mesh) against the export's rest positions, vertex by vertex."""
+def compare_with_original(original, name, positions, rest=True):
+    """The original's mesh of the same name (or its only mesh) against the export's rest positions, vertex by vertex
+    (with rest=False only the counts: a USD point cache has no rest pose, its mesh is a frame's)."""
     candidates = [k for k in original if k == name or k.startswith(name + ".")] or list(original)
     if len(candidates) != 1 and name not in original:
         raise SystemExit(f"the original has meshes {sorted(original)}; none is named {name}")
     key = name if name in original else candidates[0]
     theirs = original[key]
     out = {"mesh": key, "vertices": len(theirs), "same_count": len(theirs) == len(positions)}
-    if out["same_count"]:
+    if out["same_count"] and rest:
         out["max_rest_distance"] = max(
             (sum((a - b) ** 2 for a, b in zip(p, q)) ** 0.5 for p, q in zip(theirs, positions)), default=0.0
         )
@@ -219,7 +220,7 @@ def main():
     if args.usd:
         r = check_usd(args.usd, args)
         if original is not None:
-            r["original"] = compare_with_original(original, r["cape"], r.pop("rest"))
+            r["original"] = compare_with_original(original, r["cape"], r.pop("rest"), rest=False)
         else:
             r.pop("rest")
         report["usd"] = r
