@@ -190,6 +190,10 @@ describe('USD text (read by the test itself)', () => {
     );
     const bake = bakeFrames(source, { frameCount: 3 });
     await expect(encodeBake(bake, { format: 'usd', signal: controller.signal })).rejects.toThrow(ExportCancelledError);
+    // A bake with no frames (built by hand: bakeFrames refuses one) is refused too, not written empty.
+    await expect(encodeBake({ ...bake, frameCount: 0, positions: new Float32Array(0) }, { format: 'usd' })).rejects.toThrow(
+      /needs at least one baked frame/,
+    );
   });
 
   it('the bake command refuses zero frames and writes nothing', async () => {

@@ -1,7 +1,7 @@
 import { assignDefaults } from './assign-defaults.js';
 import { capsuleMesh } from './capsule-mesh.js';
 import { UsdaWriter, usdIdentifier, usdString } from './usda-writer.js';
-import { ExportCancelledError } from './types.js';
+import { ExportCancelledError, ExportInputError } from './types.js';
 import type { Bake, ProgressCallback } from './types.js';
 
 /** Options of {@link writeUsd}. */
@@ -51,6 +51,9 @@ export function writeUsd(bake: Bake, options: Partial<WriteUsdOptions> = {}): Us
   const n = bake.vertexCount;
   const n3 = n * 3;
   const F = bake.frameCount;
+  if (!Number.isInteger(F) || F < 1 || bake.positions.length < F * n3) {
+    throw new ExportInputError(`a USD export needs at least one baked frame of ${n} vertices (got ${F} frames)`);
+  }
   const samples = F + (bake.loop ? 1 : 0);
   const triangles = bake.indices.length / 3;
   const source = bake.source;
