@@ -173,7 +173,6 @@ def main():
             "frames_per_second": stage.GetFramesPerSecond(),
             "start_time_code": stage.GetStartTimeCode(),
             "end_time_code": stage.GetEndTimeCode(),
-            "has_authored_meters_per_unit": layer.HasMetersPerUnit() if hasattr(layer, "HasMetersPerUnit") else None,
             "custom_layer_data": to_plain(layer.customLayerData),
         },
         "prims": [{"path": str(p.GetPath()), "type": p.GetTypeName()} for p in stage.Traverse()],
