@@ -5,12 +5,15 @@ Runs with Blender's Python module (bpy 4.5 from PyPI, Python 3.11):
     python3.11 -m venv /tmp/bpyenv && /tmp/bpyenv/bin/pip install 'bpy==4.5.*'
     /tmp/bpyenv/bin/python scripts/blender-check.py --glb cape.glb --obj cape.obj --pc2 cape.pc2 \
         --frame 17 --vertex 1234 [--fps 30]
+    /tmp/bpyenv/bin/python scripts/blender-check.py --usd cape.usda --frame 17 --vertex 1234 --fps 30
 
 or inside Blender: blender -b -P scripts/blender-check.py -- <same arguments>.
 
 For the glb: File > Import > glTF 2.0 (shape keys with an action). For the PC2: File > Import >
-Wavefront OBJ, then a Mesh Cache modifier (format PC2) on the imported object. Both steps use the
-settings docs/export.md tells artists to use. With --original (the user's cape file the export was
+Wavefront OBJ, then a Mesh Cache modifier (format PC2) on the imported object. For the USD: File >
+Import > Universal Scene Description, which gives the cape a Mesh Sequence Cache modifier reading
+its time-sampled points; with --usd the report also holds every vertex's position at the frame.
+Each step uses the settings docs/export.md tells artists to use. With --original (the user's cape file the export was
 made from) it also imports that file and compares, vertex by vertex, its cape with the export's rest
 mesh: the same count and order mean the export can replace the original. It prints vertex counts, the shape-key count, the
 action's frame range and the position of one vertex at one frame, in Billow's coordinates (metres,
@@ -31,6 +34,7 @@ def parse_args():
     p.add_argument("--glb", help="a .glb from the exact or compact export")
     p.add_argument("--obj", help="the rest mesh of a PC2 export")
     p.add_argument("--pc2", help="the point cache (needs --obj)")
+    p.add_argument("--usd", help="a .usda from the USD export")
     p.add_argument("--frame", type=float, default=10, help="Blender frame to sample (0 = first exported frame)")
     p.add_argument("--vertex", type=int, default=0, help="vertex index to sample (Billow's vertex order)")
     p.add_argument("--fps", type=int, default=30, help="scene frame rate to set before importing (the export's fps)")
@@ -106,15 +110,16 @@ def original_meshes(path, fps):
     return {o.name: rest_positions(o) for o in bpy.context.scene.objects if o.type == "MESH"}
 
 
-def compare_with_original(original, name, positions):
-    """The original's mesh of the same name (or its only mesh) against the export's rest positions, vertex by vertex."""
+def compare_with_original(original, name, positions, rest=True):
+    """The original's mesh of the same name (or its only mesh) against the export's rest positions, vertex by vertex
+    (with rest=False only the counts: a USD point cache has no rest pose, its mesh is a frame's)."""
     candidates = [k for k in original if k == name or k.startswith(name + ".")] or list(original)
     if len(candidates) != 1 and name not in original:
         raise SystemExit(f"the original has meshes {sorted(original)}; none is named {name}")
     key = name if name in original else candidates[0]
     theirs = original[key]
     out = {"mesh": key, "vertices": len(theirs), "same_count": len(theirs) == len(positions)}
-    if out["same_count"]:
+    if out["same_count"] and rest:
         out["max_rest_distance"] = max(
             (sum((a - b) ** 2 for a, b in zip(p, q)) ** 0.5 for p, q in zip(theirs, positions)), default=0.0
         )
@@ -151,6 +156,37 @@ def check_pc2(obj_path, pc2_path, args):
     }
 
 
+def check_usd(path, args):
+    scene = fresh_scene(args.fps)
+    # The importer's defaults: set the scene's frame range from the stage, read UVs and normals.
+    bpy.ops.wm.usd_import(filepath=path)
+    cached = [o for o in scene.objects if o.type == "MESH" and any(m.type == "MESH_SEQUENCE_CACHE" for m in o.modifiers)]
+    if not cached:
+        raise SystemExit(f"{path}: no mesh with a Mesh Sequence Cache modifier was imported")
+    cape = cached[0]
+    modifier = next(m for m in cape.modifiers if m.type == "MESH_SEQUENCE_CACHE")
+    scene.frame_set(int(args.frame), subframe=args.frame - int(args.frame))
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    evaluated = cape.evaluated_get(depsgraph)
+    mesh = evaluated.to_mesh()
+    try:
+        positions = [to_billow(cape.matrix_world @ v.co) for v in mesh.vertices]
+    finally:
+        evaluated.to_mesh_clear()
+    return {
+        "file": path,
+        "cape": cape.name,
+        "rest": rest_positions(cape),
+        "meshes": {o.name: len(o.data.vertices) for o in scene.objects if o.type == "MESH"},
+        "vertices": len(cape.data.vertices),
+        "uv_layers": [layer.name for layer in cape.data.uv_layers],
+        "modifier": {"type": modifier.type, "object_path": modifier.object_path, "read_data": sorted(modifier.read_data)},
+        "frame_range": [scene.frame_start, scene.frame_end],
+        "sample": {"frame": args.frame, "vertex": args.vertex, "position": positions[args.vertex]},
+        "positions": positions,
+    }
+
+
 def main():
     args = parse_args()
     print(f"Blender {bpy.app.version_string}")
@@ -179,6 +215,17 @@ def main():
         h = r["pc2_header"]
         print(f"obj: {r['obj_vertices']} vertices; pc2: {h['points']} points, {h['samples']} samples from frame {h['start']}")
         print(f"     vertex {args.vertex} at rest {r['rest_sample']['position']}, at frame {args.frame}: {r['sample']['position']}")
+        if "original" in r:
+            print(f"     original {r['original']}")
+    if args.usd:
+        r = check_usd(args.usd, args)
+        if original is not None:
+            r["original"] = compare_with_original(original, r["cape"], r.pop("rest"), rest=False)
+        else:
+            r.pop("rest")
+        report["usd"] = r
+        print(f"usd: {r['cape']} {r['vertices']} vertices, {r['modifier']['type']} {r['modifier']['object_path']}, frames {r['frame_range']}")
+        print(f"     vertex {args.vertex} at frame {args.frame}: {r['sample']['position']}")
         if "original" in r:
             print(f"     original {r['original']}")
     print(json.dumps(report))
