@@ -1,5 +1,6 @@
 import { assignDefaults } from './assign-defaults.js';
 import type { ExportFormat } from './types.js';
+import { vatLayout } from './write-vat.js';
 
 /** Options of {@link estimateExportSize}. */
 interface EstimateExportSizeOptions {
@@ -44,6 +45,12 @@ export function estimateExportSize(options: Partial<EstimateExportSizeOptions> =
     // PC2 header + float32 xyz per vertex per sample; the OBJ at roughly 90 bytes per vertex and 40 per triangle.
     return { bytes: 32 + keys * n * 12 + n * 90 + o.triangleCount * 40, upperBound: false };
   }
+  if (o.format === 'vat') {
+    // Four textures of 6 bytes (PNG, before zlib) or 12 (float32 EXR, before ZIP) per texel, the rest
+    // mesh with its second UV set, and the JSON; an upper bound, since both images compress.
+    const texels = vatTexels(n, o.frameCount);
+    return { bytes: texels * (6 + 12) * 2 + n * (12 + 12 + 8 + 8) + o.triangleCount * 3 * (n <= 65535 ? 2 : 4) + 4000, upperBound: true };
+  }
   const restMesh = n * (12 + 12 + 8) + o.triangleCount * 3 * (n <= 65535 ? 2 : 4);
   // The default avatar: about 17 capsules of ~15 kB each.
   const avatar = o.avatar ? 250_000 : 0;
@@ -56,4 +63,14 @@ export function estimateExportSize(options: Partial<EstimateExportSizeOptions> =
     bytes: json + restMesh + avatar + targets * perTarget + weights + keys * 4,
     upperBound: o.format === 'compact',
   };
+}
+
+/** Texels of a VAT's layout, or of the ideal one when the bake does not fit (the dialog then names the problem). */
+function vatTexels(vertices: number, frames: number): number {
+  try {
+    const layout = vatLayout(vertices, frames);
+    return layout.width * layout.height;
+  } catch {
+    return vertices * frames;
+  }
 }

@@ -5,6 +5,7 @@ import { writeCompactGlb } from './write-compact-glb.js';
 import { writeGlb } from './write-glb.js';
 import { writeObj } from './write-obj.js';
 import { writePc2 } from './write-pc2.js';
+import { vatLayout, writeVat } from './write-vat.js';
 import { sourceScale } from './source-space.js';
 import { ExportInputError } from './types.js';
 import type { Bake, CapeSource, ExportFile, ExportFormat, ExportResult, FrameSource, ProgressCallback } from './types.js';
@@ -52,7 +53,7 @@ const EXPORT_ANIMATION_DEFAULTS: ExportAnimationOptions = {
 };
 
 /** The formats, for UIs and argument checks. */
-export const EXPORT_FORMATS: readonly ExportFormat[] = ['glb', 'compact', 'pc2'];
+export const EXPORT_FORMATS: readonly ExportFormat[] = ['glb', 'compact', 'pc2', 'vat'];
 
 /**
  * Bakes a frame range of `source` and encodes it in one format: the one entry point the app's worker,
@@ -60,7 +61,7 @@ export const EXPORT_FORMATS: readonly ExportFormat[] = ['glb', 'compact', 'pc2']
  */
 export async function exportAnimation(source: FrameSource, options: Partial<ExportAnimationOptions> = {}): Promise<ExportResult> {
   const o = assignDefaults(EXPORT_ANIMATION_DEFAULTS, options);
-  checkFormat(o.format);
+  checkRequest(source, o);
   const bake = bakeFrames(source, {
     startFrame: o.startFrame,
     frameCount: o.frameCount,
@@ -136,7 +137,23 @@ export async function encodeBake(bake: Bake, options: Partial<ExportAnimationOpt
         { error: { rms: 0, max: 0 } },
       );
     }
+    case 'vat': {
+      const out = await writeVat(bake, { baseName: o.baseName, onProgress: o.onProgress, signal: o.signal });
+      return done(out.files, { error: out.error });
+    }
   }
+}
+
+/**
+ * Refuses, before anything is baked, a request the format cannot hold: an unknown format, or a VAT
+ * whose vertices × frames exceed the largest texture.
+ */
+export function checkRequest(
+  source: Pick<FrameSource, 'vertexCount'>,
+  options: Pick<ExportAnimationOptions, 'format' | 'frameCount'>,
+): void {
+  checkFormat(options.format);
+  if (options.format === 'vat') vatLayout(source.vertexCount, options.frameCount);
 }
 
 function checkFormat(format: string): asserts format is ExportFormat {

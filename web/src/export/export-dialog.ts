@@ -14,6 +14,7 @@ const FORMATS: { value: ExportFormat; label: string }[] = [
   { value: 'glb', label: 'glTF binary, exact (.glb)' },
   { value: 'compact', label: 'glTF binary, compact (.glb)' },
   { value: 'pc2', label: 'Point cache (.pc2 + .obj)' },
+  { value: 'vat', label: 'Vertex animation textures (.glb + .png/.exr + .json)' },
 ];
 
 const PHASES: Record<ExportProgress['phase'], string> = {
@@ -141,7 +142,7 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
       fps: Number(fps.value),
       loop: loop.checked,
       relativeError: Number(errorBound.value) / 100,
-      avatar: f !== 'pc2' && avatar.checked,
+      avatar: f !== 'pc2' && f !== 'vat' && avatar.checked,
       quantize: quantize.checked,
       baseName: 'billow',
     };
@@ -157,7 +158,7 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
 
   const refresh = () => {
     const s = settings();
-    const glb = s.format !== 'pc2';
+    const glb = s.format !== 'pc2' && s.format !== 'vat';
     rows.error.classList.toggle('hidden', s.format !== 'compact');
     rows.avatar.classList.toggle('hidden', !glb);
     rows.quantize.classList.toggle('hidden', !glb);
@@ -184,7 +185,9 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
           ? s.quantize
             ? ' · error ≤ 0.03 mm'
             : ' · float32, exact'
-          : ' · exact',
+          : s.format === 'vat'
+            ? ' · 16-bit PNG and float32 EXR'
+            : ' · exact',
     );
   };
   for (const input of [format, start, frames, fps, loop, errorBound, avatar, quantize]) {
@@ -218,6 +221,7 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
           glb: { bake: [0, 0.25], factor: [0.25, 0.25], encode: [0.25, 1] },
           compact: { bake: [0, 0.05], factor: [0.05, 0.2], encode: [0.2, 1] },
           pc2: { bake: [0, 0.8], factor: [0.8, 0.8], encode: [0.8, 1] },
+          vat: { bake: [0, 0.5], factor: [0.5, 0.5], encode: [0.5, 1] },
         }[s.format];
         const [a, b] = share[p.phase];
         progress.value = a + ((b - a) * p.done) / Math.max(1, p.total);
@@ -283,7 +287,16 @@ function describe(r: ExportResult): (string | HTMLElement)[] {
   parts.push(` · ${r.vertexCount.toLocaleString()} vertices × ${r.frameCount} frames`);
   if (r.format === 'compact') parts.push(` · K = ${r.components} basis shapes (+1 bias target)`);
   if (r.format === 'pc2') parts.push(' · exact positions');
-  else {
+  else if (r.format === 'vat') {
+    parts.push(
+      el('br', {}),
+      `${r.files.length} files · error of the 16-bit PNG: RMS `,
+      el('strong', { textContent: mm(r.error.rms) }),
+      ', max ',
+      el('strong', { textContent: mm(r.error.max) }),
+      ' (the EXR: float32)',
+    );
+  } else {
     parts.push(
       el('br', {}),
       'Error: RMS ',

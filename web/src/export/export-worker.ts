@@ -12,7 +12,7 @@ import { Billow, loadCore } from '../core/billow.js';
 import type { Params } from '../core/billow.js';
 import { applyScene, capeSource } from '../import/apply-scene.js';
 import type { SceneImports } from '../import/apply-scene.js';
-import { encodeBake } from './export-animation.js';
+import { checkRequest, encodeBake } from './export-animation.js';
 import type { ExportAnimationOptions } from './export-animation.js';
 import { bakeFrames } from './bake-frames.js';
 import { loopsByDefault, recipeTiming } from './recipe-timing.js';
@@ -69,6 +69,7 @@ async function run(
     // The avatar in a glb is the mannequin's capsules; an imported avatar is already in the user's
     // scene, and the capsules would stand where it is not.
     if (scene?.avatar) options = { ...options, avatar: false };
+    checkRequest(billow, { format: options.format ?? 'glb', frameCount: options.frameCount ?? 240 });
     bake = await bakeInChunks(billow, params, options, signal, onProgress);
   } finally {
     billow.dispose();

@@ -125,7 +125,7 @@ export interface TextureSnapshot {
 }
 
 /** The export formats. */
-export type ExportFormat = 'glb' | 'compact' | 'pc2';
+export type ExportFormat = 'glb' | 'compact' | 'pc2' | 'vat';
 
 /** Progress of a long operation: `done` of `total` units in the named phase. */
 export interface ExportProgress {
