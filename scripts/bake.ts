@@ -1,10 +1,10 @@
 // The headless bake: `npm run bake -- <link-or-params.json|scene.billow.zip> [--cape FILE] [--avatar
-// FILE] --format glb|compact|pc2 --frames N -o FILE`. A thin layer over web/src/export and
+// FILE] --format glb|compact|pc2|vat --frames N -o FILE`. A thin layer over web/src/export and
 // web/src/import (the same code the app and its export worker run): parse arguments, load the core,
 // read the recipe and the imports, set the scene up (applyScene), export, write the files atomically.
 import { rmSync } from 'node:fs';
 import { readFile, rename, rm, stat, writeFile } from 'node:fs/promises';
-import { basename, dirname, extname, join } from 'node:path';
+import { basename, dirname, extname, join, resolve as resolvePath } from 'node:path';
 import { parseArgs } from 'node:util';
 import { Billow, BillowError, defaultParams, loadCore } from '../web/src/core/billow.js';
 import type { Params } from '../web/src/core/billow.js';
@@ -23,10 +23,10 @@ import { sha256Hex } from '../web/src/import/sha256.js';
 import { decodeLink } from '../web/src/links/decode-link.js';
 import type { LinkImport, LinkImports } from '../web/src/links/link-imports.js';
 
-const USAGE = `usage: npm run bake -- <link-or-params.json> --format glb|compact|pc2 --frames N -o FILE
+const USAGE = `usage: npm run bake -- <link-or-params.json> --format glb|compact|pc2|vat --frames N -o FILE
        [--cape FILE [--cape-mesh N|NAME] [--uv-scale S]] [--avatar FILE [--avatar-mesh N|NAME]]
        [--fps F] [--start S] [--resolution N] [--error PERCENT] [--loop | --no-loop] [--with-mannequin] [--no-quantize]
-       npm run bake -- scene.billow.zip --format glb|compact|pc2 --frames N -o FILE [options above but the imports]
+       npm run bake -- scene.billow.zip --format glb|compact|pc2|vat --frames N -o FILE [options above but the imports]
 
   <link-or-params.json>  an app link (http://localhost:5173/ = the default scene, …/#v=1&… as copied from the app)
                          or a params JSON file
@@ -39,7 +39,9 @@ const USAGE = `usage: npm run bake -- <link-or-params.json> --format glb|compact
                outside it. Alone, the default cape is fitted to its shoulders. Pins are the app's defaults:
                where the cape lies on the avatar's shoulders, else the pattern's top band
   --avatar-mesh which mesh of the avatar's file, by index or name
-  --format     glb (one morph target per frame), compact (SVD basis), pc2 (point cache + .obj beside it)
+  --format     glb (one morph target per frame), compact (SVD basis), pc2 (point cache + .obj beside it),
+               vat (vertex animation textures: FILE's base .glb, -position.png/.exr, -normal.png/.exr, .json,
+               -remap_info.json, beside it)
   --frames     number of frames to export (>= 1)
   --fps        playback rate (default: the recipe's frameRate)
   --start      first frame (default 0)
@@ -167,10 +169,20 @@ async function main(argv: string[]): Promise<void> {
     billow.dispose();
   }
 
-  // The first file goes to FILE; the rest (the OBJ of a PC2 export) beside it, same name.
+  // The first file goes to FILE; the rest (the OBJ of a PC2 export) beside it, same name. A VAT's
+  // files are all named from FILE's base (x.glb, x-position.png, …, x.json), beside it.
   const paths = result.files.map((file, i) =>
-    i === 0 ? output : join(dirname(output), `${basename(output, extname(output))}${extname(file.name)}`),
+    result.format === 'vat'
+      ? join(dirname(output), file.name)
+      : i === 0
+        ? output
+        : join(dirname(output), `${basename(output, extname(output))}${extname(file.name)}`),
   );
+  const inputs = [source, values.cape, values.avatar].filter((p): p is string => p !== undefined).map((p) => resolvePath(p));
+  for (let i = 0; i < paths.length; i++) {
+    if (paths.indexOf(paths[i]) !== i) throw new UsageError(`two of the export's files would both be written to ${paths[i]}`);
+    if (inputs.includes(resolvePath(paths[i]))) throw new UsageError(`the export would overwrite its input ${paths[i]}`);
+  }
   await writeAtomically(
     paths,
     result.files.map((f) => f.bytes),
@@ -179,7 +191,8 @@ async function main(argv: string[]): Promise<void> {
   const error =
     result.format === 'pc2'
       ? "exact (the core's float32 positions)"
-      : `RMS ${mm(result.error.rms)}, max ${mm(result.error.max)}${result.error.bound !== undefined ? ` (bound ${mm(result.error.bound)})` : ''}`;
+      : `RMS ${mm(result.error.rms)}, max ${mm(result.error.max)}${result.error.bound !== undefined ? ` (bound ${mm(result.error.bound)})` : ''}` +
+        (result.format === 'vat' ? ' (the 16-bit PNG; the EXR is float32)' : '');
   const targets =
     result.morphTargets !== undefined ? `, ${result.morphTargets} morph targets${result.quantized ? ' (quantised)' : ''}` : '';
   for (let i = 0; i < paths.length; i++) console.log(`wrote ${paths[i]} (${result.files[i].bytes.length} bytes)`);
