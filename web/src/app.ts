@@ -5,6 +5,7 @@ import { Billow, defaultParams, paramLimits, presets, toBillowError, validatePar
 import type { AvatarInfo, CapeImportReport, CoreError, ParamLimits, Params } from './core/billow';
 import { addEmitter, deleteEmitter, duplicateEmitter } from './editor/emitter-edits';
 import type { EmitterEdit } from './editor/emitter-edits';
+import type { VatPreview } from './view3d/vat-preview';
 import { createEmitterDragHandlers } from './editor/emitter-handles';
 import { PatternEditor } from './editor/pattern-editor';
 import { ImportStore } from './import/import-store';
@@ -90,6 +91,10 @@ interface BillowTestHook {
   deformability(): number[];
   /** The link the address bar holds (without `#`). */
   link(): string;
+  /** The current frame's positions, copied. */
+  capePositions(): number[];
+  /** The positions the VAT preview's shader computes for the frame it shows (read back from the GPU); null without a preview. */
+  vatPreviewPositions(): number[] | null;
 }
 
 declare global {
@@ -129,6 +134,8 @@ export class App {
   private deformability: Float32Array;
   private running = true;
   private exporting = false;
+  /** A VAT export played beside the cape (the Export dialog's Preview), in step with the timeline. */
+  private vatPreview: VatPreview | undefined;
   private readonly defaults: Params;
   private readonly limits: ParamLimits;
   private undo: UndoStack<UndoState>;
@@ -301,6 +308,8 @@ export class App {
         uvScale: this.importedCape?.report.uvScale ?? null,
       }),
       positionsSum: () => this.billow.positions().reduce((sum, x) => sum + x, 0),
+      capePositions: () => Array.from(this.billow.positions()),
+      vatPreviewPositions: () => (this.vatPreview ? Array.from(this.vatPreview.readPositions(this.capeView.renderer)) : null),
       deformability: () => Array.from(this.deformability),
       link: () => this.url.written,
     };
@@ -934,6 +943,7 @@ export class App {
     }
 
     this.editor.render();
+    if (this.vatPreview?.showFrame(this.billow.frame)) this.capeView.invalidate();
     const t1 = performance.now();
     if (this.capeView.render()) this.stats.recordRender(performance.now() - t1);
     this.stats.tick(now);
@@ -948,6 +958,21 @@ export class App {
       openExportDialog(
         () => this.getParams(),
         () => this.exportScene(),
+        {
+          show: async (files) => {
+            const { VatPreview } = await import('./view3d/vat-preview');
+            const preview = await VatPreview.fromFiles(files);
+            this.vatPreview?.dispose();
+            this.vatPreview = preview;
+            preview.addTo(this.capeView.scene, this.capeView.cape.mesh);
+            this.capeView.invalidate();
+          },
+          hide: () => {
+            this.vatPreview?.dispose();
+            this.vatPreview = undefined;
+            this.capeView.invalidate();
+          },
+        },
       );
     } catch (error) {
       this.notices.show(`Export could not open: ${toBillowError(error).message}`, 'error');

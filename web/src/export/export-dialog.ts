@@ -8,7 +8,15 @@ import type { SceneImports } from '../import/apply-scene.js';
 import { runExportInWorker } from './run-export-in-worker.js';
 import type { ExportJob } from './run-export-in-worker.js';
 import { ExportCancelledError } from './types.js';
-import type { ExportFormat, ExportProgress, ExportResult } from './types.js';
+import type { ExportFile, ExportFormat, ExportProgress, ExportResult } from './types.js';
+
+/** Where the dialog's Preview shows a VAT export: the app's 3D view (vat-preview.ts). */
+export interface VatPreviewHost {
+  /** Plays the export's files beside the live cape, in step with the timeline. */
+  show(files: ExportFile[]): Promise<void>;
+  /** Removes the preview. */
+  hide(): void;
+}
 
 const FORMATS: { value: ExportFormat; label: string }[] = [
   { value: 'glb', label: 'glTF binary, exact (.glb)' },
@@ -58,6 +66,9 @@ const CSS = `
 .billow-export button.primary { background: #1d6f8c; }
 .billow-export button.primary:hover:not(:disabled) { background: #23829f; }
 .billow-export button:disabled { opacity: .45; cursor: default; }
+.billow-export-backdrop.previewing { background: transparent; pointer-events: none; align-items: flex-end;
+  justify-content: flex-end; padding: 0 16px 72px; box-sizing: border-box; }
+.billow-export-backdrop.previewing .billow-export { pointer-events: auto; }
 `;
 
 let openDialog: HTMLElement | undefined;
@@ -65,9 +76,11 @@ let openDialog: HTMLElement | undefined;
 /**
  * Opens the export dialog. `getParams` is called when the user starts an export, so the current
  * scene is exported even if it changed while the dialog was open; `getScene` likewise gives the
- * imported cape and avatar (none: Billow's own). One dialog at a time.
+ * imported cape and avatar (none: Billow's own). With `preview`, a finished VAT export offers a
+ * Preview in the 3D view, during which the dialog steps aside so the view and timeline can be used.
+ * One dialog at a time.
  */
-export function openExportDialog(getParams: () => Params, getScene?: () => SceneImports): void {
+export function openExportDialog(getParams: () => Params, getScene?: () => SceneImports, preview?: VatPreviewHost): void {
   if (openDialog) {
     openDialog.querySelector<HTMLElement>('select, input, button')?.focus();
     return;
@@ -126,12 +139,25 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
   const cancelButton = el('button', { textContent: 'Cancel', disabled: true });
   const saveButton = el('button', { className: 'primary', textContent: 'Save', disabled: true });
   const closeButton = el('button', { textContent: 'Close' });
+  const previewButton = el('button', { className: 'hidden', textContent: 'Preview' });
   const buttons = el('div', { className: 'buttons' });
-  buttons.append(exportButton, cancelButton, saveButton, closeButton);
+  buttons.append(exportButton, cancelButton, saveButton, previewButton, closeButton);
   dialog.append(title, ...Object.values(rows), estimate, progressRow, outcome, buttons);
 
   let job: ExportJob | undefined;
   let result: ExportResult | undefined;
+  let previewing = false;
+  const stopPreview = () => {
+    if (previewing) preview?.hide();
+    previewing = false;
+    backdrop.classList.remove('previewing');
+    previewButton.textContent = 'Preview';
+  };
+  const offerPreview = () => {
+    stopPreview();
+    previewButton.classList.toggle('hidden', !(preview && result?.format === 'vat'));
+    previewButton.disabled = false;
+  };
 
   const settings = () => {
     const f = format.value as ExportFormat;
@@ -164,6 +190,7 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
     rows.quantize.classList.toggle('hidden', !glb);
     // A finished export no longer matches changed settings.
     result = undefined;
+    offerPreview();
     saveButton.disabled = true;
     outcome.textContent = '';
     const bad = problem(s);
@@ -232,6 +259,7 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
     current.result
       .then((r) => {
         result = r;
+        offerPreview();
         saveButton.disabled = false;
         outcome.innerHTML = '';
         outcome.append(...describe(r));
@@ -256,7 +284,32 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
   saveButton.addEventListener('click', () => {
     if (result) download(result);
   });
+  previewButton.addEventListener('click', () => {
+    if (!preview || !result) return;
+    if (previewing) {
+      stopPreview();
+      return;
+    }
+    const shown = result;
+    previewButton.disabled = true;
+    preview
+      .show(shown.files)
+      .then(() => {
+        // Settings changed (or the dialog closed) while the files were read: not this preview.
+        if (result !== shown || !openDialog) return preview.hide();
+        previewing = true;
+        backdrop.classList.add('previewing');
+        previewButton.textContent = 'Close preview';
+      })
+      .catch((error: Error) => {
+        outcome.append(el('br', {}), el('span', { className: 'error', textContent: `Preview failed: ${error.message}` }));
+      })
+      .finally(() => {
+        previewButton.disabled = false;
+      });
+  });
   const close = () => {
+    stopPreview();
     job?.cancel();
     backdrop.remove();
     document.removeEventListener('keydown', onKey, true);
