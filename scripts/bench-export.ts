@@ -7,12 +7,15 @@ import { exportAnimation } from '../web/src/export/export-animation.js';
 import type { ExportFormat, ExportProgress } from '../web/src/export/types.js';
 
 const FRAMES = Number(process.env.BENCH_FRAMES ?? 240);
-const ROWS: { label: string; format: ExportFormat; quantize: boolean }[] = [
+const ALL_ROWS: { label: string; format: ExportFormat; quantize: boolean }[] = [
   { label: 'glb (exact, 16/8-bit)', format: 'glb', quantize: true },
   { label: 'glb (exact, float)', format: 'glb', quantize: false },
   { label: 'compact (SVD, 16/8-bit)', format: 'compact', quantize: true },
   { label: 'pc2 + obj', format: 'pc2', quantize: true },
+  { label: 'vat (glb + 16-bit PNGs + float32 EXRs; error of the PNG)', format: 'vat', quantize: true },
 ];
+// BENCH_FORMAT=vat (a format's name) runs that format's rows only.
+const ROWS = ALL_ROWS.filter((row) => !process.env.BENCH_FORMAT || row.format === process.env.BENCH_FORMAT);
 
 await loadCore();
 const params = defaultParams();

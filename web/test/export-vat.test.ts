@@ -15,6 +15,7 @@ import { bakeFrames } from '../src/export/bake-frames.js';
 import { encodeBake, exportAnimation } from '../src/export/export-animation.js';
 import { ExportInputError } from '../src/export/types.js';
 import type { Bake, ExportResult } from '../src/export/types.js';
+import { encodeExr } from '../src/export/encode-exr.js';
 import { vatLayout, VAT_MAX_SIZE } from '../src/export/write-vat.js';
 import type { VatSidecar } from '../src/export/write-vat.js';
 import { vatDecode, vatFrameAt, vatTexelCoord, vatTextureFromExr } from '../src/export/vat-player.js';
@@ -209,6 +210,22 @@ describe('vatLayout', () => {
     expect(vatLayout(VAT_MAX_SIZE, VAT_MAX_SIZE)).toMatchObject({ width: VAT_MAX_SIZE, height: VAT_MAX_SIZE });
     expect(() => vatLayout(VAT_MAX_SIZE + 1, VAT_MAX_SIZE)).toThrow(/8193 vertices × 8192 frames/);
     expect(() => vatLayout(100, VAT_MAX_SIZE + 1)).toThrow(/at most 8192 frames/);
+  });
+});
+
+describe('encodeExr', () => {
+  it('writes ZIP_COMPRESSION that EXRLoader reads back to the same floats as raw scanlines', () => {
+    // 37 × 21: the last 16-line chunk is partial, and the values cover signs, fractions and zero.
+    const width = 37;
+    const height = 21;
+    const rgb = Float32Array.from({ length: width * height * 3 }, (_, i) => (i % 7 === 0 ? 0 : Math.sin(i * 0.37) * (i % 5)));
+    for (const compression of ['none', 'zip'] as const) {
+      const image = decodeExr(encodeExr(width, height, rgb, { compression }));
+      expect([image.width, image.height]).toEqual([width, height]);
+      for (let p = 0; p < width * height; p++) {
+        for (let c = 0; c < 3; c++) expect(image.rgba[p * 4 + c]).toBe(rgb[p * 3 + c]);
+      }
+    }
   });
 });
 

@@ -4,12 +4,14 @@ import { zlibSync } from 'fflate';
 interface EncodeExrOptions {
   /**
    * `zip`: OpenEXR's ZIP_COMPRESSION (blocks of 16 scanlines, bytes split into halves and
-   * delta-coded, then zlib), lossless and read by every OpenEXR reader; `none`: raw scanlines.
+   * delta-coded, then zlib), lossless and read by every OpenEXR reader; `none` (default): raw scanlines. A VAT's floats are close to random in their low bytes,
+   * so ZIP saves about an eighth of the size for twenty times the time (1024 × 1440 texels: 0.5 s
+   * raw against 13 s with fflate's zlib, 15.6 MB against 17.7 MB).
    */
   compression: 'none' | 'zip';
 }
 
-const ENCODE_EXR_DEFAULTS: EncodeExrOptions = { compression: 'zip' };
+const ENCODE_EXR_DEFAULTS: EncodeExrOptions = { compression: 'none' };
 
 /** Scanlines per chunk: 1 uncompressed, 16 for ZIP_COMPRESSION (the OpenEXR file layout's values). */
 const LINES = { none: 1, zip: 16 } as const;
