@@ -13,8 +13,8 @@ const ROWS: { label: string; format: ExportFormat; quantize: boolean }[] = [
   { label: 'compact (SVD, 16/8-bit)', format: 'compact', quantize: true },
   { label: 'pc2 + obj', format: 'pc2', quantize: true },
   { label: 'usd (.usda)', format: 'usd', quantize: true },
+  { label: 'vat (glb + 16-bit PNGs + float32 EXRs; error of the PNG)', format: 'vat', quantize: true },
 ];
-
 // BENCH_ROWS=usd,pc2 measures only the rows of those formats.
 const only = process.env.BENCH_ROWS?.split(',');
 await loadCore();
