@@ -15,12 +15,13 @@ const ADD_WEIGHTS_ANIMATION_DEFAULTS: AddWeightsAnimationOptions = { fps: 30, lo
 /**
  * Adds one LINEAR `weights` animation on `node`: key i at time i / fps holds the `targetCount` weights
  * `weights[i * targetCount ...]`. LINEAR means a player blends neighbouring keys between frames.
- * `weights` may be a Uint8Array (UNSIGNED_BYTE normalized, exact for 0/1 weights) or floats.
+ * `weights` may be a Uint8Array (UNSIGNED_BYTE normalized, exact for 0/1 weights), a Uint16Array
+ * (UNSIGNED_SHORT normalized: steps of 1/65535) or floats; glTF allows all three for weights.
  */
 export function addWeightsAnimation(
   document: Document,
   node: Node,
-  weights: Float32Array | Uint8Array,
+  weights: Float32Array | Uint16Array | Uint8Array,
   targetCount: number,
   options: Partial<AddWeightsAnimationOptions> = {},
 ): void {
@@ -35,7 +36,7 @@ export function addWeightsAnimation(
     .setBuffer(buffer)
     .setType('SCALAR')
     .setArray(weights as TypedArray)
-    .setNormalized(weights instanceof Uint8Array);
+    .setNormalized(!(weights instanceof Float32Array));
   const sampler = document.createAnimationSampler().setInput(input).setOutput(output).setInterpolation('LINEAR');
   const channel = document.createAnimationChannel().setTargetNode(node).setTargetPath('weights').setSampler(sampler);
   document.createAnimation(o.name).addSampler(sampler).addChannel(channel).setExtras({ loop: o.loop, fps: o.fps });

@@ -116,6 +116,7 @@ export async function encodeBake(bake: Bake, options: Partial<ExportAnimationOpt
         components: out.components,
         quantized: out.quantized,
         error: out.error,
+        ...(out.normalError ? { normalError: out.normalError } : {}),
       });
     }
     case 'pc2': {

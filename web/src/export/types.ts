@@ -147,6 +147,14 @@ export interface ExportError {
   bound?: number;
 }
 
+/** Angle between the normals a player shows and the core's, in degrees. */
+export interface AngleError {
+  /** Root mean square over all vertices and frames. */
+  rms: number;
+  /** Largest angle of any vertex at any frame. */
+  max: number;
+}
+
 /** One file an export produces. */
 export interface ExportFile {
   /** Suggested file name, e.g. `billow.glb`; the PC2 export also yields `billow.obj`. */
@@ -170,6 +178,8 @@ export interface ExportResult {
   /** Whether morph targets are stored as 16-bit integers (KHR_mesh_quantization). */
   quantized?: boolean;
   error: ExportError;
+  /** Compact only: the normals' angle error (without normal targets, that of the rest normals). */
+  normalError?: AngleError;
   /** Total bytes of all files. */
   byteLength: number;
 }
