@@ -6,7 +6,7 @@ import { createCapeDocument } from './create-cape-document.js';
 import { encodeGlb } from './encode-glb.js';
 import { measureError } from './measure-error.js';
 import { dequantizeSnorm, quantizeSnorm } from './quantize-snorm.js';
-import { ExportCancelledError } from './types.js';
+import { ExportCancelledError, ExportInputError } from './types.js';
 import type { Bake, ExportError, ProgressCallback } from './types.js';
 
 /** Options of {@link writeGlb}. */
@@ -29,6 +29,14 @@ interface WriteGlbOptions {
 
 const WRITE_GLB_DEFAULTS: WriteGlbOptions = { avatar: false, quantize: true, normals: true };
 
+/**
+ * Most morph targets a glb export writes on one mesh. three.js (WebGL2) keeps one texture layer per
+ * target and loops over all of them per vertex, and meshes with more than 241 targets vanish on
+ * several Android GPUs; Filament stops at 256 (the array layers GLES 3.0 guarantees). 240 stays
+ * under both (docs/export.md has the table of engines).
+ */
+export const MORPH_TARGET_LIMIT = 240;
+
 /** A glb and what it holds. */
 export interface GlbOutput {
   bytes: Uint8Array;
@@ -44,6 +52,7 @@ export interface GlbOutput {
  */
 export async function writeGlb(bake: Bake, options: Partial<WriteGlbOptions> = {}): Promise<GlbOutput> {
   const o = assignDefaults(WRITE_GLB_DEFAULTS, options);
+  if (bake.frameCount > MORPH_TARGET_LIMIT) throw new ExportInputError(morphTargetLimitMessage(bake.frameCount));
   const { document, cape, mesh, primitive } = createCapeDocument(bake, { avatar: o.avatar, format: 'glb' });
   const buffer = document.getRoot().listBuffers()[0];
   const n3 = bake.vertexCount * 3;
@@ -101,4 +110,13 @@ export async function writeGlb(bake: Bake, options: Partial<WriteGlbOptions> = {
   const bytes = await encodeGlb(document);
   o.onProgress?.({ phase: 'encode', done: F + 1, total: F + 1 });
   return { bytes, morphTargets: F, quantized, error };
+}
+
+/** Why an exact glb of `frames` frames is refused, and what to use instead. */
+export function morphTargetLimitMessage(frames: number): string {
+  return (
+    `an exact glb has one morph target per frame: ${frames} frames would be ${frames} morph targets, over the limit of ` +
+    `${MORPH_TARGET_LIMIT} (three.js on mobile GPUs and Filament stop near 256): use --format compact or --format vat, ` +
+    `or export at most ${MORPH_TARGET_LIMIT} frames`
+  );
 }
