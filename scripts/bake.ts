@@ -185,7 +185,8 @@ async function main(argv: string[]): Promise<void> {
   for (let i = 0; i < paths.length; i++) console.log(`wrote ${paths[i]} (${result.files[i].bytes.length} bytes)`);
   console.log(
     `${result.format}: ${result.vertexCount} vertices, ${result.frameCount} frames at ${result.fps} fps${result.loop ? ', looping' : ''}` +
-      `${targets}, ${result.byteLength} bytes, error ${error}`,
+      `${targets}, ${result.byteLength} bytes, error ${error}` +
+      (result.normalError ? `, normals RMS ${result.normalError.rms.toFixed(2)}°, max ${result.normalError.max.toFixed(1)}°` : ''),
   );
 }
 

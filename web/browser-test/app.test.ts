@@ -193,6 +193,25 @@ describe('the app', () => {
     await expect.poll(() => page.locator('[role="dialog"]').count()).toBe(0);
   });
 
+  it('refuses an exact glb over 240 morph targets before exporting and offers the compact glb', async () => {
+    await pause(page);
+    await page.locator('.panel-action', { hasText: 'Export' }).click();
+    const dialog = page.locator('[role="dialog"]', { hasText: 'Export animation' });
+    await expect.poll(() => dialog.isVisible()).toBe(true);
+    await dialog.locator('select').first().selectOption('glb');
+    // 241: one more morph target than the limit of 240 (docs/export.md).
+    await dialog.getByLabel('Frames', { exact: true }).fill('241');
+    await expect.poll(() => dialog.textContent()).toMatch(/241 frames would be 241 morph targets in an exact glb, over the limit of 240/);
+    const exportButton = dialog.getByRole('button', { name: 'Export', exact: true });
+    expect(await exportButton.isDisabled()).toBe(true);
+    await dialog.getByRole('button', { name: 'Use the compact glb' }).click();
+    expect(await dialog.locator('select').first().inputValue()).toBe('compact');
+    expect(await exportButton.isDisabled()).toBe(false);
+    expect(await dialog.textContent()).not.toMatch(/over the limit/);
+    await page.keyboard.press('Escape');
+    await expect.poll(() => page.locator('[role="dialog"]').count()).toBe(0);
+  });
+
   it('plays a seamless loop as frames 0..T-1 when Loop length is set', async () => {
     await pause(page);
     await enter(page, 'loopFrames', '12');

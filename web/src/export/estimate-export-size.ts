@@ -51,7 +51,8 @@ export function estimateExportSize(options: Partial<EstimateExportSizeOptions> =
   const targets = o.frameCount;
   // Quantised: a 16-bit position VEC3 padded to 8 bytes, an 8-bit normal VEC3 padded to 4.
   const perTarget = n * (o.quantize ? 8 + (o.normals ? 4 : 0) : 12 * (o.normals ? 2 : 1)) + 200;
-  const weights = o.format === 'glb' ? keys * targets : keys * targets * 4;
+  // Weights: bytes for the exact glb's 0/1 keys; 16-bit (quantised) or float for compact.
+  const weights = o.format === 'glb' ? keys * targets : keys * targets * (o.quantize ? 2 : 4);
   return {
     bytes: json + restMesh + avatar + targets * perTarget + weights + keys * 4,
     upperBound: o.format === 'compact',

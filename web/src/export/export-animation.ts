@@ -2,7 +2,7 @@ import { assignDefaults } from './assign-defaults.js';
 import { bakeFrames } from './bake-frames.js';
 import { loopsByDefault, recipeTiming } from './recipe-timing.js';
 import { writeCompactGlb } from './write-compact-glb.js';
-import { writeGlb } from './write-glb.js';
+import { MORPH_TARGET_LIMIT, morphTargetLimitMessage, writeGlb } from './write-glb.js';
 import { writeObj } from './write-obj.js';
 import { writePc2 } from './write-pc2.js';
 import { sourceScale } from './source-space.js';
@@ -61,6 +61,8 @@ export const EXPORT_FORMATS: readonly ExportFormat[] = ['glb', 'compact', 'pc2']
 export async function exportAnimation(source: FrameSource, options: Partial<ExportAnimationOptions> = {}): Promise<ExportResult> {
   const o = assignDefaults(EXPORT_ANIMATION_DEFAULTS, options);
   checkFormat(o.format);
+  // Refused before baking: the exact glb has a target per frame.
+  if (o.format === 'glb' && o.frameCount > MORPH_TARGET_LIMIT) throw new ExportInputError(morphTargetLimitMessage(o.frameCount));
   const bake = bakeFrames(source, {
     startFrame: o.startFrame,
     frameCount: o.frameCount,

@@ -8,6 +8,7 @@ import type { SceneImports } from '../import/apply-scene.js';
 import { runExportInWorker } from './run-export-in-worker.js';
 import type { ExportJob } from './run-export-in-worker.js';
 import { ExportCancelledError } from './types.js';
+import { MORPH_TARGET_LIMIT } from './write-glb.js';
 import type { ExportFormat, ExportProgress, ExportResult } from './types.js';
 
 const FORMATS: { value: ExportFormat; label: string }[] = [
@@ -152,8 +153,22 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
     if (!(s.fps > 0 && s.fps <= 1000)) return 'Frames per second must be above 0 and at most 1000.';
     if (s.format === 'compact' && !(s.relativeError > 0 && s.relativeError <= 1))
       return 'The error bound must be above 0 and at most 100%.';
+    if (s.format === 'glb' && s.frameCount > MORPH_TARGET_LIMIT) {
+      return (
+        `${s.frameCount} frames would be ${s.frameCount} morph targets in an exact glb, over the limit of ${MORPH_TARGET_LIMIT} ` +
+        '(three.js on mobile GPUs and Filament stop near 256): use the compact glb or a vertex animation texture (VAT), ' +
+        `or export at most ${MORPH_TARGET_LIMIT} frames.`
+      );
+    }
     return undefined;
   };
+  // Offered with the exact glb's morph-target refusal: the same frames as a compact glb.
+  const useCompact = el('button', { textContent: 'Use the compact glb' });
+  useCompact.addEventListener('click', () => {
+    format.value = 'compact';
+    refresh();
+    format.focus();
+  });
 
   const refresh = () => {
     const s = settings();
@@ -170,6 +185,7 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
     if (bad) {
       estimate.innerHTML = '';
       estimate.append(el('span', { className: 'error', textContent: bad }));
+      if (s.format === 'glb' && s.frameCount > MORPH_TARGET_LIMIT) estimate.append(' ', useCompact);
       return;
     }
     const n = typeof initial.resolution === 'number' ? initial.resolution : 6000;
@@ -293,14 +309,13 @@ function describe(r: ExportResult): (string | HTMLElement)[] {
     );
     if (r.error.bound !== undefined) parts.push(` (bound ${mm(r.error.bound)})`);
   }
-  if (r.morphTargets !== undefined && r.morphTargets > 256) {
-    const advice = r.format === 'compact' ? 'the motion barely compresses' : 'try the compact format';
+  if (r.normalError) {
     parts.push(
       el('br', {}),
-      el('span', {
-        className: 'error',
-        textContent: `${r.morphTargets} morph targets: ${advice}; some engines and mobile GPUs stop at 256.`,
-      }),
+      'Normals: RMS ',
+      el('strong', { textContent: `${r.normalError.rms.toFixed(2)}°` }),
+      ', max ',
+      el('strong', { textContent: `${r.normalError.max.toFixed(1)}°` }),
     );
   }
   return parts;
