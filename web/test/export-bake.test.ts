@@ -8,7 +8,9 @@ import { join, resolve } from 'node:path';
 import { promisify } from 'node:util';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { Billow, defaultParams, loadCore, presets } from '../src/core/billow.js';
+import { exportAnimation } from '../src/export/export-animation.js';
 import { recipeLink } from '../src/export/read-recipe.js';
+import type { ExportResult } from '../src/export/types.js';
 import { linkTo } from '../src/links/link-v1.js';
 import { blendedPositions, loadGlb, maxDistance, validateGlb } from './export-helpers.js';
 
@@ -135,6 +137,65 @@ describe('bake --format compact', () => {
   });
 });
 
+describe('compact on the default 240-frame scene', () => {
+  // The full default clip: what bench:export measures (BENCHMARKS.md §4).
+  const LONG = 240;
+  let exact: ExportResult;
+  let compact: ExportResult;
+  let long: Float32Array[];
+  let largest = 0;
+
+  beforeAll(async () => {
+    const billow = new Billow(defaultParams());
+    exact = await exportAnimation(billow, { format: 'glb', frameCount: LONG, fps: FPS, params: defaultParams() });
+    compact = await exportAnimation(billow, { format: 'compact', frameCount: LONG, fps: FPS, params: defaultParams() });
+    long = [];
+    billow.seek(0);
+    for (let j = 0; j < LONG; j++, billow.step()) {
+      long.push(billow.positions().slice());
+      for (const x of billow.offsets()) largest = Math.max(largest, Math.abs(x));
+    }
+    billow.dispose();
+  }, 600_000);
+
+  it('is at most a tenth of the quantised exact glb, at RMS within 0.5% of the largest offset', () => {
+    expect(exact.quantized).toBe(true);
+    // The size target: a tenth of the exact glb (one 16-bit target per frame).
+    expect(compact.byteLength).toBeLessThanOrEqual(0.1 * exact.byteLength);
+    expect(compact.error.bound!).toBeCloseTo(0.005 * largest, 9);
+    expect(compact.error.rms).toBeLessThanOrEqual(compact.error.bound!);
+    // Under the morph-target limit with the bias target.
+    expect(compact.morphTargets!).toBeLessThanOrEqual(240);
+    expect(compact.morphTargets).toBe(compact.components! + 1);
+    // The normal targets meet the default normal bound (2° RMS, predicted from the residual, which
+    // overestimates the angle), measured as a player shows them.
+    expect(compact.normalError!.rms).toBeLessThanOrEqual(2);
+  });
+
+  it('passes the Khronos glTF-Validator and plays back in three.js within the reported error', async () => {
+    const bytes = compact.files[0].bytes;
+    const report = await validateGlb(bytes);
+    expect(report.issues.messages.filter((m) => m.severity <= 1)).toEqual([]);
+    expect(report.issues.numErrors).toBe(0);
+    expect(report.issues.numWarnings).toBe(0);
+    const loaded = await loadGlb(bytes);
+    // Every 8th key: three.js's decoded targets × weights against the core's frames. The RMS over
+    // them and the max may differ from the reported (all keys, float64 sums) by float32 rounding.
+    let sum = 0;
+    let count = 0;
+    for (let j = 0; j < LONG; j += 8) {
+      const shown = blendedPositions(loaded, j / FPS);
+      expect(maxDistance(shown, long[j]), `key ${j}`).toBeLessThanOrEqual(compact.error.max + 1e-6);
+      for (let i = 0; i < shown.length; i += 3) {
+        sum += (shown[i] - long[j][i]) ** 2 + (shown[i + 1] - long[j][i + 1]) ** 2 + (shown[i + 2] - long[j][i + 2]) ** 2;
+        count++;
+      }
+    }
+    // A sample of 30 keys of 240: within 25% of the RMS over all keys (the error is spread over the clip).
+    expect(Math.sqrt(sum / count)).toBeLessThanOrEqual(1.25 * compact.error.rms);
+  });
+});
+
 describe('bake --format pc2 on the default scene', () => {
   it('writes the point cache and the OBJ rest mesh beside it', async () => {
     const out = await bake(
@@ -210,6 +271,11 @@ describe('bake with bad input', () => {
     ['a broken link', ['http://localhost:5173/#p=eyJzZWVkIjo', '--format', 'glb', '--frames', '4'], /link is broken|cut short/],
     ['an unknown format', ['http://localhost:5173/', '--format', 'fbx', '--frames', '4'], /unknown format "fbx"/],
     ['zero frames', ['http://localhost:5173/', '--format', 'glb', '--frames', '0'], /--frames must be a whole number of at least 1/],
+    [
+      'an exact glb over the morph-target limit',
+      ['http://localhost:5173/', '--format', 'glb', '--frames', '241'],
+      /241 frames would be 241 morph targets, over the limit of 240 .*use --format compact or --format vat/,
+    ],
     [
       'a missing params file',
       ['no-such-params.json', '--format', 'glb', '--frames', '4'],

@@ -22,7 +22,7 @@ import { readMeshFile } from '../src/import/read-mesh-file.js';
 import { writeScene } from '../src/import/scene-file.js';
 import { sha256Hex } from '../src/import/sha256.js';
 import { linkTo } from '../src/links/link-v1.js';
-import { loadGlb, maxDistance, validateGlb } from './export-helpers.js';
+import { blendedPositions, loadGlb, maxDistance, validateGlb } from './export-helpers.js';
 import { writeFixtures } from './fixtures/make-fixtures.js';
 
 // Each bake is a fresh process that loads the core: seconds each on a busy machine.
@@ -314,6 +314,47 @@ describe('bake --avatar alone', () => {
     // The fit moves the cape onto the avatar's shoulders: the mannequin's cape is elsewhere by
     // more than a centimetre (the fixture's shoulders are not the mannequin's).
     expect(maxDistance(pc2.frames[0], mannequin[0])).toBeGreaterThan(0.01);
+  });
+});
+
+describe('bake --avatar --format compact', () => {
+  // Enough frames for the push-out to move vertices off their offset directions for a while.
+  const COMPACT_FRAMES = 48;
+
+  it('meets its bound, as reported and as three.js decodes the file, against the core frame for frame', async () => {
+    const file = join(dir, 'avatar-compact.glb');
+    const out = await bake(
+      'http://localhost:5173/',
+      '--avatar',
+      fixture('avatar-skinned.glb'),
+      '--format',
+      'compact',
+      '--no-loop',
+      '--frames',
+      String(COMPACT_FRAMES),
+      '-o',
+      file,
+    );
+    expect(out.code, out.stderr).toBe(0);
+    const [, rms, bound] = /error RMS ([\d.]+) mm, max [\d.]+ mm \(bound ([\d.]+) mm\)/.exec(out.stdout)!.map(Number);
+    // The printout rounds to 3 significant digits.
+    expect(rms).toBeLessThanOrEqual(bound * 1.005);
+    const loaded = await loadGlb(new Uint8Array(await readFile(file)));
+    const expected = coreFrames({ avatar: await readMesh('avatar-skinned.glb') }, COMPACT_FRAMES);
+    let sum = 0;
+    let count = 0;
+    for (let j = 0; j < COMPACT_FRAMES; j++) {
+      const shown = blendedPositions(loaded, j / 30);
+      for (let i = 0; i < shown.length; i += 3) {
+        sum += (shown[i] - expected[j][i]) ** 2 + (shown[i + 1] - expected[j][i + 1]) ** 2 + (shown[i + 2] - expected[j][i + 2]) ** 2;
+        count++;
+      }
+    }
+    // Every key, decoded by three.js (targets × weights in float32): the RMS the bound is about,
+    // re-measured from the file; 1e-6 m is float32 rounding of the blend.
+    const measured = Math.sqrt(sum / count) * 1000;
+    expect(measured).toBeLessThanOrEqual(bound * 1.005 + 1e-3);
+    expect(Math.abs(measured - rms)).toBeLessThanOrEqual(0.01 * rms + 1e-3);
   });
 });
 

@@ -195,6 +195,41 @@ function glbJson(bytes: Uint8Array): GlbJson {
   return JSON.parse(new TextDecoder().decode(bytes.subarray(20, 20 + length))) as GlbJson;
 }
 
+describe('morph-target limits', () => {
+  it('refuses an exact glb over 240 morph targets, naming the count, the limit and the advice', async () => {
+    // 241 frames: one more target than MORPH_TARGET_LIMIT (three.js on mobile GPUs stops at 241).
+    const message =
+      /241 frames would be 241 morph targets, over the limit of 240 .*use --format compact or --format vat, or export at most 240 frames/;
+    await expect(exportAnimation(syntheticSource(6, 5), { format: 'glb', frameCount: 241 })).rejects.toThrow(ExportInputError);
+    await expect(exportAnimation(syntheticSource(6, 5), { format: 'glb', frameCount: 241 })).rejects.toThrow(message);
+    const bake = bakeFrames(syntheticSource(6, 5), { frameCount: 241 });
+    await expect(encodeBake(bake, { format: 'glb' })).rejects.toThrow(message);
+    // 240 frames is at the limit and exports.
+    const ok = await exportAnimation(syntheticSource(6, 5), { format: 'glb', frameCount: 240 });
+    expect(ok.morphTargets).toBe(240);
+  });
+
+  it('refuses a compact glb whose bound needs more than 239 basis shapes (+1 bias target)', async () => {
+    // Noise does not compress: 260 frames of independent random offsets on 400 vertices have 260
+    // singular values of similar size, so a 0.01% bound needs nearly all 260 components.
+    const rnd = random(5);
+    const bake = bakeFrames(syntheticSource(20, 20), { frameCount: 260 });
+    const n = bake.vertexCount;
+    for (let j = 0; j < 260; j++) {
+      for (let v = 0; v < n; v++) {
+        const s = 0.05 * (rnd() - 0.5);
+        bake.offsets[j * n + v] = s;
+        for (let c = 0; c < 3; c++) bake.positions[(j * n + v) * 3 + c] = bake.restPositions[v * 3 + c] + s * bake.restNormals[v * 3 + c];
+      }
+    }
+    const refusal = encodeBake(bake, { format: 'compact', relativeError: 1e-4 });
+    await expect(refusal).rejects.toThrow(ExportInputError);
+    await expect(encodeBake(bake, { format: 'compact', relativeError: 1e-4 })).rejects.toThrow(
+      /more than 239 basis shapes .*240 morph targets with the bias target, the limit .*Raise the error bound, export fewer frames, or use --format vat/,
+    );
+  });
+});
+
 describe('capsuleMesh', () => {
   it('builds closed, outward-facing capsules', () => {
     const mesh = capsuleMesh(Float32Array.from([0, 0, 0, 0, 1, 0, 0.2, 2, 0, 0, 2, 0, 0, 0.5]));
