@@ -6,13 +6,16 @@ import { mkdtemp, readdir, readFile, rm, writeFile } from 'node:fs/promises';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import { promisify } from 'node:util';
-import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { afterAll, beforeAll, describe, expect, it, vi } from 'vitest';
 import { Billow, defaultParams, loadCore, presets } from '../src/core/billow.js';
 import { exportAnimation } from '../src/export/export-animation.js';
 import { recipeLink } from '../src/export/read-recipe.js';
 import type { ExportResult } from '../src/export/types.js';
 import { linkTo } from '../src/links/link-v1.js';
 import { blendedPositions, loadGlb, maxDistance, validateGlb } from './export-helpers.js';
+
+// Each bake is a fresh process that loads the core: seconds each on a busy machine.
+vi.setConfig({ testTimeout: 120_000, hookTimeout: 600_000 });
 
 const run = promisify(execFile);
 const root = resolve(import.meta.dirname, '../..');

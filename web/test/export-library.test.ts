@@ -1,6 +1,6 @@
 // Unit tests of the export library on synthetic data (no wasm needed): the factorisation, the file
 // layouts, loop closing, the recipe reader and the worker-facing pieces.
-import { describe, expect, it } from 'vitest';
+import { describe, expect, it, vi } from 'vitest';
 import { bakeFrames } from '../src/export/bake-frames.js';
 import { capsuleMesh } from '../src/export/capsule-mesh.js';
 import { estimateExportSize } from '../src/export/estimate-export-size.js';
@@ -13,6 +13,9 @@ import { ExportCancelledError, ExportInputError } from '../src/export/types.js';
 import { writeObj } from '../src/export/write-obj.js';
 import { writePc2 } from '../src/export/write-pc2.js';
 import { blendedPositions, loadGlb, maxDistance, syntheticSource, validateGlb } from './export-helpers.js';
+
+// The encoders' tests take a second or two each; several times that on a busy machine.
+vi.setConfig({ testTimeout: 60_000 });
 
 /** A seeded generator (mulberry32) so the random matrices are the same on every run. */
 function random(seed: number): () => number {
@@ -224,10 +227,10 @@ describe('morph-target limits', () => {
     }
     const refusal = encodeBake(bake, { format: 'compact', relativeError: 1e-4 });
     await expect(refusal).rejects.toThrow(ExportInputError);
-    await expect(encodeBake(bake, { format: 'compact', relativeError: 1e-4 })).rejects.toThrow(
+    await expect(refusal).rejects.toThrow(
       /more than 239 basis shapes .*240 morph targets with the bias target, the limit .*Raise the error bound, export fewer frames, or use --format vat/,
     );
-  });
+  }, 120_000); // a 260 × 260 eigenproblem: seconds on a busy machine
 });
 
 describe('capsuleMesh', () => {
