@@ -164,6 +164,9 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
   };
   // Offered with the exact glb's morph-target refusal: the same frames as a compact glb.
   const useCompact = el('button', { textContent: 'Use the compact glb' });
+  const useCompactRow = el('div', { className: 'buttons hidden' });
+  useCompactRow.append(useCompact);
+  estimate.after(useCompactRow);
   useCompact.addEventListener('click', () => {
     format.value = 'compact';
     refresh();
@@ -182,10 +185,11 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
     outcome.textContent = '';
     const bad = problem(s);
     exportButton.disabled = job !== undefined || bad !== undefined;
+    // Toggled, never rebuilt: the blur that precedes a click on it refreshes the dialog.
+    useCompactRow.classList.toggle('hidden', !(s.format === 'glb' && s.frameCount > MORPH_TARGET_LIMIT));
     if (bad) {
       estimate.innerHTML = '';
       estimate.append(el('span', { className: 'error', textContent: bad }));
-      if (s.format === 'glb' && s.frameCount > MORPH_TARGET_LIMIT) estimate.append(' ', useCompact);
       return;
     }
     const n = typeof initial.resolution === 'number' ? initial.resolution : 6000;
