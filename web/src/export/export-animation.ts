@@ -2,7 +2,7 @@ import { assignDefaults } from './assign-defaults.js';
 import { bakeFrames } from './bake-frames.js';
 import { loopsByDefault, recipeTiming } from './recipe-timing.js';
 import { writeCompactGlb } from './write-compact-glb.js';
-import { writeGlb } from './write-glb.js';
+import { MORPH_TARGET_LIMIT, morphTargetLimitMessage, writeGlb } from './write-glb.js';
 import { writeObj } from './write-obj.js';
 import { writePc2 } from './write-pc2.js';
 import { writeUsd } from './write-usd.js';
@@ -118,6 +118,7 @@ export async function encodeBake(bake: Bake, options: Partial<ExportAnimationOpt
         components: out.components,
         quantized: out.quantized,
         error: out.error,
+        ...(out.normalError ? { normalError: out.normalError } : {}),
       });
     }
     case 'pc2': {
@@ -151,14 +152,16 @@ export async function encodeBake(bake: Bake, options: Partial<ExportAnimationOpt
 }
 
 /**
- * Refuses, before anything is baked, a request the format cannot hold: an unknown format, or a VAT
- * whose vertices × frames exceed the largest texture.
+ * Refuses, before anything is baked, a request the format cannot hold: an unknown format, an exact
+ * glb with more frames than morph targets engines play (one target per frame), or a VAT whose
+ * vertices × frames exceed the largest texture.
  */
 export function checkRequest(
   source: Pick<FrameSource, 'vertexCount'>,
   options: Pick<ExportAnimationOptions, 'format' | 'frameCount'>,
 ): void {
   checkFormat(options.format);
+  if (options.format === 'glb' && options.frameCount > MORPH_TARGET_LIMIT) throw new ExportInputError(morphTargetLimitMessage(options.frameCount));
   if (options.format === 'vat') vatLayout(source.vertexCount, options.frameCount);
 }
 
