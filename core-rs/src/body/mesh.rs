@@ -18,7 +18,7 @@
 
 use super::fit::{self, CapeFit};
 use super::{eased_push_out, CLEARANCE, EASE};
-use glam::Vec3;
+use glam::{Vec3, Vec3A};
 use std::fmt;
 
 /// The most triangles an avatar may have.
@@ -214,34 +214,43 @@ impl MeshBody {
     /// to [`FAR`]: the rest distances that decide which vertices query the field per frame are
     /// read here, and a far vertex must not be taken for one at the band.
     pub fn distance(&self, p: Vec3) -> f32 {
-        self.distance_near(p, &mut 0)
+        self.distance_near(p, &mut 0, FAR)
     }
 
     /// [`MeshBody::distance`] of many points (the same values). Each nearest query starts from
     /// the triangle the previous point's found: a mesh's neighbouring vertices lie near each other
     /// in memory and in space, so the search starts tightly bounded.
     pub fn distances(&self, points: impl IntoIterator<Item = Vec3>) -> Vec<f32> {
+        self.distances_within(points, FAR)
+    }
+
+    /// [`MeshBody::distances`] looking no farther than `limit` (metres, at most [`FAR`]): each
+    /// distance whose size is below `limit` is the same value, the others read ±`limit`. A
+    /// short search is much quicker far from the surface, where a nearest query must otherwise
+    /// weigh the many triangles at about the same distance.
+    pub fn distances_within(&self, points: impl IntoIterator<Item = Vec3>, limit: f32) -> Vec<f32> {
+        let limit = limit.min(FAR);
         let mut guess = 0;
         points
             .into_iter()
-            .map(|p| self.distance_near(p, &mut guess))
+            .map(|p| self.distance_near(p, &mut guess, limit))
             .collect()
     }
 
-    /// [`MeshBody::distance`], the nearest query starting from triangle `guess`, which becomes
-    /// the one found.
-    fn distance_near(&self, p: Vec3, guess: &mut usize) -> f32 {
+    /// [`MeshBody::distance`] up to `far`, the nearest query starting from triangle `guess`,
+    /// which becomes the one found.
+    fn distance_near(&self, p: Vec3, guess: &mut usize, far: f32) -> f32 {
         let d = self.grid.sample(p).0;
         if d.abs() < self.grid.band - self.grid.cell {
             return d;
         }
         let sign = if d < 0.0 { -1.0 } else { 1.0 };
-        match self.bvh.nearest(p, FAR * FAR, *guess) {
+        match self.bvh.nearest(p, far * far, *guess) {
             Some((d2, _, t)) => {
                 *guess = t;
                 sign * d2.sqrt()
             }
-            None => sign * FAR,
+            None => sign * far,
         }
     }
 
@@ -366,11 +375,27 @@ struct Node {
     count: u32,
 }
 
+/// A node's box and children alone, what a nearest query reads: half a [`Node`], so twice as
+/// many share a cache line.
+#[derive(Clone, Copy, Debug)]
+struct BoxNode {
+    min: Vec3A,
+    max: Vec3A,
+    /// As [`Node::first`].
+    first: u32,
+    /// As [`Node::count`].
+    count: u32,
+}
+
 /// A bounding volume hierarchy of triangles, for nearest-point queries and the winding number.
 #[derive(Clone)]
 struct Bvh {
     tris: Vec<[Vec3; 3]>,
     nodes: Vec<Node>,
+    /// `nodes`' boxes and children, in the same order.
+    boxes: Vec<BoxNode>,
+    /// Each triangle's box (min, max).
+    tri_boxes: Vec<(Vec3A, Vec3A)>,
 }
 
 impl Bvh {
@@ -378,11 +403,36 @@ impl Bvh {
         let mut nodes = Vec::with_capacity(2 * tris.len() / LEAF + 1);
         let n = tris.len();
         build(&mut tris, 0, n, &mut nodes);
-        Bvh { tris, nodes }
+        let boxes = nodes
+            .iter()
+            .map(|n| BoxNode {
+                min: n.min.into(),
+                max: n.max.into(),
+                first: n.first,
+                count: n.count,
+            })
+            .collect();
+        let tri_boxes = tris
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(Vec3A::from);
+                (a.min(b).min(c), a.max(b).max(c))
+            })
+            .collect();
+        Bvh {
+            tris,
+            nodes,
+            boxes,
+            tri_boxes,
+        }
     }
 
     /// The closest point of any triangle to `p` closer than √`limit2` (distance squared, point,
     /// triangle), starting from a guess of the nearest triangle.
+    ///
+    /// Each box's distance is computed once, when its parent is opened, and kept on the stack
+    /// beside it: a box popped after a nearer triangle was found is skipped without touching
+    /// its node.
     fn nearest(&self, p: Vec3, limit2: f32, guess: usize) -> Option<(f32, Vec3, usize)> {
         let mut best = None;
         let mut best2 = limit2;
@@ -391,17 +441,27 @@ impl Bvh {
             best2 = c.distance_squared(p);
             best = Some((best2, c, guess));
         }
-        let mut stack = [0u32; 64];
+        let q = Vec3A::from(p);
+        let root = &self.boxes[0];
+        let mut stack = [(0u32, 0.0f32); 64];
+        stack[0] = (0, box_distance2a(q, root.min, root.max));
         let mut top = 1;
         while top > 0 {
             top -= 1;
-            let node = &self.nodes[stack[top] as usize];
-            if box_distance2(p, node.min, node.max) >= best2 {
+            let (i, d2) = stack[top];
+            if d2 >= best2 {
                 continue;
             }
+            let node = &self.boxes[i as usize];
             if node.count > 0 {
                 let first = node.first as usize;
                 for t in first..first + node.count as usize {
+                    // A triangle's own box is a cheap first test: most of a leaf's triangles
+                    // lie farther than the best so far.
+                    let (lo, hi) = self.tri_boxes[t];
+                    if box_distance2a(q, lo, hi) >= best2 {
+                        continue;
+                    }
                     let c = closest_point(p, &self.tris[t]);
                     let d2 = c.distance_squared(p);
                     if d2 < best2 {
@@ -410,22 +470,27 @@ impl Bvh {
                     }
                 }
             } else {
-                let left = stack[top] + 1;
-                let right = node.first;
-                let (l, r) = (&self.nodes[left as usize], &self.nodes[right as usize]);
+                let (left, right) = (i + 1, node.first);
+                let (l, r) = (&self.boxes[left as usize], &self.boxes[right as usize]);
                 let (dl, dr) = (
-                    box_distance2(p, l.min, l.max),
-                    box_distance2(p, r.min, r.max),
+                    box_distance2a(q, l.min, l.max),
+                    box_distance2a(q, r.min, r.max),
                 );
-                // The nearer child is searched first (pushed last).
+                // The nearer child is searched first (pushed last); a child no nearer than the
+                // best so far is not pushed at all.
                 let (near, far) = if dl <= dr {
-                    (left, right)
+                    ((left, dl), (right, dr))
                 } else {
-                    (right, left)
+                    ((right, dr), (left, dl))
                 };
-                stack[top] = far;
-                stack[top + 1] = near;
-                top += 2;
+                if far.1 < best2 {
+                    stack[top] = far;
+                    top += 1;
+                }
+                if near.1 < best2 {
+                    stack[top] = near;
+                    top += 1;
+                }
             }
         }
         best
@@ -632,10 +697,12 @@ fn smooth(nodes: &mut [[f32; 4]], dims: [usize; 3], passes: usize) {
     }
 }
 
-/// Squared distance from `p` to the box (0 inside).
-fn box_distance2(p: Vec3, min: Vec3, max: Vec3) -> f32 {
-    let d = (min - p).max(p - max).max(Vec3::ZERO);
-    d.length_squared()
+/// Squared distance from `p` to the box (0 inside). The per-axis gaps are taken in four lanes;
+/// their squares are summed in a fixed order, so the value has the same bits on every target.
+#[inline]
+fn box_distance2a(p: Vec3A, min: Vec3A, max: Vec3A) -> f32 {
+    let d = (min - p).max(p - max).max(Vec3A::ZERO);
+    d.x * d.x + d.y * d.y + d.z * d.z
 }
 
 /// The sampled field: per node the signed distance and its gradient, x fastest.

@@ -135,4 +135,11 @@ impl crate::template::AvatarDistance for Body {
             _ => points.iter().map(|&p| Body::distance(self, p)).collect(),
         }
     }
+
+    fn distances_within(&self, points: &[Vec3], limit: f32) -> Vec<f32> {
+        match self {
+            Body::Mesh(mesh) => mesh.distances_within(points.iter().copied(), limit),
+            _ => self.distances(points),
+        }
+    }
 }

@@ -26,6 +26,14 @@ pub trait AvatarDistance {
     fn distances(&self, points: &[Vec3]) -> Vec<f32> {
         points.iter().map(|&p| self.distance(p)).collect()
     }
+
+    /// [`AvatarDistance::distances`] where only those within `limit` matter: each is the
+    /// distance where it is at most `limit`, and more than `limit` where the distance is (an
+    /// avatar may then stop looking farther).
+    fn distances_within(&self, points: &[Vec3], limit: f32) -> Vec<f32> {
+        let _ = limit;
+        self.distances(points)
+    }
 }
 
 impl<F: Fn(Vec3) -> f32> AvatarDistance for F {
@@ -74,7 +82,9 @@ pub(crate) fn default_pins(
         .filter(|&v| used[v] && positions[v].y >= upper)
         .collect();
     let points: Vec<Vec3> = candidates.iter().map(|&v| positions[v]).collect();
-    let distances = avatar.distances(&points);
+    // Only whether a distance is within PIN_DISTANCE matters here; twice that leaves the
+    // comparison below clear of the search's cut-off.
+    let distances = avatar.distances_within(&points, 2.0 * PIN_DISTANCE);
     let any_finite = distances.iter().any(|d| d.is_finite());
     let mut near = vec![false; positions.len()];
     for (&v, &d) in candidates.iter().zip(&distances) {
