@@ -4,7 +4,9 @@
 //! pins come from the avatar, the top band or the user's paint.
 
 use super::pins::{self, check_paint, take_representatives, AvatarDistance};
-use super::{vertex_normals, SeamBlend, Template, TemplateError, Welds, SEAM_BLEND};
+use super::{
+    check_mesh_arrays, vertex_normals, SeamBlend, Template, TemplateError, Welds, SEAM_BLEND,
+};
 use crate::curves::smoothstep;
 use crate::deformability;
 use glam::{Vec2, Vec3};
@@ -164,46 +166,28 @@ fn check_mesh(mesh: &CapeMesh) -> Result<Checked, TemplateError> {
         uvs,
         indices,
     } = *mesh;
-    if !positions.len().is_multiple_of(3) {
-        return Err(TemplateError::LengthMismatch {
-            what: "positions",
-            len: positions.len(),
-            expected: positions.len() / 3 * 3,
-        });
-    }
-    let n = positions.len() / 3;
-    if n > MAX_VERTICES {
-        return Err(TemplateError::TooManyVertices {
-            count: n,
-            cap: MAX_VERTICES,
-        });
-    }
-    if uvs.is_empty() && n > 0 {
-        return Err(TemplateError::NoUvs);
-    }
     let normals = normals.filter(|x| !x.is_empty());
-    for (what, len, expected) in [
-        ("uvs", uvs.len(), 2 * n),
-        ("normals", normals.map_or(3 * n, <[f32]>::len), 3 * n),
-    ] {
-        if len != expected {
-            return Err(TemplateError::LengthMismatch {
-                what,
-                len,
-                expected,
-            });
-        }
-    }
-    if !indices.len().is_multiple_of(3) {
-        return Err(TemplateError::LengthMismatch {
-            what: "indices",
-            len: indices.len(),
-            expected: indices.len() / 3 * 3,
-        });
-    }
-    if indices.is_empty() {
-        return Err(TemplateError::NoTriangles);
-    }
+    let n = check_mesh_arrays(
+        positions,
+        |n| {
+            if n > MAX_VERTICES {
+                return Err(TemplateError::TooManyVertices {
+                    count: n,
+                    cap: MAX_VERTICES,
+                });
+            }
+            if uvs.is_empty() && n > 0 {
+                return Err(TemplateError::NoUvs);
+            }
+            Ok(())
+        },
+        &[
+            ("uvs", uvs.len(), 2),
+            // Normals are optional: absent, they pass.
+            ("normals", normals.map_or(positions.len(), <[f32]>::len), 3),
+        ],
+        indices,
+    )?;
     let pos: Vec<Vec3> = positions.chunks_exact(3).map(Vec3::from_slice).collect();
     let uv: Vec<Vec2> = uvs.chunks_exact(2).map(Vec2::from_slice).collect();
     for v in 0..n {

@@ -455,37 +455,16 @@ impl Template {
         indices: &[u32],
         pinned: &[bool],
     ) -> Result<Template, TemplateError> {
-        if !positions.len().is_multiple_of(3) {
-            return Err(TemplateError::LengthMismatch {
-                what: "positions",
-                len: positions.len(),
-                expected: positions.len() / 3 * 3,
-            });
-        }
-        let n = positions.len() / 3;
-        for (what, len, expected) in [
-            ("normals", normals.len(), 3 * n),
-            ("uvs", uvs.len(), 2 * n),
-            ("pinned", pinned.len(), n),
-        ] {
-            if len != expected {
-                return Err(TemplateError::LengthMismatch {
-                    what,
-                    len,
-                    expected,
-                });
-            }
-        }
-        if !indices.len().is_multiple_of(3) {
-            return Err(TemplateError::LengthMismatch {
-                what: "indices",
-                len: indices.len(),
-                expected: indices.len() / 3 * 3,
-            });
-        }
-        if indices.is_empty() {
-            return Err(TemplateError::NoTriangles);
-        }
+        let n = check_mesh_arrays(
+            positions,
+            |_| Ok(()),
+            &[
+                ("normals", normals.len(), 3),
+                ("uvs", uvs.len(), 2),
+                ("pinned", pinned.len(), 1),
+            ],
+            indices,
+        )?;
         let pos: Vec<Vec3> = positions.chunks_exact(3).map(Vec3::from_slice).collect();
         let nor: Vec<Vec3> = normals.chunks_exact(3).map(Vec3::from_slice).collect();
         let uv: Vec<Vec2> = uvs.chunks_exact(2).map(Vec2::from_slice).collect();
@@ -813,4 +792,44 @@ impl Template {
             ..self.clone()
         }
     }
+}
+/// The checks of a mesh's flat arrays that [`Template::import`] and [`Template::from_mesh`]
+/// share, in this order: the positions whole xyz triples; `before`, the caller's own checks on
+/// the vertex count; each of `per_vertex` (its name, its length, its numbers per vertex) as long
+/// as the vertices need; the indices whole triangles, at least one. Returns the vertex count.
+pub(crate) fn check_mesh_arrays(
+    positions: &[f32],
+    before: impl FnOnce(usize) -> Result<(), TemplateError>,
+    per_vertex: &[(&'static str, usize, usize)],
+    indices: &[u32],
+) -> Result<usize, TemplateError> {
+    if !positions.len().is_multiple_of(3) {
+        return Err(TemplateError::LengthMismatch {
+            what: "positions",
+            len: positions.len(),
+            expected: positions.len() / 3 * 3,
+        });
+    }
+    let n = positions.len() / 3;
+    before(n)?;
+    for &(what, len, per) in per_vertex {
+        if len != per * n {
+            return Err(TemplateError::LengthMismatch {
+                what,
+                len,
+                expected: per * n,
+            });
+        }
+    }
+    if !indices.len().is_multiple_of(3) {
+        return Err(TemplateError::LengthMismatch {
+            what: "indices",
+            len: indices.len(),
+            expected: indices.len() / 3 * 3,
+        });
+    }
+    if indices.is_empty() {
+        return Err(TemplateError::NoTriangles);
+    }
+    Ok(n)
 }
