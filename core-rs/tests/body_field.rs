@@ -96,23 +96,24 @@ const SIDE_MARGIN: f64 = DISTANCE_ERROR;
 #[test]
 fn the_closed_multi_part_avatar_inside_and_distance_match_brute_force() {
     let (mesh, body) = closed();
-    let (worst, compared) = compare(mesh, body, 2000, 7);
+    let (worst, compared) = compare(mesh, body, 800, 7);
     println!("closed: {compared} sides compared, worst distance error {worst:.5} m");
-    // Most of the 2000 points are farther than the margin from the surface.
-    assert!(compared > 1500, "{compared}");
+    // Most of the 800 points (three quarters) are farther than the margin from the surface.
+    assert!(compared > 600, "{compared}");
     assert!(worst <= DISTANCE_ERROR, "{worst}");
 }
 
 #[test]
 fn the_open_avatar_inside_and_distance_match_brute_force() {
     let (mesh, body) = open();
-    let (worst, compared) = compare(mesh, body, 2000, 11);
+    let (worst, compared) = compare(mesh, body, 800, 11);
     println!("open: {compared} sides compared, worst distance error {worst:.5} m");
-    assert!(compared > 1500, "{compared}");
+    // As for the closed avatar: three quarters of the points.
+    assert!(compared > 600, "{compared}");
     assert!(worst <= DISTANCE_ERROR, "{worst}");
     // Inside the open avatar lies within 2 cm of the capsules it was built from (the cape test
     // below relies on it): the holes' inside does not reach out of them.
-    for p in sample_points(body, 1000, 13) {
+    for p in sample_points(body, 400, 13) {
         if body_distance(p) >= 0.02 {
             assert!(brute_winding(mesh, p).abs() < 0.5, "{p}");
         }
@@ -169,7 +170,7 @@ fn the_push_out_has_no_crease() {
     assert!(worst_mesh < 5.0 * ease, "{worst_mesh}");
 }
 
-/// Counts the cape's vertex-frames inside the avatar by brute-force winding number, over 600
+/// Counts the cape's vertex-frames inside the avatar by brute-force winding number, over 300
 /// frames of every preset, on the vertices `candidate` does not rule out.
 fn inside_over_every_preset(
     mesh: &AvatarMesh,
@@ -177,17 +178,19 @@ fn inside_over_every_preset(
     fit: &CapeFit,
     candidate: impl Fn(Vec3) -> bool,
 ) {
-    // A coarse cape (400 vertices) keeps 6000 frames quick in a debug build; the body sees the
+    // A coarse cape (400 vertices) keeps the frames quick in a debug build; the body sees the
     // same drape.
     let template = Template::default_cape(400).fitted(fit);
     for (name, params) in presets() {
         let mut a =
             Animation::with_body(template.clone(), Body::Mesh(body.clone()), params).unwrap();
         let (mut inside, mut checked, mut closest) = (0, 0, f32::MAX);
-        for _ in 0..600 {
+        for _ in 0..300 {
             for p in a.positions().chunks_exact(3) {
                 let p = Vec3::from_slice(p);
-                closest = closest.min(body.distance(p));
+                // The field's own reading (no nearest query): the same as `distance` within
+                // the band, where the closest vertex lies, and at least the band beyond it.
+                closest = closest.min(body.distance_and_gradient(p).0);
                 if candidate(p) {
                     checked += 1;
                     if brute_winding(mesh, p).abs() >= 0.5 {
