@@ -15,11 +15,12 @@ mod common;
 
 use billow_core::template::NoAvatar;
 use billow_core::{Animation, CapeMesh, CapeSettings, Template};
+use common::paired::{paired, quantile, sorted};
 use common::scene;
 use criterion::{BenchmarkId, Criterion};
 use glam::Vec3;
 use std::hint::black_box;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// Where pattern point (u, v) hangs (as the default cape: behind the wearer, u towards −x).
 fn drape(u: f32, v: f32) -> Vec3 {
@@ -52,25 +53,8 @@ fn seamed_grid(cols: usize, rows: usize) -> (Vec<f32>, Vec<f32>, Vec<u32>) {
     (positions, uvs, indices)
 }
 
+/// Paired rounds of the two frames.
 const ROUNDS: usize = 30;
-const WARM: usize = 5;
-const BATCH: usize = 20;
-
-fn batch(animation: &mut Animation) -> Duration {
-    for _ in 0..WARM {
-        animation.step();
-    }
-    let start = Instant::now();
-    for _ in 0..BATCH {
-        animation.step();
-        black_box(animation.positions());
-    }
-    start.elapsed()
-}
-
-fn quantile(sorted: &[f64], q: f64) -> f64 {
-    sorted[((sorted.len() - 1) as f64 * q).round() as usize]
-}
 
 fn main() {
     // `cargo bench` passes `--bench`; `cargo test --benches` runs a smoke test.
@@ -109,27 +93,10 @@ fn main() {
     }
 
     let rounds = if quick { 2 } else { ROUNDS };
-    for _ in 0..2 {
-        batch(&mut on_import);
-        batch(&mut on_default);
-    }
-    let (mut ratios, mut ti, mut td) = (vec![], vec![], vec![]);
-    for round in 0..rounds {
-        let (i, d) = if round % 2 == 0 {
-            let i = batch(&mut on_import);
-            (i, batch(&mut on_default))
-        } else {
-            let d = batch(&mut on_default);
-            (batch(&mut on_import), d)
-        };
-        let per_frame = |x: Duration| x.as_secs_f64() * 1e3 / BATCH as f64;
-        ti.push(per_frame(i));
-        td.push(per_frame(d));
-        ratios.push(i.as_secs_f64() / d.as_secs_f64());
-    }
-    for v in [&mut ratios, &mut ti, &mut td] {
-        v.sort_by(f64::total_cmp);
-    }
+    let pairs = paired(&mut on_import, &mut on_default, 2, rounds);
+    let ti = sorted(pairs.iter().map(|r| r.0));
+    let td = sorted(pairs.iter().map(|r| r.1));
+    let ratios = sorted(pairs.iter().map(|r| r.0 / r.1));
     println!(
         "imported ({ni} vertices) / default ({nd} vertices), 64 peaks, {rounds} paired rounds: \
          imported {:.3} ms, default {:.3} ms, ratio median {:.3} (p10 {:.3}, p90 {:.3})",

@@ -10,37 +10,14 @@
 mod common;
 
 use billow_core::{Animation, Params, Template};
+use common::paired::{paired, quantile, sorted, BATCH, WARM};
 use common::{scene, unsmoothed};
-use std::hint::black_box;
-use std::time::{Duration, Instant};
 
-/// Rounds per profile, and frames of each scene per round (untimed, then timed).
+/// Rounds per profile.
 const ROUNDS: usize = 40;
-const WARM: usize = 5;
-const BATCH: usize = 20;
 
 /// A bench scene's parameters for a number of peaks.
 type Scene = fn(usize) -> Params;
-
-/// The time of `BATCH` steps, after `WARM` untimed ones: the first frames after the other
-/// scene ran pay for its having taken the caches (a few milliseconds here), which a running
-/// animation does not.
-fn batch(animation: &mut Animation) -> Duration {
-    for _ in 0..WARM {
-        animation.step();
-    }
-    let start = Instant::now();
-    for _ in 0..BATCH {
-        animation.step();
-        black_box(animation.positions());
-    }
-    start.elapsed()
-}
-
-/// The q-quantile of sorted values (nearest rank).
-fn quantile(sorted: &[f64], q: f64) -> f64 {
-    sorted[((sorted.len() - 1) as f64 * q).round() as usize]
-}
 
 fn main() {
     // `cargo bench` passes `--bench`; `cargo test --benches` runs two rounds, as a smoke test.
@@ -60,27 +37,10 @@ fn main() {
     for (name, params) in profiles {
         let mut few = Animation::new(template.clone(), params(16)).unwrap();
         let mut many = Animation::new(template.clone(), params(256)).unwrap();
-        for _ in 0..4 {
-            batch(&mut few);
-            batch(&mut many);
-        }
-        let (mut ratios, mut t16, mut t256) = (vec![], vec![], vec![]);
-        for round in 0..rounds {
-            let (a, b) = if round % 2 == 0 {
-                let a = batch(&mut few);
-                (a, batch(&mut many))
-            } else {
-                let b = batch(&mut many);
-                (batch(&mut few), b)
-            };
-            let per_frame = |d: Duration| d.as_secs_f64() * 1e3 / BATCH as f64;
-            t16.push(per_frame(a));
-            t256.push(per_frame(b));
-            ratios.push(b.as_secs_f64() / a.as_secs_f64());
-        }
-        for v in [&mut ratios, &mut t16, &mut t256] {
-            v.sort_by(f64::total_cmp);
-        }
+        let pairs = paired(&mut few, &mut many, 4, rounds);
+        let t16 = sorted(pairs.iter().map(|r| r.0));
+        let t256 = sorted(pairs.iter().map(|r| r.1));
+        let ratios = sorted(pairs.iter().map(|r| r.1 / r.0));
         println!(
             "{name:<32} {:>6.3}   {:>7.3}          {:>5.3}  {:>5.3}  {:>5.3}",
             quantile(&t16, 0.5),

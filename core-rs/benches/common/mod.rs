@@ -3,6 +3,10 @@
 
 use billow_core::{EmitterParams, Params};
 
+// Not every bench (nor the example) times pairs.
+#[allow(dead_code)]
+pub mod paired;
+
 /// A scene whose emitters keep about `peaks` peaks on the default cape: streams falling from
 /// above the neckline, evenly spread across the pattern.
 pub fn scene(peaks: usize) -> Params {
