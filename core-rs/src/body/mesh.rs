@@ -375,8 +375,8 @@ struct Node {
     count: u32,
 }
 
-/// A node's box and children alone, what a nearest query reads: half a [`Node`], so twice as
-/// many share a cache line.
+/// A node's box and children alone, what a nearest query reads (48 bytes against a [`Node`]'s
+/// 60), its corners in four lanes for the box test.
 #[derive(Clone, Copy, Debug)]
 struct BoxNode {
     min: Vec3A,
