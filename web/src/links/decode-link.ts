@@ -43,6 +43,21 @@ export interface DecodeLinkOptions {
 
 /** Reads a hash (with or without `#`). Never throws; see {@link DecodedLink}. */
 export function decodeLink(hash: string, options: DecodeLinkOptions): DecodedLink {
+  try {
+    return readHash(hash, options);
+  } catch (error) {
+    // The readers below are meant to be total (the fuzz tests hold them to it); this keeps the
+    // contract should one still meet text it cannot handle, e.g. the core's validation failing.
+    const reason = error instanceof Error ? error.message : String(error);
+    return {
+      params: structuredClone(options.defaults),
+      notices: [{ field: 'link', message: `could not be read (${reason}); opened the default scene` }],
+      format: 'unknown',
+    };
+  }
+}
+
+function readHash(hash: string, options: DecodeLinkOptions): DecodedLink {
   const text = hash.replace(/^#/, '');
   const notices: LinkNotice[] = [];
   const { defaults, limits, validate } = options;

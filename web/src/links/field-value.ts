@@ -5,6 +5,7 @@ import type { ParamLimits } from '../core/billow';
 import { isPlainObject } from '../core/plain-object';
 import { formatF32, parseDecimal } from './format-number';
 import { describe, percentDecode, quote } from './link-notice';
+import { readLinkJson } from './read-link-json';
 
 /** Longest string value accepted from a link (the only strings are choices like `profile`). */
 const MAX_STRING_LENGTH = 64;
@@ -33,11 +34,8 @@ export function tokenToValue(raw: string, def: unknown): ValueResult {
     return { ok: true, value: items };
   }
   if (text.startsWith('~')) {
-    try {
-      return { ok: true, value: JSON.parse(text.slice(1)) as unknown };
-    } catch {
-      return { ok: false, error: `${quote(text)} is not readable` };
-    }
+    const json = readLinkJson(text.slice(1));
+    return json.ok ? { ok: true, value: json.value } : { ok: false, error: `${quote(text)} ${json.problem}` };
   }
   return { ok: false, error: `${quote(text)} is not readable` };
 }
@@ -89,6 +87,8 @@ export function checkValue(value: unknown, def: unknown, limitKey: string, limit
 
 function sameShape(value: unknown, def: unknown): boolean {
   if (Array.isArray(def)) return Array.isArray(value) && value.every((x) => def.length === 0 || sameShape(x, def[0]));
-  if (isPlainObject(def)) return isPlainObject(value) && Object.keys(value).every((k) => k in def && sameShape(value[k], def[k]));
+  if (isPlainObject(def)) {
+    return isPlainObject(value) && Object.keys(value).every((k) => Object.hasOwn(def, k) && sameShape(value[k], def[k]));
+  }
   return typeof value === typeof def && (typeof value !== 'number' || Number.isFinite(value));
 }

@@ -24,8 +24,13 @@ export function formatF32(x: number): string {
   return String(f);
 }
 
-/** Strict decimal syntax: no hex, no "Infinity", no empty string, no whitespace. */
-const DECIMAL = /^[+-]?(\d+\.?\d*|\.\d+)(e[+-]?\d+)?$/i;
+/**
+ * Strict decimal syntax: no hex, no "Infinity", no empty string, no whitespace. Each run of digits
+ * has one way to match (the fraction's digits only after a point), so a long run that fails at its
+ * end is rejected in linear time: `\d+\.?\d*` would try every split of the run between its two
+ * digit groups.
+ */
+const DECIMAL = /^[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:e[+-]?\d+)?$/i;
 
 /** Reads a number written by {@link formatF32} (or typed by hand); undefined if it is not one. */
 export function parseDecimal(text: string): number | undefined {

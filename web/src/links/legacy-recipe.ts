@@ -1,6 +1,7 @@
 // The legacy recipe link, `#p=<base64url of the params JSON>`: the export's first recipe format,
 // still read by the app's links and the bake CLI. This is its one reader and its one writer.
 import { isPlainObject } from '../core/plain-object';
+import { readLinkJson } from './read-link-json';
 
 export type LegacyRecipe = { ok: true; recipe: Record<string, unknown> } | { ok: false; problem: string };
 
@@ -20,14 +21,10 @@ export function readLegacyRecipe(raw: string): LegacyRecipe {
   } catch {
     return { ok: false, problem: 'does not decode to text' };
   }
-  let value: unknown;
-  try {
-    value = JSON.parse(text);
-  } catch (error) {
-    return { ok: false, problem: `does not hold valid JSON (${(error as Error).message}); was it cut short?` };
-  }
-  if (!isPlainObject(value)) return { ok: false, problem: 'must hold a JSON object of parameters' };
-  return { ok: true, recipe: value };
+  const json = readLinkJson(text);
+  if (!json.ok) return json;
+  if (!isPlainObject(json.value)) return { ok: false, problem: 'must hold a JSON object of parameters' };
+  return { ok: true, recipe: json.value };
 }
 
 /** A link to `base` (any URL; its hash is replaced) that opens these parameters in the legacy form. */

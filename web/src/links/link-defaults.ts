@@ -16,7 +16,7 @@ const ADDED_LATER: Record<string, unknown> = {
 export function keepOlderMeaning(params: Params, defaults: Params, present: Set<string>): void {
   const fields = params as unknown as Record<string, unknown>;
   for (const [name, before] of Object.entries(ADDED_LATER)) {
-    if (name in defaults && !present.has(name)) fields[name] = before;
+    if (Object.hasOwn(defaults, name) && !present.has(name)) fields[name] = before;
   }
 }
 
@@ -44,5 +44,5 @@ const RENAMED_EMITTER_FIELDS: Record<string, string> = {
 
 /** An emitter field's current name, for a name an older link or recipe may hold. */
 export function currentEmitterField(name: string): string {
-  return RENAMED_EMITTER_FIELDS[name] ?? name;
+  return Object.hasOwn(RENAMED_EMITTER_FIELDS, name) ? RENAMED_EMITTER_FIELDS[name] : name;
 }

@@ -67,7 +67,7 @@ export function encodeLink(params: Params, imports?: LinkImports): string {
   for (const name of orderedKeys(fields)) {
     const value = fields[name];
     if (value === undefined) continue;
-    const key = KEYS[name] ?? name;
+    const key = Object.hasOwn(KEYS, name) ? KEYS[name] : name;
     if (name === 'emitters') {
       for (const emitter of params.emitters) parts.push(`${key}=${encodeEmitter(emitter)}`);
     } else {
@@ -84,21 +84,21 @@ export function linkTo(base: string, params: Params, imports?: LinkImports): str
 }
 
 function orderedKeys(params: Record<string, unknown>): string[] {
-  const known = Object.keys(KEYS).filter((k) => k in params && k !== 'emitters');
+  const known = Object.keys(KEYS).filter((k) => Object.hasOwn(params, k) && k !== 'emitters');
   const others = Object.keys(params)
-    .filter((k) => !(k in KEYS))
+    .filter((k) => !Object.hasOwn(KEYS, k))
     .sort();
-  return [...known, ...others, ...('emitters' in params ? ['emitters'] : [])];
+  return [...known, ...others, ...(Object.hasOwn(params, 'emitters') ? ['emitters'] : [])];
 }
 
 function encodeEmitter(emitter: Record<string, unknown>): string {
   const names = [
-    ...Object.keys(EMITTER_KEYS).filter((k) => k in emitter),
+    ...Object.keys(EMITTER_KEYS).filter((k) => Object.hasOwn(emitter, k)),
     ...Object.keys(emitter)
-      .filter((k) => !(k in EMITTER_KEYS))
+      .filter((k) => !Object.hasOwn(EMITTER_KEYS, k))
       .sort(),
   ];
-  return names.map((name) => `${EMITTER_KEYS[name] ?? name}:${encodeValue(emitter[name])}`).join(';');
+  return names.map((name) => `${Object.hasOwn(EMITTER_KEYS, name) ? EMITTER_KEYS[name] : name}:${encodeValue(emitter[name])}`).join(';');
 }
 
 function encodeValue(value: unknown): string {
@@ -155,7 +155,7 @@ export function readVersion1(entries: Entry[], defaults: Params, limits: ParamLi
       continue;
     }
     const name = byKey.get(key);
-    if (name === undefined || !(name in defaults)) {
+    if (name === undefined || !Object.hasOwn(defaults, name)) {
       notices.push({ field: key, message: 'is not a parameter of this version of Billow; ignored' });
       continue;
     }
@@ -212,7 +212,7 @@ function readEmitter(
     const raw = colon < 0 ? '' : part.slice(colon + 1);
     const name = byKey.get(currentEmitterField(percentDecode(key) ?? key));
     const path = `emitters[${index}]`;
-    if (name === undefined || !(name in base)) {
+    if (name === undefined || !Object.hasOwn(base, name)) {
       notices.push({ field: path, message: `${quote(percentDecode(key) ?? key)} is not a part of an emitter; ignored` });
       continue;
     }

@@ -18,7 +18,9 @@ export function readRecipeFields(
   const fields = params as unknown as Record<string, unknown>;
   const defaultFields = defaults as unknown as Record<string, unknown>;
   for (const [name, v] of Object.entries(recipe)) {
-    if (!(name in defaults)) {
+    // Own properties only: `constructor` or `__proto__` is in every object, and assigning
+    // `__proto__` would replace the parameters' prototype.
+    if (!Object.hasOwn(defaults, name)) {
       notices.push({ field: name, message: 'is not a parameter of this version of Billow; ignored' });
       continue;
     }
@@ -56,7 +58,7 @@ function readEmitterFields(
   for (const [key, x] of Object.entries(item)) {
     const k = currentEmitterField(key);
     const field = `emitters[${i}].${k}`;
-    if (!(k in base)) {
+    if (!Object.hasOwn(base, k)) {
       notices.push({ field, message: 'is not a part of an emitter; ignored' });
       continue;
     }

@@ -65,7 +65,7 @@ function resetField(params: Params, path: string, defaults: Params): boolean {
     const isPair = Array.isArray(value) && value.every((x) => typeof x === 'number');
     if (k === segments.length - 1 || isPair || !value || typeof value !== 'object' || def === undefined || typeof def !== 'object') {
       if (def === undefined) {
-        if (!(key in holder)) return false;
+        if (!Object.hasOwn(holder, key)) return false;
         // A field the defaults do not have (cannot come from the decoder): drop it.
         delete holder[key];
         return true;
