@@ -2,16 +2,26 @@
 // FILE] --format glb|compact|pc2 --frames N -o FILE`. A thin layer over web/src/export and
 // web/src/import (the same code the app and its export worker run): parse arguments, load the core,
 // read the recipe and the imports, set the scene up (applyScene), export, write the files atomically.
-import { rmSync } from 'node:fs';
+// Interruptible: the bake yields to the event loop after every frame, so SIGINT or SIGTERM stops it
+// at once and removes any temporary file; nothing is written until every file is complete.
+import { randomUUID } from 'node:crypto';
+import { existsSync, rmSync } from 'node:fs';
 import { readFile, rename, rm, stat, writeFile } from 'node:fs/promises';
-import { basename, dirname, extname, join } from 'node:path';
+import { basename, dirname, extname, join, resolve } from 'node:path';
 import { parseArgs } from 'node:util';
 import { Billow, BillowError, defaultParams, loadCore } from '../web/src/core/billow.js';
 import type { Params } from '../web/src/core/billow.js';
 import { EXPORT_FORMATS, exportAnimation } from '../web/src/export/export-animation.js';
+import {
+  MAX_EXPORT_FPS,
+  MAX_EXPORT_FRAME_INDEX,
+  MAX_EXPORT_FRAMES,
+  MAX_EXPORT_VERTEX_FRAMES,
+  MIN_EXPORT_FPS,
+} from '../web/src/export/export-limits.js';
 import { readRecipe, RecipeError } from '../web/src/export/read-recipe.js';
 import { ExportInputError } from '../web/src/export/types.js';
-import type { CapeSource, ExportFormat, ExportResult } from '../web/src/export/types.js';
+import type { CapeSource, ExportFile, ExportFormat, ExportResult } from '../web/src/export/types.js';
 import { applyScene, capeSource } from '../web/src/import/apply-scene.js';
 import type { SceneImports } from '../web/src/import/apply-scene.js';
 import { ImportError } from '../web/src/import/imported-mesh.js';
@@ -40,16 +50,19 @@ const USAGE = `usage: npm run bake -- <link-or-params.json> --format glb|compact
                where the cape lies on the avatar's shoulders, else the pattern's top band
   --avatar-mesh which mesh of the avatar's file, by index or name
   --format     glb (one morph target per frame), compact (SVD basis), pc2 (point cache + .obj beside it)
-  --frames     number of frames to export (>= 1)
-  --fps        playback rate (default: the recipe's frameRate)
-  --start      first frame (default 0)
+  --frames     number of frames to export, 1 to ${MAX_EXPORT_FRAMES}; at most ${MAX_EXPORT_VERTEX_FRAMES} vertices × frames
+  --fps        playback rate, ${MIN_EXPORT_FPS} to ${MAX_EXPORT_FPS} (default: the recipe's frameRate)
+  --start      first frame (default 0); start + frames at most ${MAX_EXPORT_FRAME_INDEX + 1}
   --resolution target vertex count of the cape mesh (overrides the recipe)
   --error      compact: RMS error bound in percent of the largest offset (default 0.5)
   --loop       close the loop (last frame = first) and mark it; default: the recipe's setting
   --with-mannequin glb/compact: include the mannequin's body capsules (not with --avatar: the user's
                avatar is already in the user's scene, so it is not written again)
   --no-quantize glb/compact: store morph targets as floats (for importers without KHR_mesh_quantization)
-  -o, --output file to write`;
+  -o, --output file to write; a pc2 export also writes its .obj beside it (same name)
+  --force      replace output files that exist (without it, an existing file is an error, checked before baking)
+
+  Ctrl-C (SIGINT) or SIGTERM stops the bake within a frame and leaves no file.`;
 
 /** A problem with the command line or its input: printed without a stack trace. */
 class UsageError extends Error {}
@@ -84,6 +97,7 @@ async function main(argv: string[]): Promise<void> {
         'with-mannequin': { type: 'boolean' },
         quantize: { type: 'boolean', default: true },
         output: { type: 'string', short: 'o' },
+        force: { type: 'boolean' },
         help: { type: 'boolean', short: 'h' },
       },
     });
@@ -103,9 +117,29 @@ async function main(argv: string[]): Promise<void> {
   }
   const frames = number('frames', values.frames);
   if (frames === undefined) throw new UsageError('--frames is required');
-  if (!Number.isInteger(frames) || frames < 1) throw new UsageError(`--frames must be a whole number of at least 1 (got ${values.frames})`);
+  const fps = number('fps', values.fps);
+  const start = number('start', values.start) ?? 0;
+  // The export's own bounds (export-limits.ts), checked before anything is read or baked.
+  if (!Number.isInteger(frames) || frames < 1 || frames > MAX_EXPORT_FRAMES) {
+    throw new UsageError(`--frames must be a whole number from 1 to ${MAX_EXPORT_FRAMES} (got ${values.frames})`);
+  }
+  if (!Number.isInteger(start) || start < 0) throw new UsageError(`--start must be a whole number of at least 0 (got ${values.start})`);
+  if (start + frames - 1 > MAX_EXPORT_FRAME_INDEX) {
+    throw new UsageError(`--start + --frames must be at most ${MAX_EXPORT_FRAME_INDEX + 1} (got ${values.start} + ${values.frames})`);
+  }
+  if (fps !== undefined && !(fps >= MIN_EXPORT_FPS && fps <= MAX_EXPORT_FPS)) {
+    throw new UsageError(`--fps must be a number from ${MIN_EXPORT_FPS} to ${MAX_EXPORT_FPS} (got ${values.fps})`);
+  }
   const output = values.output;
   if (!output) throw new UsageError('-o FILE is required');
+  const paths = outputPaths(output, format as ExportFormat);
+  if (!values.force) {
+    const existing = paths.filter((p) => existsSync(p));
+    if (existing.length > 0)
+      throw new UsageError(
+        `${existing.join(', ')} ${existing.length === 1 ? 'already exists' : 'already exist'}; give --force to replace ${existing.length === 1 ? 'it' : 'them'}`,
+      );
+  }
   const errorPercent = number('error', values.error);
   if (errorPercent !== undefined && !(errorPercent > 0 && errorPercent <= 100)) {
     throw new UsageError(`--error must be a percentage above 0 and at most 100 (got ${values.error})`);
@@ -148,11 +182,12 @@ async function main(argv: string[]): Promise<void> {
       ? (p: { phase: string; done: number; total: number }) =>
           process.stderr.write(`\r${p.phase} ${Math.round((100 * p.done) / p.total)}%   `)
       : undefined;
+    console.error(`bake: baking ${frames} frames of ${billow.vertexCount} vertices`);
     result = await exportAnimation(billow, {
       format: format as ExportFormat,
       frameCount: frames,
-      fps: number('fps', values.fps),
-      startFrame: number('start', values.start) ?? 0,
+      fps,
+      startFrame: start,
       loop: values.loop,
       avatar: values['with-mannequin'] ?? false,
       quantize: values.quantize,
@@ -161,20 +196,16 @@ async function main(argv: string[]): Promise<void> {
       params: billow.params,
       source: capeSourceOfScene,
       onProgress: progress,
+      signal: interrupt.signal,
+      // A yield after every frame: a signal is handled within one frame's time.
+      chunkFrames: 1,
     });
     if (progress) process.stderr.write('\r\x1b[K');
   } finally {
     billow.dispose();
   }
 
-  // The first file goes to FILE; the rest (the OBJ of a PC2 export) beside it, same name.
-  const paths = result.files.map((file, i) =>
-    i === 0 ? output : join(dirname(output), `${basename(output, extname(output))}${extname(file.name)}`),
-  );
-  await writeAtomically(
-    paths,
-    result.files.map((f) => f.bytes),
-  );
+  await writeAtomically(paths, result.files, values.force ?? false);
 
   const error =
     result.format === 'pc2'
@@ -340,23 +371,75 @@ function mm(metres: number): string {
   return `${(metres * 1000).toPrecision(3)} mm`;
 }
 
-/** Temporary files being written, removed if the bake is interrupted (Ctrl-C) meanwhile. */
+/**
+ * Files a format writes beyond the first (which goes to -o FILE), by extension: each goes beside
+ * FILE under the same name. A format writing more than one file lists them here, so their names
+ * are checked before baking.
+ */
+const COMPANION_FILES: Partial<Record<ExportFormat, string[]>> = {
+  pc2: ['.obj'],
+};
+
+/**
+ * The paths an export writes: -o FILE first, then its companions. Refused when two of them are
+ * one file (`--format pc2 -o cape.obj`: the cache's OBJ would replace the cache itself), compared
+ * without case, as a case-insensitive file system would.
+ */
+function outputPaths(output: string, format: ExportFormat): string[] {
+  const stem = join(dirname(output), basename(output, extname(output)));
+  const paths = [output, ...(COMPANION_FILES[format] ?? []).map((ext) => `${stem}${ext}`)];
+  const seen = new Map<string, string>();
+  for (const path of paths) {
+    const key = resolve(path).toLowerCase();
+    const other = seen.get(key);
+    if (other !== undefined) {
+      throw new UsageError(
+        `a ${format} export writes ${paths.map((p) => basename(p)).join(' and ')}; ${basename(other)} and ${basename(path)} are the same file: give -o a name ending in another extension, e.g. ${basename(stem)}.${format}`,
+      );
+    }
+    seen.set(key, path);
+  }
+  return paths;
+}
+
+/** Aborted by SIGINT or SIGTERM: the bake stops at its next frame. */
+const interrupt = new AbortController();
+/** Temporary files being written, removed if the bake is interrupted meanwhile. */
 const pending = new Set<string>();
 for (const signal of ['SIGINT', 'SIGTERM'] as const) {
   process.on(signal, () => {
+    interrupt.abort();
     for (const temp of pending) rmSync(temp, { force: true });
     console.error(`bake: interrupted (${signal}); nothing written`);
-    process.exit(130);
+    // 128 + the signal's number, as a shell reports a process a signal stopped.
+    process.exit(signal === 'SIGINT' ? 130 : 143);
   });
 }
 
-/** Writes every file to a temporary name first and renames only when all are written: no partial output. */
-async function writeAtomically(paths: string[], contents: Uint8Array[]): Promise<void> {
-  const temps = paths.map((p) => join(dirname(p), `.${basename(p)}.${process.pid}.tmp`));
-  for (const temp of temps) pending.add(temp);
+/**
+ * Writes each file to a fresh temporary name beside its target (created exclusively, `wx`, with a
+ * random name, so no other file is ever written through), then renames them all once every one
+ * is complete: the outputs appear whole or not at all. Without `force` an output that appeared
+ * meanwhile is not replaced.
+ */
+async function writeAtomically(paths: string[], files: ExportFile[], force: boolean): Promise<void> {
+  if (files.length !== paths.length || files.some((file, i) => i > 0 && extname(file.name) !== extname(paths[i]))) {
+    throw new Error(`the export wrote ${files.map((f) => f.name).join(', ')}, not the files its format lists (COMPANION_FILES)`);
+  }
+  const temps = paths.map((p) => join(dirname(p), `.${basename(p)}.${randomUUID()}.tmp`));
   try {
-    for (let i = 0; i < paths.length; i++) await writeFile(temps[i], contents[i]);
-    for (let i = 0; i < paths.length; i++) await rename(temps[i], paths[i]);
+    for (let i = 0; i < paths.length; i++) {
+      pending.add(temps[i]);
+      await writeFile(temps[i], files[i].bytes, { flag: 'wx', mode: 0o644 });
+    }
+    if (!force) {
+      const existing = paths.filter((p) => existsSync(p));
+      if (existing.length > 0) throw new Error(`${existing.join(', ')} appeared while baking; give --force to replace it`);
+    }
+    for (let i = 0; i < paths.length; i++) {
+      await rename(temps[i], paths[i]);
+      pending.delete(temps[i]);
+    }
   } catch (error) {
     await Promise.all(temps.map((t) => rm(t, { force: true })));
     throw new UsageError(`cannot write ${paths.join(', ')}: ${(error as Error).message}`);

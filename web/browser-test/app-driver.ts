@@ -1,10 +1,11 @@
 // Drives the built app in Debian's chromium (WebGL2 through SwiftShader) the way a user would, for
-// the browser tests and for `npm run screenshot`. Nothing here asserts: it opens pages, reads the
-// state the app publishes on the page (data attributes, window.__billow) and takes screenshots.
+// the browser tests and for `npm run screenshot`. Nothing here asserts: it opens pages (guarded:
+// what went wrong on them is collected for the tests to assert), reads the state the app publishes
+// on the page (data attributes, window.__billow, a test build's hook) and takes screenshots.
 import { mkdirSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
-import type { Browser, Page } from 'playwright-core';
+import type { Browser, ConsoleMessage, Page } from 'playwright-core';
 import { decodePng } from './png';
 import type { Image } from './png';
 
@@ -36,21 +37,60 @@ export interface AppPage {
   problems: string[];
 }
 
-/** Opens the app at `url` (a hash after it is a link) and waits until it is ready. */
-export async function openApp(browser: Browser, url: string): Promise<AppPage> {
+/** Whether `url` stays on this machine (the served app), or is a page-local scheme (data:, blob:). */
+export function isLocalRequest(url: string): boolean {
+  let parsed: URL;
+  try {
+    parsed = new URL(url);
+  } catch {
+    return false;
+  }
+  if (!['http:', 'https:', 'ws:', 'wss:'].includes(parsed.protocol)) return ['data:', 'blob:', 'about:'].includes(parsed.protocol);
+  return ['127.0.0.1', 'localhost', '[::1]'].includes(parsed.hostname);
+}
+
+/**
+ * A new page whose problems every browser test asserts are none: console errors (the page's and
+ * its workers'), page errors, dialogs, any Content-Security-Policy violation (the app must run
+ * under its policy, src/content-security-policy.ts) and any request to another machine (aborted,
+ * so nothing a test does leaves it).
+ */
+export async function newGuardedPage(browser: Browser): Promise<AppPage> {
   const page = await browser.newPage({ viewport: VIEWPORT, deviceScaleFactor: 1 });
   const problems: string[] = [];
-  page.on('console', (message) => {
-    if (message.type() === 'error') problems.push(`console error: ${message.text()}`);
-  });
+  const onConsole = (where: string) => (message: ConsoleMessage) => {
+    if (message.type() === 'error') problems.push(`${where}console error: ${message.text()}`);
+  };
+  page.on('console', onConsole(''));
+  page.on('worker', (worker) => worker.on('console', onConsole(`worker ${worker.url()}: `)));
   page.on('pageerror', (error) => problems.push(`page error: ${error.message}`));
   page.on('dialog', (dialog) => {
     problems.push(`dialog: ${dialog.message()}`);
     void dialog.dismiss();
   });
-  await page.goto(url);
-  await page.waitForSelector('body[data-state="ready"]', { timeout: READY_TIMEOUT_MS });
+  await page.exposeFunction('__billowCspViolation', (text: string) => problems.push(`CSP violation: ${text}`));
+  await page.addInitScript(() => {
+    document.addEventListener('securitypolicyviolation', (event) => {
+      const report = (window as unknown as { __billowCspViolation: (text: string) => void }).__billowCspViolation;
+      report(`${event.effectiveDirective} blocked ${event.blockedURI || 'inline'} (${event.sourceFile}:${event.lineNumber})`);
+    });
+  });
+  await page.route(
+    (url) => !isLocalRequest(url.href),
+    (route) => {
+      problems.push(`request to another machine: ${route.request().url()}`);
+      void route.abort('blockedbyclient');
+    },
+  );
   return { page, problems };
+}
+
+/** Opens the app at `url` (a hash after it is a link) and waits until it is ready. */
+export async function openApp(browser: Browser, url: string): Promise<AppPage> {
+  const app = await newGuardedPage(browser);
+  await app.page.goto(url);
+  await app.page.waitForSelector('body[data-state="ready"]', { timeout: READY_TIMEOUT_MS });
+  return app;
 }
 
 export async function frame(p: Page): Promise<number> {

@@ -13,6 +13,7 @@ import {
   frame,
   hoverAPeak,
   launchChromium,
+  newGuardedPage,
   OpenedPages,
   panes,
   pause,
@@ -236,7 +237,7 @@ describe('the app', () => {
 
 describe('a browser without the features Billow needs', () => {
   it('explains that WebGL2 is missing instead of showing a blank page', async () => {
-    const p = await browser.newPage();
+    const { page: p, problems } = await newGuardedPage(browser);
     await p.addInitScript(() => {
       const proto = HTMLCanvasElement.prototype;
       const original = Object.getOwnPropertyDescriptor(proto, 'getContext')?.value as (
@@ -252,17 +253,19 @@ describe('a browser without the features Billow needs', () => {
     await p.goto(inject('baseUrl'));
     await p.waitForSelector('body[data-state="unsupported"]');
     expect(await p.locator('.fatal h1').textContent()).toMatch(/WebGL2/);
+    expect(problems).toEqual([]);
     await p.close();
   });
 
   it('explains that WebAssembly is missing', async () => {
-    const p = await browser.newPage();
+    const { page: p, problems } = await newGuardedPage(browser);
     await p.addInitScript(() => {
       Reflect.deleteProperty(globalThis, 'WebAssembly');
     });
     await p.goto(inject('baseUrl'));
     await p.waitForSelector('body[data-state="unsupported"]');
     expect(await p.locator('.fatal h1').textContent()).toMatch(/WebAssembly/);
+    expect(problems).toEqual([]);
     await p.close();
   });
 });

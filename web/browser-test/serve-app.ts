@@ -1,4 +1,4 @@
-// Builds the app exactly as it ships (vite build) and serves it with `vite preview` on a free local
+// Builds the app as it ships (vite build, in mode 'test') and serves it with `vite preview` on a free local
 // port: what the browser tests drive and what `npm run screenshot` photographs. Needs web/pkg (the
 // wasm build), which `npm test` and `npm run screenshot` make first.
 import { existsSync } from 'node:fs';
@@ -30,7 +30,8 @@ function freePort(): Promise<number> {
 
 export async function serveBuiltApp(): Promise<ServedApp> {
   if (!existsSync(WASM)) throw new Error(`${WASM} is missing: run \`npm run build:wasm\` first.`);
-  await build({ configFile: CONFIG, logLevel: 'warn' });
+  // Mode 'test' keeps the app's test hook (window.__billow); the shipped build has none.
+  await build({ configFile: CONFIG, logLevel: 'warn', mode: 'test' });
   const port = await freePort();
   const server = await preview({
     configFile: CONFIG,

@@ -76,7 +76,7 @@ interface Edit {
   push?: boolean;
 }
 
-/** The small hook the browser tests use (window.__billow); nothing else reads it. */
+/** The small hook the browser tests use (window.__billow, in test builds only); nothing else reads it. */
 interface BillowTestHook {
   /** The core's hash of frames 0..frames-1 of the running animation. */
   frameHash(frames: number): string;
@@ -291,19 +291,23 @@ export class App {
       const hash = location.hash.slice(1);
       if (hash !== this.url.written) this.openHash(hash, {});
     });
-    window.__billow = {
-      frameHash: (frames) => this.billow.frameHash(frames),
-      emitterHandles: () => this.editor.emitterHandles(),
-      imports: () => ({
-        cape: this.importedCape?.mesh.name ?? null,
-        avatar: this.importedAvatar?.mesh.name ?? null,
-        vertexCount: this.billow.vertexCount,
-        uvScale: this.importedCape?.report.uvScale ?? null,
-      }),
-      positionsSum: () => this.billow.positions().reduce((sum, x) => sum + x, 0),
-      deformability: () => Array.from(this.deformability),
-      link: () => this.url.written,
-    };
+    // Test builds only (vite build --mode test, as the browser tests build): the production
+    // bundle has no such hook, so a page cannot be driven through it.
+    if (import.meta.env.MODE === 'test') {
+      window.__billow = {
+        frameHash: (frames) => this.billow.frameHash(frames),
+        emitterHandles: () => this.editor.emitterHandles(),
+        imports: () => ({
+          cape: this.importedCape?.mesh.name ?? null,
+          avatar: this.importedAvatar?.mesh.name ?? null,
+          vertexCount: this.billow.vertexCount,
+          uvScale: this.importedCape?.report.uvScale ?? null,
+        }),
+        positionsSum: () => this.billow.positions().reduce((sum, x) => sum + x, 0),
+        deformability: () => Array.from(this.deformability),
+        link: () => this.url.written,
+      };
+    }
     requestAnimationFrame(this.tick);
     if (opened.imports) void this.openImports(opened.imports);
   }

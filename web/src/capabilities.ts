@@ -60,8 +60,22 @@ function tryWebGL2(): WebGL2RenderingContext | null {
   }
 }
 
-/** Replaces the app with a message. Text only. */
-export function showFatal(root: HTMLElement, title: string, detail: string): void {
+/** A way out of a page that could not start: a link and its label. */
+export interface FatalAction {
+  label: string;
+  href: string;
+}
+
+/**
+ * Replaces the app with a message. Text only. `state` is the body's data-state afterwards:
+ * `unsupported` (the browser lacks a feature) or `failed` (the app could not start).
+ */
+export function showFatal(
+  root: HTMLElement,
+  title: string,
+  detail: string,
+  options: { action?: FatalAction; state?: 'unsupported' | 'failed' } = {},
+): void {
   const box = document.createElement('div');
   box.className = 'fatal';
   box.setAttribute('role', 'alert');
@@ -70,6 +84,13 @@ export function showFatal(root: HTMLElement, title: string, detail: string): voi
   const p = document.createElement('p');
   p.textContent = detail;
   box.append(h, p);
+  if (options.action) {
+    const a = document.createElement('a');
+    a.className = 'fatal-action';
+    a.href = options.action.href;
+    a.textContent = options.action.label;
+    box.append(a);
+  }
   root.replaceChildren(box);
-  document.body.dataset.state = 'unsupported';
+  document.body.dataset.state = options.state ?? 'unsupported';
 }

@@ -209,7 +209,7 @@ describe('bake with bad input', () => {
   const cases: [string, string[], RegExp][] = [
     ['a broken link', ['http://localhost:5173/#p=eyJzZWVkIjo', '--format', 'glb', '--frames', '4'], /link is broken|cut short/],
     ['an unknown format', ['http://localhost:5173/', '--format', 'fbx', '--frames', '4'], /unknown format "fbx"/],
-    ['zero frames', ['http://localhost:5173/', '--format', 'glb', '--frames', '0'], /--frames must be a whole number of at least 1/],
+    ['zero frames', ['http://localhost:5173/', '--format', 'glb', '--frames', '0'], /--frames must be a whole number from 1 to 1048576/],
     [
       'a missing params file',
       ['no-such-params.json', '--format', 'glb', '--frames', '4'],

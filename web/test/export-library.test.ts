@@ -87,7 +87,7 @@ describe('bakeFrames', () => {
     source.seek(5);
     expect(Array.from(bake.positions.subarray(2 * 90, 3 * 90))).toEqual(Array.from(source.positions()));
     expect(() => bakeFrames(source, { frameCount: 0 })).toThrow(ExportInputError);
-    expect(() => bakeFrames(source, { frameCount: 0 })).toThrow(/frames must be a whole number of at least 1/);
+    expect(() => bakeFrames(source, { frameCount: 0 })).toThrow(/frames must be a whole number from 1 to 1048576/);
     expect(() => bakeFrames(source, { fps: 0 })).toThrow(/fps/);
   });
 

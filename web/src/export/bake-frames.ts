@@ -1,4 +1,5 @@
 import { assignDefaults } from './assign-defaults.js';
+import { frameRangeProblem, vertexFrameProblem } from './export-limits.js';
 import { ExportCancelledError, ExportInputError } from './types.js';
 import { toSourceSpace } from './source-space.js';
 import type { Bake, CapeSource, FrameSource, ProgressCallback } from './types.js';
@@ -35,14 +36,40 @@ const BAKE_FRAMES_DEFAULTS: Required<Omit<BakeFramesOptions, 'params' | 'source'
   seek: true,
 };
 
-/** Largest bake we accept: frames × vertices (about 1.2 GB of float buffers at the limit). */
-const MAX_SAMPLES = 100_000_000;
-
 /**
  * Evaluates a frame range of the core and copies positions, normals and offsets out of wasm memory
- * (the views are only valid until the next call, so each frame is copied right away).
+ * (the views are only valid until the next call, so each frame is copied right away) into arrays
+ * allocated once, at their final size, after the range has been checked against the export caps.
  */
 export function bakeFrames(source: FrameSource, options: Partial<BakeFramesOptions> = {}): Bake {
+  const run = bakeSteps(source, options);
+  for (let step = run.next(); ; step = run.next()) if (step.done) return step.value;
+}
+
+/** Options of {@link bakeFramesInChunks}: those of {@link bakeFrames} and how often it yields. */
+interface BakeFramesInChunksOptions extends BakeFramesOptions {
+  /** Frames between two yields to the event loop (where a cancel or a signal handler gets through). */
+  chunkFrames: number;
+  /** Waits once between chunks; the default lets timers, messages and I/O run (setTimeout 0). */
+  pause: () => Promise<void>;
+}
+
+/**
+ * {@link bakeFrames} yielding to the event loop every `chunkFrames` frames, so that a worker's
+ * cancel message or a command's SIGINT is handled while it bakes; the same single allocation.
+ */
+export async function bakeFramesInChunks(source: FrameSource, options: Partial<BakeFramesInChunksOptions> = {}): Promise<Bake> {
+  const chunkFrames = options.chunkFrames ?? 16;
+  const pause = options.pause ?? (() => new Promise<void>((resolve) => setTimeout(resolve, 0)));
+  const run = bakeSteps(source, options, chunkFrames);
+  for (let step = run.next(); ; step = run.next()) {
+    if (step.done) return step.value;
+    await pause();
+  }
+}
+
+/** The bake, yielding (nothing) after every `chunkFrames` frames; returns the bake. */
+function* bakeSteps(source: FrameSource, options: Partial<BakeFramesOptions>, chunkFrames = Infinity): Generator<void, Bake> {
   const o = assignDefaults(BAKE_FRAMES_DEFAULTS, options);
   checkBakeOptions(o, source.vertexCount);
   const n = source.vertexCount;
@@ -54,6 +81,7 @@ export function bakeFrames(source: FrameSource, options: Partial<BakeFramesOptio
   const every = Math.max(1, Math.floor(F / 100));
   if (o.seek) source.seek(o.startFrame);
   for (let j = 0; j < F; j++) {
+    if (j > 0 && j % chunkFrames === 0) yield;
     if (o.signal?.aborted) throw new ExportCancelledError();
     if (j > 0 || !o.seek) source.step();
     positions.set(source.positions(), j * 3 * n);
@@ -81,18 +109,9 @@ export function bakeFrames(source: FrameSource, options: Partial<BakeFramesOptio
 }
 
 function checkBakeOptions(o: Omit<BakeFramesOptions, 'onProgress' | 'signal' | 'seek' | 'source'>, n: number): void {
-  if (!Number.isInteger(o.frameCount) || o.frameCount < 1) {
-    throw new ExportInputError(`frames must be a whole number of at least 1 (got ${o.frameCount})`);
-  }
-  if (!Number.isInteger(o.startFrame) || o.startFrame < 0) {
-    throw new ExportInputError(`start frame must be a whole number of at least 0 (got ${o.startFrame})`);
-  }
-  if (!Number.isFinite(o.fps) || o.fps <= 0 || o.fps > 1000) {
-    throw new ExportInputError(`fps must be a number above 0 and at most 1000 (got ${o.fps})`);
-  }
-  if (o.frameCount * n > MAX_SAMPLES) {
-    throw new ExportInputError(
-      `${o.frameCount} frames of ${n} vertices is too large to export at once (limit ${MAX_SAMPLES} vertex-frames)`,
-    );
-  }
+  const range = frameRangeProblem(o);
+  if (range !== undefined) throw new ExportInputError(range);
+  // The bake's own arrays; the file's bytes are checked by exportAnimation, which knows the format.
+  const size = vertexFrameProblem(n, o.frameCount);
+  if (size !== undefined) throw new ExportInputError(size);
 }

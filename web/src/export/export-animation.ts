@@ -1,5 +1,6 @@
 import { assignDefaults } from './assign-defaults.js';
-import { bakeFrames } from './bake-frames.js';
+import { bakeFramesInChunks } from './bake-frames.js';
+import { checkExportLimits } from './export-limits.js';
 import { loopsByDefault, recipeTiming } from './recipe-timing.js';
 import { writeCompactGlb } from './write-compact-glb.js';
 import { writeGlb } from './write-glb.js';
@@ -38,6 +39,8 @@ export interface ExportAnimationOptions {
   source?: CapeSource;
   onProgress?: ProgressCallback;
   signal?: AbortSignal;
+  /** Frames baked between two yields to the event loop (so a cancel or a signal gets through). */
+  chunkFrames?: number;
 }
 
 const EXPORT_ANIMATION_DEFAULTS: ExportAnimationOptions = {
@@ -56,20 +59,34 @@ export const EXPORT_FORMATS: readonly ExportFormat[] = ['glb', 'compact', 'pc2']
 
 /**
  * Bakes a frame range of `source` and encodes it in one format: the one entry point the app's worker,
- * the bake CLI and the benchmark share.
+ * the bake CLI and the benchmark share. The request is checked against the export caps
+ * (export-limits.ts) before anything is baked; the bake yields to the event loop between chunks.
  */
 export async function exportAnimation(source: FrameSource, options: Partial<ExportAnimationOptions> = {}): Promise<ExportResult> {
   const o = assignDefaults(EXPORT_ANIMATION_DEFAULTS, options);
   checkFormat(o.format);
-  const bake = bakeFrames(source, {
+  const loop = o.loop ?? loopsByDefault(recipeTiming(o.params), o.frameCount);
+  // Before the bake allocates anything: the same caps and message as the dialog and the bake command.
+  checkExportLimits({
+    format: o.format,
+    vertexCount: source.vertexCount,
+    triangleCount: source.triangleCount,
+    frameCount: o.frameCount,
+    loop,
+    quantize: o.quantize,
+    normals: o.normals,
+    avatar: o.avatar,
+  });
+  const bake = await bakeFramesInChunks(source, {
     startFrame: o.startFrame,
     frameCount: o.frameCount,
     fps: o.fps ?? recipeTiming(o.params).fps,
-    loop: o.loop ?? loopsByDefault(recipeTiming(o.params), o.frameCount),
+    loop,
     params: o.params,
     source: o.source,
     onProgress: o.onProgress,
     signal: o.signal,
+    chunkFrames: o.chunkFrames,
   });
   return encodeBake(bake, o);
 }

@@ -1,8 +1,10 @@
 // The export dialog: format, frame range, fps, loop, error bound; predicted size before exporting;
 // then progress with a Cancel button, the actual size and error, and Save. The work runs in a Web
 // Worker (run-export-in-worker.ts), so the page keeps animating. Styled to sit next to a lil-gui panel.
+import './export-dialog.css';
 import type { Params } from '../core/billow.js';
 import { estimateExportSize } from './estimate-export-size.js';
+import { exportLimitProblem, frameRangeProblem } from './export-limits.js';
 import { loopsByDefault, recipeTiming } from './recipe-timing.js';
 import type { SceneImports } from '../import/apply-scene.js';
 import { runExportInWorker } from './run-export-in-worker.js';
@@ -22,43 +24,6 @@ const PHASES: Record<ExportProgress['phase'], string> = {
   encode: 'Encoding and measuring the error',
 };
 
-const STYLE_ID = 'billow-export-dialog-style';
-const CSS = `
-.billow-export-backdrop { position: fixed; inset: 0; background: rgba(0,0,0,.45); display: flex;
-  align-items: center; justify-content: center; z-index: 10000; }
-.billow-export { --bg: #1f1f1f; --field: #424242; --fieldHover: #4f4f4f; --text: #ebebeb; --muted: #b0b0b0;
-  --accent: #2cc9ff; --danger: #ff6b6b; background: var(--bg); color: var(--text); width: 360px;
-  font: 11px/1.4 -apple-system, BlinkMacSystemFont, "Lucida Grande", "Segoe UI", Roboto, Arial, sans-serif;
-  border-radius: 4px; box-shadow: 0 8px 32px rgba(0,0,0,.5); padding: 0 0 8px; }
-.billow-export h2 { font-size: 11px; font-weight: 600; margin: 0 0 4px; padding: 6px 8px; background: #111;
-  border-radius: 4px 4px 0 0; }
-.billow-export .row { display: flex; align-items: center; min-height: 24px; padding: 0 8px; gap: 8px; }
-.billow-export .row > label:first-child { flex: 0 0 40%; color: var(--text); }
-.billow-export .row > :last-child { flex: 1; }
-.billow-export input[type=number], .billow-export select { background: var(--field); color: var(--text);
-  border: 0; border-radius: 2px; height: 20px; padding: 0 4px; font: inherit; width: 100%; box-sizing: border-box; }
-.billow-export input[type=number]:hover, .billow-export select:hover { background: var(--fieldHover); }
-.billow-export input:focus-visible, .billow-export select:focus-visible, .billow-export button:focus-visible {
-  outline: 1px solid var(--accent); }
-.billow-export input[type=checkbox] { accent-color: var(--accent); flex: 0 0 auto !important; }
-.billow-export .hidden { display: none; }
-.billow-export .idle { visibility: hidden; }
-.billow-export .info { padding: 4px 8px; color: var(--muted); min-height: 16px; }
-.billow-export .info strong { color: var(--text); font-weight: 600; }
-.billow-export .error { color: var(--danger); }
-.billow-export progress { width: 100%; height: 6px; appearance: none; border: 0; background: var(--field); }
-.billow-export progress::-webkit-progress-bar { background: var(--field); }
-.billow-export progress::-webkit-progress-value { background: var(--accent); }
-.billow-export progress::-moz-progress-bar { background: var(--accent); }
-.billow-export .buttons { display: flex; gap: 6px; justify-content: flex-end; padding: 8px 8px 0; }
-.billow-export button { background: var(--field); color: var(--text); border: 0; border-radius: 2px; font: inherit;
-  padding: 4px 10px; cursor: pointer; }
-.billow-export button:hover:not(:disabled) { background: var(--fieldHover); }
-.billow-export button.primary { background: #1d6f8c; }
-.billow-export button.primary:hover:not(:disabled) { background: #23829f; }
-.billow-export button:disabled { opacity: .45; cursor: default; }
-`;
-
 let openDialog: HTMLElement | undefined;
 
 /**
@@ -70,12 +35,6 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
   if (openDialog) {
     openDialog.querySelector<HTMLElement>('select, input, button')?.focus();
     return;
-  }
-  if (!document.getElementById(STYLE_ID)) {
-    const style = document.createElement('style');
-    style.id = STYLE_ID;
-    style.textContent = CSS;
-    document.head.append(style);
   }
   const initial = getParams();
   const timing = recipeTiming(initial);
@@ -116,7 +75,7 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
   const progressRow = el('div', { className: 'row idle' });
   const progress = el('progress', { max: 1, value: 0 });
   const phase = el('span', {});
-  phase.style.flex = '0 0 auto';
+  phase.className = 'phase';
   progressRow.append(progress, phase);
   const outcome = el('div', { className: 'info' });
   outcome.setAttribute('aria-live', 'polite');
@@ -146,13 +105,21 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
       baseName: 'billow',
     };
   };
+  // The cape the worker bakes: the imported one's vertices, else the resolution's target count.
+  const scene = getScene?.();
+  const vertexCount = scene?.cape
+    ? scene.cape.mesh.positions.length / 3
+    : typeof initial.resolution === 'number'
+      ? initial.resolution
+      : 6000;
   const problem = (s: ReturnType<typeof settings>): string | undefined => {
-    if (!Number.isInteger(s.frameCount) || s.frameCount < 1) return 'Frames must be a whole number of at least 1.';
-    if (!Number.isInteger(s.startFrame) || s.startFrame < 0) return 'Start frame must be 0 or more.';
-    if (!(s.fps > 0 && s.fps <= 1000)) return 'Frames per second must be above 0 and at most 1000.';
+    // The same checks and words as exportAnimation and the bake command (export-limits.ts).
+    const range = frameRangeProblem(s);
+    if (range) return sentence(range);
     if (s.format === 'compact' && !(s.relativeError > 0 && s.relativeError <= 1))
       return 'The error bound must be above 0 and at most 100%.';
-    return undefined;
+    const size = exportLimitProblem({ ...s, vertexCount, triangleCount: 2 * vertexCount, normals: true });
+    return size === undefined ? undefined : sentence(size);
   };
 
   const refresh = () => {
@@ -172,8 +139,7 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
       estimate.append(el('span', { className: 'error', textContent: bad }));
       return;
     }
-    const n = typeof initial.resolution === 'number' ? initial.resolution : 6000;
-    const size = estimateExportSize({ ...s, vertexCount: n, triangleCount: 2 * n, normals: true });
+    const size = estimateExportSize({ ...s, vertexCount, triangleCount: 2 * vertexCount, normals: true });
     estimate.innerHTML = '';
     estimate.append(
       'Predicted size: ',
@@ -342,4 +308,9 @@ function row(label: string, control: HTMLInputElement | HTMLSelectElement): HTML
   const r = el('div', { className: 'row' });
   r.append(el('label', { htmlFor: id, textContent: label }), control);
   return r;
+}
+
+/** A message of export-limits.ts as a sentence of the dialog. */
+function sentence(text: string): string {
+  return `${text.charAt(0).toUpperCase()}${text.slice(1)}.`;
 }

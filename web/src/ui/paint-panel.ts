@@ -58,7 +58,7 @@ export function createPaintPanel(container: HTMLElement, onChange: (options: Pai
     softness: PAINT_DEFAULTS.brush.falloff * 100,
     overlay: PAINT_DEFAULTS.overlay,
   };
-  const gui = new GUI({ container, title: 'Paint', width: container.clientWidth || 300 });
+  const gui = new GUI({ container, title: 'Paint', width: container.clientWidth || 300, injectStyles: false });
   gui.domElement.classList.add('billow-gui');
   const changed = (): void => onChange(optionsFromFields(fields));
   const painting = gui.add(fields, 'painting').name('Paint on the pattern');

@@ -58,7 +58,7 @@ export class ParamsPanel {
     private readonly options: ParamsPanelOptions,
   ) {
     this.values = structuredClone(params);
-    this.gui = new GUI({ container, title: 'Parameters', width: container.clientWidth || 300 });
+    this.gui = new GUI({ container, title: 'Parameters', width: container.clientWidth || 300, injectStyles: false });
     this.gui.domElement.classList.add('billow-gui');
 
     this.errorBox = document.createElement('div');

@@ -32,7 +32,7 @@ const LABELS: Record<keyof ViewOptions, string> = {
 
 export function createViewPanel(container: HTMLElement, onChange: (options: ViewOptions) => void): GUI {
   const options: ViewOptions = { ...VIEW_DEFAULTS };
-  const gui = new GUI({ container, title: 'View', width: container.clientWidth || 300 });
+  const gui = new GUI({ container, title: 'View', width: container.clientWidth || 300, injectStyles: false });
   gui.domElement.classList.add('billow-gui');
   const pattern = gui.addFolder('Pattern');
   const cape = gui.addFolder('Cape');
