@@ -178,11 +178,13 @@ async function main(argv: string[]): Promise<void> {
     const applied = applyScene(billow, scene);
     const capeSourceOfScene: CapeSource | undefined = scene.cape ? capeSource(scene.cape.mesh, applied.cape ?? undefined) : undefined;
     for (const notice of applied.cape?.notices ?? []) console.error(`bake: ${notice}`);
-    const progress = process.stderr.isTTY
-      ? (p: { phase: string; done: number; total: number }) =>
-          process.stderr.write(`\r${p.phase} ${Math.round((100 * p.done) / p.total)}%   `)
-      : undefined;
-    console.error(`bake: baking ${frames} frames of ${billow.vertexCount} vertices`);
+    // A terminal sees the percentage; a log (or a process manager) one line once the bake is under way.
+    let started = false;
+    const progress = (p: { phase: string; done: number; total: number }) => {
+      if (process.stderr.isTTY) process.stderr.write(`\r${p.phase} ${Math.round((100 * p.done) / p.total)}%   `);
+      else if (!started) console.error(`bake: baking ${frames} frames of ${billow.vertexCount} vertices`);
+      started = true;
+    };
     result = await exportAnimation(billow, {
       format: format as ExportFormat,
       frameCount: frames,
@@ -200,7 +202,7 @@ async function main(argv: string[]): Promise<void> {
       // A yield after every frame: a signal is handled within one frame's time.
       chunkFrames: 1,
     });
-    if (progress) process.stderr.write('\r\x1b[K');
+    if (process.stderr.isTTY) process.stderr.write('\r\x1b[K');
   } finally {
     billow.dispose();
   }
