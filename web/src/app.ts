@@ -77,7 +77,7 @@ interface Edit {
   push?: boolean;
 }
 
-/** The small hook the browser tests use (window.__billow); nothing else reads it. */
+/** The small hook the browser tests use (window.__billow, in test builds only); nothing else reads it. */
 interface BillowTestHook {
   /** The core's hash of frames 0..frames-1 of the running animation. */
   frameHash(frames: number): string;
@@ -298,21 +298,25 @@ export class App {
       const hash = location.hash.slice(1);
       if (hash !== this.url.written) this.openHash(hash, {});
     });
-    window.__billow = {
-      frameHash: (frames) => this.billow.frameHash(frames),
-      emitterHandles: () => this.editor.emitterHandles(),
-      imports: () => ({
-        cape: this.importedCape?.mesh.name ?? null,
-        avatar: this.importedAvatar?.mesh.name ?? null,
-        vertexCount: this.billow.vertexCount,
-        uvScale: this.importedCape?.report.uvScale ?? null,
-      }),
-      positionsSum: () => this.billow.positions().reduce((sum, x) => sum + x, 0),
-      capePositions: () => Array.from(this.billow.positions()),
-      vatPreviewPositions: () => (this.vatPreview ? Array.from(this.vatPreview.readPositions(this.capeView.renderer)) : null),
-      deformability: () => Array.from(this.deformability),
-      link: () => this.url.written,
-    };
+    // Test builds only (vite build --mode test, as the browser tests build): the production
+    // bundle has no such hook, so a page cannot be driven through it.
+    if (import.meta.env.MODE === 'test') {
+      window.__billow = {
+        frameHash: (frames) => this.billow.frameHash(frames),
+        emitterHandles: () => this.editor.emitterHandles(),
+        imports: () => ({
+          cape: this.importedCape?.mesh.name ?? null,
+          avatar: this.importedAvatar?.mesh.name ?? null,
+          vertexCount: this.billow.vertexCount,
+          uvScale: this.importedCape?.report.uvScale ?? null,
+        }),
+        positionsSum: () => this.billow.positions().reduce((sum, x) => sum + x, 0),
+        capePositions: () => Array.from(this.billow.positions()),
+        vatPreviewPositions: () => (this.vatPreview ? Array.from(this.vatPreview.readPositions(this.capeView.renderer)) : null),
+        deformability: () => Array.from(this.deformability),
+        link: () => this.url.written,
+      };
+    }
     requestAnimationFrame(this.tick);
     if (opened.imports) void this.openImports(opened.imports);
   }
