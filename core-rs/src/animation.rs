@@ -2,6 +2,7 @@
 //! field (the profile), smoothing in time, positions (deformability and the body), normals.
 
 use crate::body::{self, Body};
+use crate::cost::{self, CapeSize, SceneCost};
 use crate::deformability;
 use crate::emitter::{self, Gusts, LivePeak};
 use crate::free_edge::FreeEdge;
@@ -10,7 +11,7 @@ use crate::params::{Params, ParamsError, MAX_PEAKS};
 use crate::power_diagram::PowerDiagram;
 use crate::profile::{Profile, ValleyMark};
 use crate::template::{accumulate_face_normals, FreeEdges, TemplateError};
-use crate::temporal::{self, TemporalFilter};
+use crate::temporal::TemporalFilter;
 use crate::{Peak, Template};
 use glam::{Vec3, Vec3A};
 use std::fmt;
@@ -105,13 +106,25 @@ impl FrameState {
     }
 }
 
-/// Validates `params` for a pattern whose bounding box is `bounds`: every field, and that the
-/// emitters keep no more than [`MAX_PEAKS`] peaks alive on it.
-pub fn check_params(params: &Params, bounds: Rect) -> Result<(), ParamsError> {
+/// Validates `params` for a cape of `cape`'s size whose pattern's bounding box is `bounds`:
+/// every field, that the emitters keep no more than [`MAX_PEAKS`] peaks alive on it, and that a
+/// seek and a step stay within the cost budget ([`crate::cost`]), naming the field to change
+/// when they do not.
+pub fn check_params(params: &Params, bounds: Rect, cape: CapeSize) -> Result<(), ParamsError> {
     params.validate()?;
     let estimate = emitter::peak_budget(&params.emitters, &bounds);
     if estimate > MAX_PEAKS {
         return Err(ParamsError::TooManyPeaks { estimate });
+    }
+    let cost = SceneCost::of(params, bounds, cape);
+    if !cost.within_budget() {
+        let relief = cost::relief(params, bounds, cape);
+        return Err(ParamsError::TooCostly {
+            field: relief.field,
+            advice: relief.advice,
+            seek: cost.seek,
+            step: cost.step,
+        });
     }
     Ok(())
 }
@@ -212,7 +225,11 @@ impl Animation {
     }
 
     fn check(template: &Template, params: &Params) -> Result<(), ParamsError> {
-        check_params(params, template.bounds())
+        check_params(
+            params,
+            template.bounds(),
+            CapeSize::Fixed(template.vertex_count()),
+        )
     }
 
     /// Per-template state that depends on the parameters.
@@ -246,7 +263,7 @@ impl Animation {
             .collect();
         self.profile
             .update(&self.params, self.template.uvs(), self.template.bounds());
-        let radius = temporal::radius_for(self.params.time_smoothing, self.wave_period());
+        let radius = cost::smoothing_radius(&self.params);
         let values = self.profile.value_count();
         if radius != self.filter.radius()
             || values != self.filter.value_count()
@@ -262,18 +279,6 @@ impl Animation {
             self.frames
                 .resize_with(slots, || FrameState::with_capacity(budget.min(MAX_PEAKS)));
         }
-    }
-
-    /// Frames one wave of the fastest emitter takes to pass (spacing / speed, with a loop's
-    /// adjusted speeds); infinite when no wind blows.
-    fn wave_period(&self) -> f32 {
-        let fastest = self
-            .params
-            .emitters
-            .iter()
-            .map(|e| emitter::effective_speed(e, self.params.loop_frames) / e.spacing)
-            .fold(0.0f32, f32::max);
-        1.0 / fastest
     }
 
     /// Changes the parameters and re-evaluates the current frame number under them. On error

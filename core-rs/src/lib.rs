@@ -24,7 +24,7 @@
 //! assert_eq!(positions.len(), 3 * animation.template().vertex_count());
 //! ```
 //!
-//! The public API is what a user of the model needs: [`Animation`] (with [`check_params`]),
+//! The public API is what a user of the model needs: [`Animation`] (with [`check_params`] and its cost budget, [`cost`]),
 //! [`Params`] and its limits ([`FIELD_LIMITS`]), [`Template`] (and [`template::pattern`], the
 //! default cape's pattern; [`Template::import`] with [`CapeMesh`], [`CapeSettings`] and
 //! [`ImportReport`] for a user's own cape, docs/model.md §15), [`body`] (what the cape is kept out of: the mannequin, or an avatar's mesh as [`MeshBody`]), [`presets`], the types an animation
@@ -46,6 +46,7 @@
 
 pub mod animation;
 pub mod body;
+pub mod cost;
 mod curves;
 mod deformability;
 mod emitter;
@@ -62,6 +63,7 @@ mod temporal;
 
 pub use animation::{check_params, Animation, AnimationError};
 pub use body::{Body, BodyError, CapeFit, MeshBody};
+pub use cost::{CapeSize, SceneCost};
 pub use emitter::LivePeak;
 pub use geometry::Rect;
 pub use params::{

@@ -370,6 +370,19 @@ pub enum ParamsError {
         /// The estimate.
         estimate: usize,
     },
+    /// The scene would cost more to compute than [`crate::cost::SEEK_BUDGET`] per seek or
+    /// [`crate::cost::STEP_BUDGET`] per step; `field` is the one to change (its default makes the
+    /// scene cheaper, see [`crate::cost::relief`]).
+    TooCostly {
+        /// The field to change, e.g. `resolution`, `timeSmoothing`, `emitters[2].spacing`.
+        field: String,
+        /// What to do with it, e.g. "lower the mesh resolution".
+        advice: String,
+        /// The estimated operations per seek.
+        seek: u64,
+        /// The estimated operations per step.
+        step: u64,
+    },
     /// The JSON could not be read as parameters.
     Json {
         /// The path of the value that could not be read, e.g. `emitters[0].height`; `None` when
@@ -383,14 +396,15 @@ pub enum ParamsError {
 impl ParamsError {
     /// The path of the field to blame, as [`FIELD_LIMITS`] spells it but with indices:
     /// `seed`, `emitters[1].spacing`, `emitters[0].height[1]` (one end of a pair), `emitters`
-    /// for the emitter count and the peak budget. `None` only for JSON that is not a parameters
+    /// for the emitter count and the peak budget; the field to change for the cost budget. `None` only for JSON that is not a parameters
     /// object. The [`Display`](fmt::Display) text starts with this path and `": "`.
     pub fn field(&self) -> Option<&str> {
         match self {
             ParamsError::NotFinite { field }
             | ParamsError::OutOfRange { field, .. }
             | ParamsError::MinAboveMax { field }
-            | ParamsError::ZeroDirection { field } => Some(field),
+            | ParamsError::ZeroDirection { field }
+            | ParamsError::TooCostly { field, .. } => Some(field),
             ParamsError::EmitterCount { .. } | ParamsError::TooManyPeaks { .. } => Some("emitters"),
             ParamsError::Json { field, .. } => field.as_deref(),
         }
@@ -422,6 +436,24 @@ impl fmt::Display for ParamsError {
                 "emitters: about {estimate} peaks would be alive at once (at most {MAX_PEAKS}); \
                  raise the spacing or remove an emitter"
             ),
+            ParamsError::TooCostly {
+                field,
+                advice,
+                seek,
+                step,
+            } => {
+                use crate::cost::{SEEK_BUDGET, STEP_BUDGET};
+                let over = if *seek as f64 / SEEK_BUDGET as f64 >= *step as f64 / STEP_BUDGET as f64
+                {
+                    format!("a seek would take about {seek} operations (at most {SEEK_BUDGET})")
+                } else {
+                    format!("a frame would take about {step} operations (at most {STEP_BUDGET})")
+                };
+                write!(
+                    f,
+                    "{field}: this scene is too costly to compute: {over}; {advice}"
+                )
+            }
             ParamsError::Json { message, .. } => write!(f, "{message}"),
         }
     }

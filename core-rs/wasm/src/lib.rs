@@ -12,8 +12,8 @@ use billow_core::animation::check_params;
 use billow_core::params::MAX_EMITTERS;
 use billow_core::template::pattern;
 use billow_core::{
-    body, presets, Animation, AnimationError, Body, CapeMesh, CapeSettings, MeshBody, Params,
-    ParamsError, Template, TemplateError, FIELD_CHOICES, FIELD_LIMITS,
+    body, presets, Animation, AnimationError, Body, CapeMesh, CapeSettings, CapeSize, MeshBody,
+    Params, ParamsError, Template, TemplateError, FIELD_CHOICES, FIELD_LIMITS,
 };
 use js_sys::{Object, Reflect};
 use std::sync::Arc;
@@ -70,12 +70,20 @@ fn parse(json: &str) -> Result<Params, JsValue> {
     Params::from_json(json).map_err(|e| params_error(&e))
 }
 
+/// `params` checked for the default cape at their `resolution`, before that mesh is built, so
+/// that the cost budget can name `resolution` when it is what to lower.
+fn check_default_cape(params: &Params) -> Result<(), JsValue> {
+    check_params(params, pattern::bounds(), CapeSize::Default).map_err(|e| params_error(&e))
+}
+
 #[wasm_bindgen]
 impl BillowHandle {
     /// A handle on the default cape for these parameters (JSON).
     #[wasm_bindgen(constructor)]
     pub fn new(params_json: &str) -> Result<BillowHandle, JsValue> {
         let params = parse(params_json)?;
+        // The budget first: a default cape too costly to animate is not built at all.
+        check_default_cape(&params)?;
         let template = Template::default_cape(params.resolution as usize);
         let animation = Animation::new(template, params).map_err(|e| animation_error(&e))?;
         Ok(BillowHandle {
@@ -140,6 +148,7 @@ impl BillowHandle {
     #[wasm_bindgen(js_name = useDefaultCape)]
     pub fn use_default_cape(&mut self) -> Result<(), JsValue> {
         let params = self.animation.params().clone();
+        check_default_cape(&params)?;
         let frame = self.animation.frame();
         let template = self.default_cape(params.resolution);
         let body = match &self.avatar {
@@ -202,6 +211,7 @@ impl BillowHandle {
     pub fn set_params(&mut self, params_json: &str) -> Result<(), JsValue> {
         let params = parse(params_json)?;
         if params.resolution != self.animation.params().resolution && !self.imported {
+            check_default_cape(&params)?;
             let frame = self.animation.frame();
             let template = self.default_cape(params.resolution);
             let body = self.animation.body().clone();
@@ -421,6 +431,7 @@ impl BillowHandle {
         };
         let frame = self.animation.frame();
         let params = self.animation.params().clone();
+        check_default_cape(&params)?;
         let template =
             Template::default_cape(params.resolution as usize).fitted(&avatar.shoulder_fit());
         let mut animation = Animation::with_body(template, Body::Mesh(avatar), params)
@@ -503,10 +514,12 @@ pub fn param_limits_json() -> String {
 }
 
 /// `undefined` when these parameters (JSON) are valid on the default cape (every field, and the
-/// peak budget), else `{ field, message }` as the errors carry them.
+/// peak and cost budgets), else `{ field, message }` as the errors carry them.
 #[wasm_bindgen(js_name = validateParams)]
 pub fn validate_params(json: &str) -> JsValue {
-    match Params::from_json(json).and_then(|p| check_params(&p, pattern::bounds())) {
+    match Params::from_json(json)
+        .and_then(|p| check_params(&p, pattern::bounds(), CapeSize::Default))
+    {
         Ok(()) => JsValue::UNDEFINED,
         Err(e) => {
             let problem = Object::new();
