@@ -305,8 +305,12 @@ impl Animation {
         self.finish();
     }
 
-    /// Advances one frame and evaluates it.
+    /// Advances one frame and evaluates it. On the last frame (2³² − 1) it stays there:
+    /// frame numbers never wrap.
     pub fn step(&mut self) {
+        if self.frame == u32::MAX {
+            return self.seek(u32::MAX);
+        }
         self.frame += 1;
         if self.filter.radius() == 0 {
             self.raw_frame(self.frame as i64);

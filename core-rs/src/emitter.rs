@@ -232,7 +232,8 @@ fn push_peak(
     });
 }
 
-/// An upper estimate of how many peaks the emitters keep alive at once on a pattern with this box.
+/// An upper estimate of how many peaks the emitters keep alive at once on a pattern with this box
+/// (saturating: a box too large for the count gives `usize::MAX`, which every cap refuses).
 pub fn peak_budget(emitters: &[EmitterParams], bounds: &Rect) -> usize {
     emitters
         .iter()
@@ -240,8 +241,9 @@ pub fn peak_budget(emitters: &[EmitterParams], bounds: &Rect) -> usize {
             if e.speed <= 0.0 {
                 1
             } else {
-                (max_travel(e, bounds) / e.spacing).ceil() as usize + 2
+                // `as` saturates (and takes NaN to 0, which a finite box never gives).
+                ((max_travel(e, bounds) / e.spacing).ceil() as usize).saturating_add(2)
             }
         })
-        .sum()
+        .fold(0, usize::saturating_add)
 }

@@ -5,9 +5,11 @@
 mod common;
 
 use billow_core::internals::QUANTUM;
+use billow_core::params::{ProfileKind, MAX_EMITTERS};
 use billow_core::Rect;
 use billow_core::{
-    paper_displacement, Animation, EmitterParams, Params, Peak, PowerDiagram, Template,
+    check_params, paper_displacement, Animation, CapeSize, EmitterParams, Params, Peak,
+    PowerDiagram, Template, FIELD_LIMITS,
 };
 use glam::Vec2;
 use proptest::prelude::*;
@@ -15,75 +17,154 @@ use std::sync::OnceLock;
 
 fn template() -> &'static Template {
     static T: OnceLock<Template> = OnceLock::new();
-    T.get_or_init(|| Template::default_cape(1500))
+    T.get_or_init(|| Template::default_cape(400))
 }
 
+/// A field's whole accepted range, from the core's own table.
+fn range(path: &str) -> std::ops::RangeInclusive<f32> {
+    let l = FIELD_LIMITS.iter().find(|l| l.path == path).unwrap();
+    l.min as f32..=l.max as f32
+}
+
+fn whole(path: &str) -> std::ops::RangeInclusive<u32> {
+    let l = FIELD_LIMITS.iter().find(|l| l.path == path).unwrap();
+    l.min as u32..=l.max as u32
+}
+
+fn sorted((a, b): (f32, f32)) -> [f32; 2] {
+    [a.min(b), a.max(b)]
+}
+
+/// An emitter with every field anywhere in its FIELD_LIMITS range (a direction not too near
+/// zero: a zero direction is refused by validation, which tests/params.rs covers).
 fn emitter() -> impl Strategy<Value = EmitterParams> {
+    let origin = range("emitters[].origin");
+    let direction = range("emitters[].direction");
+    let height = range("emitters[].height");
+    let weight = range("emitters[].weight");
     (
-        (-0.2f32..1.5, -0.2f32..1.4),
-        (-1.0f32..1.0, -1.0f32..1.0).prop_filter("non-zero", |(x, y)| x * x + y * y > 0.01),
-        0.0f32..0.03,
-        0.08f32..0.6,
-        (-0.08f32..0.08, 0.0f32..0.08),
-        (0.0f32..0.4, 0.0f32..0.3),
-        0.0f32..0.1,
+        (origin.clone(), origin),
+        (direction.clone(), direction).prop_filter("non-zero", |(x, y)| x * x + y * y > 1e-6),
+        range("emitters[].speed"),
+        range("emitters[].spacing"),
+        (height.clone(), height),
+        (weight.clone(), weight),
+        range("emitters[].jitter"),
+    )
+        .prop_map(|(o, d, speed, spacing, h, w, jitter)| EmitterParams {
+            origin: [o.0, o.1],
+            direction: [d.0, d.1],
+            speed,
+            spacing,
+            height: sorted(h),
+            weight: sorted(w),
+            jitter,
+        })
+}
+
+/// Parameters with every field anywhere in its FIELD_LIMITS range, 1 to MAX_EMITTERS emitters,
+/// either profile (a loop of 0 or at least 2 frames: validation refuses 1).
+fn any_params() -> impl Strategy<Value = Params> {
+    (
+        (
+            prop::collection::vec(emitter(), 1..=MAX_EMITTERS),
+            any::<u32>(),
+            range("pinRadius"),
+            range("freeEdgeDistance"),
+            range("freeEdgeStrength"),
+            range("frameRate"),
+            whole("prerollFrames"),
+            any::<bool>(),
+        ),
+        (
+            range("gustStrength"),
+            range("gustPeriod"),
+            range("wander"),
+            range("growIn"),
+            range("decay"),
+            range("flutter"),
+            range("flutterPeriod"),
+            whole("loopFrames").prop_filter("not one frame", |&n| n != 1),
+            any::<bool>(),
+            range("timeSmoothing"),
+        ),
     )
         .prop_map(
-            |(o, d, speed, spacing, (h0, dh), (w0, dw), jitter)| EmitterParams {
-                origin: [o.0, o.1],
-                direction: [d.0, d.1],
-                speed,
-                spacing,
-                height: [h0, h0 + dh],
-                weight: [w0, w0 + dw],
-                jitter,
+            |(
+                (emitters, seed, pin, fd, fs, fps, pre, paper),
+                (gs, gp, wander, grow, decay, flutter, fp, looped, collision, smoothing),
+            )| Params {
+                seed,
+                emitters,
+                pin_radius: pin,
+                free_edge_distance: fd,
+                free_edge_strength: fs,
+                frame_rate: fps,
+                preroll_frames: pre,
+                profile: if paper {
+                    ProfileKind::Paper
+                } else {
+                    ProfileKind::Smooth
+                },
+                gust_strength: gs,
+                gust_period: gp,
+                wander,
+                grow_in: grow,
+                decay,
+                flutter,
+                flutter_period: fp,
+                loop_frames: looped,
+                collision,
+                time_smoothing: smoothing,
+                ..Params::default()
             },
         )
 }
 
-fn params() -> impl Strategy<Value = Params> {
-    (
-        prop::collection::vec(emitter(), 1..4),
-        any::<u32>(),
-        0.0f32..0.6,
-        0.0f32..0.3,
-        0.0f32..1.5,
-        0u32..200,
-        0.0f32..0.25,
-    )
-        .prop_map(|(emitters, seed, pin, fd, fs, pre, smoothing)| Params {
-            seed,
-            emitters,
-            pin_radius: pin,
-            free_edge_distance: fd,
-            free_edge_strength: fs,
-            preroll_frames: pre,
-            time_smoothing: smoothing,
-            ..Params::default()
-        })
+fn checked(params: &Params) -> Result<(), billow_core::ParamsError> {
+    let t = template();
+    check_params(params, t.bounds(), CapeSize::Fixed(t.vertex_count()))
 }
 
 proptest! {
     // A fixed seed: the same cases on every run (a failure is a named regression, not a fluke).
     #![proptest_config(ProptestConfig {
-        cases: 48,
+        cases: 64,
         rng_seed: proptest::test_runner::RngSeed::Fixed(0x00B1_110F),
         ..ProptestConfig::default()
     })]
 
-    /// Offsets are finite, bounded by the largest height times the free-edge gain (1 + S)² (plus
-    /// the half quantum smoothing in time may round by), and pinned vertices stay exactly at rest.
+    /// Anywhere in FIELD_LIMITS, every field passes validation, and `Animation::new` refuses
+    /// exactly what `check_params` refuses (the peak cap, the cost budget), with the same error.
     #[test]
-    fn frames_are_finite_bounded_and_pinned(params in params()) {
+    fn the_limits_are_all_the_checks_ask(params in any_params()) {
+        prop_assert_eq!(params.validate(), Ok(()));
+        let expected = checked(&params);
+        let made = Animation::new(template().clone(), params).map(|_| ());
+        prop_assert_eq!(made.map_err(|e| e.to_string()), expected.map_err(|e| e.to_string()));
+    }
+
+    /// Offsets are finite, bounded by the largest height times the flutter (1 + flutter) and the
+    /// free-edge gain (1 + S)² (plus the half quantum smoothing in time may round by), and pinned
+    /// vertices stay exactly at rest, for every accepted scene anywhere in FIELD_LIMITS, over
+    /// steps and a seek to the last frame number.
+    #[test]
+    fn frames_are_finite_bounded_and_pinned(
+        params in any_params().prop_filter("accepted", |p| checked(p).is_ok()),
+        seek in any::<u32>(),
+    ) {
         let t = template();
         let hmax = params.emitters.iter().map(|e| e.height[0].abs().max(e.height[1].abs())).fold(0.0, f32::max);
-        let gain = (1.0 + params.free_edge_strength).powi(2);
-        let Ok(mut a) = Animation::new(t.clone(), params) else { return Ok(()) };
-        for _ in 0..30 {
-            a.step();
+        let bound = hmax * (1.0 + params.flutter) * (1.0 + params.free_edge_strength).powi(2);
+        let mut a = Animation::new(t.clone(), params).unwrap();
+        for frame in 0..8 {
+            match frame {
+                4 => a.seek(seek),
+                _ => a.step(),
+            }
             for (v, &o) in a.offsets().iter().enumerate() {
                 prop_assert!(o.is_finite());
-                prop_assert!(o.abs() <= hmax * gain * (1.0 + 1e-5) + QUANTUM as f32, "offset {} above {}", o, hmax * gain);
+                prop_assert!(o.abs() <= bound * (1.0 + 1e-5) + QUANTUM as f32, "offset {} above {}", o, bound);
                 if t.pinned()[v] {
                     let rest = t.positions()[v].to_array();
                     prop_assert_eq!(&a.positions()[3 * v..3 * v + 3], &rest[..]);

@@ -616,6 +616,7 @@ impl Template {
             None => median_scale,
         };
         let mut uvs: Vec<Vec2> = file_uvs.iter().map(|&p| p * scale).collect();
+        super::check_pattern_size(&uvs)?;
         let edge_length = median(
             edges
                 .iter()

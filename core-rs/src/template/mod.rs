@@ -134,6 +134,12 @@ pub enum TemplateError {
         /// The cap ([`MAX_VERTICES`]).
         cap: usize,
     },
+    /// A pattern (material space: the UVs, times the UV scale on import) wider or taller than
+    /// [`MAX_PATTERN_SIZE`] metres, or beyond what an f32 holds.
+    PatternTooLarge {
+        /// Its larger side, metres (infinite when the scaled UVs overflow).
+        size: f32,
+    },
     /// A UV scale that is not a positive finite number.
     BadUvScale {
         /// The value given.
@@ -211,6 +217,11 @@ impl fmt::Display for TemplateError {
             TemplateError::TooManyVertices { count, cap } => write!(
                 f,
                 "the cape has {count} vertices, more than the {cap} Billow animates: decimate it"
+            ),
+            TemplateError::PatternTooLarge { size } => write!(
+                f,
+                "the pattern is {size} m across (its UVs in metres), more than the \
+                 {MAX_PATTERN_SIZE} m Billow animates: check the UV scale"
             ),
             TemplateError::BadUvScale { value } => write!(
                 f,
@@ -331,6 +342,31 @@ fn outline(h: f32) -> (Vec<Vec2>, std::ops::Range<usize>) {
     );
     out.remove(neck_end); // the left side starts at the neckline's last point
     (out, neck_start..neck_end)
+}
+
+/// The largest pattern, in metres along either side, a template may have: far beyond any garment,
+/// and small enough that distances across it, and the emitters' paths over it, stay well within
+/// f32 (and the peak estimates within their integers).
+pub const MAX_PATTERN_SIZE: f32 = 1000.0;
+
+/// Refuses material-space coordinates spread wider than [`MAX_PATTERN_SIZE`] (NaN is refused
+/// where each vertex is checked).
+pub(crate) fn check_pattern_size(uvs: &[Vec2]) -> Result<(), TemplateError> {
+    let finite = uvs.iter().filter(|p| p.is_finite());
+    let (lo, hi) = finite.fold((Vec2::INFINITY, Vec2::NEG_INFINITY), |(lo, hi), &p| {
+        (lo.min(p), hi.max(p))
+    });
+    let overflowed = uvs.iter().any(|p| p.x.is_infinite() || p.y.is_infinite());
+    let size = if overflowed {
+        f32::INFINITY
+    } else {
+        (hi - lo).max_element()
+    };
+    // The box of finite corners can itself overflow (−3e38 to 3e38): that is too large too.
+    if size > MAX_PATTERN_SIZE {
+        return Err(TemplateError::PatternTooLarge { size });
+    }
+    Ok(())
 }
 
 fn on_segment(p: Vec2, a: Vec2, b: Vec2, tol: f32) -> bool {
@@ -503,6 +539,7 @@ impl Template {
                 return Err(TemplateError::ZeroNormal { vertex: v });
             }
         }
+        check_pattern_size(&uv)?;
         let mut directed: HashMap<(u32, u32), usize> = HashMap::new();
         for (t, tri) in indices.chunks_exact(3).enumerate() {
             for &i in tri {
