@@ -308,7 +308,19 @@ impl FreeEdge {
         let (x0, y0, fx, fy) = self.locate(p);
         let n = self.side();
         let at = |x: usize, y: usize| self.delta[y * n + x];
-        let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
+        // A node with no free edge at all is infinitely far from one; ∞ − ∞ would make that NaN
+        // (and the peak near it NaN), so between such nodes the distance stays infinite.
+        let lerp = |a: f32, b: f32, t: f32| {
+            if a.is_finite() && b.is_finite() {
+                a + (b - a) * t
+            } else if t <= 0.0 {
+                a
+            } else if t >= 1.0 {
+                b
+            } else {
+                a.max(b)
+            }
+        };
         lerp(
             lerp(at(x0, y0), at(x0 + 1, y0), fx),
             lerp(at(x0, y0 + 1), at(x0 + 1, y0 + 1), fx),

@@ -2,8 +2,8 @@
 
 use billow_core::template::{pattern, NoAvatar, MAX_PATTERN_SIZE};
 use billow_core::{
-    check_params, Animation, CapeMesh, CapeSettings, CapeSize, Params, ParamsError, Rect, Template,
-    TemplateError,
+    check_params, Animation, CapeMesh, CapeSettings, CapeSize, EmitterParams, Params, ParamsError,
+    Rect, Template, TemplateError,
 };
 use glam::Vec2;
 
@@ -87,4 +87,68 @@ fn import_refuses_uvs_the_scale_takes_past_f32() {
 fn the_default_pattern_is_far_inside_the_cap() {
     let b = pattern::bounds();
     assert!((b.max - b.min).max_element() < MAX_PATTERN_SIZE / 100.0);
+}
+
+/// A pattern with no free edge at all (here every vertex pinned) gave the free-edge rule an
+/// infinite distance at every node of its grid, and interpolating ∞ − ∞ made every peak NaN
+/// (found by `template_mesh` and `cape_import`). Beyond every free edge a peak is now left alone.
+#[test]
+fn a_pattern_without_free_edges_keeps_its_peaks_finite() {
+    let positions = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0];
+    let normals = [0.0, 0.0, 1.0].repeat(4);
+    let uvs = [0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 1.0];
+    let template =
+        Template::from_mesh(&positions, &normals, &uvs, &[0, 1, 2, 1, 3, 2], &[true; 4]).unwrap();
+    let mut animation = Animation::new(template, Params::default()).unwrap();
+    for _ in 0..3 {
+        animation.step();
+        assert!(!animation.peaks().is_empty());
+        assert!(
+            animation.peaks().iter().all(|p| p.is_finite()),
+            "{:?}",
+            animation.peaks()
+        );
+    }
+}
+
+/// The smooth profile reads its grid's nodes through Catmull-Rom bicubics, which overshoot: one
+/// emitter of heights −0.5 on every peak gave a vertex +0.5005 (found by `animation_ops`, whose
+/// bound had been the heights themselves). The overshoot stays within 1.25² of the nodes' range.
+#[test]
+fn the_smooth_profile_overshoots_by_its_reading_only() {
+    let params = Params {
+        seed: 0,
+        emitters: vec![EmitterParams {
+            origin: [-100.0, -100.0],
+            direction: [1.0e6, 1.0e6],
+            speed: 0.2,
+            spacing: 1.1847739,
+            height: [-0.5, -0.5],
+            weight: [0.0, 3.0],
+            jitter: 0.0,
+        }],
+        pin_radius: 0.0,
+        free_edge_distance: 0.0,
+        free_edge_strength: 0.0,
+        frame_rate: 1.0,
+        preroll_frames: 0,
+        resolution: 100,
+        gust_strength: 0.0,
+        gust_period: 10.0,
+        wander: 0.0,
+        grow_in: 0.0,
+        decay: 0.0,
+        flutter: 0.0,
+        flutter_period: 4.0,
+        collision: false,
+        time_smoothing: 0.0,
+        ..Params::default()
+    };
+    let animation = Animation::new(Template::default_cape(900), params).unwrap();
+    let largest = animation
+        .offsets()
+        .iter()
+        .fold(0.0f32, |m, o| m.max(o.abs()));
+    // Above the heights' 0.5 m (this is the overshoot), within 1.25² of it.
+    assert!(largest > 0.5 && largest <= 0.5 * 1.25 * 1.25, "{largest}");
 }

@@ -144,8 +144,9 @@ proptest! {
         prop_assert_eq!(made.map_err(|e| e.to_string()), expected.map_err(|e| e.to_string()));
     }
 
-    /// Offsets are finite, bounded by the largest height times the flutter (1 + flutter) and the
-    /// free-edge gain (1 + S)² (plus the half quantum smoothing in time may round by), and pinned
+    /// Offsets are finite, bounded by the largest height times the flutter (1 + flutter), the
+    /// free-edge gain (1 + S)² and, for the smooth profile, its reading's overshoot (plus the
+    /// half quantum smoothing in time may round by), and pinned
     /// vertices stay exactly at rest, for every accepted scene anywhere in FIELD_LIMITS, over
     /// steps and a seek to the last frame number.
     #[test]
@@ -155,7 +156,10 @@ proptest! {
     ) {
         let t = template();
         let hmax = params.emitters.iter().map(|e| e.height[0].abs().max(e.height[1].abs())).fold(0.0, f32::max);
-        let bound = hmax * (1.0 + params.flutter) * (1.0 + params.free_edge_strength).powi(2);
+        // The smooth profile reads its grid by Catmull-Rom bicubics, which may overshoot the
+        // nodes by up to 1.25² (core-rs/tests/fuzz_findings.rs).
+        let reading = if params.profile == ProfileKind::Smooth { 1.25f32 * 1.25 } else { 1.0 };
+        let bound = hmax * (1.0 + params.flutter) * (1.0 + params.free_edge_strength).powi(2) * reading;
         let mut a = Animation::new(t.clone(), params).unwrap();
         for frame in 0..8 {
             match frame {

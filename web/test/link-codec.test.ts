@@ -112,14 +112,15 @@ function paramsArb(): fc.Arbitrary<Params> {
     else if (typeof value === 'number') fields[key] = numberFor(key);
     else throw new Error(`the generator does not know ${key}; add it`);
   }
-  return fc.record(fields) as unknown as fc.Arbitrary<Params>;
+  // Fields within their limits can still make a scene the core's cost budget refuses (a fine
+  // mesh, the paper profile and slow wide smoothing together): those are not valid parameters.
+  return (fc.record(fields) as unknown as fc.Arbitrary<Params>).filter((p) => validateParams(p) === undefined);
 }
 
 describe('encodeLink → decodeLink', () => {
   it('is the identity over valid parameters (as the core holds them: f32)', () => {
     fc.assert(
       fc.property(paramsArb(), (p) => {
-        expect(validateParams(p)).toBeUndefined();
         const hash = encodeLink(p);
         const back = decodeLink(hash, options);
         expect(back.notices).toEqual([]);

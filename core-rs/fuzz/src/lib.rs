@@ -24,10 +24,10 @@ use billow_core::{
 use std::sync::OnceLock;
 
 /// The most operations (in the cost budget's unit) a seek of a fuzzed scene may cost before the
-/// target animates it: a few milliseconds, so that a run reaches millions of inputs. Costlier
+/// target animates it: a millisecond or so, so that a run reaches millions of inputs. Costlier
 /// scenes are still checked (`check_params`, the cost estimate); the budget itself, which
 /// refuses them for users, is tested in `core-rs/tests/cost_budget.rs`.
-pub const FUZZ_SEEK_COST: u64 = 4_000_000;
+pub const FUZZ_SEEK_COST: u64 = 300_000;
 
 /// The default cape at a few small sizes, built once per process.
 fn small_cape(which: u8) -> &'static Template {
@@ -42,7 +42,10 @@ fn small_cape(which: u8) -> &'static Template {
 /// multiplies a peak's height by at most 1 + `freeEdgeStrength`, and a valley made from such
 /// peaks by that once more (docs/model.md §6); both profiles give each point a value between the
 /// heights of the peaks and valleys around it, smoothing in time averages with positive weights
-/// after rounding to the filter's quantum, and deformability times response is at most 1.
+/// after rounding to the filter's quantum, and deformability times response is at most 1. The
+/// smooth profile then reads its grid's nodes by Catmull-Rom bicubics, whose weights' absolute
+/// values sum to at most 1.25 along each axis (at t = ½: 1/16 + 9/16 + 9/16 + 1/16), so a vertex
+/// may overshoot its nodes by up to 1.25² (found by `animation_ops`).
 pub fn offset_bound(params: &Params) -> f32 {
     let h = params
         .emitters
@@ -50,8 +53,12 @@ pub fn offset_bound(params: &Params) -> f32 {
         .map(|e| e.height[0].abs().max(e.height[1].abs()))
         .fold(0.0f32, f32::max);
     let gain = 1.0 + params.free_edge_strength;
+    let reading = match params.profile {
+        ProfileKind::Paper => 1.0,
+        ProfileKind::Smooth => 1.25 * 1.25,
+    };
     // A relative 10⁻⁵ for the f32 products on the way.
-    h * (1.0 + params.flutter) * gain * gain * (1.0 + 1e-5) + 2.0 * QUANTUM as f32
+    h * (1.0 + params.flutter) * gain * gain * reading * (1.0 + 1e-5) + 2.0 * QUANTUM as f32
 }
 
 /// What every error must be: a field to blame (only JSON that is no parameters object blames
@@ -83,7 +90,15 @@ fn check_frame(animation: &Animation) {
             animation.params()
         );
     }
-    assert!(animation.peaks().iter().all(|p| p.is_finite()));
+    if let Some(p) = animation.peaks().iter().find(|p| !p.is_finite()) {
+        panic!(
+            "peak {p:?} (live {:?}) at frame {} on a pattern {:?}: {:?}",
+            animation.live_peaks(),
+            animation.frame(),
+            animation.template().bounds(),
+            animation.params()
+        );
+    }
 }
 
 /// An animation of `template` under `params`, when they pass the core's checks (which must then
