@@ -9,13 +9,13 @@
 #![forbid(unsafe_code)]
 
 use billow_core::animation::check_params;
+use billow_core::body::{AvatarFit, FitSource, Joint};
 use billow_core::params::MAX_EMITTERS;
 use billow_core::template::pattern;
 use billow_core::{
     body, presets, Animation, AnimationError, Body, CapeMesh, CapeSettings, CapeSize, MeshBody,
     Params, ParamsError, Template, TemplateError, FIELD_CHOICES, FIELD_LIMITS,
 };
-use billow_core::body::{AvatarFit, FitSource, Joint};
 use glam::Vec3;
 use js_sys::{Object, Reflect};
 use std::sync::Arc;
@@ -396,7 +396,10 @@ impl BillowHandle {
         joint_names: Option<Vec<String>>,
         joint_positions: Option<Vec<f32>>,
     ) -> Result<String, JsValue> {
-        let joints = joints_arg(joint_names.unwrap_or_default(), &joint_positions.unwrap_or_default())?;
+        let joints = joints_arg(
+            joint_names.unwrap_or_default(),
+            &joint_positions.unwrap_or_default(),
+        )?;
         let avatar = MeshBody::new(positions, indices)
             .map_err(|e| core_error(Some("avatar"), &e.to_string()))?;
         let fit = avatar.fit(&joints);

@@ -178,7 +178,8 @@ export function checkRequest(
   options: Pick<ExportAnimationOptions, 'format' | 'frameCount'>,
 ): void {
   checkFormat(options.format);
-  if (options.format === 'glb' && options.frameCount > MORPH_TARGET_LIMIT) throw new ExportInputError(morphTargetLimitMessage(options.frameCount));
+  if (options.format === 'glb' && options.frameCount > MORPH_TARGET_LIMIT)
+    throw new ExportInputError(morphTargetLimitMessage(options.frameCount));
   if (options.format === 'vat') vatLayout(source.vertexCount, options.frameCount);
 }
 
