@@ -32,7 +32,7 @@ pub const FUZZ_SEEK_COST: u64 = 300_000;
 /// The default cape at a few small sizes, built once per process.
 fn small_cape(which: u8) -> &'static Template {
     static CAPES: OnceLock<[Template; 3]> = OnceLock::new();
-    let capes = CAPES.get_or_init(|| [100, 300, 900].map(|n| Template::default_cape(n)));
+    let capes = CAPES.get_or_init(|| [100, 300, 900].map(Template::default_cape));
     &capes[which as usize % capes.len()]
 }
 
