@@ -91,16 +91,23 @@ describe('1000 frames × 200k vertices', () => {
 });
 
 describe('the byte cap', () => {
-  it('refuses a compact export whose weights alone could pass 1 GiB, though its frames fit', async () => {
-    // 17,000 frames × 1,000 vertices is within the vertex-frame cap; compact's upper bound holds a
-    // weight per frame per basis shape (K ≤ frames): 17,001 × 17,000 × 4 bytes ≈ 1102 MiB, and
-    // 17,000 quantised shapes of 1,000 × 12 + 200 bytes ≈ 198 MiB: about 1300 MiB.
+  it('refuses a USD export whose text could pass 1 GiB, though its frames fit', async () => {
+    // 17,000 frames × 1,000 vertices is within the vertex-frame cap; the USD text holds about 39
+    // bytes per vertex per sampled attribute (points and normals) and 80 per sample:
+    // 17,000 × (1,000 × 2 × 39 + 80) bytes ≈ 1266 MiB.
     const { core, calls } = recordingCore(1000);
-    const request = { format: 'compact', vertexCount: 1000, triangleCount: 2000, frameCount: 17_000 } as const;
+    const request = { format: 'usd', vertexCount: 1000, triangleCount: 2000, frameCount: 17_000 } as const;
     const problem = exportLimitProblem({ ...request, loop: false, quantize: true, normals: true, avatar: false });
-    expect(problem).toMatch(new RegExp(`^the compact export would be about 130\\d MiB, more than the ${MAX_EXPORT_BYTES / 2 ** 20} MiB`));
+    expect(problem).toMatch(new RegExp(`^the usd export would be about 126\\d MiB, more than the ${MAX_EXPORT_BYTES / 2 ** 20} MiB`));
     await expect(exportAnimation(core, { ...request, loop: false })).rejects.toThrow(problem);
     expect(calls).toEqual([]);
+  });
+
+  it('does not hold a compact export over the cap by weights it cannot have', () => {
+    // The compact glb has at most MORPH_TARGET_LIMIT targets, so 17,000 frames weigh 17,000 × 240 × 2
+    // bytes (about 8 MiB), not a weight per frame per frame.
+    const request = { format: 'compact', vertexCount: 1000, triangleCount: 2000, frameCount: 17_000 } as const;
+    expect(exportLimitProblem({ ...request, loop: false, quantize: true, normals: true, avatar: false })).toBeUndefined();
   });
 });
 

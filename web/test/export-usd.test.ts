@@ -181,8 +181,10 @@ describe('USD text (read by the test itself)', () => {
   it('refuses a bad request with a message and no file', async () => {
     const source = syntheticSource(4, 3);
     await expect(exportAnimation(source, { format: 'usd', frameCount: 0 })).rejects.toThrow(ExportInputError);
-    await expect(exportAnimation(source, { format: 'usd', frameCount: 0 })).rejects.toThrow(/frames must be a whole number of at least 1/);
-    await expect(exportAnimation(source, { format: 'usd', frameCount: 4, fps: 0 })).rejects.toThrow(/fps must be a number above 0/);
+    await expect(exportAnimation(source, { format: 'usd', frameCount: 0 })).rejects.toThrow(
+      /frames must be a whole number from 1 to 1048576/,
+    );
+    await expect(exportAnimation(source, { format: 'usd', frameCount: 4, fps: 0 })).rejects.toThrow(/fps must be a number from 1 to 1000/);
     const controller = new AbortController();
     controller.abort();
     await expect(exportAnimation(source, { format: 'usd', frameCount: 4, signal: controller.signal })).rejects.toThrow(
@@ -210,7 +212,7 @@ describe('USD text (read by the test itself)', () => {
       (e: { code: number; stderr: string }) => e,
     );
     expect(failed.code).toBe(1);
-    expect(failed.stderr).toMatch(/bake: --frames must be a whole number of at least 1 \(got 0\)/);
+    expect(failed.stderr).toMatch(/bake: --frames must be a whole number from 1 to 1048576 \(got 0\)/);
     expect(await readdir(out)).toEqual([]);
   });
 });

@@ -1,5 +1,6 @@
 import { assignDefaults } from './assign-defaults.js';
 import type { ExportFormat } from './types.js';
+import { MORPH_TARGET_LIMIT } from './write-glb.js';
 import { vatLayout } from './write-vat.js';
 
 /** Options of {@link estimateExportSize}. */
@@ -63,7 +64,8 @@ export function estimateExportSize(options: Partial<EstimateExportSizeOptions> =
   // The default avatar: about 17 capsules of ~15 kB each.
   const avatar = o.avatar ? 250_000 : 0;
   const json = 2000 + (o.avatar ? 1000 : 0);
-  const targets = o.frameCount;
+  // The compact glb keeps its basis shapes and bias target under the morph-target limit.
+  const targets = o.format === 'compact' ? Math.min(o.frameCount, MORPH_TARGET_LIMIT) : o.frameCount;
   // Quantised: a 16-bit position VEC3 padded to 8 bytes, an 8-bit normal VEC3 padded to 4.
   const perTarget = n * (o.quantize ? 8 + (o.normals ? 4 : 0) : 12 * (o.normals ? 2 : 1)) + 200;
   // Weights: bytes for the exact glb's 0/1 keys; 16-bit (quantised) or float for compact.

@@ -66,9 +66,10 @@ export const EXPORT_FORMATS: readonly ExportFormat[] = ['glb', 'compact', 'pc2',
  */
 export async function exportAnimation(source: FrameSource, options: Partial<ExportAnimationOptions> = {}): Promise<ExportResult> {
   const o = assignDefaults(EXPORT_ANIMATION_DEFAULTS, options);
-  checkRequest(source, o);
+  checkFormat(o.format);
   const loop = o.loop ?? loopsByDefault(recipeTiming(o.params), o.frameCount);
-  // Before the bake allocates anything: the same caps and message as the dialog and the bake command.
+  // Before the bake allocates anything: the same caps and message as the dialog and the bake command,
+  // then what the format itself cannot hold.
   checkExportLimits({
     format: o.format,
     vertexCount: source.vertexCount,
@@ -79,6 +80,7 @@ export async function exportAnimation(source: FrameSource, options: Partial<Expo
     normals: o.normals,
     avatar: o.avatar,
   });
+  checkRequest(source, o);
   const bake = await bakeFramesInChunks(source, {
     startFrame: o.startFrame,
     frameCount: o.frameCount,

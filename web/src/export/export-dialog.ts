@@ -145,6 +145,8 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
     if (range) return sentence(range);
     if (s.format === 'compact' && !(s.relativeError > 0 && s.relativeError <= 1))
       return 'The error bound must be above 0 and at most 100%.';
+    const size = exportLimitProblem({ ...s, vertexCount, triangleCount: 2 * vertexCount, normals: true });
+    if (size !== undefined) return sentence(size);
     if (s.format === 'glb' && s.frameCount > MORPH_TARGET_LIMIT) {
       return (
         `${s.frameCount} frames would be ${s.frameCount} morph targets in an exact glb, over the limit of ${MORPH_TARGET_LIMIT} ` +
@@ -159,8 +161,7 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
         return sentence((error as Error).message);
       }
     }
-    const size = exportLimitProblem({ ...s, vertexCount, triangleCount: 2 * vertexCount, normals: true });
-    return size === undefined ? undefined : sentence(size);
+    return undefined;
   };
   // Offered with the exact glb's morph-target refusal: the same frames as a compact glb.
   const useCompact = el('button', { textContent: 'Use the compact glb' });
