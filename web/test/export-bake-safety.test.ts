@@ -46,13 +46,13 @@ describe.each([
 ] as const)('%s mid-bake', (signal, exitCode) => {
   it('stops the bake and leaves no file, temporary or not', async () => {
     const folder = await mkdtemp(join(dir, 'signal-'));
-    const output = join(folder, 'long.glb');
+    const output = join(folder, 'long.pc2');
     // 1,000 frames of a 19,000-vertex cape (just under the vertex-frame cap): a bake of many seconds,
-    // then an encode of hundreds of MB; only a bake that was stopped exits with 128 + the signal
-    // and without "wrote".
+    // then a point cache of hundreds of MB; only a bake that was stopped exits with 128 + the signal
+    // and without "wrote". (PC2, as the exact glb refuses more frames than its morph-target limit.)
     const child = spawn(
       process.execPath,
-      ['--import', 'tsx', 'scripts/bake.ts', LINK, '--format', 'glb', '--frames', '1000', '--resolution', '19000', '-o', output],
+      ['--import', 'tsx', 'scripts/bake.ts', LINK, '--format', 'pc2', '--frames', '1000', '--resolution', '19000', '-o', output],
       { cwd: root, stdio: ['ignore', 'pipe', 'pipe'] },
     );
     let stdout = '';
@@ -65,7 +65,8 @@ describe.each([
       }),
     );
     const exited = new Promise<Outcome>((done) => child.on('exit', (code, sig) => done({ code, signal: sig, stdout, stderr })));
-    await started;
+    // A bake that ends before it starts (refused) fails below on its exit code, not by a timeout.
+    await Promise.race([started, exited]);
     child.kill(signal);
     const out = await exited;
     expect(out.code).toBe(exitCode);
