@@ -2,8 +2,8 @@
 // Save hands over that file.
 import { readFile } from 'node:fs/promises';
 import type { Browser, Page } from 'playwright-core';
-import { afterAll, afterEach, beforeAll, beforeEach, describe, expect, inject, it } from 'vitest';
-import { launchChromium, OpenedPages } from './app-driver';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { launchChromium, pagePerTest } from './app-driver';
 
 let browser: Browser;
 
@@ -16,16 +16,11 @@ afterAll(async () => {
 });
 
 describe('USD export from the dialog', () => {
-  const pages = new OpenedPages();
   let page: Page;
-
-  beforeEach(async () => {
-    ({ page } = await pages.open(browser, inject('baseUrl')));
-  });
-
-  afterEach(async () => {
-    expect(await pages.closeAll(), 'console errors, page errors and dialogs').toEqual([]);
-  });
+  pagePerTest(
+    () => browser,
+    (app) => (page = app.page),
+  );
 
   it('exports the default cape as a .usda and saves it', async () => {
     await page.locator('.panel-action', { hasText: 'Export' }).click();

@@ -2,8 +2,8 @@
 // beside the live cape, following the timeline, its vertex shader's positions read back from the
 // GPU and compared with the live core's frame.
 import type { Browser, Page } from 'playwright-core';
-import { afterAll, afterEach, beforeAll, beforeEach, describe, expect, inject, it } from 'vitest';
-import { frame, launchChromium, OpenedPages, pause, settle } from './app-driver';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { frame, launchChromium, pagePerTest, pause, settle } from './app-driver';
 
 let browser: Browser;
 
@@ -23,16 +23,11 @@ function maxDistance(a: number[], b: number[]): number {
 }
 
 describe('VAT preview', () => {
-  const pages = new OpenedPages();
   let page: Page;
-
-  beforeEach(async () => {
-    ({ page } = await pages.open(browser, inject('baseUrl')));
-  });
-
-  afterEach(async () => {
-    expect(await pages.closeAll(), 'console errors, page errors and dialogs').toEqual([]);
-  });
+  pagePerTest(
+    () => browser,
+    (app) => (page = app.page),
+  );
 
   it("plays the exported VAT on the GPU at the live cape's frame, and closing it removes it", async () => {
     await pause(page);

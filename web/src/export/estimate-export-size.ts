@@ -3,8 +3,8 @@ import type { ExportFormat } from './types.js';
 import { MORPH_TARGET_LIMIT } from './write-glb.js';
 import { vatLayout } from './write-vat.js';
 
-/** Options of {@link estimateExportSize}. */
-interface EstimateExportSizeOptions {
+/** What an export's size depends on: the options of {@link estimateExportSize}. */
+export interface EstimateExportSizeOptions {
   format: ExportFormat;
   vertexCount: number;
   triangleCount: number;

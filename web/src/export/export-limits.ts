@@ -3,8 +3,8 @@
 // allocated by every path that starts an export — the dialog, exportAnimation (the worker and the
 // bake command run it) and bakeFrames — with the same message, so they refuse the same requests.
 import { estimateExportSize } from './estimate-export-size.js';
+import type { EstimateExportSizeOptions } from './estimate-export-size.js';
 import { ExportInputError } from './types.js';
-import type { ExportFormat } from './types.js';
 
 /**
  * Most vertex-frames one export bakes: each holds 7 float32 values (position, normal, offset), so
@@ -17,16 +17,7 @@ export const MAX_EXPORT_VERTEX_FRAMES = 20_000_000;
 export const MAX_EXPORT_BYTES = 2 ** 30;
 
 /** What an export's size depends on (see {@link estimateExportSize}). */
-export interface ExportSizeRequest {
-  format: ExportFormat;
-  vertexCount: number;
-  triangleCount: number;
-  frameCount: number;
-  loop: boolean;
-  quantize: boolean;
-  normals: boolean;
-  avatar: boolean;
-}
+export type ExportSizeRequest = EstimateExportSizeOptions;
 
 /** Why a bake of `frames` frames of `n` vertices is refused (for people), or undefined. */
 export function vertexFrameProblem(n: number, frames: number): string | undefined {
