@@ -469,6 +469,31 @@ describe.runIf(BPY_PYTHON !== undefined)('Blender 4.5 (needs bpy: BILLOW_BPY_PYT
     expect(report.glb.original.max_rest_distance).toBeLessThanOrEqual(ROUNDING);
   });
 
+  it("imports the compact glb of the default scene: its shape keys play the core's frame within the export's max error", async () => {
+    const file = join(dir, 'blender-compact.glb');
+    const out = await bake('http://localhost:5173/', '--format', 'compact', '--frames', '24', '-o', file);
+    expect(out.code, out.stderr).toBe(0);
+    const targets = Number(/, (\d+) morph targets/.exec(out.stdout)![1]);
+    // The printed max error has three significant digits: allow its last one.
+    const maxError = Number(/error RMS [\d.]+ mm, max ([\d.]+) mm/.exec(out.stdout)![1]) * 1.01e-3;
+    // The vertex the wind moves most at frame 3 (a pinned one would pass whatever the shape keys do).
+    const core = new Billow(defaultParams());
+    core.seek(3);
+    const offsets = core.offsets();
+    let vertex = 0;
+    for (let v = 1; v < offsets.length; v++) if (Math.abs(offsets[v]) > Math.abs(offsets[vertex])) vertex = v;
+    const expected = Array.from(core.positions().slice(3 * vertex, 3 * vertex + 3));
+    core.dispose();
+    expect(Math.abs(offsets[vertex])).toBeGreaterThan(2 * maxError);
+    const report = (await blenderCheck('--glb', file, '--frame', '3', '--vertex', String(vertex))) as unknown as {
+      glb: { vertices: number; shape_keys: number; sample: { position: number[] } };
+    };
+    expect(report.glb.shape_keys).toBe(targets);
+    expect(report.glb.vertices).toBe(offsets.length);
+    // Blender's report rounds each coordinate to 1e-6 m.
+    expect(maxDistance(report.glb.sample.position, expected)).toBeLessThanOrEqual(maxError + 1e-6);
+  });
+
   it("imports the pc2 export of the quad cape (OBJ + Mesh Cache) with the original's vertices, in its order", async () => {
     const out = await bake(
       'http://localhost:5173/',
