@@ -58,15 +58,20 @@ def to_billow(world_co):
     return [round(world_co.x, 6), round(world_co.z, 6), round(-world_co.y, 6)]
 
 
-def sample(obj, scene, frame, vertex):
+def evaluated_positions(obj, scene, frame):
+    """The object's vertices as Blender plays them at `frame` (shape keys, modifiers, caches), in Billow's axes."""
     scene.frame_set(int(frame), subframe=frame - int(frame))
     depsgraph = bpy.context.evaluated_depsgraph_get()
     evaluated = obj.evaluated_get(depsgraph)
     mesh = evaluated.to_mesh()
     try:
-        return to_billow(obj.matrix_world @ mesh.vertices[vertex].co)
+        return [to_billow(obj.matrix_world @ v.co) for v in mesh.vertices]
     finally:
         evaluated.to_mesh_clear()
+
+
+def sample(obj, scene, frame, vertex):
+    return evaluated_positions(obj, scene, frame)[vertex]
 
 
 def check_glb(path, args):
@@ -165,14 +170,7 @@ def check_usd(path, args):
         raise SystemExit(f"{path}: no mesh with a Mesh Sequence Cache modifier was imported")
     cape = cached[0]
     modifier = next(m for m in cape.modifiers if m.type == "MESH_SEQUENCE_CACHE")
-    scene.frame_set(int(args.frame), subframe=args.frame - int(args.frame))
-    depsgraph = bpy.context.evaluated_depsgraph_get()
-    evaluated = cape.evaluated_get(depsgraph)
-    mesh = evaluated.to_mesh()
-    try:
-        positions = [to_billow(cape.matrix_world @ v.co) for v in mesh.vertices]
-    finally:
-        evaluated.to_mesh_clear()
+    positions = evaluated_positions(cape, scene, args.frame)
     return {
         "file": path,
         "cape": cape.name,
@@ -187,6 +185,19 @@ def check_usd(path, args):
     }
 
 
+def with_original(r, original, rest=True):
+    """The report `r` with its rest positions compared against the original's (when one was given) in place of them."""
+    positions = r.pop("rest")
+    if original is not None:
+        r["original"] = compare_with_original(original, r["cape"], positions, rest=rest)
+    return r
+
+
+def print_original(r):
+    if "original" in r:
+        print(f"     original {r['original']}")
+
+
 def main():
     args = parse_args()
     print(f"Blender {bpy.app.version_string}")
@@ -194,40 +205,25 @@ def main():
     original = original_meshes(args.original, args.fps) if args.original else None
     if args.glb:
         r = check_glb(args.glb, args)
-        if original is not None:
-            r["original"] = compare_with_original(original, r["cape"], r.pop("rest"))
-        else:
-            r.pop("rest")
-        report["glb"] = r
+        report["glb"] = with_original(r, original)
         print(f"glb: {r['vertices']} vertices, {r['shape_keys']} shape keys, action {r['action']} frames {r['frame_range']}")
         print(f"     vertex {args.vertex} at frame {args.frame}: {r['sample']['position']}")
-        if "original" in r:
-            print(f"     original {r['original']}")
+        print_original(r)
     if args.pc2:
         if not args.obj:
             raise SystemExit("--pc2 needs --obj (the rest mesh)")
         r = check_pc2(args.obj, args.pc2, args)
-        if original is not None:
-            r["original"] = compare_with_original(original, r["cape"], r.pop("rest"))
-        else:
-            r.pop("rest")
-        report["pc2"] = r
+        report["pc2"] = with_original(r, original)
         h = r["pc2_header"]
         print(f"obj: {r['obj_vertices']} vertices; pc2: {h['points']} points, {h['samples']} samples from frame {h['start']}")
         print(f"     vertex {args.vertex} at rest {r['rest_sample']['position']}, at frame {args.frame}: {r['sample']['position']}")
-        if "original" in r:
-            print(f"     original {r['original']}")
+        print_original(r)
     if args.usd:
         r = check_usd(args.usd, args)
-        if original is not None:
-            r["original"] = compare_with_original(original, r["cape"], r.pop("rest"), rest=False)
-        else:
-            r.pop("rest")
-        report["usd"] = r
+        report["usd"] = with_original(r, original, rest=False)
         print(f"usd: {r['cape']} {r['vertices']} vertices, {r['modifier']['type']} {r['modifier']['object_path']}, frames {r['frame_range']}")
         print(f"     vertex {args.vertex} at frame {args.frame}: {r['sample']['position']}")
-        if "original" in r:
-            print(f"     original {r['original']}")
+        print_original(r)
     print(json.dumps(report))
 
 

@@ -197,7 +197,9 @@ describe('the app', () => {
     await dialog.locator('select').first().selectOption('glb');
     // 241: one more morph target than the limit of 240 (docs/export.md).
     await dialog.getByLabel('Frames', { exact: true }).fill('241');
-    await expect.poll(() => dialog.textContent()).toMatch(/241 frames would be 241 morph targets in an exact glb, over the limit of 240/);
+    await expect
+      .poll(() => dialog.textContent())
+      .toMatch(/241 frames would be 241 morph targets, over the limit of 240 .*use the compact glb or a vertex animation texture/);
     const exportButton = dialog.getByRole('button', { name: 'Export', exact: true });
     expect(await exportButton.isDisabled()).toBe(true);
     await dialog.getByRole('button', { name: 'Use the compact glb' }).click();

@@ -10,7 +10,7 @@ import type { SceneImports } from '../import/apply-scene.js';
 import { runExportInWorker } from './run-export-in-worker.js';
 import type { ExportJob } from './run-export-in-worker.js';
 import { ExportCancelledError } from './types.js';
-import { MORPH_TARGET_LIMIT } from './write-glb.js';
+import { MORPH_TARGET_LIMIT, morphTargetLimitMessage } from './write-glb.js';
 import { vatLayout } from './write-vat.js';
 import type { ExportFile, ExportFormat, ExportProgress, ExportResult } from './types.js';
 
@@ -147,13 +147,8 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
       return 'The error bound must be above 0 and at most 100%.';
     const size = exportLimitProblem({ ...s, vertexCount, triangleCount: 2 * vertexCount, normals: true });
     if (size !== undefined) return sentence(size);
-    if (s.format === 'glb' && s.frameCount > MORPH_TARGET_LIMIT) {
-      return (
-        `${s.frameCount} frames would be ${s.frameCount} morph targets in an exact glb, over the limit of ${MORPH_TARGET_LIMIT} ` +
-        '(three.js on mobile GPUs and Filament stop near 256): use the compact glb or a vertex animation texture (VAT), ' +
-        `or export at most ${MORPH_TARGET_LIMIT} frames.`
-      );
-    }
+    if (s.format === 'glb' && s.frameCount > MORPH_TARGET_LIMIT)
+      return sentence(morphTargetLimitMessage(s.frameCount, 'the compact glb or a vertex animation texture (VAT)'));
     if (s.format === 'vat') {
       try {
         vatLayout(vertexCount, s.frameCount);

@@ -560,61 +560,71 @@ function quantizedTarget(
  */
 function measurePositions(bake: Bake, layout: TargetLayout, tick: (fraction: number) => void): ExportError {
   const n3 = bake.vertexCount * 3;
-  const F = bake.frameCount;
-  const T = layout.targets.length;
   const targets = layout.targets.map((t) => t.decodedPositions);
-  const acc = new Float64Array(BLOCK);
   let sum = 0;
   let max = 0;
-  for (let c0 = 0; c0 < n3; c0 += BLOCK) {
-    if (c0 % (BLOCK * 8) === 0) tick(c0 / n3);
-    const c1 = Math.min(n3, c0 + BLOCK);
-    for (let j = 0; j < F; j++) {
-      for (let i = c0; i < c1; i++) acc[i - c0] = bake.restPositions[i];
-      blend(acc, targets, layout.weights, j * T, T, c0, c1);
-      const core = j * n3;
-      for (let i = c0; i < c1; i += 3) {
-        const dx = acc[i - c0] - bake.positions[core + i];
-        const dy = acc[i - c0 + 1] - bake.positions[core + i + 1];
-        const dz = acc[i - c0 + 2] - bake.positions[core + i + 2];
-        const e2 = dx * dx + dy * dy + dz * dz;
-        sum += e2;
-        if (e2 > max) max = e2;
-      }
+  playBlocks(bake, bake.restPositions, targets, layout.weights, tick, (acc, c0, c1, j) => {
+    const core = j * n3;
+    for (let i = c0; i < c1; i += 3) {
+      const dx = acc[i - c0] - bake.positions[core + i];
+      const dy = acc[i - c0 + 1] - bake.positions[core + i + 1];
+      const dz = acc[i - c0 + 2] - bake.positions[core + i + 2];
+      const e2 = dx * dx + dy * dy + dz * dz;
+      sum += e2;
+      if (e2 > max) max = e2;
     }
-  }
-  return { rms: Math.sqrt(sum / (bake.vertexCount * F)), max: Math.sqrt(max) };
+  });
+  return { rms: Math.sqrt(sum / (bake.vertexCount * bake.frameCount)), max: Math.sqrt(max) };
 }
 
 /** Angle between the normals a player shows (rest + Σ w × decoded deltas, normalised) and the bake's, degrees. */
 function measureNormals(bake: Bake, layout: TargetLayout, tick: (fraction: number) => void): AngleError {
   const n3 = bake.vertexCount * 3;
-  const F = bake.frameCount;
-  const T = layout.targets.length;
-  const zero = new Float32Array(n3);
-  const targets = layout.targets.map((t) => t.decodedNormals ?? zero);
-  const acc = new Float64Array(BLOCK);
+  const targets = layout.withNormals ? layout.targets.map((t) => t.decodedNormals ?? new Float32Array(n3)) : [];
   let sum = 0;
   let max = 0;
+  playBlocks(bake, layout.restNormals, targets, layout.weights, tick, (acc, c0, c1, j) => {
+    const core = j * n3;
+    for (let i = c0; i < c1; i += 3) {
+      const [x, y, z] = [acc[i - c0], acc[i - c0 + 1], acc[i - c0 + 2]];
+      const [u, v, w] = [bake.normals[core + i], bake.normals[core + i + 1], bake.normals[core + i + 2]];
+      // atan2(|a × b|, a · b): accurate at small angles, where acos of the dot product is not.
+      const angle = Math.atan2(Math.hypot(y * w - z * v, z * u - x * w, x * v - y * u), x * u + y * v + z * w);
+      sum += angle * angle;
+      if (angle > max) max = angle;
+    }
+  });
+  const degrees = 180 / Math.PI;
+  return { rms: Math.sqrt(sum / (bake.vertexCount * bake.frameCount)) * degrees, max: max * degrees };
+}
+
+/**
+ * Plays the targets as a player does (rest + Σ w × target) one block of vertices at a time, every
+ * frame of a block before the next block, so the block's accumulator and targets stay in cache;
+ * `visit` reads the played values of components c0..c1 of frame j from `acc` (index i − c0).
+ * With no targets the rest values are played.
+ */
+function playBlocks(
+  bake: Bake,
+  rest: Float32Array,
+  targets: Float32Array[],
+  weights: Float32Array,
+  tick: (fraction: number) => void,
+  visit: (acc: Float64Array, c0: number, c1: number, frame: number) => void,
+): void {
+  const n3 = bake.vertexCount * 3;
+  const T = targets.length;
+  const stride = weights.length / bake.frameCount;
+  const acc = new Float64Array(BLOCK);
   for (let c0 = 0; c0 < n3; c0 += BLOCK) {
     if (c0 % (BLOCK * 8) === 0) tick(c0 / n3);
     const c1 = Math.min(n3, c0 + BLOCK);
-    for (let j = 0; j < F; j++) {
-      for (let i = c0; i < c1; i++) acc[i - c0] = layout.restNormals[i];
-      if (layout.withNormals) blend(acc, targets, layout.weights, j * T, T, c0, c1);
-      const core = j * n3;
-      for (let i = c0; i < c1; i += 3) {
-        const [x, y, z] = [acc[i - c0], acc[i - c0 + 1], acc[i - c0 + 2]];
-        const [u, v, w] = [bake.normals[core + i], bake.normals[core + i + 1], bake.normals[core + i + 2]];
-        // atan2(|a × b|, a · b): accurate at small angles, where acos of the dot product is not.
-        const angle = Math.atan2(Math.hypot(y * w - z * v, z * u - x * w, x * v - y * u), x * u + y * v + z * w);
-        sum += angle * angle;
-        if (angle > max) max = angle;
-      }
+    for (let j = 0; j < bake.frameCount; j++) {
+      for (let i = c0; i < c1; i++) acc[i - c0] = rest[i];
+      if (T > 0) blend(acc, targets, weights, j * stride, T, c0, c1);
+      visit(acc, c0, c1, j);
     }
   }
-  const degrees = 180 / Math.PI;
-  return { rms: Math.sqrt(sum / (bake.vertexCount * F)) * degrees, max: max * degrees };
 }
 
 /** acc[i − c0] += Σ_t weights[row + t] × targets[t][i] for i in c0..c1. */

@@ -112,11 +112,11 @@ export async function writeGlb(bake: Bake, options: Partial<WriteGlbOptions> = {
   return { bytes, morphTargets: F, quantized, error };
 }
 
-/** Why an exact glb of `frames` frames is refused, and what to use instead. */
-export function morphTargetLimitMessage(frames: number): string {
+/** Why an exact glb of `frames` frames is refused, and what to use instead (`alternatives`, in the caller's words: the bake command's flags, the dialog's format names). */
+export function morphTargetLimitMessage(frames: number, alternatives = '--format compact or --format vat'): string {
   return (
     `an exact glb has one morph target per frame: ${frames} frames would be ${frames} morph targets, over the limit of ` +
-    `${MORPH_TARGET_LIMIT} (three.js on mobile GPUs and Filament stop near 256): use --format compact or --format vat, ` +
+    `${MORPH_TARGET_LIMIT} (three.js on mobile GPUs and Filament stop near 256): use ${alternatives}, ` +
     `or export at most ${MORPH_TARGET_LIMIT} frames`
   );
 }
