@@ -1,6 +1,6 @@
 //! What the fuzz targets (core-rs/fuzz) found, each as the smallest input that showed it.
 
-use billow_core::template::{pattern, NoAvatar, MAX_PATTERN_SIZE};
+use billow_core::template::{pattern, NoAvatar, OverlapHandling, MAX_PATTERN_SIZE};
 use billow_core::{
     check_params, Animation, CapeMesh, CapeSettings, CapeSize, EmitterParams, Params, ParamsError,
     Rect, Template, TemplateError,
@@ -151,4 +151,28 @@ fn the_smooth_profile_overshoots_by_its_reading_only() {
         .fold(0.0f32, |m, o| m.max(o.abs()));
     // Above the heights' 0.5 m (this is the overshoot), within 1.25² of it.
     assert!(largest > 0.5 && largest <= 0.5 * 1.25 * 1.25, "{largest}");
+}
+
+/// The search for a lining (an island lying on another in 3D) hashed positions into cells of the
+/// layer distance and stepped to the neighbouring cells by adding ±1 to the cell's index; a cape
+/// with one island near the origin and another ten billion reaches away saturated the index at
+/// `i32::MAX` and the step overflowed (found by `cape_import`). The neighbours' indices now
+/// saturate too, and such an island is simply not a lining.
+#[test]
+fn a_far_island_is_no_lining_and_no_overflow() {
+    let positions = [
+        0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, // an island at the origin
+        1.0e10, 0.0, 0.0, 1.0e10, 1.0, 0.0, 1.0e10, 0.0, 1.0, // the same UVs, 10¹⁰ m away
+    ];
+    let uvs = [0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0];
+    let mesh = CapeMesh {
+        positions: &positions,
+        normals: None,
+        uvs: &uvs,
+        indices: &[0, 1, 2, 3, 4, 5],
+    };
+    let cape = Template::import(&mesh, &CapeSettings::default(), &NoAvatar).unwrap();
+    assert_eq!(cape.template.vertex_count(), 6);
+    let handled: Vec<_> = cape.report.overlaps.iter().map(|o| o.handling).collect();
+    assert_eq!(handled, [OverlapHandling::MovedBeside]);
 }

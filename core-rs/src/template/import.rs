@@ -493,6 +493,8 @@ fn overlapping_islands(uvs: &[Vec2], indices: &[u32], island: &[u32]) -> Vec<(u3
 
 /// Whether most of island `b`'s vertices lie within `reach` of a vertex of island `a` in 3D.
 fn lies_on(positions: &[Vec3], island: &[u32], a: u32, b: u32, reach: f32) -> bool {
+    // Far from the origin the cast saturates, and so do the neighbours' indices below: cells
+    // there merge, which the exact distance test still sorts out.
     let key = |p: Vec3| (p / reach).floor().to_array().map(|x| x as i32);
     let mut grid: HashMap<[i32; 3], Vec<u32>> = HashMap::new();
     for (v, &i) in island.iter().enumerate() {
@@ -511,11 +513,15 @@ fn lies_on(positions: &[Vec3], island: &[u32], a: u32, b: u32, reach: f32) -> bo
         let near = (-1..=1).any(|dx| {
             (-1..=1).any(|dy| {
                 (-1..=1).any(|dz| {
-                    grid.get(&[c[0] + dx, c[1] + dy, c[2] + dz])
-                        .is_some_and(|list| {
-                            list.iter()
-                                .any(|&w| positions[w as usize].distance(p) <= reach)
-                        })
+                    grid.get(&[
+                        c[0].saturating_add(dx),
+                        c[1].saturating_add(dy),
+                        c[2].saturating_add(dz),
+                    ])
+                    .is_some_and(|list| {
+                        list.iter()
+                            .any(|&w| positions[w as usize].distance(p) <= reach)
+                    })
                 })
             })
         });
