@@ -326,3 +326,59 @@ fn bad_avatars_are_rejected_with_their_reason() {
         "avatar: flat, zero extent along z (a body must enclose a volume)"
     );
 }
+
+/// A cape-like sheet of points 2 mm apart behind the avatar, from 2 cm to about 20 cm from its
+/// back, so that many lie beyond the band in the same few centimetres (where
+/// `MeshBody::distances` searches them in clusters).
+fn sheet_behind(body: &MeshBody) -> Vec<Vec3> {
+    let (lo, hi) = body.bounds();
+    let middle = 0.5 * (lo + hi);
+    let mut points = Vec::new();
+    for j in 0..120 {
+        for i in 0..150 {
+            points.push(Vec3::new(
+                middle.x - 0.15 + 0.002 * i as f32,
+                middle.y + 0.1 - 0.002 * j as f32,
+                lo.z - 0.02 - 0.0015 * j as f32 - 0.0002 * i as f32,
+            ));
+        }
+    }
+    points
+}
+
+#[test]
+fn many_distances_at_once_are_each_point_s_own_to_the_bit() {
+    for (mesh, body) in [closed(), open()] {
+        let points = sheet_behind(body);
+        let batch = body.distances(points.iter().copied());
+        let band = body.band();
+        let beyond = batch.iter().filter(|d| d.abs() >= band).count();
+        // Most of the sheet (its 2 cm nearest the back aside) lies beyond the band.
+        assert!(beyond > points.len() / 2, "{beyond} of {}", points.len());
+        for (&p, &d) in points.iter().zip(&batch) {
+            assert_eq!(d.to_bits(), body.distance(p).to_bits(), "{p}");
+        }
+        // Beyond the band the distance is the closest triangle's, exactly: against brute force
+        // in f64 on every 37th point, within f32's rounding of a distance under 0.5 m.
+        for (&p, &d) in points.iter().zip(&batch).step_by(37) {
+            if d.abs() >= band {
+                let truth = brute_distance(mesh, p);
+                assert!(
+                    (d.abs() as f64 - truth).abs() < 1e-6,
+                    "{p}: {d} against {truth}"
+                );
+            }
+        }
+        // A shorter search: the same values below its limit, ±the limit beyond.
+        let limit = 0.06;
+        let within = body.distances_within(points.iter().copied(), limit);
+        for ((&p, &d), &w) in points.iter().zip(&batch).zip(&within) {
+            let expected = if d.abs() < limit {
+                d
+            } else {
+                limit.copysign(d)
+            };
+            assert_eq!(w.to_bits(), expected.to_bits(), "{p}");
+        }
+    }
+}

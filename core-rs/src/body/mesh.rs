@@ -42,6 +42,13 @@ const SMOOTHING: usize = 4;
 const LEAF: usize = 4;
 /// Nodes per side of the blocks the grid is first culled in.
 const BLOCK: usize = 4;
+/// Side of the cubes that [`MeshBody::distances_within`] groups its points in (metres): large
+/// enough to hold about a hundred of a dense cape's vertices, which share one search, small
+/// enough that the triangles that may be nearest to any of them are a few hundred.
+const CLUSTER: f32 = 0.02;
+/// Clusters of fewer points are searched point by point: the shared search costs about as
+/// much as two nearest queries.
+const MIN_CLUSTER: usize = 4;
 
 /// Why triangles cannot be an avatar's body.
 #[derive(Clone, Debug, PartialEq)]
@@ -228,13 +235,43 @@ impl MeshBody {
     /// distance whose size is below `limit` is the same value, the others read ±`limit`. A
     /// short search is much quicker far from the surface, where a nearest query must otherwise
     /// weigh the many triangles at about the same distance.
+    ///
+    /// The points beyond the band are searched in clusters (those in one cube of [`CLUSTER`]
+    /// metres): one search gathers the triangles that can be nearest to any point of a cluster,
+    /// then each point weighs only those, nearest first ([`Bvh::nearest_cluster`]).
     pub fn distances_within(&self, points: impl IntoIterator<Item = Vec3>, limit: f32) -> Vec<f32> {
         let limit = limit.min(FAR);
+        let points: Vec<Vec3> = points.into_iter().collect();
+        let mut out = vec![0.0; points.len()];
+        // Beyond the band: (cube, point), the value so far the distance's sign.
+        let mut beyond: Vec<([i32; 3], u32)> = Vec::new();
+        for (i, &p) in points.iter().enumerate() {
+            let d = self.grid.sample(p).0;
+            if d.abs() < self.grid.band - self.grid.cell {
+                out[i] = d;
+            } else {
+                out[i] = if d < 0.0 { -1.0 } else { 1.0 };
+                // Saturating casts: any cube key is correct, a good one only quicker.
+                let cube = (p / CLUSTER).floor().to_array().map(|x| x as i32);
+                beyond.push((cube, i as u32));
+            }
+        }
+        beyond.sort_unstable();
+        let mut search = ClusterSearch::default();
         let mut guess = 0;
-        points
-            .into_iter()
-            .map(|p| self.distance_near(p, &mut guess, limit))
-            .collect()
+        for cluster in beyond.chunk_by(|a, b| a.0 == b.0) {
+            search.points.clear();
+            search
+                .points
+                .extend(cluster.iter().map(|&(_, i)| points[i as usize]));
+            self.bvh
+                .nearest_cluster(&mut search, limit * limit, &mut guess);
+            for (&(_, i), found) in cluster.iter().zip(&search.found) {
+                let i = i as usize;
+                out[i] *= found.map_or(limit, f32::sqrt);
+            }
+        }
+        out
     }
 
     /// [`MeshBody::distance`] up to `far`, the nearest query starting from triangle `guess`,
@@ -522,6 +559,130 @@ impl Bvh {
         best
     }
 
+    /// The squared distance to the closest point of any triangle, per point of
+    /// `search.points`, where it is below `limit2` (else `None`), into `search.found`: the same
+    /// values as [`Bvh::nearest`], found together for points lying near each other.
+    ///
+    /// The points lie within r of their centre c. The distance is 1-Lipschitz, so a point's
+    /// nearest triangle is within d(p) ≤ min(d(c) + r, limit) of it, hence within that + r of
+    /// c: one search from c gathers those triangles with their distances from c. A triangle
+    /// at distance b from c is at least b − |p − c| from p, so each point weighs them in order
+    /// of b and stops at the first farther than its best so far plus |p − c|. Every bound is
+    /// widened by a relative 1e-4 and 1 µm, far more than the rounding of the few operations
+    /// that make it, so no triangle that could be nearest is left out.
+    fn nearest_cluster(&self, search: &mut ClusterSearch, limit2: f32, guess: &mut usize) {
+        let ClusterSearch {
+            points,
+            found,
+            near,
+            found_near,
+            keys,
+            candidates,
+            stack,
+        } = search;
+        found.clear();
+        let widen = |x: f32| x * (1.0 + 1e-4) + 1e-6;
+        let centre = points.iter().sum::<Vec3>() / points.len() as f32;
+        let radius = widen(
+            points
+                .iter()
+                .map(|p| p.distance(centre))
+                .fold(0.0f32, f32::max),
+        );
+        // A cluster wider than its cube holds coordinates too large for the cube's key.
+        if points.len() < MIN_CLUSTER || radius > 2.0 * CLUSTER {
+            for &p in points.iter() {
+                let hit = self.nearest(p, limit2, *guess);
+                if let Some((_, _, t)) = hit {
+                    *guess = t;
+                }
+                found.push(hit.map(|(d2, _, _)| d2));
+            }
+            return;
+        }
+        let limit = limit2.sqrt();
+        let reach = widen(limit) + radius;
+        let Some((d2, _, t)) = self.nearest(centre, reach * reach, *guess) else {
+            // Every point is at least d(c) − r ≥ the limit away.
+            found.resize(points.len(), None);
+            return;
+        };
+        *guess = t;
+        let reach = widen(widen(d2.sqrt() + radius).min(widen(limit)) + radius);
+        let reach2 = reach * reach;
+
+        // The triangles within `reach` of the centre, with their distances from it.
+        near.clear();
+        let q = Vec3A::from(centre);
+        stack.clear();
+        stack.push(0u32);
+        while let Some(i) = stack.pop() {
+            let node = &self.boxes[i as usize];
+            if box_distance2a(q, node.min, node.max) >= reach2 {
+                continue;
+            }
+            if node.count > 0 {
+                let first = node.first;
+                near.extend((first..first + node.count).filter(|&t| {
+                    let (lo, hi) = self.tri_boxes[t as usize];
+                    box_distance2a(q, lo, hi) < reach2
+                }));
+            } else {
+                stack.push(node.first);
+                stack.push(i + 1);
+            }
+        }
+        // Each with its distance b from the centre and the unit normal n of the plane through
+        // its closest point q that it lies behind (q is the closest point of a convex set):
+        // from p it is at least b + (p − c)·n away. Sorted by b: a distance's bits order as
+        // the distance does, so one integer key holds it and the candidate.
+        found_near.clear();
+        keys.clear();
+        for &t in near.iter() {
+            let q = closest_point(centre, &self.tris[t as usize]);
+            let b2 = q.distance_squared(centre);
+            if b2 < reach2 {
+                let b = b2.sqrt();
+                // Close to the centre the plane's normal is uncertain: no plane bound (a NaN
+                // never rules a triangle out).
+                let n = if b > 0.01 {
+                    (centre - q) / b
+                } else {
+                    Vec3::NAN
+                };
+                keys.push(((b.to_bits() as u64) << 32) | found_near.len() as u64);
+                found_near.push(Candidate { n, b, t });
+            }
+        }
+        keys.sort_unstable();
+        candidates.clear();
+        candidates.extend(keys.iter().map(|&key| found_near[key as u32 as usize]));
+
+        for &p in points.iter() {
+            let g = p - centre;
+            let off = widen(g.length());
+            let slack = 1e-4 * off;
+            let mut best2 = limit2;
+            let mut best = None;
+            let mut reach = widen(limit);
+            for candidate in candidates.iter() {
+                if candidate.b > reach + off {
+                    break;
+                }
+                if candidate.b + g.dot(candidate.n) > reach + slack {
+                    continue;
+                }
+                let d2 = closest_point(p, &self.tris[candidate.t as usize]).distance_squared(p);
+                if d2 < best2 {
+                    best2 = d2;
+                    best = Some(d2);
+                    reach = widen(d2.sqrt());
+                }
+            }
+            found.push(best);
+        }
+    }
+
     /// The generalised winding number at `p`.
     fn winding(&self, p: Vec3) -> f32 {
         let mut sum = 0.0f32;
@@ -548,6 +709,37 @@ impl Bvh {
         }
         sum / (4.0 * std::f32::consts::PI)
     }
+}
+
+/// What [`Bvh::nearest_cluster`] reads and writes, kept across clusters so that its buffers
+/// are allocated once per batch.
+#[derive(Default)]
+struct ClusterSearch {
+    /// The cluster's points.
+    points: Vec<Vec3>,
+    /// Per point, the squared distance found (`None`: at least the limit).
+    found: Vec<Option<f32>>,
+    /// The triangles whose boxes are within reach of the cluster's centre.
+    near: Vec<u32>,
+    /// The triangles within reach, as found.
+    found_near: Vec<Candidate>,
+    /// Their sort keys: distance from the centre (bits) above the index in `found_near`.
+    keys: Vec<u64>,
+    /// The triangles that may be nearest to a point of the cluster, nearest the centre first.
+    candidates: Vec<Candidate>,
+    /// The gathering search's nodes still to open.
+    stack: Vec<u32>,
+}
+
+/// A triangle that may be nearest to a point of a cluster, seen from the cluster's centre.
+#[derive(Clone, Copy, Debug)]
+struct Candidate {
+    /// The unit normal of the plane through its closest point that it lies behind (NaN: none).
+    n: Vec3,
+    /// Its distance from the centre.
+    b: f32,
+    /// The triangle.
+    t: u32,
 }
 
 /// Builds the subtree of `tris[start..end]` (reordering them) and returns its node's index.
