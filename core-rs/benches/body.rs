@@ -1,7 +1,8 @@
 //! The avatar's body field: building it for a ~50k-triangle avatar (the mannequin's capsules as
 //! closed, overlapping meshes of 48 vertices around), and one frame of the default cape at 100k
 //! vertices kept out of it, beside the same frame on the mannequin's capsules (under the "Slow
-//! billow" preset, whose waves lay the cape on the shoulders and back, so vertices are pushed).
+//! billow" preset, whose waves lay the cape on the shoulders and back, so vertices are pushed),
+//! and that cape's rest distances from the avatar (what `Animation::with_body` starts from).
 //!
 //! `cargo bench -p billow-core --bench body`; `BENCHMARKS.md` records the table.
 
@@ -11,6 +12,7 @@ mod avatar;
 use billow_core::presets::presets;
 use billow_core::{Animation, Body, MeshBody, Template};
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
+use glam::Vec3;
 use std::sync::Arc;
 
 fn body(c: &mut Criterion) {
@@ -31,6 +33,19 @@ fn body(c: &mut Criterion) {
         .1;
     let mut mannequin = Animation::new(template.clone(), params.clone()).unwrap();
     let fitted = template.fitted(&field.shoulder_fit());
+    // The rest distances that decide which vertices read the field per frame, of the fitted
+    // cape and of the same cape hung 10 cm farther back: those beyond the band are nearest
+    // queries, searched in clusters.
+    let rest = fitted.positions().to_vec();
+    let back: Vec<Vec3> = rest.iter().map(|&p| p - 0.1 * Vec3::Z).collect();
+    for (name, points) in [
+        ("rest distances/fitted", &rest),
+        ("rest distances/10cm back", &back),
+    ] {
+        group.bench_function(BenchmarkId::new(name, format!("{n}v")), |b| {
+            b.iter(|| field.distances(black_box(points).iter().copied()))
+        });
+    }
     let mut on_mesh = Animation::with_body(fitted, Body::Mesh(field.clone()), params).unwrap();
     group.sample_size(30);
     group.bench_function(BenchmarkId::new("frame/mannequin", format!("{n}v")), |b| {
