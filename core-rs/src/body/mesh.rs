@@ -46,8 +46,8 @@ const BLOCK: usize = 4;
 /// enough to hold about a hundred of a dense cape's vertices, which share one search, small
 /// enough that the triangles that may be nearest to any of them are a few hundred.
 const CLUSTER: f32 = 0.02;
-/// Clusters of fewer points are searched point by point: the shared search costs about as
-/// much as two nearest queries.
+/// Clusters of fewer points are searched point by point: the shared search (a nearest query
+/// from the centre and a wider gathering one) pays off only over several points.
 const MIN_CLUSTER: usize = 4;
 
 /// Why triangles cannot be an avatar's body.
@@ -567,9 +567,12 @@ impl Bvh {
     /// nearest triangle is within d(p) ≤ min(d(c) + r, limit) of it, hence within that + r of
     /// c: one search from c gathers those triangles with their distances from c. A triangle
     /// at distance b from c is at least b − |p − c| from p, so each point weighs them in order
-    /// of b and stops at the first farther than its best so far plus |p − c|. Every bound is
-    /// widened by a relative 1e-4 and 1 µm, far more than the rounding of the few operations
-    /// that make it, so no triangle that could be nearest is left out.
+    /// of b and stops at the first farther than its best so far plus |p − c|. A triangle lies
+    /// behind the plane through its closest point q to c normal to n = (c − q)/b (q is the
+    /// closest point of a convex set), so it is at least b + (p − c)·n from p: most are ruled
+    /// out by that without their closest point to p. Every bound is widened by a relative 1e-4
+    /// and 1 µm, far more than the rounding of the few operations that make it, so no triangle
+    /// that could be nearest is left out, and the nearest's own value is the one kept.
     fn nearest_cluster(&self, search: &mut ClusterSearch, limit2: f32, guess: &mut usize) {
         let ClusterSearch {
             points,
