@@ -1,8 +1,15 @@
-// The app: one Billow (the core) and the views of it. The app owns the playback state and is the
-// only place that calls into the core per frame; views receive the core and copy what they need
-// right away (wasm views are never kept across calls).
-import { Billow, defaultParams, paramLimits, presets, toBillowError, validateParams } from './core/billow';
-import type { AvatarInfo, CapeImportReport, CoreError, ParamLimits, Params } from './core/billow';
+// The app: the core (in its worker, through CoreClient) and the views of it. The app owns the
+// playback state and is the only place that asks the core for frames; the views read the page's
+// copy of what the worker last sent, so nothing on this thread waits for the core. The page's own
+// instance of the core answers only the stateless questions (defaults, limits, presets,
+// validation) that the link reader needs at once.
+import { BillowError, defaultParams, paramLimits, presets, toBillowError, validateParams } from './core/billow';
+import type { AvatarInfo, CapeImportReport, ParamLimits, Params } from './core/billow';
+import { CoreClient } from './core/core-client';
+import type { Outcome } from './core/core-client';
+import type { CoreMemoryUse } from './core/core-protocol';
+import { CoreStatus } from './ui/core-status';
+import { FailurePanel } from './ui/failure-panel';
 import { addEmitter, deleteEmitter, duplicateEmitter } from './editor/emitter-edits';
 import type { EmitterEdit } from './editor/emitter-edits';
 import type { VatPreview } from './view3d/vat-preview';
@@ -79,8 +86,14 @@ interface Edit {
 
 /** The small hook the browser tests use (window.__billow, in test builds only); nothing else reads it. */
 interface BillowTestHook {
-  /** The core's hash of frames 0..frames-1 of the running animation. */
-  frameHash(frames: number): string;
+  /** The core's hash of frames 0..frames-1 of the running animation (after every request sent). */
+  frameHash(frames: number): Promise<string>;
+  /** The frame shown. */
+  frame(): number;
+  /** The core worker's memory (its wasm memory; its JS heap where the browser tells) and the page's JS heap. */
+  memory(): Promise<CoreMemoryUse & { pageHeapBytes?: number }>;
+  /** Makes the core trap (billow-wasm's trapForTests): the failure message and Reload follow. */
+  trap(): Promise<void>;
   /** Where each emitter's handles are drawn, in CSS pixels from the pattern canvas's top left. */
   emitterHandles(): { origin: [number, number]; tip: [number, number] }[];
   /** What is imported now (mesh names, null for the default cape / the mannequin) and the cape's size. */
@@ -103,7 +116,7 @@ declare global {
   }
 }
 
-interface AppElements {
+export interface AppElements {
   patternPane: HTMLElement;
   patternCanvas: HTMLCanvasElement;
   tooltip: HTMLElement;
@@ -117,7 +130,7 @@ interface AppElements {
 }
 
 export class App {
-  private readonly billow: Billow;
+  private readonly core: CoreClient;
   private params: Params;
   private readonly capeView: CapeView;
   private readonly editor: PatternEditor;
@@ -129,7 +142,13 @@ export class App {
   private playing = true;
   private end: number;
   private pending: Edit | undefined;
+  /** The edit the core is applying now (sent, not answered). */
+  private sending: Edit | undefined;
   private frameDirty = true;
+  /** The client's revisions the views show (core-client.ts): a new one updates them. */
+  private shown = { frame: -1, state: -1, template: -1 };
+  private readonly status: CoreStatus;
+  private readonly failure: FailurePanel;
   private lastTick = 0;
   private deformability: Float32Array;
   private running = true;
@@ -164,14 +183,46 @@ export class App {
     | undefined;
   private importedAvatar: { mesh: ImportedMesh; source: ImportSource; info: AvatarInfo } | undefined;
 
-  constructor(el: AppElements) {
+  /**
+   * Opens the link in the address bar: the page's core checks and repairs its parameters at once,
+   * the worker builds the scene, and the app starts when it has the first frame.
+   */
+  static async start(el: AppElements): Promise<App> {
+    const defaults = defaultParams();
+    const limits = paramLimits();
+    const link = decodeLink(location.hash, { defaults, limits, validate: validateParams });
+    const notices = [...link.notices];
+    // validateParams checks what building the scene checks: the repaired parameters build.
+    const params = repairParams(link.params, validateParams, defaults, notices);
+    let failed: ((message: string) => void) | undefined;
+    let failure: string | undefined;
+    const core = new CoreClient({
+      onFailure: (message) => {
+        failure = message;
+        failed?.(message);
+      },
+    });
+    let opened = await core.open(params);
+    if (opened.kind === 'refused') opened = await core.open(structuredClone(defaults));
+    if (opened.kind !== 'done') throw new BillowError(failure ?? 'The core could not open the scene.');
+    return new App(el, core, { defaults, limits, notices, imports: link.imports }, (fail) => (failed = fail));
+  }
+
+  private constructor(
+    el: AppElements,
+    core: CoreClient,
+    opened: { defaults: Params; limits: ParamLimits; notices: LinkNotice[]; imports: LinkImports | undefined },
+    onFailure: (show: (message: string) => void) => void,
+  ) {
     this.notices = new Notices(el.notices);
-    this.defaults = defaultParams();
-    this.limits = paramLimits();
+    this.defaults = opened.defaults;
+    this.limits = opened.limits;
     this.noticesRoot = el.notices;
-    const opened = this.openLink(location.hash);
-    this.billow = opened.billow;
-    this.params = this.billow.params;
+    this.core = core;
+    this.failure = new FailurePanel(document.body, { beforeReload: () => this.url.flush(), reload: () => location.reload() });
+    onFailure((message) => this.coreFailed(message));
+    this.showLinkNotices(opened.notices);
+    this.params = this.core.params;
     this.undo = new UndoStack<UndoState>({ params: this.params, paint: 0 });
     // A link naming imports keeps them in the address bar while they load (or are asked for).
     this.requested = { ...opened.imports };
@@ -179,18 +230,22 @@ export class App {
     this.shortcuts = new ShortcutsOverlay(document.body);
     this.clock.fps = this.params.frameRate;
     this.end = Math.round(DEFAULT_LENGTH_SECONDS * this.params.frameRate);
-    this.deformability = this.billow.deformability();
+    this.deformability = this.core.deformability();
 
     this.capeView = new CapeView(el.capeCanvas, el.capePane);
-    this.capeView.setBody(this.billow.bodyCapsules());
-    this.capeView.setTemplate(this.billow);
+    this.capeView.setBody(this.core.bodyCapsules());
+    this.capeView.setTemplate(this.core);
     el.capeCanvas.addEventListener('webglcontextlost', () =>
-      this.notices.show('The GPU reset the 3D view; it comes back when the browser restores it.', 'error'),
+      this.failure.show(
+        'The 3D view lost its GPU context',
+        'The browser took the graphics context away (a GPU reset or too many pages using it).',
+      ),
     );
 
     this.editor = new PatternEditor(el.patternCanvas, el.patternPane, el.tooltip);
-    this.editor.setFrame(this.billow, this.params.emitters, this.params.frameRate);
-    this.editor.setTemplate(this.billow);
+    this.editor.setFrame(this.core, this.params.emitters, this.params.frameRate);
+    this.editor.setTemplate(this.core);
+    this.shown = { frame: this.core.frameRevision, state: this.core.stateRevision, template: this.core.templateRevision };
     this.editor.setSelectedEmitter(this.selected);
     this.rotation = createRotationControls(el.patternPane, this.editor);
     const handles = createEmitterDragHandlers({
@@ -230,7 +285,7 @@ export class App {
         { label: 'Reset', run: () => this.requestParams(defaultParams()) },
       ],
       describe: {
-        pointRange: pointSliderRange(this.billow.patternBounds()),
+        pointRange: pointSliderRange(this.core.patternBounds()),
       },
     });
 
@@ -240,7 +295,8 @@ export class App {
       defaultCape: () => this.backToDefaultCape(),
       mannequin: () => this.backToMannequin(),
       setUvScale: (scale) => {
-        if (this.importedCape) this.importCape(this.importedCape.mesh, this.importedCape.source, scale, { paint: this.importedCape.paint });
+        if (this.importedCape)
+          return this.importCape(this.importedCape.mesh, this.importedCape.source, scale, { paint: this.importedCape.paint });
       },
       notify: (message, kind) => this.notices.show(message, kind, kind === 'error' ? 0 : 6000),
     });
@@ -260,7 +316,7 @@ export class App {
     el.offsetLegend.replaceChildren(`in −${range}`, ramp, `+${range} out`);
     createViewPanel(el.panel, (view: ViewOptions) => {
       this.editor.setLayers(view);
-      this.capeView.cape.setShowOffsets(view.offsetColours, this.billow);
+      this.capeView.cape.setShowOffsets(view.offsetColours, this.core);
       this.capeView.setDisplay({ showAvatar: view.showAvatar, shadows: view.shadows });
       el.offsetLegend.hidden = !view.offsetColours;
     });
@@ -279,7 +335,8 @@ export class App {
     });
 
     this.stats = new Stats(el.stats);
-    this.stats.setVertexCount(this.billow.vertexCount);
+    this.stats.setVertexCount(this.core.vertexCount);
+    this.status = new CoreStatus(el.stats);
     this.updateUndoButtons();
     this.panel.setAction('Undo', { title: 'Undo (Ctrl+Z)' });
     this.panel.setAction('Redo', { title: 'Redo (Ctrl+Shift+Z)' });
@@ -302,16 +359,28 @@ export class App {
     // bundle has no such hook, so a page cannot be driven through it.
     if (import.meta.env.MODE === 'test') {
       window.__billow = {
-        frameHash: (frames) => this.billow.frameHash(frames),
+        frameHash: async (frames) => {
+          const outcome = await this.core.request<string>({ op: 'frameHash', frames });
+          return expectDone(outcome, 'frameHash');
+        },
+        frame: () => this.core.frame,
+        memory: async () => {
+          const outcome = await this.core.request<CoreMemoryUse>({ op: 'memory' });
+          const page = (performance as unknown as { memory?: { usedJSHeapSize?: number } }).memory?.usedJSHeapSize;
+          return { ...expectDone(outcome, 'memory'), ...(page !== undefined ? { pageHeapBytes: page } : {}) };
+        },
+        trap: async () => {
+          await this.core.request({ op: 'trap' });
+        },
         emitterHandles: () => this.editor.emitterHandles(),
         imports: () => ({
           cape: this.importedCape?.mesh.name ?? null,
           avatar: this.importedAvatar?.mesh.name ?? null,
-          vertexCount: this.billow.vertexCount,
+          vertexCount: this.core.vertexCount,
           uvScale: this.importedCape?.report.uvScale ?? null,
         }),
-        positionsSum: () => this.billow.positions().reduce((sum, x) => sum + x, 0),
-        capePositions: () => Array.from(this.billow.positions()),
+        positionsSum: () => this.core.positions().reduce((sum, x) => sum + x, 0),
+        capePositions: () => Array.from(this.core.positions()),
         vatPreviewPositions: () => (this.vatPreview ? Array.from(this.vatPreview.readPositions(this.capeView.renderer)) : null),
         deformability: () => Array.from(this.deformability),
         link: () => this.url.written,
@@ -319,6 +388,12 @@ export class App {
     }
     requestAnimationFrame(this.tick);
     if (opened.imports) void this.openImports(opened.imports);
+  }
+
+  /** The core trapped or its worker stopped: the message and Reload (failure-panel.ts); playback stops. */
+  private coreFailed(message: string): void {
+    this.playing = false;
+    this.failure.show('The Billow core stopped', message);
   }
 
   /**
@@ -341,6 +416,9 @@ export class App {
   endGesture(): void {
     if (this.pending) {
       this.pending.endsGesture = true;
+    } else if (this.sending) {
+      // applyParams reads it when the core answers.
+      this.sending.endsGesture = true;
     } else {
       this.undo.endGroup();
       this.url.flush();
@@ -354,33 +432,28 @@ export class App {
    * previous cape when the mesh or the core refuses. `fromLink`: the link's parameters (emitters
    * included) stay as they are, so a reload shows the same frames.
    */
-  private importCape(
+  private async importCape(
     mesh: ImportedMesh,
     source: ImportSource,
     uvScale?: number,
     options: { paint?: StoredPaint | null; rotation?: number; fromLink?: boolean } = {},
-  ): void {
+  ): Promise<void> {
     const problem = capeProblem(mesh);
     if (problem !== null) throw new ImportError(problem);
     const paint = options.paint ?? undefined;
-    const t0 = performance.now();
-    let report: CapeImportReport;
-    try {
-      report = this.billow.setCape({
-        positions: mesh.positions,
-        normals: mesh.normals,
-        uvs: mesh.uvs!,
-        indices: mesh.indices,
-        uvScale,
-        pins: paint?.pins,
-        response: paint?.response,
-      });
-    } finally {
-      this.stats.recordCore(performance.now() - t0);
-    }
+    const cape = {
+      positions: mesh.positions,
+      normals: mesh.normals,
+      uvs: mesh.uvs!,
+      indices: mesh.indices,
+      uvScale,
+      pins: paint?.pins,
+      response: paint?.response,
+    };
+    const report = expectDone(await this.core.request<CapeImportReport>({ op: 'setCape', cape }), 'setCape');
     this.importedCape = { mesh, source, report, uvScale, paint: paint ?? null };
     if (!options.fromLink) delete this.requested.cape;
-    this.paint.setCape(this.billow, this.billow.uvs());
+    this.paint.setCape(this.paintCore, this.core.uvs());
     // The paint's revisions belong to this mesh: undo steps before it would point at another one.
     this.restartUndo();
     this.capeChanged({ placeEmitters: options.fromLink !== true, keepParams: options.fromLink === true });
@@ -390,36 +463,41 @@ export class App {
     }
     this.importPanel.showCape({ name: mesh.name, fileName: source.fileName, uvScale: report.uvScale, medianUvScale: report.medianUvScale });
     for (const notice of report.notices) this.notices.show(notice, 'info', 10_000);
-    const cape = {
+    const use = {
       mesh: { index: source.meshIndex, name: mesh.name },
       uvScale: uvScale ?? null,
       rotation: this.editor.rotation * DEGREES,
       paint: paint ?? null,
     };
-    void this.keepImport('cape', source, (record) => ({ ...record, cape }));
+    void this.keepImport('cape', source, (record) => ({ ...record, cape: use }));
   }
 
   /** Puts an imported avatar in place of the mannequin; with the default cape, fits it to the avatar. */
-  private importAvatar(mesh: ImportedMesh, source: ImportSource, options: { fromLink?: boolean } = {}): void {
-    const info = this.billow.setAvatar(mesh.positions, mesh.indices, mesh.joints);
+  private async importAvatar(mesh: ImportedMesh, source: ImportSource, options: { fromLink?: boolean } = {}): Promise<void> {
+    const avatar = { op: 'setAvatar', positions: mesh.positions, indices: mesh.indices, joints: mesh.joints ?? [] } as const;
+    const info = expectDone(await this.core.request<AvatarInfo>(avatar), 'setAvatar');
     this.importedAvatar = { mesh, source, info };
     if (!options.fromLink) delete this.requested.avatar;
     this.capeView.setAvatarMesh(mesh);
     this.importPanel.showAvatar({ name: mesh.name, fileName: source.fileName, triangles: info.triangles });
     if (!this.importedCape) {
-      this.billow.avatarFitDefaultCape();
+      expectDone(await this.core.request({ op: 'avatarFitDefaultCape' }), 'avatarFitDefaultCape');
       this.notices.show(fitNotice(info.fit), 'info', 10_000);
     }
     // The pins follow the avatar's shoulders: the pattern's shading and the emitters follow them.
-    if (!this.repinCape(options.fromLink === true))
+    if (!(await this.repinCape(options.fromLink === true)))
       this.capeChanged({ placeEmitters: options.fromLink !== true, keepParams: options.fromLink === true });
-    const avatar = { mesh: { index: source.meshIndex, name: mesh.name } };
-    void this.keepImport('avatar', source, (record) => ({ ...record, avatar }));
+    const use = { mesh: { index: source.meshIndex, name: mesh.name } };
+    void this.keepImport('avatar', source, (record) => ({ ...record, avatar: use }));
   }
 
-  private backToDefaultCape(): void {
-    this.billow.useDefaultCape();
-    if (this.importedAvatar) this.billow.avatarFitDefaultCape();
+  private async backToDefaultCape(): Promise<void> {
+    const back = await this.core.request({ op: 'useDefaultCape' });
+    if (back.kind !== 'done') return this.refusedImportChange(back);
+    if (this.importedAvatar) {
+      const fit = await this.core.request({ op: 'avatarFitDefaultCape' });
+      if (fit.kind !== 'done') return this.refusedImportChange(fit);
+    }
     this.importedCape = undefined;
     this.capeInUse = undefined;
     delete this.requested.cape;
@@ -430,15 +508,21 @@ export class App {
     this.importsChanged();
   }
 
-  private backToMannequin(): void {
-    this.billow.clearAvatar();
+  /** A change of the imports that the core did not make: its message (a failure has said so already). */
+  private refusedImportChange(outcome: Outcome): void {
+    if (outcome.kind === 'refused') this.notices.show(outcome.error.message, 'error');
+  }
+
+  private async backToMannequin(): Promise<void> {
+    const back = await this.core.request({ op: 'clearAvatar' });
+    if (back.kind !== 'done') return this.refusedImportChange(back);
     this.importedAvatar = undefined;
     this.avatarInUse = undefined;
     delete this.requested.avatar;
     this.capeView.setAvatarMesh(null);
     this.importPanel.showAvatar(null);
     // A default cape fitted to the avatar goes back to the mannequin's with it.
-    if (!this.repinCape(false)) this.capeChanged({ placeEmitters: this.importedCape !== undefined });
+    if (!(await this.repinCape(false))) this.capeChanged({ placeEmitters: this.importedCape !== undefined });
     this.importsChanged();
   }
 
@@ -448,11 +532,11 @@ export class App {
    * body only, never on which was imported first (a reload loads them in its own order). True when
    * it was; a refusal is a notice and the cape stays as it was.
    */
-  private repinCape(fromLink: boolean): boolean {
+  private async repinCape(fromLink: boolean): Promise<boolean> {
     const cape = this.importedCape;
     if (!cape || cape.paint) return false;
     try {
-      this.importCape(cape.mesh, cape.source, cape.uvScale, { rotation: this.editor.rotation * DEGREES, fromLink });
+      await this.importCape(cape.mesh, cape.source, cape.uvScale, { rotation: this.editor.rotation * DEGREES, fromLink });
       return true;
     } catch (error) {
       this.notices.show(`The cape's pins could not follow the new body: ${toBillowError(error).message}`, 'error');
@@ -601,9 +685,13 @@ export class App {
     try {
       if (item.kind === 'cape') {
         const cape = item.cape;
-        this.importCape(mesh, source, cape?.uvScale ?? undefined, { paint: cape?.paint ?? null, rotation: cape?.rotation, fromLink: true });
+        await this.importCape(mesh, source, cape?.uvScale ?? undefined, {
+          paint: cape?.paint ?? null,
+          rotation: cape?.rotation,
+          fromLink: true,
+        });
       } else {
-        this.importAvatar(mesh, source, { fromLink: true });
+        await this.importAvatar(mesh, source, { fromLink: true });
       }
     } catch (error) {
       return `“${record.fileName}” could not be used as the ${item.kind}: ${toBillowError(error).message}`;
@@ -617,14 +705,9 @@ export class App {
    * cape, so the scene is the default scene again). `keepParams`: the emitters stay (a link's).
    */
   private capeChanged(options: { placeEmitters: boolean; keepParams?: boolean }): void {
-    this.capeView.setTemplate(this.billow);
-    this.capeView.setBody(this.billow.bodyCapsules());
-    this.editor.setTemplate(this.billow);
-    this.deformability = this.billow.deformability();
-    this.editor.setDeformability(this.deformability);
-    this.stats.setVertexCount(this.billow.vertexCount);
+    this.syncViews();
     const k = this.deformability;
-    const pattern = { uvs: this.billow.uvs(), pinned: (v: number) => k[v] === 0 };
+    const pattern = { uvs: this.core.uvs(), pinned: (v: number) => k[v] === 0 };
     const angle = pinsUpRotation(pattern);
     this.editor.setRotation(angle);
     this.rotation.show(angle);
@@ -649,52 +732,42 @@ export class App {
 
   private stepBy(delta: number): void {
     this.setPlaying(false);
-    this.seekTo(Math.max(0, this.billow.frame + delta));
+    this.seekTo(Math.max(0, this.core.targetFrame + delta));
   }
 
+  /** Asks the core for `frame`; the views show it when it arrives (core-client.ts coalesces). */
   private seekTo(frame: number): void {
-    this.coreCall(() => {
-      if (frame === this.billow.frame + 1) this.billow.step();
-      else this.billow.seek(frame);
-    });
+    this.core.wantFrame(frame);
   }
 
-  /** Times a call into the core and turns a failure into a visible notice and a paused app. */
-  private coreCall(call: () => void): boolean {
-    const t0 = performance.now();
-    try {
-      call();
-      return true;
-    } catch (error) {
-      this.setPlaying(false);
-      this.notices.show(`The core failed: ${toBillowError(error).message}`, 'error', 0);
-      return false;
-    } finally {
-      this.stats.recordCore(performance.now() - t0);
-      this.frameDirty = true;
-    }
-  }
-
-  /** Applies new parameters; on rejection shows the core's message and keeps the previous state. */
-  private applyParams(edit: Edit): void {
+  /**
+   * Sends new parameters to the core; when it accepts them they become the app's (undo, link); on
+   * rejection shows the core's message and keeps the previous state. A newer edit that superseded
+   * this one carries on in its place.
+   */
+  private async applyParams(edit: Edit): Promise<void> {
     const next = edit.params;
     const before = this.params;
-    const vertexCount = this.billow.vertexCount;
-    const triangleCount = this.billow.triangleCount;
-    const t0 = performance.now();
-    try {
-      this.billow.setParams(next);
-    } catch (error) {
-      const message = toBillowError(error).message;
-      this.panel.showError(`${message}. Kept the previous value.`);
-      this.panel.refresh(before);
+    this.sending = edit;
+    const outcome = await this.core.request({ op: 'setParams', params: next });
+    this.sending = undefined;
+    if (outcome.kind === 'superseded') {
+      // The newer edit holds all of this one's parameters; only the gesture's end must carry over.
+      if (edit.endsGesture) {
+        if (this.pending && this.pending.group === edit.group) this.pending.endsGesture = true;
+        else this.undo.endGroup();
+      }
+      return;
+    }
+    if (outcome.kind === 'failed') return;
+    if (outcome.kind === 'refused') {
+      this.panel.showError(`${outcome.error.message}. Kept the previous value.`);
+      if (!this.pending) this.panel.refresh(before);
       if (edit.endsGesture) this.undo.endGroup();
       return;
-    } finally {
-      this.stats.recordCore(performance.now() - t0);
     }
     this.panel.showError(undefined);
-    const after = this.billow.params;
+    const after = this.core.params;
     this.params = after;
     this.clock.fps = after.frameRate;
     if (edit.record !== false) this.undo.commit({ params: after, paint: this.paint.revision }, edit.group);
@@ -703,53 +776,18 @@ export class App {
     const continuing = edit.group !== undefined && !edit.endsGesture && this.gestureOpen;
     this.url.write(this.linkOf(after), edit.push ? 'push' : continuing ? 'throttled' : 'replace');
     if (this.selected >= after.emitters.length) this.select(after.emitters.length - 1);
-    if (this.billow.vertexCount !== vertexCount || this.billow.triangleCount !== triangleCount || after.resolution !== before.resolution) {
-      this.capeView.setTemplate(this.billow);
-      this.editor.setTemplate(this.billow);
-      this.deformability = this.billow.deformability();
-      this.stats.setVertexCount(this.billow.vertexCount);
-    } else {
-      const k = this.billow.deformability();
-      if (!sameValues(k, this.deformability)) {
-        this.deformability = k;
-        this.editor.setDeformability(k);
-      }
-    }
-    this.capeView.setBody(this.billow.bodyCapsules());
+    this.syncViews();
     // In a seamless loop of T frames, frame f shows what frame f mod T shows: bring the playhead
     // into the loop without a visible change.
     const loop = this.loopFrames();
-    if (loop > 0 && this.billow.frame >= loop) {
-      const frame = this.billow.frame % loop;
-      this.coreCall(() => this.billow.seek(frame));
-    }
+    const target = this.core.targetFrame;
+    if (loop > 0 && target >= loop) this.seekTo(target % loop);
     // Show the normalised values (e.g. a unit direction) unless another edit is already queued.
     if (!this.pending) {
       this.panel.refresh(after);
       this.panel.focusEmitter(this.selected);
     }
     this.frameDirty = true;
-  }
-
-  /**
-   * The animation a hash describes (at startup). Problems become one notice naming each field; the
-   * core's own objections to building it reset the field they name, as the link's validation does.
-   */
-  private openLink(hash: string): { billow: Billow; imports: LinkImports | undefined } {
-    const link = decodeLink(hash, { defaults: this.defaults, limits: this.limits, validate: validateParams });
-    const notices = [...link.notices];
-    let billow: Billow | undefined;
-    const build = (params: Params): CoreError | undefined => {
-      try {
-        billow = new Billow(params);
-        return undefined;
-      } catch (error) {
-        return toBillowError(error);
-      }
-    };
-    repairParams(link.params, build, this.defaults, notices);
-    this.showLinkNotices(notices);
-    return { billow: billow ?? new Billow(structuredClone(this.defaults)), imports: link.imports };
   }
 
   /**
@@ -761,11 +799,13 @@ export class App {
     this.showLinkNotices(link.notices);
     this.requestParams(link.params, { push: options.push === true });
     if (!options.keepImports && !sameImports(link.imports, this.importsInUse())) {
-      if (this.importedCape && !link.imports?.cape) this.backToDefaultCape();
-      if (this.importedAvatar && !link.imports?.avatar) this.backToMannequin();
-      // The link's parameters hold, not the emitters placed for the defaults just put back.
-      this.requestParams(link.params, { push: options.push === true });
-      void this.openImports(link.imports);
+      void (async () => {
+        if (this.importedCape && !link.imports?.cape) await this.backToDefaultCape();
+        if (this.importedAvatar && !link.imports?.avatar) await this.backToMannequin();
+        // The link's parameters hold, not the emitters placed for the defaults just put back.
+        this.requestParams(link.params, { push: options.push === true });
+        await this.openImports(link.imports);
+      })();
     }
   }
 
@@ -863,7 +903,7 @@ export class App {
   private addEmitter(): void {
     const options = {
       newEmitter: this.defaults.emitters[0],
-      patternBounds: this.billow.patternBounds(),
+      patternBounds: this.core.patternBounds(),
       maxEmitters: this.limits.maxEmitters,
     };
     this.applyEmitterEdit(addEmitter(this.latest(), options));
@@ -907,41 +947,42 @@ export class App {
     const dt = this.lastTick > 0 ? (now - this.lastTick) / 1000 : 0;
     this.lastTick = now;
 
+    // One parameter change in flight at a time; the newest edit waits in `pending` and supersedes
+    // one that has run too long (core-client.ts).
     if (this.pending) {
-      const edit = this.pending;
-      this.pending = undefined;
-      this.applyParams(edit);
+      if (!this.core.paramsInFlight) {
+        const edit = this.pending;
+        this.pending = undefined;
+        void this.applyParams(edit);
+      } else {
+        this.core.supersedeStale(true);
+      }
     }
 
-    // The paint reaches the core at most once a frame; its deformability shows as a pin-radius change does.
-    const painted = this.paint.frame();
-    if (painted) {
-      this.deformability = painted;
-      this.editor.setDeformability(painted);
-      this.frameDirty = true;
-    }
+    // The paint reaches the core at most once a frame; its deformability shows when the core answers.
+    this.paint.frame();
 
     if (this.playing) {
       const steps = this.clock.advance(dt);
       if (steps > 0) {
-        this.coreCall(() => {
-          const last = this.lastFrame();
-          for (let i = 0; i < steps; i++) {
-            if (this.billow.frame >= last) this.billow.seek(0);
-            else this.billow.step();
-          }
-        });
+        const last = this.lastFrame();
+        let frame = this.core.targetFrame;
+        for (let i = 0; i < steps; i++) frame = frame >= last ? 0 : frame + 1;
+        this.seekTo(frame);
       }
     }
+    this.core.supersedeStale(false);
+    this.status.show(this.core.busy());
 
+    this.syncViews();
     if (this.frameDirty) {
       this.frameDirty = false;
       const t0 = performance.now();
-      this.capeView.updateFrame(this.billow);
+      this.capeView.updateFrame(this.core);
       this.stats.recordUpload(performance.now() - t0);
-      this.editor.setFrame(this.billow, this.params.emitters, this.params.frameRate);
+      this.editor.setFrame(this.core, this.params.emitters, this.params.frameRate);
       this.timeline.show({
-        frame: this.billow.frame,
+        frame: this.core.frame,
         end: this.lastFrame(),
         endLockedBy: this.loopFrames() > 0 ? 'Loop length' : undefined,
         frameRate: this.params.frameRate,
@@ -950,7 +991,7 @@ export class App {
     }
 
     this.editor.render();
-    if (this.vatPreview?.showFrame(this.billow.frame)) this.capeView.invalidate();
+    if (this.vatPreview?.showFrame(this.core.frame)) this.capeView.invalidate();
     const t1 = performance.now();
     if (this.capeView.render()) this.stats.recordRender(performance.now() - t1);
     this.stats.tick(now);
@@ -997,7 +1038,7 @@ export class App {
     const cape = this.importedCape;
     return {
       cape: cape
-        ? { mesh: cape.mesh, uvScale: cape.report.uvScale, paint: { pins: this.billow.pinned(), response: this.billow.response() } }
+        ? { mesh: cape.mesh, uvScale: cape.report.uvScale, paint: { pins: this.core.pinned(), response: this.core.response() } }
         : null,
       avatar: this.importedAvatar?.mesh ?? null,
     };
@@ -1008,7 +1049,65 @@ export class App {
     this.panel.dispose();
     this.editor.dispose();
     this.capeView.dispose();
-    this.billow.dispose();
+    this.core.dispose();
+  }
+
+  /**
+   * Brings the views up to what the core last sent: a new template rebuilds them, a new state
+   * (pins, paint, the body) updates the pattern's shading and the body, a new frame is drawn.
+   */
+  private syncViews(): void {
+    const core = this.core;
+    if (core.templateRevision !== this.shown.template) {
+      this.shown.template = core.templateRevision;
+      this.shown.state = -1;
+      this.capeView.setTemplate(core);
+      this.editor.setTemplate(core);
+      this.deformability = core.deformability();
+      this.stats.setVertexCount(core.vertexCount);
+    }
+    if (core.stateRevision !== this.shown.state) {
+      this.shown.state = core.stateRevision;
+      const k = core.deformability();
+      if (!sameValues(k, this.deformability)) {
+        this.deformability = k;
+        this.editor.setDeformability(k);
+      }
+      this.paint.setDeformability(k);
+      this.capeView.setBody(core.bodyCapsules());
+    }
+    if (core.frameRevision !== this.shown.frame) {
+      this.shown.frame = core.frameRevision;
+      this.stats.recordCore(core.lastRunMs);
+      this.frameDirty = true;
+    }
+  }
+
+  /** The paint brush's view of the core (paint-controller.ts): its paint goes to the worker in order. */
+  private readonly paintCore = {
+    setPaint: (pins: Uint8Array, response: Float32Array): void => {
+      void this.core.request({ op: 'setPaint', pins: pins.slice(), response: response.slice() }).then((outcome) => {
+        if (outcome.kind === 'refused') this.notices.show(outcome.error.message, 'error');
+      });
+    },
+    pinned: () => this.core.pinned(),
+    response: () => this.core.response(),
+    welds: () => this.core.welds(),
+    deformability: () => this.core.deformability(),
+  };
+}
+
+/** An outcome's result, or a BillowError saying why there is none (refused, superseded, failed). */
+function expectDone<T>(outcome: Outcome<T>, what: string): T {
+  switch (outcome.kind) {
+    case 'done':
+      return outcome.result;
+    case 'refused':
+      throw new BillowError(outcome.error.message, outcome.error.field);
+    case 'superseded':
+      throw new BillowError(`${what}: a newer request took its place.`);
+    case 'failed':
+      throw new BillowError(`${what}: the core stopped.`);
   }
 }
 

@@ -34,7 +34,7 @@ async function main(): Promise<void> {
     if (import.meta.env.MODE === 'test' && new URLSearchParams(location.search).has('failStartup')) {
       throw new Error('startup failed on purpose (?failStartup, a test build)');
     }
-    new App({
+    await App.start({
       patternPane: byId('pattern-pane'),
       patternCanvas: byId<HTMLCanvasElement>('pattern-canvas'),
       tooltip: byId('pattern-tooltip'),

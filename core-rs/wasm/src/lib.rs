@@ -594,3 +594,11 @@ pub fn validate_params(json: &str) -> JsValue {
         }
     }
 }
+
+/// Panics, which traps the module (wasm32 has no unwinding): the app's test builds reach it only
+/// through their test hook, to check that a trapped core is replaced and never called again. It
+/// takes and returns nothing, so no input from a page or a link can reach it.
+#[wasm_bindgen(js_name = trapForTests)]
+pub fn trap_for_tests() {
+    panic!("trapForTests: the test build asked the core to trap");
+}

@@ -15,6 +15,7 @@ import init, {
   initSync,
   paramLimitsJson,
   presetsJson,
+  trapForTests,
   validateParams as coreValidateParams,
 } from '../../pkg/billow_wasm.js';
 import type { FieldChoice, FieldLimit, Params } from './params.generated';
@@ -83,13 +84,24 @@ function requireCore(): CoreMemory {
   return core;
 }
 
-/** Runs a call into the core, turning whatever it throws into a BillowError. */
+/**
+ * Runs a call into the core, turning what it refuses into a BillowError. A trap (a panic aborts in
+ * wasm) stays a WebAssembly.RuntimeError: the instance is not to be called again, and whoever
+ * holds it must tell that apart from a refusal.
+ */
 function guarded<T>(call: () => T): T {
   try {
     return call();
   } catch (error) {
+    if (error instanceof WebAssembly.RuntimeError) throw error;
     throw toBillowError(error);
   }
+}
+
+/** Makes the core trap (a WebAssembly.RuntimeError): for tests of what follows a trap only. */
+export function trapCore(): void {
+  requireCore();
+  guarded(() => trapForTests());
 }
 
 const isNode = typeof process !== 'undefined' && typeof process.versions === 'object' && !!process.versions.node;
@@ -331,6 +343,11 @@ export class Billow {
 
   get vertexCount(): number {
     return this.h.vertexCount();
+  }
+
+  /** The size of the core's wasm memory, bytes (it grows, never shrinks). */
+  get memoryBytes(): number {
+    return this.memory.buffer.byteLength;
   }
 
   get triangleCount(): number {

@@ -88,6 +88,13 @@ export class PaintSession {
     return k;
   }
 
+  /** The core's deformability after it took the paint (its answer comes after frame() sent it). */
+  setDeformability(k: Float32Array): void {
+    if (!this.core || k === this.deformability) return;
+    this.deformability = k;
+    this.showOverlay();
+  }
+
   private setOptions(options: PaintOptions): void {
     if (options.painting && !this.core) {
       this.host.problem('The brush paints an imported cape: import one first (Import…).');

@@ -1,6 +1,7 @@
 // What the editor keeps of the core between calls. These are copies: a view into the wasm memory
 // would not survive the next call into the core.
-import type { Billow, EmitterParams } from '../core/billow';
+import type { EmitterParams } from '../core/billow';
+import type { FrameReadout, TemplateReadout } from '../core/core-readout';
 import type { Bounds } from './view-transform';
 import { uniqueEdges } from './wireframe';
 
@@ -23,7 +24,7 @@ export interface PatternFrame {
   frameRate: number;
 }
 
-export function readPatternTemplate(billow: Billow): PatternTemplate {
+export function readPatternTemplate(billow: TemplateReadout): PatternTemplate {
   const indices = billow.indices();
   return {
     uvs: billow.uvs(),
@@ -35,7 +36,7 @@ export function readPatternTemplate(billow: Billow): PatternTemplate {
   };
 }
 
-export function readPatternFrame(billow: Billow, emitters: EmitterParams[], frameRate: number): PatternFrame {
+export function readPatternFrame(billow: FrameReadout, emitters: EmitterParams[], frameRate: number): PatternFrame {
   return {
     peaks: billow.peaks(),
     cellEdges: billow.cellEdges(),

@@ -7,7 +7,8 @@
 // shade) is cached in an offscreen canvas and redrawn only on pan/zoom/resize/template change; the
 // live layer is drawn every frame and registers what can be pointed at in a HitLayer, which
 // PointerInput reads to hover, drag (targets with a DragHandler: the emitter handles) or pan.
-import type { Billow, EmitterParams } from '../core/billow';
+import type { EmitterParams } from '../core/billow';
+import type { FrameReadout, TemplateReadout } from '../core/core-readout';
 import { MIN_ARROW_PX } from './draw-emitter-arrow';
 import type { ArrowHandles } from './draw-emitter-arrow';
 import { drawLiveLayer } from './draw-live-layer';
@@ -127,7 +128,7 @@ export class PatternEditor {
   }
 
   /** Takes the template's pattern from the core (after construction or a template rebuild). */
-  setTemplate(billow: Billow): void {
+  setTemplate(billow: TemplateReadout): void {
     this.template = readPatternTemplate(billow);
     this.staticDirty = true;
     this.dirty = true;
@@ -143,7 +144,7 @@ export class PatternEditor {
   }
 
   /** Takes the current frame's peaks, power diagram and valleys. */
-  setFrame(billow: Billow, emitters: EmitterParams[], frameRate: number): void {
+  setFrame(billow: FrameReadout, emitters: EmitterParams[], frameRate: number): void {
     this.frame = readPatternFrame(billow, emitters, frameRate);
     this.dirty = true;
   }

@@ -16,14 +16,17 @@ export interface ImportSource {
   meshIndex: number;
 }
 
-/** What the app does with a chosen mesh; each throws (any Error) with a message on refusal. */
+/**
+ * What the app does with a chosen mesh; each throws or rejects (any Error) with a message on
+ * refusal. The app's core runs in a worker, so they may finish later (a promise).
+ */
 export interface ImportActions {
-  cape(mesh: ImportedMesh, source: ImportSource): void;
-  avatar(mesh: ImportedMesh, source: ImportSource): void;
-  defaultCape(): void;
-  mannequin(): void;
+  cape(mesh: ImportedMesh, source: ImportSource): void | Promise<void>;
+  avatar(mesh: ImportedMesh, source: ImportSource): void | Promise<void>;
+  defaultCape(): void | Promise<void>;
+  mannequin(): void | Promise<void>;
   /** Metres per UV unit for the imported cape. */
-  setUvScale(scale: number): void;
+  setUvScale(scale: number): void | Promise<void>;
   /** A message for the user. */
   notify(message: string, kind: 'info' | 'error'): void;
 }
@@ -86,7 +89,7 @@ export class ImportPanel {
 
     this.capeLine = document.createElement('div');
     this.capeLine.className = 'import-line import-cape';
-    this.defaultCapeButton = button('Default cape', () => this.run(() => actions.defaultCape()));
+    this.defaultCapeButton = button('Default cape', () => void this.run(() => actions.defaultCape()));
     this.uvRow = document.createElement('label');
     this.uvRow.className = 'import-uv-scale';
     this.uvRow.dataset.field = 'import.uvScale';
@@ -100,12 +103,12 @@ export class ImportPanel {
         actions.notify('The UV scale is metres per UV unit: a number above 0.', 'error');
         return;
       }
-      this.run(() => actions.setUvScale(scale));
+      void this.run(() => actions.setUvScale(scale));
     });
     this.uvRow.append('UV scale ', this.uvScale, ' m per UV unit');
     this.avatarLine = document.createElement('div');
     this.avatarLine.className = 'import-line import-avatar';
-    this.mannequinButton = button('Mannequin', () => this.run(() => actions.mannequin()));
+    this.mannequinButton = button('Mannequin', () => void this.run(() => actions.mannequin()));
 
     section.append(importButton, this.input, this.status, this.capeLine, this.uvRow, this.avatarLine);
     container.append(section);
@@ -159,9 +162,11 @@ export class ImportPanel {
       this.setState('importing', 'Importing…');
       // A tick again, so "Importing…" shows while the core builds the template or the body field.
       setTimeout(() => {
-        if (this.run(() => (kind === 'cape' ? this.actions.cape(meshes[index], source) : this.actions.avatar(meshes[index], source)))) {
-          this.setState('done', `Imported ${meshes[index].name} as the ${kind}.`);
-        }
+        void this.run(() => (kind === 'cape' ? this.actions.cape(meshes[index], source) : this.actions.avatar(meshes[index], source))).then(
+          (ok) => {
+            if (ok) this.setState('done', `Imported ${meshes[index].name} as the ${kind}.`);
+          },
+        );
       }, 0);
     };
     if (meshes.length === 1 && obviousKind(meshes[0]) === 'cape') {
@@ -173,9 +178,9 @@ export class ImportPanel {
   }
 
   /** Runs an action; a refusal becomes the message, and false. */
-  private run(action: () => void): boolean {
+  private async run(action: () => void | Promise<void>): Promise<boolean> {
     try {
-      action();
+      await action();
       return true;
     } catch (error) {
       this.fail(error);

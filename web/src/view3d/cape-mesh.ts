@@ -1,6 +1,6 @@
 import { Box3, BufferAttribute, BufferGeometry, Color, DoubleSide, DynamicDrawUsage, Mesh, MeshStandardMaterial, Sphere } from 'three';
 import type { Material } from 'three';
-import type { Billow } from '../core/billow';
+import type { FrameReadout, TemplateReadout } from '../core/core-readout';
 
 /** Slack around the rest mesh's bounding sphere for the largest offsets (metres). */
 const BOUNDS_MARGIN = 0.5;
@@ -36,7 +36,7 @@ export class CapeMesh {
   }
 
   /** (Re)builds the geometry from the core's template (after construction or a resolution change). */
-  rebuild(billow: Billow): void {
+  rebuild(billow: TemplateReadout & FrameReadout): void {
     const old = this.mesh.geometry;
     const geometry = new BufferGeometry();
     const rest = billow.restPositions();
@@ -59,19 +59,19 @@ export class CapeMesh {
   }
 
   /** Colours the cape by its offset along the template normal (blue in, red out) instead of cloth. */
-  setShowOffsets(show: boolean, billow: Billow): void {
+  setShowOffsets(show: boolean, billow: FrameReadout): void {
     this.showOffsets = show;
     this.mesh.material = show ? this.heatMaterial : this.clothMaterial;
     if (show) this.updateColours(billow);
   }
 
   /** True when the core's template no longer matches this geometry. */
-  isStale(billow: Billow): boolean {
+  isStale(billow: FrameReadout): boolean {
     return billow.vertexCount !== this.vertexCount;
   }
 
   /** Copies the current frame out of wasm memory into the attributes. */
-  update(billow: Billow): void {
+  update(billow: FrameReadout): void {
     (this.positions.array as Float32Array).set(billow.positions());
     (this.normals.array as Float32Array).set(billow.normals());
     this.positions.needsUpdate = true;
@@ -79,7 +79,7 @@ export class CapeMesh {
     if (this.showOffsets) this.updateColours(billow);
   }
 
-  private updateColours(billow: Billow): void {
+  private updateColours(billow: FrameReadout): void {
     const offsets = billow.offsets();
     const colours = this.colours.array as Float32Array;
     for (let i = 0; i < offsets.length; i++) {

@@ -18,7 +18,7 @@ import {
 } from 'three';
 import type { Group, Material, Object3D } from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
-import type { Billow } from '../core/billow';
+import type { FrameReadout, TemplateReadout } from '../core/core-readout';
 import { buildAvatar, lowestPoint } from './avatar';
 import { CapeMesh } from './cape-mesh';
 import { createClothMaterial } from './cloth-material';
@@ -203,13 +203,13 @@ export class CapeView {
   }
 
   /** Rebuilds the cape geometry when the template changed. */
-  setTemplate(billow: Billow): void {
+  setTemplate(billow: TemplateReadout & FrameReadout): void {
     this.cape.rebuild(billow);
     this.invalidate();
   }
 
   /** Copies the current frame into the cape. */
-  updateFrame(billow: Billow): void {
+  updateFrame(billow: TemplateReadout & FrameReadout): void {
     if (this.cape.isStale(billow)) this.cape.rebuild(billow);
     else this.cape.update(billow);
     this.invalidate();

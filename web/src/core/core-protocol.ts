@@ -1,0 +1,80 @@
+// The messages between the page (core-client.ts) and the core worker (core-worker.ts). The worker
+// answers every request, in the order they came, with the frame it now shows; after a change of
+// the scene also with the scene's state, and after a change of the mesh with the template.
+import type { AvatarInfo, AvatarJoint, CapeImportReport, CapeInput, CoreError, Params } from './billow';
+
+/** A change of the scene: the worker's log of these rebuilds the same core (a restore). */
+export type SceneOp =
+  | { op: 'open'; params: Params }
+  | { op: 'setParams'; params: Params }
+  | { op: 'setCape'; cape: CapeInput }
+  | { op: 'useDefaultCape' }
+  | { op: 'setAvatar'; positions: Float32Array; indices: Uint32Array; joints: AvatarJoint[] }
+  | { op: 'clearAvatar' }
+  | { op: 'avatarFitDefaultCape' }
+  | { op: 'setPaint'; pins: Uint8Array; response: Float32Array };
+
+/** Everything the worker does: a change of the scene, a frame, a reading. */
+export type CoreOp =
+  | SceneOp
+  /** Step when `frame` is just ahead of the frame shown, else seek. */
+  | { op: 'goto'; frame: number }
+  | { op: 'frameHash'; frames: number }
+  | { op: 'memory' }
+  /** Rebuilds the scene from a log of accepted changes, then goes to `frame`. */
+  | { op: 'restore'; ops: SceneOp[]; frame: number }
+  /** Test builds only: the core traps (billow-wasm's trapForTests). */
+  | { op: 'trap' };
+
+export interface CoreRequest {
+  id: number;
+  op: CoreOp;
+}
+
+/** The frame the core shows, copied out of wasm memory (transferred to the page). */
+export interface FrameData {
+  frame: number;
+  positions: Float32Array;
+  normals: Float32Array;
+  offsets: Float32Array;
+  peaks: Float32Array;
+  cellEdges: Float32Array;
+  valleys: Float32Array;
+}
+
+/** What a change of the scene may change without a new mesh. */
+export interface StateData {
+  params: Params;
+  deformability: Float32Array;
+  bodyCapsules: Float32Array;
+  pinned: Uint8Array;
+  response: Float32Array;
+}
+
+/** The cape's mesh: sent when it is new (open, an import, a resolution change). */
+export interface TemplateData {
+  vertexCount: number;
+  triangleCount: number;
+  restPositions: Float32Array;
+  restNormals: Float32Array;
+  uvs: Float32Array;
+  indices: Uint32Array;
+  boundary: Float32Array[];
+  patternBounds: [number, number, number, number];
+  welds: Uint32Array;
+}
+
+/** The memory the worker's core uses: its wasm memory, and the worker's JS heap where the browser tells. */
+export interface CoreMemoryUse {
+  wasmBytes: number;
+  workerHeapBytes?: number;
+}
+
+/** What an op returns beside the frame. */
+export type OpResult = CapeImportReport | AvatarInfo | string | CoreMemoryUse | undefined;
+
+export type CoreReply =
+  | { id: number; ok: true; frame: FrameData; state?: StateData; template?: TemplateData; result?: OpResult }
+  | { id: number; ok: false; error: CoreError }
+  /** The core trapped or could not load: the worker answers nothing more. */
+  | { id: number; fatal: string };
