@@ -186,7 +186,9 @@ export class CoreClient implements TemplateReadout, FrameReadout {
     });
     const fail = (event: Event) => {
       if (worker !== this.worker) return;
-      const detail = event instanceof ErrorEvent && event.message ? `: ${event.message}` : '';
+      // An ErrorEvent has the message (a module that failed to load, an uncaught error); a messageerror has none.
+      const message = 'message' in event && typeof event.message === 'string' ? event.message : '';
+      const detail = message !== '' ? `: ${message}` : '';
       this.fail(`The core worker stopped${detail}.`);
     };
     worker.addEventListener('error', fail);

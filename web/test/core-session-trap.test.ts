@@ -1,0 +1,20 @@
+// A trap in the core (a panic aborts in wasm) ends the worker's session: it answers `fatal` to
+// that request and every later one, and never calls the trapped instance again. Its own file:
+// the trap leaves this file's wasm instance unusable.
+import { beforeAll, describe, expect, it } from 'vitest';
+import { defaultParams } from '../src/core/billow';
+import { CoreSession } from '../src/core/core-session';
+import { loadTestCore } from './load-core';
+
+beforeAll(() => loadTestCore());
+
+describe('a trap in the core', () => {
+  it('is fatal to the session: a message, and no call into the core after it', () => {
+    const session = new CoreSession(true);
+    expect(session.handle({ id: 1, op: { op: 'open', params: defaultParams() } })).toMatchObject({ ok: true });
+    const trapped = session.handle({ id: 2, op: { op: 'trap' } });
+    if (!('fatal' in trapped)) throw new Error(`the trap was answered ${JSON.stringify(trapped)}`);
+    expect(trapped.fatal).toContain('The core stopped');
+    expect(session.handle({ id: 3, op: { op: 'goto', frame: 1 } })).toEqual({ id: 3, fatal: trapped.fatal });
+  });
+});
