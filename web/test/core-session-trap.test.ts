@@ -13,8 +13,9 @@ describe('a trap in the core', () => {
     const session = new CoreSession(true);
     expect(session.handle({ id: 1, op: { op: 'open', params: defaultParams() } })).toMatchObject({ ok: true });
     const trapped = session.handle({ id: 2, op: { op: 'trap' } });
-    if (!('fatal' in trapped)) throw new Error(`the trap was answered ${JSON.stringify(trapped)}`);
-    expect(trapped.fatal).toContain('The core stopped');
-    expect(session.handle({ id: 3, op: { op: 'goto', frame: 1 } })).toEqual({ id: 3, fatal: trapped.fatal });
+    expect(Object.keys(trapped).sort()).toEqual(['fatal', 'id']);
+    const { fatal } = trapped as { fatal: string };
+    expect(fatal).toContain('The core stopped');
+    expect(session.handle({ id: 3, op: { op: 'goto', frame: 1 } })).toEqual({ id: 3, fatal });
   });
 });
