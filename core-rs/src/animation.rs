@@ -80,6 +80,16 @@ pub struct Animation {
     weld_sum: Vec<f32>,
     /// Per seam site, its weld's mean field minus its own.
     site_delta: Vec<f32>,
+    /// A seek in slices under way ([`Animation::begin_seek`]).
+    slices: Option<SeekSlices>,
+}
+
+/// The raw frames a seek in slices has left to compute, and the frame it goes to.
+#[derive(Clone, Copy, Debug)]
+struct SeekSlices {
+    to: u32,
+    next: i64,
+    last: i64,
 }
 
 /// One raw frame's peaks, partition and valleys.
@@ -174,6 +184,7 @@ impl Animation {
             frames: Vec::new(),
             filter: TemporalFilter::default(),
             smoothed: Vec::new(),
+            slices: None,
             field: vec![0.0; n],
             offsets: vec![0.0; n],
             positions: vec![0.0; 3 * n],
@@ -284,17 +295,8 @@ impl Animation {
     /// Changes the parameters and re-evaluates the current frame number under them. On error
     /// nothing changes.
     pub fn set_params(&mut self, params: Params) -> Result<(), AnimationError> {
-        Self::check(&self.template, &params)?;
-        let rederive = params.pin_radius != self.params.pin_radius
-            || params.free_edge_distance != self.params.free_edge_distance
-            || params.free_edge_strength != self.params.free_edge_strength;
-        self.params = params;
-        if rederive {
-            self.derive();
-        } else {
-            self.derive_wind();
-        }
-        self.seek(self.frame);
+        self.begin_set_params(params)?;
+        while !self.continue_seek(usize::MAX) {}
         Ok(())
     }
 
@@ -308,6 +310,10 @@ impl Animation {
     /// Advances one frame and evaluates it. On the last frame (2³² − 1) it stays there:
     /// frame numbers never wrap.
     pub fn step(&mut self) {
+        // A seek in slices left unfinished leaves the smoothing's sums partial: seek instead.
+        if self.slices.is_some() {
+            return self.seek(self.frame.saturating_add(1));
+        }
         if self.frame == u32::MAX {
             return self.seek(u32::MAX);
         }
@@ -327,21 +333,75 @@ impl Animation {
 
     /// Goes to `frame` and evaluates it.
     pub fn seek(&mut self, frame: u32) {
-        self.frame = frame;
-        if self.filter.radius() == 0 {
-            self.raw_frame(frame as i64);
-            self.profile.read(None, &mut self.field);
-        } else {
-            // 5. Smoothing in time: the average of the raw frames from 3r before to 3r after.
+        self.begin_seek(frame);
+        while !self.continue_seek(usize::MAX) {}
+    }
+
+    /// Starts a seek to `frame` that [`Animation::continue_seek`] computes in slices, so a caller
+    /// can do other things between them (the app's core worker sees newer requests) and drop a
+    /// seek no longer wanted. Returns how many raw frames it computes (6r + 1; 1 without smoothing
+    /// in time). Until it is finished the frame shown stays the previous one; its peaks, cells and
+    /// valleys may already be overwritten, and a step seeks instead.
+    pub fn begin_seek(&mut self, frame: u32) -> usize {
+        // 5. Smoothing in time: the average of the raw frames from 3r before to 3r after.
+        let lag = self.filter.lag() as i64;
+        if self.filter.radius() > 0 {
             self.filter.reset();
-            let lag = self.filter.lag() as i64;
-            for f in frame as i64 - lag..=frame as i64 + lag {
-                self.raw_frame(f);
+        }
+        self.slices = Some(SeekSlices {
+            to: frame,
+            next: frame as i64 - lag,
+            last: frame as i64 + lag,
+        });
+        2 * lag as usize + 1
+    }
+
+    /// Computes up to `raw_frames` more raw frames of the seek under way (at least one); true when
+    /// the seek is done and its frame evaluated (also when none is under way). The result is the
+    /// same bits as [`Animation::seek`]'s however it is sliced.
+    pub fn continue_seek(&mut self, raw_frames: usize) -> bool {
+        let Some(SeekSlices { to, mut next, last }) = self.slices else {
+            return true;
+        };
+        let stop = next.saturating_add(raw_frames.max(1) as i64 - 1).min(last);
+        let smoothing = self.filter.radius() > 0;
+        while next <= stop {
+            self.raw_frame(next);
+            if smoothing {
                 self.filter.push(self.profile.values(), &mut self.smoothed);
             }
+            next += 1;
+        }
+        if next <= last {
+            self.slices = Some(SeekSlices { to, next, last });
+            return false;
+        }
+        self.slices = None;
+        self.frame = to;
+        if smoothing {
             self.profile.read(Some(&self.smoothed), &mut self.field);
+        } else {
+            self.profile.read(None, &mut self.field);
         }
         self.finish();
+        true
+    }
+
+    /// Checks and applies new parameters like [`Animation::set_params`], but leaves the current
+    /// frame to re-evaluate to a seek in slices it begins ([`Animation::begin_seek`]); returns
+    /// its raw frames. On error nothing changes.
+    pub fn begin_set_params(&mut self, params: Params) -> Result<usize, AnimationError> {
+        Self::check(&self.template, &params)?;
+        let rederive = params.pin_radius != self.params.pin_radius
+            || params.free_edge_distance != self.params.free_edge_distance
+            || params.free_edge_strength != self.params.free_edge_strength;
+        self.params = params;
+        if rederive {
+            self.derive();
+        } else {
+            self.derive_wind();
+        }
+        Ok(self.begin_seek(self.frame))
     }
 
     /// Steps 1–4 for raw frame `frame`: its peaks, the free-edge rule, its power diagram and its

@@ -142,7 +142,7 @@ export class App {
   private playing = true;
   private end: number;
   private pending: Edit | undefined;
-  /** The edit the core is applying now (sent, not answered). */
+  /** The newest edit sent to the core and not answered. */
   private sending: Edit | undefined;
   private frameDirty = true;
   /** The client's revisions the views show (core-client.ts): a new one updates them. */
@@ -750,11 +750,12 @@ export class App {
     const before = this.params;
     this.sending = edit;
     const outcome = await this.core.request({ op: 'setParams', params: next });
-    this.sending = undefined;
+    if (this.sending === edit) this.sending = undefined;
     if (outcome.kind === 'superseded') {
       // The newer edit holds all of this one's parameters; only the gesture's end must carry over.
       if (edit.endsGesture) {
-        if (this.pending && this.pending.group === edit.group) this.pending.endsGesture = true;
+        const newer = this.sending ?? this.pending;
+        if (newer && newer !== edit && newer.group === edit.group) newer.endsGesture = true;
         else this.undo.endGroup();
       }
       return;
@@ -947,16 +948,12 @@ export class App {
     const dt = this.lastTick > 0 ? (now - this.lastTick) / 1000 : 0;
     this.lastTick = now;
 
-    // One parameter change in flight at a time; the newest edit waits in `pending` and supersedes
-    // one that has run too long (core-client.ts).
-    if (this.pending) {
-      if (!this.core.paramsInFlight) {
-        const edit = this.pending;
-        this.pending = undefined;
-        void this.applyParams(edit);
-      } else {
-        this.core.supersedeStale(true);
-      }
+    // At most one parameter change waits behind the one the core runs (it supersedes it once that
+    // has run long enough: core-session.ts); newer edits wait in `pending`, coalesced.
+    if (this.pending && this.core.paramsInFlight < 2) {
+      const edit = this.pending;
+      this.pending = undefined;
+      void this.applyParams(edit);
     }
 
     // The paint reaches the core at most once a frame; its deformability shows when the core answers.
@@ -971,7 +968,6 @@ export class App {
         this.seekTo(frame);
       }
     }
-    this.core.supersedeStale(false);
     this.status.show(this.core.busy());
 
     this.syncViews();

@@ -9,13 +9,13 @@ import { loadTestCore } from './load-core';
 beforeAll(() => loadTestCore());
 
 describe('a trap in the core', () => {
-  it('is fatal to the session: a message, and no call into the core after it', () => {
-    const session = new CoreSession(true);
-    expect(session.handle({ id: 1, op: { op: 'open', params: defaultParams() } })).toMatchObject({ ok: true });
-    const trapped = session.handle({ id: 2, op: { op: 'trap' } });
+  it('is fatal to the session: a message, and no call into the core after it', async () => {
+    const session = new CoreSession({ allowTrap: true });
+    expect(await session.handle({ id: 1, op: { op: 'open', params: defaultParams() } })).toMatchObject({ ok: true });
+    const trapped = await session.handle({ id: 2, op: { op: 'trap' } });
     expect(Object.keys(trapped).sort()).toEqual(['fatal', 'id']);
     const { fatal } = trapped as { fatal: string };
     expect(fatal).toContain('The core stopped');
-    expect(session.handle({ id: 3, op: { op: 'goto', frame: 1 } })).toEqual({ id: 3, fatal });
+    expect(await session.handle({ id: 3, op: { op: 'goto', frame: 1 } })).toEqual({ id: 3, fatal });
   });
 });

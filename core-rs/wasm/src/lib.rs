@@ -230,6 +230,38 @@ impl BillowHandle {
         }
     }
 
+    /// Like `setParams`, but the current frame is re-evaluated by a seek in slices it begins
+    /// (`seekContinue`); returns that seek's raw frames, or 0 when it is done already (a new
+    /// `resolution` rebuilds the default cape in this call). On error the previous state stays.
+    #[wasm_bindgen(js_name = setParamsBegin)]
+    pub fn set_params_begin(&mut self, params_json: &str) -> Result<u32, JsValue> {
+        let params = parse(params_json)?;
+        if params.resolution != self.animation.params().resolution && !self.imported {
+            self.set_params(params_json)?;
+            return Ok(0);
+        }
+        let raw = self
+            .animation
+            .begin_set_params(params)
+            .map_err(|e| animation_error(&e))?;
+        Ok(raw as u32)
+    }
+
+    /// Begins a seek to a frame that `seekContinue` computes in slices; returns its raw frames
+    /// (6r + 1 with smoothing in time, else 1). The frame shown stays until it is done.
+    #[wasm_bindgen(js_name = seekBegin)]
+    pub fn seek_begin(&mut self, frame: f64) -> Result<u32, JsValue> {
+        let frame = frame_number("seekBegin", frame)?;
+        Ok(self.animation.begin_seek(frame) as u32)
+    }
+
+    /// Computes up to `rawFrames` (at least 1) more raw frames of the seek under way; true when
+    /// it is done and its frame evaluated (the same bits as `seek`, however it is sliced).
+    #[wasm_bindgen(js_name = seekContinue)]
+    pub fn seek_continue(&mut self, raw_frames: u32) -> bool {
+        self.animation.continue_seek(raw_frames as usize)
+    }
+
     /// The current parameters as JSON.
     #[wasm_bindgen(js_name = paramsJson)]
     pub fn params_json(&self) -> String {

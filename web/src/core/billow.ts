@@ -325,6 +325,32 @@ export class Billow {
     return JSON.parse(guarded(() => h.paramsJson())) as Params;
   }
 
+  /**
+   * Like setParams, but the current frame is re-evaluated by a seek in slices it begins
+   * (seekContinue); returns that seek's raw frames, 0 when it is done already (a new resolution
+   * rebuilds the default cape at once). Throws BillowError and keeps the previous state on bad input.
+   */
+  setParamsBegin(p: Params): number {
+    const h = this.h;
+    return guarded(() => h.setParamsBegin(JSON.stringify(p)));
+  }
+
+  /**
+   * Begins a seek to `frame` that seekContinue computes in slices, so the caller can see other
+   * work between them; returns its raw frames (6r + 1 with smoothing in time, else 1). The frame
+   * shown stays until the seek is done; one left unfinished is dropped by the next seek or step.
+   */
+  seekBegin(frame: number): number {
+    const h = this.h;
+    return guarded(() => h.seekBegin(frame));
+  }
+
+  /** Computes up to `rawFrames` more raw frames of the seek under way; true when its frame is evaluated. */
+  seekContinue(rawFrames: number): boolean {
+    const h = this.h;
+    return guarded(() => h.seekContinue(rawFrames));
+  }
+
   /** Advances one frame and evaluates it. */
   step(): void {
     const h = this.h;

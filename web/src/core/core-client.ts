@@ -2,14 +2,13 @@
 // worker last sent (the frame, the scene's state, the template) and reads it out through the same
 // getters a Billow has, so the views never wait on the core.
 //
-// The worker answers in order. Frames are coalesced: at most one frame request is in flight, and
-// when it is answered the client asks for the latest frame wanted, so intermediate frames of
-// playback or a scrub are skipped, never queued up. A frame request or a parameter change that has
-// run longer than `supersedeAfterMs` while a newer one waits is superseded: the worker is
-// terminated and a fresh one rebuilds the scene from the log of accepted changes (the core is
-// deterministic, so it is the same scene), then takes the requests still unanswered.
+// The worker answers in order. Frames are coalesced: at most two frame requests are in flight (the
+// one the worker runs and the newest, which supersedes it once it has run long enough:
+// core-session.ts), and when one is answered the client asks for the latest frame wanted, so
+// intermediate frames of playback or a scrub are skipped, never queued up. The app sends
+// parameter changes the same way (app.ts: one waiting behind the one running at most).
 import type { CoreError, Params } from './billow';
-import type { CoreOp, CoreReply, CoreRequest, FrameData, OpResult, SceneOp, StateData, TemplateData } from './core-protocol';
+import type { CoreOp, CoreReply, CoreRequest, FrameData, OpResult, StateData, TemplateData } from './core-protocol';
 import type { FrameReadout, TemplateReadout } from './core-readout';
 
 /** How a request ended. */
@@ -34,20 +33,16 @@ export interface CoreClientOptions {
   createWorker: () => WorkerLike;
   /** The core failed: the page shows `message` and offers a reload; the client answers nothing more. */
   onFailure: (message: string) => void;
-  /**
-   * How long a frame request or a parameter change runs before a newer one supersedes it, ms. A
-   * restart costs the fresh worker's load and the replay of the scene's changes, so below this it
-   * is cheaper to let the request finish.
-   */
-  supersedeAfterMs: number;
   now: () => number;
 }
 
 export const CORE_CLIENT_DEFAULTS: Omit<CoreClientOptions, 'onFailure'> = {
   createWorker: () => new Worker(new URL('./core-worker.ts', import.meta.url), { type: 'module' }),
-  supersedeAfterMs: 400,
   now: () => performance.now(),
 };
+
+/** Frame requests in flight at most: the one running and the newest, which may supersede it. */
+const FRAME_REQUESTS_IN_FLIGHT = 2;
 
 interface Sent {
   id: number;
@@ -60,18 +55,20 @@ export interface CoreBusy {
   op: CoreOp;
   /** How long it has been running, ms. */
   ms: number;
+  /** The part of its seek done (0–1), when it runs one in slices. */
+  progress?: number;
 }
 
 export class CoreClient implements TemplateReadout, FrameReadout {
   private readonly options: CoreClientOptions;
-  private worker: WorkerLike;
+  private readonly worker: WorkerLike;
   private nextId = 1;
   /** Sent and not answered yet, oldest first: the worker runs the first. */
   private inFlight: Sent[] = [];
   /** When the first of inFlight started running. */
   private runningSince = 0;
-  /** The accepted changes of the scene, compacted: replayed by a fresh worker. */
-  private log: SceneOp[] = [];
+  /** The first of inFlight's progress, if it reported any. */
+  private progress: number | undefined;
   private wanted: number | undefined;
   private failure: string | undefined;
   private frameData: FrameData | undefined;
@@ -122,7 +119,7 @@ export class CoreClient implements TemplateReadout, FrameReadout {
   get expectedFrame(): number {
     for (let i = this.inFlight.length - 1; i >= 0; i--) {
       const op = this.inFlight[i].op;
-      if (op.op === 'goto' || op.op === 'restore') return op.frame;
+      if (op.op === 'goto') return op.frame;
     }
     return this.frameData?.frame ?? 0;
   }
@@ -132,60 +129,29 @@ export class CoreClient implements TemplateReadout, FrameReadout {
     return this.wanted ?? this.expectedFrame;
   }
 
-  /** A frame request is sent and not answered. */
-  get frameInFlight(): boolean {
-    return this.inFlight.some((s) => s.op.op === 'goto' || s.op.op === 'restore');
+  /** Frame requests sent and not answered. */
+  get framesInFlight(): number {
+    return this.inFlight.filter((s) => s.op.op === 'goto').length;
   }
 
-  /** A parameter change is sent and not answered. */
-  get paramsInFlight(): boolean {
-    return this.inFlight.some((s) => s.op.op === 'setParams');
+  /** Parameter changes sent and not answered. */
+  get paramsInFlight(): number {
+    return this.inFlight.filter((s) => s.op.op === 'setParams').length;
   }
 
   /** What the worker is running now and for how long, or undefined when it is idle. */
   busy(): CoreBusy | undefined {
     const head = this.inFlight[0];
-    return head ? { op: head.op, ms: this.options.now() - this.runningSince } : undefined;
-  }
-
-  /**
-   * Supersedes the request the worker runs when it is a frame request, or a parameter change and
-   * `newerParams` (the app holds a newer edit), and has run longer than supersedeAfterMs. True
-   * when it did: the superseded requests end `superseded`, the rest go to the fresh worker.
-   */
-  supersedeStale(newerParams: boolean): boolean {
-    const head = this.inFlight[0];
-    if (!head || this.failure !== undefined) return false;
-    if (this.options.now() - this.runningSince < this.options.supersedeAfterMs) return false;
-    const newerFrame = this.wanted !== undefined;
-    const stale = (op: CoreOp): boolean =>
-      ((op.op === 'goto' || op.op === 'restore') && newerFrame) || (op.op === 'setParams' && newerParams);
-    if (!stale(head.op)) return false;
-    const dropped = this.inFlight.filter((s) => stale(s.op));
-    const kept = this.inFlight.filter((s) => !stale(s.op));
-    this.worker.terminate();
-    this.worker = this.startWorker();
-    this.inFlight = [];
-    for (const s of dropped) s.resolve({ kind: 'superseded' });
-    // The fresh worker rebuilds the accepted scene at the frame shown, then takes what was waiting.
-    const frame = this.wanted ?? this.frameData?.frame ?? 0;
-    this.wanted = undefined;
-    const restore: Sent = { id: this.nextId++, op: { op: 'restore', ops: this.log.slice(), frame }, resolve: () => this.pump() };
-    this.runningSince = this.options.now();
-    for (const s of [restore, ...kept]) {
-      this.inFlight.push(s);
-      this.worker.postMessage({ id: s.id, op: s.op });
-    }
-    return true;
+    if (!head) return undefined;
+    const busy: CoreBusy = { op: head.op, ms: this.options.now() - this.runningSince };
+    if (this.progress !== undefined) busy.progress = this.progress;
+    return busy;
   }
 
   private startWorker(): WorkerLike {
     const worker = this.options.createWorker();
-    worker.addEventListener('message', (event: MessageEvent<CoreReply>) => {
-      if (worker === this.worker) this.receive(event.data);
-    });
+    worker.addEventListener('message', (event: MessageEvent<CoreReply>) => this.receive(event.data));
     const fail = (event: Event) => {
-      if (worker !== this.worker) return;
       // An ErrorEvent has the message (a module that failed to load, an uncaught error); a messageerror has none.
       const message = 'message' in event && typeof event.message === 'string' ? event.message : '';
       const detail = message !== '' ? `: ${message}` : '';
@@ -198,14 +164,24 @@ export class CoreClient implements TemplateReadout, FrameReadout {
 
   private receive(reply: CoreReply): void {
     const sent = this.inFlight[0];
-    if (!sent || sent.id !== reply.id) return;
+    if (!sent || sent.id !== reply.id || this.failure !== undefined) return;
+    if ('progress' in reply) {
+      this.progress = reply.progress;
+      return;
+    }
     this.inFlight.shift();
+    this.progress = undefined;
     const now = this.options.now();
     this.lastRunMs = now - this.runningSince;
     this.runningSince = now;
     if ('fatal' in reply) {
       this.inFlight.unshift(sent);
       this.fail(reply.fatal);
+      return;
+    }
+    if ('superseded' in reply) {
+      sent.resolve({ kind: 'superseded' });
+      this.pump();
       return;
     }
     if (!reply.ok) {
@@ -223,26 +199,12 @@ export class CoreClient implements TemplateReadout, FrameReadout {
       this.templateData = reply.template;
       this.templateRevision++;
     }
-    this.record(sent.op);
     sent.resolve({ kind: 'done', result: reply.result });
     this.pump();
   }
 
-  /** Adds an accepted change to the log a fresh worker replays, keeping only what decides the scene. */
-  private record(op: CoreOp): void {
-    if (op.op === 'goto' || op.op === 'frameHash' || op.op === 'memory' || op.op === 'restore' || op.op === 'trap') return;
-    if (op.op === 'open') {
-      this.log = [op];
-      return;
-    }
-    const last = this.log[this.log.length - 1];
-    if (op.op === 'setParams' && last?.op === 'open') this.log[this.log.length - 1] = { op: 'open', params: op.params };
-    else if ((op.op === 'setParams' || op.op === 'setPaint') && last?.op === op.op) this.log[this.log.length - 1] = op;
-    else this.log.push(op);
-  }
-
   private pump(): void {
-    if (this.failure !== undefined || this.wanted === undefined || this.frameInFlight) return;
+    if (this.failure !== undefined || this.wanted === undefined || this.framesInFlight >= FRAME_REQUESTS_IN_FLIGHT) return;
     const frame = this.wanted;
     this.wanted = undefined;
     if (frame !== this.expectedFrame) void this.request({ op: 'goto', frame });

@@ -1,9 +1,11 @@
 // The messages between the page (core-client.ts) and the core worker (core-worker.ts). The worker
 // answers every request, in the order they came, with the frame it now shows; after a change of
-// the scene also with the scene's state, and after a change of the mesh with the template.
+// the scene also with the scene's state, and after a change of the mesh with the template. A seek
+// (a frame request, or a parameter change re-evaluating the frame) reports its progress while it
+// runs, and is answered `superseded` when the request right behind it replaces it.
 import type { AvatarInfo, AvatarJoint, CapeImportReport, CapeInput, CoreError, Params } from './billow';
 
-/** A change of the scene: the worker's log of these rebuilds the same core (a restore). */
+/** A change of the scene. */
 export type SceneOp =
   | { op: 'open'; params: Params }
   | { op: 'setParams'; params: Params }
@@ -21,8 +23,6 @@ export type CoreOp =
   | { op: 'goto'; frame: number }
   | { op: 'frameHash'; frames: number }
   | { op: 'memory' }
-  /** Rebuilds the scene from a log of accepted changes, then goes to `frame`. */
-  | { op: 'restore'; ops: SceneOp[]; frame: number }
   /** Test builds only: the core traps (billow-wasm's trapForTests). */
   | { op: 'trap' };
 
@@ -76,5 +76,9 @@ export type OpResult = CapeImportReport | AvatarInfo | string | CoreMemoryUse | 
 export type CoreReply =
   | { id: number; ok: true; frame: FrameData; state?: StateData; template?: TemplateData; result?: OpResult }
   | { id: number; ok: false; error: CoreError }
+  /** Not done: the request behind it replaces it (a newer frame, newer parameters); the scene is as before it. */
+  | { id: number; superseded: true }
+  /** Still running: the part of its seek done (0–1). Not an answer: the answer follows. */
+  | { id: number; progress: number }
   /** The core trapped or could not load: the worker answers nothing more. */
   | { id: number; fatal: string };

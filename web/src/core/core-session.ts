@@ -1,14 +1,20 @@
 // The core worker's body, apart from the worker so it runs in Node tests: one Billow, the ops of
 // core-protocol.ts applied to it in order, each answered with the frame shown and what changed.
-// A trap (WebAssembly.RuntimeError: a panic aborts in wasm) ends the session: the handle may be
-// half-borrowed, so nothing calls it again; the page starts a fresh worker (Reload).
+//
+// A seek (a frame request, or the re-evaluation after new parameters) runs in slices of raw frames
+// (billow-wasm's seekBegin / seekContinue), yielding between them so that newer requests reach the
+// worker. Once it has run longer than `supersedeAfterMs`, a seek whose next request replaces it (a
+// frame request behind a frame request, new parameters behind new parameters) is dropped and
+// answered `superseded`; the next request then seeks from scratch, so the frames are the same bits
+// as without the drop. A trap (WebAssembly.RuntimeError: a panic aborts in wasm) ends the session:
+// the handle may be half-borrowed, so nothing calls it again; the page offers a reload.
 import { Billow, toBillowError, trapCore } from './billow';
+import type { Params } from './billow';
 import type { CoreOp, CoreReply, CoreRequest, FrameData, OpResult, SceneOp, StateData, TemplateData } from './core-protocol';
 
 /** Ops after which the mesh may be another one. */
 const NEW_MESH: ReadonlySet<CoreOp['op']> = new Set([
   'open',
-  'restore',
   'setCape',
   'useDefaultCape',
   'setAvatar',
@@ -16,46 +22,99 @@ const NEW_MESH: ReadonlySet<CoreOp['op']> = new Set([
   'avatarFitDefaultCape',
 ]);
 
+/**
+ * Up to this many frames ahead the worker steps instead of seeking: a step computes one raw frame
+ * and a seek 6r + 1 with smoothing in time (r its radius), so stepping is cheaper for any r ≥ 1
+ * up to 6r + 1 frames; 4 covers playback at up to 4 frames per display refresh.
+ */
+const STEPS_BEFORE_SEEK = 4;
+
+export interface CoreSessionOptions {
+  /** Test builds: whether the `trap` op may run (production workers refuse it). */
+  allowTrap: boolean;
+  /**
+   * A seek is superseded only after running this long, ms: one that would answer within the
+   * 100 ms an input may take anyway is let finish, so scrubbing a light scene shows its frames.
+   */
+  supersedeAfterMs: number;
+  /** How long a seek computes between yields, ms: newer requests and progress wait this long at most. */
+  sliceMs: number;
+  now: () => number;
+  /** Lets the worker's event loop run (messages arrive). */
+  yieldToEvents: () => Promise<void>;
+}
+
+export const CORE_SESSION_DEFAULTS: CoreSessionOptions = {
+  allowTrap: false,
+  supersedeAfterMs: 100,
+  sliceMs: 16,
+  now: () => performance.now(),
+  yieldToEvents: () => new Promise((resolve) => setTimeout(resolve, 0)),
+};
+
+/** What the session sees of the requests behind the one it runs, and where progress goes. */
+export interface RunContext {
+  /** The requests received and not started yet, oldest first. */
+  waiting: () => readonly CoreRequest[];
+  progress: (done: number) => void;
+}
+
+/** Thrown out of a seek the request behind it replaces. */
+class Superseded extends Error {}
+
 export class CoreSession {
+  private readonly options: CoreSessionOptions;
   private billow: Billow | undefined;
   private failed: string | undefined;
+  /** The parameters last accepted: a superseded change may have left the core's, and a refusal after it restores them. */
+  private accepted: Params | undefined;
 
-  /** Test builds: whether the `trap` op may run (production workers refuse it). */
-  constructor(private readonly allowTrap: boolean) {}
+  constructor(options: Partial<CoreSessionOptions> = {}) {
+    this.options = { ...CORE_SESSION_DEFAULTS, ...options };
+  }
 
   /** Answers one request. Never throws: a refusal is `ok: false`, a trap is `fatal`. */
-  handle(request: CoreRequest): CoreReply {
+  async handle(request: CoreRequest, context: RunContext = { waiting: () => [], progress: () => {} }): Promise<CoreReply> {
     const { id, op } = request;
     if (this.failed !== undefined) return { id, fatal: this.failed };
-    const before = this.billow
-      ? { vertices: this.billow.vertexCount, triangles: this.billow.triangleCount, resolution: this.billow.params.resolution }
+    const billow = this.billow;
+    const before = billow
+      ? { vertices: billow.vertexCount, triangles: billow.triangleCount, resolution: billow.params.resolution }
       : undefined;
     let result: OpResult;
     try {
-      result = this.apply(op);
+      result = await this.apply(op, context);
     } catch (error) {
+      if (error instanceof Superseded) return { id, superseded: true };
       if (error instanceof WebAssembly.RuntimeError) {
         this.failed = `The core stopped (${error.message}).`;
         this.billow = undefined;
         return { id, fatal: this.failed };
       }
       const e = toBillowError(error);
+      try {
+        this.restoreAccepted();
+      } catch (again) {
+        if (again instanceof WebAssembly.RuntimeError) {
+          this.failed = `The core stopped (${again.message}).`;
+          return { id, fatal: this.failed };
+        }
+      }
       return { id, ok: false, error: { field: e.field, message: e.message } };
     }
-    const billow = this.billow!;
+    const core = this.core;
     const changedScene = op.op !== 'goto' && op.op !== 'frameHash' && op.op !== 'memory';
+    if (changedScene) this.accepted = core.params;
     const newMesh =
       NEW_MESH.has(op.op) ||
       (before !== undefined &&
-        (billow.vertexCount !== before.vertices ||
-          billow.triangleCount !== before.triangles ||
-          billow.params.resolution !== before.resolution));
+        (core.vertexCount !== before.vertices || core.triangleCount !== before.triangles || core.params.resolution !== before.resolution));
     return {
       id,
       ok: true,
-      frame: readFrame(billow),
-      ...(changedScene ? { state: readState(billow) } : {}),
-      ...(changedScene && newMesh ? { template: readTemplate(billow) } : {}),
+      frame: readFrame(core),
+      ...(changedScene ? { state: readState(core) } : {}),
+      ...(changedScene && newMesh ? { template: readTemplate(core) } : {}),
       ...(result !== undefined ? { result } : {}),
     };
   }
@@ -65,24 +124,22 @@ export class CoreSession {
     return this.billow;
   }
 
-  private apply(op: CoreOp): OpResult {
+  private async apply(op: CoreOp, context: RunContext): Promise<OpResult> {
     switch (op.op) {
-      case 'restore': {
-        this.billow?.dispose();
-        this.billow = undefined;
-        for (const scene of op.ops) this.applyScene(scene);
-        this.goto(op.frame);
+      case 'goto':
+        await this.goto(op.frame, context);
+        return undefined;
+      case 'setParams': {
+        const raw = this.core.setParamsBegin(op.params);
+        await this.finishSeek(raw, context, (next) => next.op === 'setParams');
         return undefined;
       }
-      case 'goto':
-        this.goto(op.frame);
-        return undefined;
       case 'frameHash':
         return this.core.frameHash(op.frames);
       case 'memory':
         return { wasmBytes: this.core.memoryBytes, ...workerHeap() };
       case 'trap':
-        if (!this.allowTrap) throw new Error('trap: only test builds may ask the core to trap.');
+        if (!this.options.allowTrap) throw new Error('trap: only test builds may ask the core to trap.');
         trapCore();
         return undefined;
       default:
@@ -90,7 +147,7 @@ export class CoreSession {
     }
   }
 
-  private applyScene(op: SceneOp): OpResult {
+  private applyScene(op: Exclude<SceneOp, { op: 'setParams' }>): OpResult {
     switch (op.op) {
       case 'open': {
         // Built before the old one goes, so a refusal keeps the scene.
@@ -99,9 +156,6 @@ export class CoreSession {
         this.billow = next;
         return undefined;
       }
-      case 'setParams':
-        this.core.setParams(op.params);
-        return undefined;
       case 'setCape':
         return this.core.setCape(op.cape);
       case 'useDefaultCape':
@@ -121,22 +175,50 @@ export class CoreSession {
     }
   }
 
-  /** Steps when `frame` is a few frames ahead (as playback asks), else seeks: both give the same frame. */
-  private goto(frame: number): void {
+  /** Steps when `frame` is a few frames ahead (as playback asks), else seeks in slices: the same frame either way. */
+  private async goto(frame: number, context: RunContext): Promise<void> {
     const billow = this.core;
     const ahead = frame - billow.frame;
     if (ahead === 0) return;
-    if (ahead > 0 && ahead <= STEPS_BEFORE_SEEK) for (let i = 0; i < ahead; i++) billow.step();
-    else billow.seek(frame);
+    if (ahead > 0 && ahead <= STEPS_BEFORE_SEEK) {
+      for (let i = 0; i < ahead; i++) billow.step();
+      return;
+    }
+    const raw = billow.seekBegin(frame);
+    await this.finishSeek(raw, context, (next) => next.op === 'goto');
+  }
+
+  /**
+   * Drives the seek under way to its end, `sliceMs` at a time; throws Superseded when, after
+   * supersedeAfterMs, the next request waiting `replaces` it.
+   */
+  private async finishSeek(raw: number, context: RunContext, replaces: (next: CoreOp) => boolean): Promise<void> {
+    if (raw === 0) return;
+    const billow = this.core;
+    const start = this.options.now();
+    let done = 0;
+    // Slices grow or shrink to take about sliceMs: a raw frame costs from microseconds to seconds.
+    let slice = 1;
+    for (;;) {
+      const t0 = this.options.now();
+      if (billow.seekContinue(slice)) return;
+      done += slice;
+      const took = this.options.now() - t0;
+      slice = Math.max(1, Math.min(raw, took > 0 ? Math.floor((slice * this.options.sliceMs) / took) : 2 * slice));
+      context.progress(Math.min(done / raw, 1));
+      await this.options.yieldToEvents();
+      const next = context.waiting()[0];
+      if (next && replaces(next.op) && this.options.now() - start >= this.options.supersedeAfterMs) throw new Superseded();
+    }
+  }
+
+  /** After a refusal: the last accepted parameters (a superseded change may have left others in the core). */
+  private restoreAccepted(): void {
+    const billow = this.billow;
+    if (!billow || !this.accepted || JSON.stringify(billow.params) === JSON.stringify(this.accepted)) return;
+    billow.setParams(this.accepted);
   }
 }
-
-/**
- * Up to this many frames ahead the worker steps instead of seeking: a step computes one raw frame
- * and a seek 6r + 1 with smoothing in time (r its radius), so stepping is cheaper for any r ≥ 1
- * up to 6r + 1 frames; 4 covers playback at up to 4 frames per display refresh.
- */
-const STEPS_BEFORE_SEEK = 4;
 
 function readFrame(billow: Billow): FrameData {
   return {

@@ -8,21 +8,33 @@ import { CoreSession, transferablesOf } from './core-session';
 
 declare const self: DedicatedWorkerGlobalScope;
 
-const session = new CoreSession(import.meta.env.MODE === 'test');
+const session = new CoreSession({ allowTrap: import.meta.env.MODE === 'test' });
 const loaded = loadCore().then(
   () => undefined,
   (error: unknown) => (error instanceof Error ? error.message : String(error)),
 );
 
-// Requests are answered one at a time, in order: the load is awaited once, then each is synchronous.
-let queue: Promise<void> = Promise.resolve();
+/** Received and not started: a seek running in slices looks at the first to see if it is superseded. */
+const waiting: CoreRequest[] = [];
+let running = false;
+
+const post = (reply: CoreReply) => self.postMessage(reply, transferablesOf(reply));
+
+async function run(): Promise<void> {
+  running = true;
+  const problem = await loaded;
+  for (let request = waiting.shift(); request; request = waiting.shift()) {
+    const id = request.id;
+    post(
+      problem === undefined
+        ? await session.handle(request, { waiting: () => waiting, progress: (done) => post({ id, progress: done }) })
+        : { id, fatal: `The Billow core could not start: ${problem}` },
+    );
+  }
+  running = false;
+}
 
 self.addEventListener('message', (event: MessageEvent<CoreRequest>) => {
-  const request = event.data;
-  queue = queue.then(async () => {
-    const problem = await loaded;
-    const reply: CoreReply =
-      problem === undefined ? session.handle(request) : { id: request.id, fatal: `The Billow core could not start: ${problem}` };
-    self.postMessage(reply, transferablesOf(reply));
-  });
+  waiting.push(event.data);
+  if (!running) void run();
 });

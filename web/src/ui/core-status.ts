@@ -23,7 +23,8 @@ export class CoreStatus {
       if (!this.element.hidden) this.element.hidden = true;
       return;
     }
-    const text = `${describe(busy)}… ${(busy.ms / 1000).toFixed(1)} s`;
+    const part = busy.progress !== undefined ? ` ${Math.floor(100 * busy.progress)}%` : '';
+    const text = `${describe(busy)}…${part} (${(busy.ms / 1000).toFixed(1)} s)`;
     if (this.element.textContent !== text) this.element.textContent = text;
     this.element.dataset.op = busy.op.op;
     this.element.hidden = false;
@@ -35,8 +36,6 @@ function describe(busy: CoreBusy): string {
   switch (op.op) {
     case 'goto':
       return `Computing frame ${op.frame}`;
-    case 'restore':
-      return `Computing frame ${op.frame} (the scene is rebuilt for the newest edit)`;
     case 'setParams':
       return 'Applying the parameters';
     case 'open':
