@@ -9,11 +9,13 @@ import { enter, launchChromium, newGuardedPage, OpenedPages, pause } from './app
 import type { AppPage } from './app-driver';
 
 /**
- * A valid scene whose seeks take seconds in wasm: the paper profile at 100k vertices with
- * smoothing in time (half the vertices of RELIABILITY.md's near-budget row, so a test of it ends
- * in minutes on a loaded machine; its seek is about 0.46 of the budget).
+ * A valid scene whose seeks take seconds in wasm but whose mesh is light to draw (SwiftShader draws
+ * on the CPU): the paper profile at 20k vertices, six emitters of spacing 0.06 and speed 0.003, and
+ * the widest smoothing in time (about 1.8 s per seek in Node's wasm on the loaded build machine).
  */
-const COSTLY = '#v=1&res=100000&profile=paper&timeSmooth=0.17';
+const COSTLY = `#v=1&res=20000&profile=paper&timeSmooth=0.25&${[0.38, 0.43, 0.48, 0.53, 0.58, 0.63]
+  .map((x) => `e=o:${x},1.2;d:0,-1;s:0.003;sp:0.06;h:0.035,0.06;w:0.2,0.3;j:0.04`)
+  .join('&')}`;
 
 /**
  * The longest the page's main thread may go without running a task while the core computes: the
@@ -103,7 +105,10 @@ function frameHash(page: Page, frames: number): Promise<string> {
 describe('the page never blocks', () => {
   it('answers input while the core computes a costly scene, shows progress, and the newest edit supersedes the one before', async () => {
     const page = await openRecorded(COSTLY, COSTLY_READY_MS);
-    await pause(page);
+    // Space pauses (the page has the focus after load); pause() would also wait for the topbar to
+    // stay still over two display refreshes, which a CPU-drawn costly scene can take long to give.
+    await page.keyboard.press('Space');
+    await page.waitForSelector('#timeline[data-playing="false"]', { state: 'attached', timeout: 60_000 });
     await startHeartbeat(page);
     const busy = page.locator('[data-testid="core-busy"]');
 
@@ -128,7 +133,7 @@ describe('the page never blocks', () => {
     const memory = await page.evaluate(() => window.__billow!.memory());
     // At least the wasm memory's first 64 KiB page.
     expect(memory.wasmBytes).toBeGreaterThanOrEqual(65_536);
-  });
+  }, 300_000);
 });
 
 describe('failures keep the work', () => {
@@ -159,7 +164,7 @@ describe('failures keep the work', () => {
     expect(await page.evaluate(() => window.__billow!.link())).toBe(link);
     expect(await frameHash(page, 30)).toBe(hash);
     expect(await failure.count()).toBe(0);
-  });
+  }, 300_000);
 
   it('a lost WebGL context shows a message and Reload; Reload opens the same scene', async () => {
     const { page } = await pages.open(browser, `${inject('baseUrl')}#v=1&seed=77&gust=0.5`);
@@ -178,5 +183,5 @@ describe('failures keep the work', () => {
     await page.waitForSelector('body[data-state="ready"]', { timeout: 60_000 });
     expect(await page.evaluate(() => window.__billow!.link())).toBe(link);
     expect(await frameHash(page, 10)).toBe(hash);
-  });
+  }, 300_000);
 });
