@@ -363,7 +363,9 @@ impl Animation {
         let Some(SeekSlices { to, mut next, last }) = self.slices else {
             return true;
         };
-        let stop = next.saturating_add(raw_frames.max(1) as i64 - 1).min(last);
+        // usize::MAX (one whole seek) does not fit an i64 on 64-bit targets: saturate.
+        let slice = i64::try_from(raw_frames.max(1)).unwrap_or(i64::MAX);
+        let stop = next.saturating_add(slice - 1).min(last);
         let smoothing = self.filter.radius() > 0;
         while next <= stop {
             self.raw_frame(next);
