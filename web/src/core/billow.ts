@@ -15,6 +15,7 @@ import init, {
   initSync,
   paramLimitsJson,
   presetsJson,
+  trapForTests,
   validateParams as coreValidateParams,
 } from '../../pkg/billow_wasm.js';
 import type { FieldChoice, FieldLimit, Params } from './params.generated';
@@ -83,13 +84,24 @@ function requireCore(): CoreMemory {
   return core;
 }
 
-/** Runs a call into the core, turning whatever it throws into a BillowError. */
+/**
+ * Runs a call into the core, turning what it refuses into a BillowError. A trap (a panic aborts in
+ * wasm) stays a WebAssembly.RuntimeError: the instance is not to be called again, and whoever
+ * holds it must tell that apart from a refusal.
+ */
 function guarded<T>(call: () => T): T {
   try {
     return call();
   } catch (error) {
+    if (error instanceof WebAssembly.RuntimeError) throw error;
     throw toBillowError(error);
   }
+}
+
+/** Makes the core trap (a WebAssembly.RuntimeError): for tests of what follows a trap only. */
+export function trapCore(): void {
+  requireCore();
+  guarded(() => trapForTests());
 }
 
 const isNode = typeof process !== 'undefined' && typeof process.versions === 'object' && !!process.versions.node;
@@ -313,6 +325,32 @@ export class Billow {
     return JSON.parse(guarded(() => h.paramsJson())) as Params;
   }
 
+  /**
+   * Like setParams, but the current frame is re-evaluated by a seek in slices it begins
+   * (seekContinue); returns that seek's raw frames, 0 when it is done already (a new resolution
+   * rebuilds the default cape at once). Throws BillowError and keeps the previous state on bad input.
+   */
+  setParamsBegin(p: Params): number {
+    const h = this.h;
+    return guarded(() => h.setParamsBegin(JSON.stringify(p)));
+  }
+
+  /**
+   * Begins a seek to `frame` that seekContinue computes in slices, so the caller can see other
+   * work between them; returns its raw frames (6r + 1 with smoothing in time, else 1). The frame
+   * shown stays until the seek is done; one left unfinished is dropped by the next seek or step.
+   */
+  seekBegin(frame: number): number {
+    const h = this.h;
+    return guarded(() => h.seekBegin(frame));
+  }
+
+  /** Computes up to `rawFrames` more raw frames of the seek under way; true when its frame is evaluated. */
+  seekContinue(rawFrames: number): boolean {
+    const h = this.h;
+    return guarded(() => h.seekContinue(rawFrames));
+  }
+
   /** Advances one frame and evaluates it. */
   step(): void {
     const h = this.h;
@@ -331,6 +369,11 @@ export class Billow {
 
   get vertexCount(): number {
     return this.h.vertexCount();
+  }
+
+  /** The size of the core's wasm memory, bytes (it grows, never shrinks). */
+  get memoryBytes(): number {
+    return this.memory.buffer.byteLength;
   }
 
   get triangleCount(): number {
