@@ -5,7 +5,7 @@
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, inject, it } from 'vitest';
 import { makeFixtures } from '../test/fixtures/make-fixtures';
-import { launchChromium, pagePerTest, pause, waitFrames } from './app-driver';
+import { launchChromium, pagePerTest, pause, settle, waitFrames } from './app-driver';
 
 let browser: Browser;
 let fixtures: Map<string, Uint8Array>;
@@ -231,8 +231,14 @@ describe('import', () => {
     await page.mouse.down();
     for (let i = 1; i <= 10; i++) await page.mouse.move(box.x + box.width * (0.35 + 0.03 * i), y);
     await page.mouse.up();
-    await expect.poll(() => deformability(page)).not.toEqual(before);
+    // The stroke reaches the core worker a frame at a time, and its deformability comes back
+    // after it: once the worker has answered a request sent after the stroke's last paint (a
+    // frame hash, behind it in the worker's queue), the page shows the whole stroke's.
+    await settle(page);
+    await frameHash(page, 1);
+    await settle(page);
     const painted = await deformability(page);
+    expect(painted).not.toEqual(before);
     expect(painted.length).toBe(before.length);
     await page.locator('button', { hasText: /^Undo$/ }).click();
     await expect.poll(() => deformability(page)).toEqual(before);
