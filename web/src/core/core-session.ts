@@ -86,19 +86,12 @@ export class CoreSession {
       result = await this.apply(op, context);
     } catch (error) {
       if (error instanceof Superseded) return { id, superseded: true };
-      if (error instanceof WebAssembly.RuntimeError) {
-        this.failed = `The core stopped (${error.message}).`;
-        this.billow = undefined;
-        return { id, fatal: this.failed };
-      }
+      if (error instanceof WebAssembly.RuntimeError) return this.trapped(id, error);
       const e = toBillowError(error);
       try {
         this.restoreAccepted();
       } catch (again) {
-        if (again instanceof WebAssembly.RuntimeError) {
-          this.failed = `The core stopped (${again.message}).`;
-          return { id, fatal: this.failed };
-        }
+        if (again instanceof WebAssembly.RuntimeError) return this.trapped(id, again);
       }
       return { id, ok: false, error: { field: e.field, message: e.message } };
     }
@@ -117,6 +110,13 @@ export class CoreSession {
       ...(changedScene && newMesh ? { template: readTemplate(core) } : {}),
       ...(result !== undefined ? { result } : {}),
     };
+  }
+
+  /** The core trapped: the session ends and never calls the (maybe half-borrowed) handle again. */
+  private trapped(id: number, error: WebAssembly.RuntimeError): CoreReply {
+    this.failed = `The core stopped (${error.message}).`;
+    this.billow = undefined;
+    return { id, fatal: this.failed };
   }
 
   private get core(): Billow {
