@@ -116,12 +116,24 @@ export async function settle(p: Page): Promise<void> {
   await p.evaluate(() => new Promise<void>((resolve) => requestAnimationFrame(() => requestAnimationFrame(() => resolve()))));
 }
 
-/** Focuses the page (not a control, so keys reach the app), stops playback and lets it draw. */
+/**
+ * Waits until the core worker has answered every request and the views show its latest frame
+ * (frames and edits reach the worker and come back asynchronously), then lets the page draw.
+ */
+export async function idle(p: Page): Promise<void> {
+  await p.waitForFunction(() => window.__billow!.idle(), undefined, { timeout: READY_TIMEOUT_MS });
+  await settle(p);
+}
+
+/**
+ * Focuses the page (not a control, so keys reach the app), stops playback and waits for the frame
+ * already asked for to arrive, so the frame shown stays put.
+ */
 export async function pause(p: Page): Promise<void> {
   await p.locator('.topbar').click();
   if (await playing(p)) await p.keyboard.press('Space');
   await p.waitForSelector('#timeline[data-playing="false"]', { state: 'attached' });
-  await settle(p);
+  await idle(p);
 }
 
 /** Where `selector`'s element is on the page, in CSS pixels; an error if it is not shown. */
@@ -150,13 +162,17 @@ export async function panes(p: Page, name?: string): Promise<{ pattern: Image; c
   return { pattern, cape };
 }
 
-/** Types `value` into the panel's field named `field` (its data-field), commits it with Enter and lets the app draw. */
+/**
+ * Types `value` into the panel's field named `field` (its data-field), commits it with Enter and
+ * lets the app draw: paused, once the core worker has answered the edit and the views show it.
+ */
 export async function enter(p: Page, field: string, value: string): Promise<void> {
   const input = p.locator(`[data-field="${field}"] input`);
   await input.fill(value);
   await input.press('Enter');
   await settle(p);
-  await settle(p);
+  if (await playing(p)) await settle(p);
+  else await idle(p);
 }
 
 /** The app pages a test opened, to close after it together with what went wrong on any of them. */

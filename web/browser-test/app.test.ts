@@ -12,6 +12,7 @@ import {
   findPeakDots,
   frame,
   hoverAPeak,
+  idle,
   launchChromium,
   newGuardedPage,
   pagePerTest,
@@ -152,8 +153,7 @@ describe('the app', () => {
     const before = await spacing.inputValue();
     const cape0 = await shot(page, '#cape-pane');
     await page.locator('.panel-preset-select').selectOption({ label: 'Gale' });
-    await settle(page);
-    await settle(page);
+    await idle(page);
     await page.screenshot({ path: `${RESULTS}preset.png` });
     expect(meanAbsDiff(cape0, await shot(page, '#cape-pane'))).toBeGreaterThan(MIN_CHANGE);
     expect(await spacing.inputValue()).not.toBe(before);

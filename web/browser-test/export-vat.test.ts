@@ -3,7 +3,7 @@
 // GPU and compared with the live core's frame.
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { frame, launchChromium, pagePerTest, pause, settle } from './app-driver';
+import { frame, idle, launchChromium, pagePerTest, pause, settle } from './app-driver';
 
 let browser: Browser;
 
@@ -48,7 +48,7 @@ describe('VAT preview', () => {
     // Bake frame j is app frame start + j; step the timeline and the preview follows.
     for (const step of [0, 3]) {
       for (let k = 0; k < step; k++) await page.keyboard.press('ArrowRight');
-      await settle(page);
+      await idle(page);
       expect(await frame(page)).toBe(start + step);
       const { live, played } = await page.evaluate(() => ({
         live: window.__billow!.capePositions(),

@@ -90,6 +90,8 @@ interface BillowTestHook {
   frameHash(frames: number): Promise<string>;
   /** The frame shown. */
   frame(): number;
+  /** Whether the core has answered everything asked of it and the views show its latest frame. */
+  idle(): boolean;
   /** The core worker's memory (its wasm memory; its JS heap where the browser tells) and the page's JS heap. */
   memory(): Promise<CoreMemoryUse & { pageHeapBytes?: number }>;
   /** Makes the core trap (billow-wasm's trapForTests): the failure message and Reload follow. */
@@ -379,6 +381,12 @@ export class App {
           vertexCount: this.core.vertexCount,
           uvScale: this.importedCape?.report.uvScale ?? null,
         }),
+        idle: () =>
+          this.core.busy() === undefined &&
+          !this.pending &&
+          this.core.frame === this.core.targetFrame &&
+          this.shown.frame === this.core.frameRevision &&
+          !this.frameDirty,
         positionsSum: () => this.core.positions().reduce((sum, x) => sum + x, 0),
         capePositions: () => Array.from(this.core.positions()),
         vatPreviewPositions: () => (this.vatPreview ? Array.from(this.vatPreview.readPositions(this.capeView.renderer)) : null),
