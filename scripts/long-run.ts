@@ -1,6 +1,8 @@
-// `npm run bench:long-run [-- --frames N --every M]`: plays the default scene in the built app
-// (headless chromium, as the browser tests drive it) for N frames (100,000 unless told) at the
-// timeline's fastest speed, and prints, every M frames, what would show a leak or a slowdown: the
+// `npm run bench:long-run [-- --frames N --every M --viewport WxH]`: plays the default scene in the
+// built app (headless chromium, as the browser tests drive it) for N frames (100,000 unless told) at
+// the timeline's fastest speed, in a page of W × H CSS pixels (the browser tests' 1440 × 860 unless
+// told: software WebGL draws a small page many times faster, so a long run takes less of the
+// machine), and prints, every M frames, what would show a leak or a slowdown: the
 // core's WebAssembly memory, the page's JavaScript heap after a forced collection, the browser's
 // resident memory, and the frame time (the display frame's interval, and the app's own readout of
 // the core's, the upload's and the render's time). Playback wraps at the scene's end, so a long run
@@ -14,16 +16,24 @@ const MIB = 1024 * 1024;
 interface Options {
   frames: number;
   every: number;
+  viewport?: { width: number; height: number };
 }
 
 function readOptions(argv: string[]): Options {
   const options: Options = { frames: 100_000, every: 10_000 };
   for (let i = 0; i < argv.length; i += 2) {
-    const [flag, value] = [argv[i], Number(argv[i + 1])];
-    if (!Number.isInteger(value) || value < 1) throw new Error(`${flag} needs a whole number of frames, not “${argv[i + 1]}”`);
+    const [flag, text] = [argv[i], argv[i + 1] ?? ''];
+    if (flag === '--viewport') {
+      const size = /^(\d{3,4})x(\d{3,4})$/.exec(text);
+      if (!size) throw new Error(`--viewport needs a size in CSS pixels such as 480x320, not “${text}”`);
+      options.viewport = { width: Number(size[1]), height: Number(size[2]) };
+      continue;
+    }
+    const value = Number(text);
+    if (flag !== '--frames' && flag !== '--every') throw new Error(`unknown option ${flag} (use --frames N, --every M, --viewport WxH)`);
+    if (!Number.isInteger(value) || value < 1) throw new Error(`${flag} needs a whole number of frames, not “${text}”`);
     if (flag === '--frames') options.frames = value;
-    else if (flag === '--every') options.every = value;
-    else throw new Error(`unknown option ${flag} (use --frames N, --every M)`);
+    else options.every = value;
   }
   return options;
 }
@@ -81,7 +91,7 @@ async function main(): Promise<void> {
   const app = await serveBuiltApp();
   const browser = await launchChromium();
   try {
-    const { page, problems } = await openApp(browser, app.url);
+    const { page, problems } = await openApp(browser, app.url, options.viewport);
     const cdp = await page.context().newCDPSession(page);
     // A string, not a function: tsx names the functions it compiles with a helper the page lacks.
     await page.evaluate(COUNTERS);
@@ -92,7 +102,8 @@ async function main(): Promise<void> {
 
     const started = Date.now();
     console.log(
-      `long run: ${options.frames.toLocaleString('en')} frames of the default scene at 4×, a row every ${options.every.toLocaleString('en')}`,
+      `long run: ${options.frames.toLocaleString('en')} frames of the default scene at 4×, a row every ${options.every.toLocaleString('en')}, ` +
+        `page ${page.viewportSize()?.width ?? '?'} × ${page.viewportSize()?.height ?? '?'} CSS px`,
     );
     console.log(
       '| frames played | wall s | wasm MiB | page heap MiB (after GC) | chromium RSS MiB | display frame ms, median (p99) | app readout |',

@@ -57,8 +57,8 @@ export function isLocalRequest(url: string): boolean {
  * under its policy, src/content-security-policy.ts) and any request to another machine (aborted,
  * so nothing a test does leaves it).
  */
-export async function newGuardedPage(browser: Browser): Promise<AppPage> {
-  const page = await browser.newPage({ viewport: VIEWPORT, deviceScaleFactor: 1 });
+export async function newGuardedPage(browser: Browser, viewport = VIEWPORT): Promise<AppPage> {
+  const page = await browser.newPage({ viewport, deviceScaleFactor: 1 });
   const problems: string[] = [];
   const onConsole = (where: string) => (message: ConsoleMessage) => {
     if (message.type() === 'error') problems.push(`${where}console error: ${message.text()}`);
@@ -88,8 +88,8 @@ export async function newGuardedPage(browser: Browser): Promise<AppPage> {
 }
 
 /** Opens the app at `url` (a hash after it is a link) and waits until it is ready. */
-export async function openApp(browser: Browser, url: string): Promise<AppPage> {
-  const app = await newGuardedPage(browser);
+export async function openApp(browser: Browser, url: string, viewport = VIEWPORT): Promise<AppPage> {
+  const app = await newGuardedPage(browser, viewport);
   await app.page.goto(url);
   await app.page.waitForSelector('body[data-state="ready"]', { timeout: READY_TIMEOUT_MS });
   return app;
@@ -179,8 +179,8 @@ export async function enter(p: Page, field: string, value: string): Promise<void
 export class OpenedPages {
   private readonly opened: AppPage[] = [];
 
-  async open(browser: Browser, url: string): Promise<AppPage> {
-    const app = await openApp(browser, url);
+  async open(browser: Browser, url: string, viewport = VIEWPORT): Promise<AppPage> {
+    const app = await openApp(browser, url, viewport);
     this.opened.push(app);
     return app;
   }

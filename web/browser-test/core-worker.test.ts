@@ -1,6 +1,7 @@
-// The core in its worker, in the built app: it reports its memory to the test hook; a trap in the
-// core and a lost WebGL context each give a message and Reload, and Reload brings back the same
-// scene (the link and the imported cape kept in the browser).
+// The core in its worker, in the built app: the worker reports its memory to the test hook; a
+// costly re-seek shows its progress while the page runs; a trap in the core and a lost WebGL
+// context each give a message and Reload, and Reload brings back the same scene (the link and the
+// imported cape kept in the browser).
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, afterEach, beforeAll, describe, expect, inject, it } from 'vitest';
 import { makeFixtures } from '../test/fixtures/make-fixtures';
@@ -23,6 +24,15 @@ afterAll(async () => {
   await browser?.close();
 });
 
+/**
+ * A valid scene whose seek takes a second or more in the worker (RELIABILITY.md, "The page never
+ * blocks"): the paper profile at 20k vertices, six emitters of small spacing and slow speed, the
+ * widest smoothing in time. `npm run bench:responsive` measures the page's gaps on it.
+ */
+const COSTLY = `#v=1&res=20000&profile=paper&timeSmooth=0.25&${[0.38, 0.43, 0.48, 0.53, 0.58, 0.63]
+  .map((x) => `e=o:${x},1.2;d:0,-1;s:0.003;sp:0.06;h:0.035,0.06;w:0.2,0.3;j:0.04`)
+  .join('&')}`;
+
 function frameHash(page: Page, frames: number): Promise<string> {
   return page.evaluate((n) => window.__billow!.frameHash(n), frames);
 }
@@ -33,6 +43,29 @@ describe('the core worker', () => {
     const memory = await page.evaluate(() => window.__billow!.memory());
     // At least the wasm memory's first 64 KiB page.
     expect(memory.wasmBytes).toBeGreaterThanOrEqual(65_536);
+  }, 300_000);
+
+  it('shows the progress of a costly re-seek while the worker computes it, and then its frame', async () => {
+    // A small page without shadows: the test browser draws on the CPU, and its display frames
+    // must come often enough to show a status that lasts a second or two.
+    const { page } = await pages.open(browser, `${inject('baseUrl')}${COSTLY}`, { width: 640, height: 400 });
+    await pause(page);
+    await page.locator('.billow-gui .lil-title', { hasText: 'View' }).click();
+    await page.locator('[data-field="view.shadows"] input').uncheck();
+    expect(await page.evaluate(() => window.__billow!.imports().vertexCount)).toBeGreaterThan(19_000);
+    const seed = page.locator('[data-field="seed"] input');
+    await seed.fill('5');
+    await seed.press('Enter');
+    // The status is drawn by the page's frame loop: it can show only while the page runs and the
+    // worker computes (a seek on the page's own thread would hold the loop until it ended).
+    await expect
+      .poll(() => page.locator('[data-testid="core-busy"]').textContent(), { timeout: 60_000, interval: 20 })
+      .toMatch(/^Applying the parameters… \d+% \(\d+\.\d s\)$/);
+    await page.waitForFunction(() => window.__billow!.idle() && window.__billow!.link().includes('seed=5&'), undefined, {
+      timeout: 120_000,
+    });
+    expect(await page.locator('[data-testid="core-busy"]').isHidden()).toBe(true);
+    expect(await page.locator('.panel-error').isHidden()).toBe(true);
   }, 300_000);
 });
 
