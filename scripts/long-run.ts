@@ -1,8 +1,8 @@
-// `npm run bench:long-run [-- --frames N --every M --viewport WxH]`: plays the default scene in the
-// built app (headless chromium, as the browser tests drive it) for N frames (100,000 unless told) at
-// the timeline's fastest speed, in a page of W × H CSS pixels (the browser tests' 1440 × 860 unless
-// told: software WebGL draws a small page many times faster, so a long run takes less of the
-// machine), and prints, every M frames, what would show a leak or a slowdown: the
+// `npm run bench:long-run [-- --frames N --every M --viewport WxH --no-shadows]`: plays the default
+// scene in the built app (headless chromium, as the browser tests drive it) for N frames (100,000
+// unless told) at the timeline's fastest speed, in a page of W × H CSS pixels (the browser tests'
+// 1440 × 860 unless told), with the 3D view's shadows on unless told (software WebGL draws a
+// display frame about fifteen times faster without them), and prints, every M frames, what would show a leak or a slowdown: the
 // core's WebAssembly memory, the page's JavaScript heap after a forced collection, the browser's
 // resident memory, and the frame time (the display frame's interval, and the app's own readout of
 // the core's, the upload's and the render's time). Playback wraps at the scene's end, so a long run
@@ -17,12 +17,19 @@ interface Options {
   frames: number;
   every: number;
   viewport?: { width: number; height: number };
+  /** The 3D view's shadows (the View panel's): software WebGL spends most of a display frame on them. */
+  shadows: boolean;
 }
 
 function readOptions(argv: string[]): Options {
-  const options: Options = { frames: 100_000, every: 10_000 };
-  for (let i = 0; i < argv.length; i += 2) {
-    const [flag, text] = [argv[i], argv[i + 1] ?? ''];
+  const options: Options = { frames: 100_000, every: 10_000, shadows: true };
+  for (let i = 0; i < argv.length; i++) {
+    const flag = argv[i];
+    if (flag === '--no-shadows') {
+      options.shadows = false;
+      continue;
+    }
+    const text = argv[++i] ?? '';
     if (flag === '--viewport') {
       const size = /^(\d{3,4})x(\d{3,4})$/.exec(text);
       if (!size) throw new Error(`--viewport needs a size in CSS pixels such as 480x320, not “${text}”`);
@@ -30,7 +37,9 @@ function readOptions(argv: string[]): Options {
       continue;
     }
     const value = Number(text);
-    if (flag !== '--frames' && flag !== '--every') throw new Error(`unknown option ${flag} (use --frames N, --every M, --viewport WxH)`);
+    if (flag !== '--frames' && flag !== '--every') {
+      throw new Error(`unknown option ${flag} (use --frames N, --every M, --viewport WxH, --no-shadows)`);
+    }
     if (!Number.isInteger(value) || value < 1) throw new Error(`${flag} needs a whole number of frames, not “${text}”`);
     if (flag === '--frames') options.frames = value;
     else options.every = value;
@@ -96,6 +105,10 @@ async function main(): Promise<void> {
     // A string, not a function: tsx names the functions it compiles with a helper the page lacks.
     await page.evaluate(COUNTERS);
     await pause(page);
+    if (!options.shadows) {
+      await page.locator('.billow-gui .lil-title', { hasText: 'View' }).click();
+      await page.locator('[data-field="view.shadows"] input').uncheck();
+    }
     await page.selectOption('.timeline-speed', '4');
     await page.locator('.topbar').click();
     await page.keyboard.press('Space');
@@ -103,7 +116,7 @@ async function main(): Promise<void> {
     const started = Date.now();
     console.log(
       `long run: ${options.frames.toLocaleString('en')} frames of the default scene at 4×, a row every ${options.every.toLocaleString('en')}, ` +
-        `page ${page.viewportSize()?.width ?? '?'} × ${page.viewportSize()?.height ?? '?'} CSS px`,
+        `page ${page.viewportSize()?.width ?? '?'} × ${page.viewportSize()?.height ?? '?'} CSS px, shadows ${options.shadows ? 'on' : 'off'}`,
     );
     console.log(
       '| frames played | wall s | wasm MiB | page heap MiB (after GC) | chromium RSS MiB | display frame ms, median (p99) | app readout |',
