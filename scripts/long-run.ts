@@ -2,13 +2,13 @@
 // scene in the built app (headless chromium, as the browser tests drive it) for N frames (100,000
 // unless told) at the timeline's fastest speed, in a page of W × H CSS pixels (the browser tests'
 // 1440 × 860 unless told), with the 3D view's shadows on unless told (software WebGL draws a
-// display frame about fifteen times faster without them), and prints, every M frames, what would show a leak or a slowdown: the
-// core's WebAssembly memory, the page's JavaScript heap after a forced collection, the browser's
-// resident memory, and the frame time (the display frame's interval, and the app's own readout of
+// small page's display frame about twice as fast without them), and prints, every M frames, what
+// would show a leak or a slowdown: the core's WebAssembly memory, the page's JavaScript heap after
+// a forced collection, the browser's resident memory, and the frame time (the display frame's interval, and the app's own readout of
 // the core's, the upload's and the render's time). Playback wraps at the scene's end, so a long run
 // also seeks back to frame 0 hundreds of times. RELIABILITY.md ("Long runs") records its figures.
 import { execFileSync } from 'node:child_process';
-import { launchChromium, openApp, pause } from '../web/browser-test/app-driver';
+import { launchChromium, openApp, pause, shadowsOff } from '../web/browser-test/app-driver';
 import { serveBuiltApp } from '../web/browser-test/serve-app';
 
 const MIB = 1024 * 1024;
@@ -17,7 +17,7 @@ interface Options {
   frames: number;
   every: number;
   viewport?: { width: number; height: number };
-  /** The 3D view's shadows (the View panel's): software WebGL spends most of a display frame on them. */
+  /** The 3D view's shadows (the View panel's): software WebGL spends close to half of a display frame on them. */
   shadows: boolean;
 }
 
@@ -105,10 +105,7 @@ async function main(): Promise<void> {
     // A string, not a function: tsx names the functions it compiles with a helper the page lacks.
     await page.evaluate(COUNTERS);
     await pause(page);
-    if (!options.shadows) {
-      await page.locator('.billow-gui .lil-title', { hasText: 'View' }).click();
-      await page.locator('[data-field="view.shadows"] input').uncheck();
-    }
+    if (!options.shadows) await shadowsOff(page);
     await page.selectOption('.timeline-speed', '4');
     await page.locator('.topbar').click();
     await page.keyboard.press('Space');

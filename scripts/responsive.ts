@@ -7,7 +7,7 @@
 // waited for the main thread. It prints the edit's round trip (Enter to the new frame shown), the
 // longest gap and the longest display-frame interval. RELIABILITY.md ("The page never blocks")
 // records the figures.
-import { launchChromium, newGuardedPage } from '../web/browser-test/app-driver';
+import { launchChromium, newGuardedPage, pause, shadowsOff } from '../web/browser-test/app-driver';
 import { serveBuiltApp } from '../web/browser-test/serve-app';
 
 /** A valid scene whose seek takes seconds: the paper profile at 20k vertices, six emitters of small spacing and slow speed, the widest smoothing in time. */
@@ -76,12 +76,8 @@ async function main(): Promise<void> {
       const { page, problems } = await newGuardedPage(browser, { width: 640, height: 400 });
       await page.goto(`${app.url}${scene.hash}`);
       await page.waitForSelector('body[data-state="ready"]', { timeout: TIMEOUT_MS });
-      await page.locator('.billow-gui .lil-title', { hasText: 'View' }).click();
-      await page.locator('[data-field="view.shadows"] input').uncheck();
-      await page.locator('.topbar').click();
-      await page.keyboard.press('Space');
-      await page.waitForSelector('#timeline[data-playing="false"]', { state: 'attached', timeout: TIMEOUT_MS });
-      await page.waitForFunction(() => window.__billow!.idle(), undefined, { timeout: TIMEOUT_MS });
+      await shadowsOff(page);
+      await pause(page);
       await page.evaluate(PROBES);
       const seed = page.locator('[data-field="seed"] input');
       const trips: number[] = [];

@@ -136,6 +136,15 @@ export async function pause(p: Page): Promise<void> {
   await idle(p);
 }
 
+/**
+ * Turns the 3D view's shadows off from the View panel: the test browser draws on the CPU
+ * (SwiftShader), where the shadows take close to half of a display frame.
+ */
+export async function shadowsOff(p: Page): Promise<void> {
+  await p.locator('.billow-gui .lil-title', { hasText: 'View' }).click();
+  await p.locator('[data-field="view.shadows"] input').uncheck();
+}
+
 /** Where `selector`'s element is on the page, in CSS pixels; an error if it is not shown. */
 export async function boxOf(p: Page, selector: string): Promise<{ x: number; y: number; width: number; height: number }> {
   const box = await p.locator(selector).boundingBox();

@@ -5,7 +5,7 @@
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, afterEach, beforeAll, describe, expect, inject, it } from 'vitest';
 import { makeFixtures } from '../test/fixtures/make-fixtures';
-import { launchChromium, OpenedPages, pause } from './app-driver';
+import { launchChromium, OpenedPages, pause, shadowsOff } from './app-driver';
 
 let browser: Browser;
 let fixtures: Map<string, Uint8Array>;
@@ -50,8 +50,7 @@ describe('the core worker', () => {
     // must come often enough to show a status that lasts a second or two.
     const { page } = await pages.open(browser, `${inject('baseUrl')}${COSTLY}`, { width: 640, height: 400 });
     await pause(page);
-    await page.locator('.billow-gui .lil-title', { hasText: 'View' }).click();
-    await page.locator('[data-field="view.shadows"] input').uncheck();
+    await shadowsOff(page);
     expect(await page.evaluate(() => window.__billow!.imports().vertexCount)).toBeGreaterThan(19_000);
     const seed = page.locator('[data-field="seed"] input');
     await seed.fill('5');
