@@ -1,5 +1,6 @@
 //! One frame of the cape at 10k and 100k vertices with about 16, 64 and 256 peaks (the default,
-//! smooth profile with smoothing in time; without it at 16 and 256; the paper profile at 64),
+//! smooth profile with smoothing in time; without it at 16 and 256; the paper profile at 64;
+//! crests ridged at ratio 4 at 64),
 //! beside the floor: a per-vertex sine displacement of
 //! the same vertices (the cheapest procedural wave), alone and with the same normal
 //! recomputation a frame does.
@@ -46,6 +47,11 @@ fn frame(c: &mut Criterion) {
         for &peaks in &[16usize, 256] {
             bench_step("unsmoothed", peaks, unsmoothed(peaks));
         }
+        // Ridged crests at the widest ratio: each crest's and trough's ellipse covers up to four
+        // times the nodes of its disk.
+        let mut ridged = scene(64);
+        ridged.emitters.iter_mut().for_each(|e| e.ridge = 4.0);
+        bench_step("ridged", 64, ridged);
         let mut paper = Animation::new(
             template.clone(),
             Params {

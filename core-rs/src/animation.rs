@@ -7,9 +7,9 @@ use crate::deformability;
 use crate::emitter::{self, Gusts, LivePeak};
 use crate::free_edge::FreeEdge;
 use crate::geometry::Rect;
-use crate::params::{Params, ParamsError, MAX_PEAKS};
+use crate::params::{Params, ParamsError, ProfileKind, MAX_PEAKS};
 use crate::power_diagram::PowerDiagram;
-use crate::profile::{Profile, ValleyMark};
+use crate::profile::{Profile, Ridge, ValleyMark};
 use crate::template::{accumulate_face_normals, FreeEdges, TemplateError};
 use crate::temporal::TemporalFilter;
 use crate::{Peak, Template};
@@ -99,6 +99,7 @@ struct FrameState {
     peaks: Vec<Peak>,
     powers: Vec<f32>,
     life: Vec<f32>,
+    ridges: Vec<Ridge>,
     diagram: PowerDiagram,
     valleys: Vec<ValleyMark>,
 }
@@ -110,6 +111,7 @@ impl FrameState {
             peaks: Vec::with_capacity(peaks),
             powers: Vec::with_capacity(peaks),
             life: Vec::with_capacity(peaks),
+            ridges: Vec::with_capacity(peaks),
             diagram: PowerDiagram::new(),
             valleys: Vec::with_capacity(4 * peaks),
         }
@@ -420,18 +422,26 @@ impl Animation {
         state.peaks.clear();
         state.powers.clear();
         state.life.clear();
+        state.ridges.clear();
         for p in &state.live {
             let peak = self.free_edge.adjust_peak(Peak {
                 pos: p.pos,
                 height: p.height,
                 weight: p.weight,
             });
-            let stream_spacing = self.params.emitters[p.emitter as usize].spacing;
+            let emitter = &self.params.emitters[p.emitter as usize];
+            let stream_spacing = emitter.spacing;
             state
                 .powers
                 .push(self.profile.power(p, &peak, stream_spacing));
             state.peaks.push(peak);
             state.life.push(p.life);
+            // The paper profile draws the paper's round crests.
+            let ratio = match self.params.profile {
+                ProfileKind::Smooth => emitter.ridge,
+                ProfileKind::Paper => 1.0,
+            };
+            state.ridges.push(Ridge::new(p.direction, ratio));
         }
 
         // 3. The power diagram.
@@ -440,9 +450,9 @@ impl Animation {
             .build_with_powers(&state.peaks, &state.powers, bounds);
 
         // 4. The field, as the values the profile smooths in time.
-        let (diagram, life) = (&state.diagram, &state.life);
+        let (diagram, life, ridges) = (&state.diagram, &state.life, &state.ridges);
         self.profile
-            .sample(diagram, self.template.uvs(), life, &self.free_edge);
+            .sample(diagram, self.template.uvs(), life, ridges, &self.free_edge);
         self.profile.valleys(diagram, &mut state.valleys);
     }
 
@@ -578,6 +588,10 @@ impl Animation {
     /// The current frame's peaks as simulated (before the free-edge rule), with their emitters.
     pub fn live_peaks(&self) -> &[LivePeak] {
         &self.shown().live
+    }
+    /// How each current peak's crest stretches across the wind (ratio 1 where it is round).
+    pub fn ridges(&self) -> &[Ridge] {
+        &self.shown().ridges
     }
     /// The current frame's power diagram: cells and neighbours.
     pub fn diagram(&self) -> &PowerDiagram {

@@ -36,6 +36,8 @@ pub struct LivePeak {
     pub life: f32,
     /// Distance travelled since birth (metres).
     pub travel: f32,
+    /// The unit direction it travels in (its emitter's, turned by its wander).
+    pub direction: Vec2,
 }
 
 /// The seed of peak k of emitter `emitter` (a loop reuses the draws of k mod K).
@@ -229,6 +231,7 @@ fn push_peak(
         emitter: index as u16,
         life,
         travel: u,
+        direction: d,
     });
 }
 

@@ -70,7 +70,7 @@ pub use params::{
     EmitterParams, FieldLimit, Params, ParamsError, ProfileKind, FIELD_CHOICES, FIELD_LIMITS,
 };
 pub use power_diagram::PowerDiagram;
-pub use profile::{paper_displacement, ValleyMark};
+pub use profile::{paper_displacement, Ridge, ValleyMark};
 pub use template::{
     CapeMesh, CapeSettings, FreeEdges, ImportReport, ImportedCape, PinSource, Template,
     TemplateError,

@@ -49,6 +49,15 @@ pub struct EmitterParams {
     /// It keeps one emitter's stream from being exactly collinear.
     #[serde(default)]
     pub jitter: f32,
+    /// How far the crests stretch across the direction, as the ratio of their extent across to
+    /// their extent along it: 1 draws round crests (the paper's), up to 4 folds running across
+    /// the cloth (docs/model.md §9.8; the smooth profile only).
+    #[serde(default = "round_crests")]
+    pub ridge: f32,
+}
+
+fn round_crests() -> f32 {
+    1.0
 }
 
 /// All parameters of an animation.
@@ -263,6 +272,7 @@ pub const FIELD_LIMITS: &[FieldLimit] = &[
     real("emitters[].height", (-0.5, 0.5, 0.001), "Height", "m", WIND),
     real("emitters[].weight", (0.0, 3.0, 0.005), "Weight", "m", WIND),
     real("emitters[].jitter", (0.0, 1.0, 0.001), "Jitter", "m", WIND),
+    real("emitters[].ridge", (1.0, 4.0, 0.05), "Ridge", "", WIND),
     real(
         "gustStrength",
         (0.0, 0.9, 0.01),
@@ -526,6 +536,7 @@ impl EmitterParams {
         check_pair(|| name("height"), "emitters[].height", self.height)?;
         check_pair(|| name("weight"), "emitters[].weight", self.weight)?;
         check(|| name("jitter"), "emitters[].jitter", self.jitter as f64)?;
+        check(|| name("ridge"), "emitters[].ridge", self.ridge as f64)?;
         Ok(())
     }
 }
@@ -542,6 +553,7 @@ impl Default for Params {
             height: [0.035, 0.06],
             weight: [0.2, 0.3],
             jitter: 0.04,
+            ridge: 1.0,
         };
         Params {
             seed: 1,

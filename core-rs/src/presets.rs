@@ -19,10 +19,12 @@ fn stream(
         height,
         weight,
         jitter: 0.04,
+        ridge: 1.0,
     }
 }
 
-/// The presets, by name: "Default", "Gentle breeze", "Gale", "Slow billow", "Flutter".
+/// The presets, by name: "Default", "Gentle breeze", "Gale", "Slow billow", "Flutter",
+/// "Rolling folds".
 pub fn presets() -> Vec<(&'static str, Params)> {
     let base = Params::default();
     vec![
@@ -140,6 +142,23 @@ pub fn presets() -> Vec<(&'static str, Params)> {
                 wander: 3.0,
                 flutter: 0.2,
                 flutter_period: 24.0,
+                ..base.clone()
+            },
+        ),
+        (
+            "Rolling folds",
+            Params {
+                // Ridged crests (docs/model.md §9.8): folds running across the cape.
+                emitters: base
+                    .emitters
+                    .iter()
+                    .map(|e| EmitterParams {
+                        spacing: 0.28,
+                        weight: [0.16, 0.22],
+                        ridge: 3.0,
+                        ..e.clone()
+                    })
+                    .collect(),
                 ..base
             },
         ),

@@ -25,6 +25,7 @@ fn hostile_scene() -> Params {
                 height: [0.035, 0.06],
                 weight: [0.2, 0.3],
                 jitter: 0.04,
+                ridge: 1.0,
             })
             .collect(),
         ..Params::default()

@@ -126,6 +126,7 @@ fn the_smooth_profile_overshoots_by_its_reading_only() {
             height: [-0.5, -0.5],
             weight: [0.0, 3.0],
             jitter: 0.0,
+            ridge: 1.0,
         }],
         pin_radius: 0.0,
         free_edge_distance: 0.0,

@@ -13,30 +13,6 @@ use billow_core::presets::presets;
 use billow_core::{Animation, Params, ProfileKind, Template};
 use glam::Vec3;
 
-/// Largest |Δ_a − Δ_b| / |p_a − p_b| over the mesh edges and `frames` frames.
-fn seam_slope(params: &Params, vertices: usize, frames: u32) -> f32 {
-    let t = Template::default_cape(vertices);
-    let mut edges: Vec<(usize, usize, f32)> = Vec::new();
-    for tri in t.indices().chunks_exact(3) {
-        for k in 0..3 {
-            let (a, b) = (tri[k] as usize, tri[(k + 1) % 3] as usize);
-            if a < b {
-                edges.push((a, b, 1.0 / t.uvs()[a].distance(t.uvs()[b])));
-            }
-        }
-    }
-    let mut a = Animation::new(t, params.clone()).unwrap();
-    let mut worst = 0.0f32;
-    for _ in 0..frames {
-        let o = a.offsets();
-        for &(i, j, inv) in &edges {
-            worst = worst.max((o[i] - o[j]).abs() * inv);
-        }
-        a.step();
-    }
-    worst
-}
-
 fn with_profile(params: &Params, profile: ProfileKind) -> Params {
     Params {
         profile,
@@ -57,16 +33,16 @@ fn as_the_paper(params: &Params) -> Params {
 fn seam_ratio_between_two_resolutions() {
     // 240 frames at about 2,500 and 10,000 vertices: edges halve.
     let default = Params::default();
-    let smooth = seam_slope(&default, 2500, 240);
-    let smooth_fine = seam_slope(&default, 10000, 240);
+    let smooth = common::seam_slope(&default, 2500, 240);
+    let smooth_fine = common::seam_slope(&default, 10000, 240);
     let unsmoothed = Params {
         time_smoothing: 0.0,
         ..default.clone()
     };
-    let alone = seam_slope(&unsmoothed, 2500, 240);
-    let alone_fine = seam_slope(&unsmoothed, 10000, 240);
-    let paper = seam_slope(&as_the_paper(&default), 2500, 240);
-    let paper_fine = seam_slope(&as_the_paper(&default), 10000, 240);
+    let alone = common::seam_slope(&unsmoothed, 2500, 240);
+    let alone_fine = common::seam_slope(&unsmoothed, 10000, 240);
+    let paper = common::seam_slope(&as_the_paper(&default), 2500, 240);
+    let paper_fine = common::seam_slope(&as_the_paper(&default), 10000, 240);
     println!(
         "seam ratio fine/coarse: default {:.3} ({smooth:.3} → {smooth_fine:.3}), smooth profile \
          without smoothing in time {:.3} ({alone:.3} → {alone_fine:.3}), paper {:.3} ({paper:.3} → \

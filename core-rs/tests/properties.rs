@@ -49,17 +49,20 @@ fn emitter() -> impl Strategy<Value = EmitterParams> {
         range("emitters[].spacing"),
         (height.clone(), height),
         (weight.clone(), weight),
-        range("emitters[].jitter"),
+        (range("emitters[].jitter"), range("emitters[].ridge")),
     )
-        .prop_map(|(o, d, speed, spacing, h, w, jitter)| EmitterParams {
-            origin: [o.0, o.1],
-            direction: [d.0, d.1],
-            speed,
-            spacing,
-            height: sorted(h),
-            weight: sorted(w),
-            jitter,
-        })
+        .prop_map(
+            |(o, d, speed, spacing, h, w, (jitter, ridge))| EmitterParams {
+                origin: [o.0, o.1],
+                direction: [d.0, d.1],
+                speed,
+                spacing,
+                height: sorted(h),
+                weight: sorted(w),
+                jitter,
+                ridge,
+            },
+        )
 }
 
 /// Parameters with every field anywhere in its FIELD_LIMITS range, 1 to MAX_EMITTERS emitters,

@@ -5,6 +5,7 @@ import { fileURLToPath } from 'node:url';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { Billow, BillowError, defaultParams, paramLimits, presets, validateParams } from '../src/core/billow';
 import type { Params } from '../src/core/billow';
+import { PEAK_STRIDE } from '../src/core/core-readout';
 import { loadTestCore } from './load-core';
 
 const GOLDEN_PATH = fileURLToPath(new URL('../../core-rs/tests/golden/default_120.hash', import.meta.url));
@@ -81,7 +82,11 @@ describe('buffers', () => {
     const indices = billow.indices();
     expect(indices.length).toBe(3 * t);
     expect(Math.max(...indices)).toBeLessThan(n);
-    expect(billow.peaks().length % 5).toBe(0);
+    const peaks = billow.peaks();
+    expect(peaks.length % PEAK_STRIDE).toBe(0);
+    expect(peaks.length).toBeGreaterThan(0);
+    // The default scene's crests are round: each ridge vector is a unit vector.
+    for (let i = 0; i < peaks.length; i += PEAK_STRIDE) expect(Math.hypot(peaks[i + 5], peaks[i + 6])).toBeCloseTo(1, 5);
     expect(billow.cellEdges().length % 4).toBe(0);
     expect(billow.valleys().length % 4).toBe(0);
     const capsules = billow.bodyCapsules();

@@ -98,6 +98,7 @@ function emitterArb(): fc.Arbitrary<EmitterParams> {
     height: pairFor('emitters[].height', true),
     weight: pairFor('emitters[].weight', true),
     jitter: numberFor('emitters[].jitter'),
+    ridge: numberFor('emitters[].ridge'),
   });
 }
 
@@ -366,7 +367,8 @@ describe('decodeLink on bad links', () => {
           for (const [k, raw] of parts) {
             const encoded = output.emitters[i].get(k);
             if (encoded === undefined) continue;
-            const name = { o: 'origin', d: 'direction', s: 'speed', sp: 'spacing', h: 'height', w: 'weight', j: 'jitter' }[k] ?? k;
+            const name =
+              { o: 'origin', d: 'direction', s: 'speed', sp: 'spacing', h: 'height', w: 'weight', j: 'jitter', r: 'ridge' }[k] ?? k;
             expect(same(raw, encoded) || named(`emitters[${i}].${name}`), `e[${i}] ${k}:${raw} became ${encoded} in ${hash}`).toBe(true);
           }
         });

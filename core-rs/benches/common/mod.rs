@@ -27,6 +27,7 @@ pub fn scene(peaks: usize) -> Params {
             height: [0.03, 0.06],
             weight: [0.8 * spacing, 1.2 * spacing],
             jitter: 0.3 * spacing,
+            ridge: 1.0,
         })
         .collect();
     Params {

@@ -187,6 +187,7 @@ pub fn arbitrary_params(u: &mut Unstructured) -> Result<Params> {
             height: pair(u, "emitters[].height")?,
             weight: pair(u, "emitters[].weight")?,
             jitter: real(u, "emitters[].jitter")?,
+            ridge: real(u, "emitters[].ridge")?,
         });
     }
     let whole =

@@ -34,6 +34,28 @@ pub struct ValleyMark {
     pub weight: f32,
 }
 
+/// How a peak's crest stretches across the wind (docs/model.md §9.8): a crest (and the valleys
+/// in line with its stream) reaches `ratio` times farther along `across` than along the peak's
+/// direction of travel.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ridge {
+    /// The unit vector across the peak's direction of travel.
+    pub across: Vec2,
+    /// Extent across over extent along, at least 1 (1: a round crest).
+    pub ratio: f32,
+}
+
+impl Ridge {
+    /// The ridge of a peak travelling along the unit vector `direction`, of its emitter's
+    /// `ridge` ratio.
+    pub fn new(direction: Vec2, ratio: f32) -> Ridge {
+        Ridge {
+            across: direction.perp(),
+            ratio,
+        }
+    }
+}
+
 /// One of the profiles, with its per-frame state over the template's vertices.
 #[derive(Clone, Debug)]
 pub(crate) enum Profile {
@@ -87,18 +109,20 @@ impl Profile {
         self.values().len()
     }
 
-    /// Samples the raw frame whose partition is `diagram` (`life[i]` is peak i's life) into
-    /// [`Profile::values`].
+    /// Samples the raw frame whose partition is `diagram` (`life[i]` is peak i's life, `ridges[i]`
+    /// its crest's stretch, which the paper profile, drawing the paper's round crests, leaves
+    /// aside) into [`Profile::values`].
     pub fn sample(
         &mut self,
         diagram: &PowerDiagram,
         uvs: &[Vec2],
         life: &[f32],
+        ridges: &[Ridge],
         free_edge: &FreeEdge,
     ) {
         match self {
             Profile::Paper(p) => p.sample(diagram, uvs, free_edge),
-            Profile::Smooth(s) => s.sample(diagram, life, free_edge),
+            Profile::Smooth(s) => s.sample(diagram, life, ridges, free_edge),
         }
     }
 

@@ -46,7 +46,7 @@ mod grid;
 
 pub(crate) use grid::grid_spacing;
 
-use super::ValleyMark;
+use super::{Ridge, ValleyMark};
 use crate::free_edge::FreeEdge;
 use crate::geometry::Rect;
 use crate::power_diagram::PowerDiagram;
@@ -95,9 +95,17 @@ impl SmoothProfile {
     }
 
     /// Samples the frame whose partition is `diagram` at the grid's nodes; `life[i]` is peak
-    /// i's life. The smooth profile needs no owner cell: points read the grid.
-    pub fn sample(&mut self, diagram: &PowerDiagram, life: &[f32], free_edge: &FreeEdge) {
-        self.field.sample(diagram, life, free_edge, &mut self.grid);
+    /// i's life and `ridges[i]` its crest's stretch. The smooth profile needs no owner cell:
+    /// points read the grid.
+    pub fn sample(
+        &mut self,
+        diagram: &PowerDiagram,
+        life: &[f32],
+        ridges: &[Ridge],
+        free_edge: &FreeEdge,
+    ) {
+        self.field
+            .sample(diagram, life, ridges, free_edge, &mut self.grid);
     }
 
     /// The grid's node values, as the last frame sampled them.

@@ -43,6 +43,7 @@ pub fn inner_emitter() -> EmitterParams {
         height: [0.03, 0.05],
         weight: [0.15, 0.3],
         jitter: 0.02,
+        ridge: 1.0,
     }
 }
 
@@ -64,6 +65,7 @@ pub fn dense_scene() -> Params {
             height: [0.02, 0.05],
             weight: [0.05, 0.2],
             jitter: 0.03,
+            ridge: 1.0,
         })
         .collect();
     Params {
@@ -120,4 +122,28 @@ pub fn travel_ratio(params: &Params) -> f32 {
         .iter()
         .map(|e| std::f32::consts::TAU * e.speed / e.spacing)
         .fold(0.0, f32::max)
+}
+
+/// Largest |Δ_a − Δ_b| / |p_a − p_b| over the mesh edges and `frames` frames.
+pub fn seam_slope(params: &Params, vertices: usize, frames: u32) -> f32 {
+    let t = Template::default_cape(vertices);
+    let mut edges: Vec<(usize, usize, f32)> = Vec::new();
+    for tri in t.indices().chunks_exact(3) {
+        for k in 0..3 {
+            let (a, b) = (tri[k] as usize, tri[(k + 1) % 3] as usize);
+            if a < b {
+                edges.push((a, b, 1.0 / t.uvs()[a].distance(t.uvs()[b])));
+            }
+        }
+    }
+    let mut a = Animation::new(t, params.clone()).unwrap();
+    let mut worst = 0.0f32;
+    for _ in 0..frames {
+        let o = a.offsets();
+        for &(i, j, inv) in &edges {
+            worst = worst.max((o[i] - o[j]).abs() * inv);
+        }
+        a.step();
+    }
+    worst
 }

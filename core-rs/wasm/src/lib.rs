@@ -376,13 +376,28 @@ impl BillowHandle {
         vec![b.min.x, b.min.y, b.max.x, b.max.y]
     }
 
-    /// The current peaks after the free-edge rule, stride 5: u, v, height, weight, emitter.
+    /// The current peaks after the free-edge rule, stride 7: u, v, height, weight, emitter, and
+    /// the crest's ridge as a vector (ru, rv): across the peak's travel, as long as its emitter's
+    /// `ridge` ratio (1 for a round crest, and with the paper profile), so the crest reaches
+    /// weight · |r| along it.
     pub fn peaks(&self) -> Vec<f32> {
         let a = &self.animation;
         a.peaks()
             .iter()
             .zip(a.live_peaks())
-            .flat_map(|(p, live)| [p.pos.x, p.pos.y, p.height, p.weight, live.emitter as f32])
+            .zip(a.ridges())
+            .flat_map(|((p, live), r)| {
+                let ridge = r.across * r.ratio;
+                [
+                    p.pos.x,
+                    p.pos.y,
+                    p.height,
+                    p.weight,
+                    live.emitter as f32,
+                    ridge.x,
+                    ridge.y,
+                ]
+            })
             .collect()
     }
 

@@ -444,7 +444,7 @@ export class Billow {
     return [b[0], b[1], b[2], b[3]];
   }
 
-  /** Peaks of the current frame, stride 5: u, v, height, weight, emitterIndex (copy). */
+  /** Peaks of the current frame, stride PEAK_STRIDE (core-readout.ts): u, v, height, weight, emitterIndex, ridgeU, ridgeV (copy). */
   peaks(): Float32Array {
     return this.h.peaks();
   }

@@ -18,6 +18,13 @@ export interface TemplateReadout {
   deformability(): Float32Array;
 }
 
+/**
+ * Floats per peak in {@link FrameReadout.peaks}: its position u, v, height, weight, emitter index,
+ * and its ridge (ridgeU, ridgeV): across its travel, as long as the crest's ridge ratio (1 for a
+ * round crest), so the crest reaches weight × that length along it.
+ */
+export const PEAK_STRIDE = 7;
+
 /** The frame shown: what the 3D view uploads and the pattern editor draws over the template. */
 export interface FrameReadout {
   readonly vertexCount: number;
@@ -25,7 +32,7 @@ export interface FrameReadout {
   normals(): Float32Array;
   /** Signed offset along the template normal per vertex, metres. */
   offsets(): Float32Array;
-  /** Stride 5: u, v, height, weight, emitterIndex. */
+  /** Stride PEAK_STRIDE: u, v, height, weight, emitterIndex, ridgeU, ridgeV. */
   peaks(): Float32Array;
   /** Stride 4: u0, v0, u1, v1. */
   cellEdges(): Float32Array;

@@ -33,7 +33,13 @@ weight: [number, number],
  * Peaks are born up to this far to either side of the origin, across the direction (metres).
  * It keeps one emitter's stream from being exactly collinear.
  */
-jitter: number, };
+jitter: number,
+/**
+ * How far the crests stretch across the direction, as the ratio of their extent across to
+ * their extent along it: 1 draws round crests (the paper's), up to 4 folds running across
+ * the cloth (docs/model.md §9.8; the smooth profile only).
+ */
+ridge: number, };
 
 export type Params = {
 /**

@@ -8,6 +8,7 @@ import { drawEmitterArrow } from './draw-emitter-arrow';
 import type { ArrowHandles } from './draw-emitter-arrow';
 import type { HitLayer, HitTarget } from './hit-layer';
 import type { PatternFrame } from './pattern-data';
+import { PEAK_STRIDE } from '../core/core-readout';
 import type { ViewTransform } from './view-transform';
 
 /** How close (px) the pointer must be to a peak's centre to hover it. */
@@ -63,24 +64,23 @@ function drawPeaks(
   frame: PatternFrame,
   hovered: HitTarget | undefined,
 ): void {
-  // Circles first, centres last: a later circle's fill must not veil an earlier peak's centre.
+  // Outlines first, centres last: a later crest's fill must not veil an earlier peak's centre.
   const peaks = frame.peaks;
   const hoveredPeak = hovered?.kind === 'peak' ? hovered.index : -1;
-  for (let i = 0; i + 4 < peaks.length; i += 5) {
+  for (let i = 0; i + PEAK_STRIDE - 1 < peaks.length; i += PEAK_STRIDE) {
     ctx.beginPath();
-    const at = t.toScreen(peaks[i], peaks[i + 1]);
-    ctx.arc(at.x, at.y, Math.max(0, t.toScreenLength(peaks[i + 3])), 0, Math.PI * 2);
+    crestOutline(ctx, t, peaks, i);
     ctx.fillStyle = EDITOR_COLOURS.peakFill;
     ctx.fill();
     ctx.lineWidth = 1.5;
     ctx.strokeStyle = EDITOR_COLOURS.peak;
     ctx.stroke();
   }
-  for (let i = 0, n = 0; i + 4 < peaks.length; i += 5, n++) {
+  for (let i = 0, n = 0; i + PEAK_STRIDE - 1 < peaks.length; i += PEAK_STRIDE, n++) {
     const { x, y } = t.toScreen(peaks[i], peaks[i + 1]);
     if (n === hoveredPeak) {
       ctx.beginPath();
-      ctx.arc(x, y, Math.max(0, t.toScreenLength(peaks[i + 3])), 0, Math.PI * 2);
+      crestOutline(ctx, t, peaks, i);
       ctx.lineWidth = 2.5;
       ctx.strokeStyle = EDITOR_COLOURS.hover;
       ctx.stroke();
@@ -102,4 +102,22 @@ function drawValleys(ctx: CanvasRenderingContext2D, t: ViewTransform, frame: Pat
     ctx.arc(at.x, at.y, 2.5, 0, Math.PI * 2);
     ctx.fill();
   }
+}
+
+/**
+ * The path of the crest of the peak at `peaks[i]`: a circle of its weight, or, for a ridged crest,
+ * the ellipse reaching weight × ratio across its travel (the ridge vector's direction and length).
+ */
+export function crestOutline(ctx: CanvasRenderingContext2D, t: ViewTransform, peaks: Float32Array, i: number): void {
+  const [u, v, weight, ridgeU, ridgeV] = [peaks[i], peaks[i + 1], peaks[i + 3], peaks[i + 5], peaks[i + 6]];
+  const at = t.toScreen(u, v);
+  const radius = Math.max(0, t.toScreenLength(weight));
+  const ratio = Math.hypot(ridgeU, ridgeV);
+  if (!(ratio > 1)) {
+    ctx.arc(at.x, at.y, radius, 0, Math.PI * 2);
+    return;
+  }
+  const across = t.toScreen(u + ridgeU, v + ridgeV);
+  const angle = Math.atan2(across.y - at.y, across.x - at.x);
+  ctx.ellipse(at.x, at.y, radius * ratio, radius, angle, 0, Math.PI * 2);
 }

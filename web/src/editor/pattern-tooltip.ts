@@ -1,6 +1,7 @@
 // The tooltip over the pattern: what the hovered peak or emitter is, in numbers.
 import type { HitTarget } from './hit-layer';
 import type { PatternFrame } from './pattern-data';
+import { PEAK_STRIDE } from '../core/core-readout';
 
 /**
  * Fills `tooltip` for the hovered target and places it beside the pointer, inside the canvas of
@@ -28,12 +29,14 @@ export function showTooltip(
 
 function tooltipRows(frame: PatternFrame, target: HitTarget): HTMLElement[] | undefined {
   if (target.kind === 'peak') {
-    const i = target.index * 5;
-    if (i + 4 >= frame.peaks.length) return undefined;
+    const i = target.index * PEAK_STRIDE;
+    if (i + PEAK_STRIDE > frame.peaks.length) return undefined;
+    const ridge = Math.hypot(frame.peaks[i + 5], frame.peaks[i + 6]);
     return [
       row('Peak', `emitter ${Math.round(frame.peaks[i + 4]) + 1}`),
       row('Height', formatLength(frame.peaks[i + 2])),
       row('Weight', formatLength(frame.peaks[i + 3])),
+      ...(ridge > 1 ? [row('Ridge', `× ${ridge.toFixed(2)}`)] : []),
     ];
   }
   if (target.kind.startsWith('emitter')) {

@@ -68,7 +68,7 @@ function snapToAxis(u: number, v: number): [number, number] {
 
 /**
  * Emitters for a new pattern: as many as `template` has, each keeping its speed, spacing, heights,
- * weights and jitter, placed past the pinned edge and aimed away from it.
+ * weights, jitter and ridge, placed past the pinned edge and aimed away from it.
  */
 export function placeEmitters(pattern: PinnedPattern, template: readonly EmitterParams[]): EmitterParams[] {
   const { away } = pinFrame(pattern);

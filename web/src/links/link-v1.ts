@@ -53,6 +53,7 @@ const EMITTER_KEYS: Record<string, string> = {
   height: 'h',
   weight: 'w',
   jitter: 'j',
+  ridge: 'r',
 };
 
 // --- encoding -------------------------------------------------------------------------------------

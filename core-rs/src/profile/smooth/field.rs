@@ -6,7 +6,7 @@ use super::grid::{Grid, LANES};
 use crate::curves::{half_cos_squared_of_square_lanes, smoothstep};
 use crate::free_edge::FreeEdge;
 use crate::power_diagram::{valley_with_powers, PowerDiagram};
-use crate::profile::ValleyMark;
+use crate::profile::{Ridge, ValleyMark};
 use glam::{Vec2, Vec4};
 
 /// Crest disk radius, in weights.
@@ -24,6 +24,79 @@ struct Crest {
     inv_disk2: f32,
     /// κ_i · life_i.
     presence: f32,
+    shape: Stretch,
+}
+
+/// How a crest or a dip stretches along `across` (docs/model.md §9.8): distances along it count
+/// 1/ratio as much, so the disk of radius r becomes an ellipse reaching ratio · r along it.
+#[derive(Clone, Copy, Debug)]
+struct Stretch {
+    across: Vec2,
+    /// ratio, at least 1.
+    ratio: f32,
+    /// 1 − 1/ratio²: the squared distance is |d|² − squeeze · (d · across)².
+    squeeze: f32,
+}
+
+impl Default for Stretch {
+    fn default() -> Self {
+        Stretch::ROUND
+    }
+}
+
+impl Stretch {
+    const ROUND: Stretch = Stretch {
+        across: Vec2::ZERO,
+        ratio: 1.0,
+        squeeze: 0.0,
+    };
+
+    fn new(across: Vec2, ratio: f32) -> Stretch {
+        if ratio > 1.0 && across != Vec2::ZERO {
+            Stretch {
+                across,
+                ratio,
+                squeeze: 1.0 - 1.0 / (ratio * ratio),
+            }
+        } else {
+            Stretch::ROUND
+        }
+    }
+
+    /// A crest's: across its peak's travel, by its emitter's ratio.
+    fn of_crest(ridge: Ridge) -> Stretch {
+        Stretch::new(ridge.across, ridge.ratio)
+    }
+
+    /// A valley's between peaks at `a` and `b` of ridges `ra` and `rb`: along the valley (across
+    /// the line between the peaks), by the peaks' mean ratio as far as that line runs along
+    /// their wind: a valley between two crests of a stream becomes a trough across the wind,
+    /// one between crests side by side stays round (stretched, it would run along the wind and
+    /// cut their ridges).
+    fn of_valley(a: Vec2, ra: Ridge, b: Vec2, rb: Ridge) -> Stretch {
+        let ratio = 0.5 * (ra.ratio + rb.ratio);
+        if ratio <= 1.0 {
+            return Stretch::ROUND;
+        }
+        let line = (b - a).normalize_or_zero();
+        let across = (ra.across + rb.across).normalize_or_zero();
+        if line == Vec2::ZERO || across == Vec2::ZERO {
+            return Stretch::ROUND;
+        }
+        let along_wind = (1.0 - line.dot(across).powi(2)).max(0.0);
+        Stretch::new(line.perp(), 1.0 + (ratio - 1.0) * along_wind)
+    }
+
+    /// The stretched squared distance of the points (dx, dy) from the centre.
+    #[inline]
+    fn distance2_lanes(&self, dx: Vec4, dy: f32) -> Vec4 {
+        let d2 = dx * dx + Vec4::splat(dy * dy);
+        if self.squeeze == 0.0 {
+            return d2;
+        }
+        let t = dx * self.across.x + Vec4::splat(dy * self.across.y);
+        (d2 - self.squeeze * t * t).max(Vec4::ZERO)
+    }
 }
 
 #[derive(Clone, Copy, Debug, Default)]
@@ -36,6 +109,7 @@ struct Dip {
     inv_weight2: f32,
     /// How present the valley is, in [0, 1]: its weight in the field's average.
     fade: f32,
+    shape: Stretch,
 }
 
 /// One frame's crests and dips, kept between frames so that a frame does not allocate.
@@ -86,17 +160,24 @@ impl Field {
         &mut self,
         diagram: &PowerDiagram,
         life: &[f32],
+        ridges: &[Ridge],
         free_edge: &FreeEdge,
         grid: &mut Grid,
     ) {
-        self.prepare_crests(diagram, life, grid);
+        self.prepare_crests(diagram, life, ridges, grid);
         self.collect_pairs(diagram, life);
-        self.prepare_dips(diagram, life, grid, free_edge);
+        self.prepare_dips(diagram, life, ridges, grid, free_edge);
         grid.sample(|grid, values, sums| self.add_to(grid, values, sums));
     }
 
     /// Each crest's gauge and presence (see the smooth profile's doc).
-    fn prepare_crests(&mut self, diagram: &PowerDiagram, life: &[f32], grid: &Grid) {
+    fn prepare_crests(
+        &mut self,
+        diagram: &PowerDiagram,
+        life: &[f32],
+        ridges: &[Ridge],
+        grid: &Grid,
+    ) {
         let peaks = diagram.peaks();
         let powers = diagram.powers();
         let peak_grid = diagram.peak_grid();
@@ -108,15 +189,18 @@ impl Field {
         for i in 0..n {
             self.gauge_start.push(self.gauge.len() as u32);
             let pi = peaks[i];
+            let shape = Stretch::of_crest(ridges[i]);
             let disk = DISK * pi.weight;
+            // How far the disk reaches (along its stretch): bisectors count out to there.
+            let extent = disk * shape.ratio;
             let mut visibility = 1.0f32;
             // A crest whose disk holds no node a vertex reads changes nothing: no gauge.
-            let reads = grid.reaches_read_nodes(pi.pos, disk);
+            let reads = grid.reaches_read_nodes(pi.pos, extent);
             if pi.is_finite() && pi.weight > 0.0 && reads {
                 let fade_scale = 0.5 * pi.weight * pi.weight;
                 // Farther peaks neither enter the gauge (their bisector lies beyond its reach)
                 // nor the visibility (their lead is past its fade).
-                let reach = GAUGE_REACH * disk;
+                let reach = GAUGE_REACH * extent;
                 let spare = (max_power - powers[i]).max(0.0);
                 let radius =
                     (reach + (reach * reach + spare).sqrt()).max((fade_scale + spare).sqrt());
@@ -145,7 +229,7 @@ impl Field {
                     if delta > 0.0 && delta < reach && life[j] > 0.0 {
                         // Bisectors fade out of the gauge between one and GAUGE_REACH disk radii,
                         // so one leaving its reach changes nothing.
-                        let fade = 1.0 - smoothstep((delta / disk - 1.0) / (GAUGE_REACH - 1.0));
+                        let fade = 1.0 - smoothstep((delta / extent - 1.0) / (GAUGE_REACH - 1.0));
                         // A bisector that reaches the peak itself fades out of the gauge first
                         // (as the peak's visibility does), so that it never cuts the crest to
                         // nothing and then lets go: a growing neighbour may sweep over a peak.
@@ -167,6 +251,7 @@ impl Field {
                 },
                 inv_disk2: if disk > 0.0 { 1.0 / (disk * disk) } else { 0.0 },
                 presence: visibility * life[i],
+                shape,
             });
         }
         self.gauge_start.push(self.gauge.len() as u32);
@@ -223,6 +308,7 @@ impl Field {
         &mut self,
         diagram: &PowerDiagram,
         life: &[f32],
+        ridges: &[Ridge],
         grid: &Grid,
         free_edge: &FreeEdge,
     ) {
@@ -251,11 +337,13 @@ impl Field {
             let mut fade = life[i] * life[j];
             let v = free_edge.adjust_valley(v);
             let weight = v.weight;
+            let shape = Stretch::of_valley(peaks[i].pos, ridges[i], peaks[j].pos, ridges[j]);
+            let extent = weight * shape.ratio;
             // A dip that reaches no grid node changes nothing (the nodes lie within three
             // spacings of the pattern's box), nor one that reaches none a vertex reads.
             if fade == 0.0
-                || node_area.distance(v.pos) >= weight
-                || !grid.reaches_read_nodes(v.pos, weight)
+                || node_area.distance(v.pos) >= extent
+                || !grid.reaches_read_nodes(v.pos, extent)
             {
                 continue;
             }
@@ -276,6 +364,7 @@ impl Field {
                     weight,
                     inv_weight2: 1.0 / (weight * weight),
                     fade,
+                    shape,
                 });
             }
         }
@@ -313,9 +402,9 @@ impl Field {
     fn add_dips(&self, grid: &Grid, [sum, pull]: [&mut [f32]; 2]) {
         for d in &self.dips {
             let w2 = Vec4::splat(d.weight * d.weight);
-            grid.add_disk(d.pos, d.weight, [&mut *sum, &mut *pull], |xs, y, _| {
-                let (dx, dy) = (xs - d.pos.x, y - d.pos.y);
-                let r2 = dx * dx + Vec4::splat(dy * dy);
+            let extent = d.weight * d.shape.ratio;
+            grid.add_disk(d.pos, extent, [&mut *sum, &mut *pull], |xs, y, _| {
+                let r2 = d.shape.distance2_lanes(xs - d.pos.x, y - d.pos.y);
                 let phi = d.fade * half_cos_squared_of_square_lanes(r2 * d.inv_weight2);
                 let phi = Vec4::select(r2.cmplt(w2), phi, Vec4::ZERO);
                 (phi, d.height * phi)
@@ -330,7 +419,7 @@ impl Field {
             if c.presence == 0.0 || c.inv_disk2 == 0.0 {
                 continue;
             }
-            let radius = c.inv_disk2.sqrt().recip();
+            let radius = c.inv_disk2.sqrt().recip() * c.shape.ratio;
             grid.add_disk(c.pos, radius, [&mut *sum, &mut *pull], |xs, y, k| {
                 let (a, crest) = self.crest_lanes(i, xs, y);
                 let counts = a.cmpgt(Vec4::ZERO);
@@ -358,7 +447,7 @@ impl Field {
     fn crest_lanes(&self, i: usize, xs: Vec4, y: f32) -> (Vec4, Vec4) {
         let c = &self.crests[i];
         let (dx, dy) = (xs - c.pos.x, y - c.pos.y);
-        let d2 = dx * dx + Vec4::splat(dy * dy);
+        let d2 = c.shape.distance2_lanes(dx, dy);
         let disk = d2 * c.inv_disk2;
         let mut live = disk.cmplt(Vec4::ONE);
         if !live.any() {
