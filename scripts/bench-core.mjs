@@ -1,6 +1,6 @@
 #!/usr/bin/env node
 // Runs the core's criterion benchmark (one frame at 10k and 100k vertices with about 16, 64 and 256
-// peaks, at 16 and 256 without smoothing in time, and at 64 with ridged crests, beside a per-vertex sine displacement of the
+// peaks, at 16 and 256 without smoothing in time, and at 64 with ridged crests and with fill 1, beside a per-vertex sine displacement of the
 // same vertices) and prints it as a table with the ratios the targets are stated in; then the
 // paired measurement of 16 -> 256 peaks (benches/peak_ratio.rs), which keeps the machine's drift
 // between criterion's separate runs out of that ratio. `npm run bench`.
@@ -39,19 +39,25 @@ for (const line of frameOutput.split('\n')) {
 const table = [];
 for (const [key, micros] of rows) {
   const [kind, vertices, peaks] = key.split('/');
-  if (kind !== 'billow' && kind !== 'paper' && kind !== 'unsmoothed' && kind !== 'ridged') continue;
+  if (!['billow', 'paper', 'unsmoothed', 'ridged', 'filled'].includes(kind)) continue;
   const floor = rows.get(`sine-floor/${vertices}/`);
   const floorNormals = rows.get(`sine-floor+normals/${vertices}/`);
   const base = [...rows.entries()].find(([k]) => k.startsWith(`${kind}/${vertices}/16p`))?.[1];
   table.push({
-    profile: { billow: 'smooth', unsmoothed: 'smooth, no smoothing in time', paper: 'paper', ridged: 'smooth, crests ridged ×4' }[kind],
+    profile: {
+      billow: 'smooth',
+      unsmoothed: 'smooth, no smoothing in time',
+      paper: 'paper',
+      ridged: 'smooth, crests ridged ×4',
+      filled: 'smooth, fill 1',
+    }[kind],
     vertices,
     peaks,
     'frame ms': (micros / 1000).toFixed(3),
     'sine ms': floor ? (floor / 1000).toFixed(3) : '?',
     '× sine': floor ? (micros / floor).toFixed(2) : '?',
     '× sine+normals': floorNormals ? (micros / floorNormals).toFixed(2) : '?',
-    '× 16 peaks': base && kind !== 'paper' && kind !== 'ridged' ? (micros / base).toFixed(2) : '',
+    '× 16 peaks': base && kind !== 'paper' && kind !== 'ridged' && kind !== 'filled' ? (micros / base).toFixed(2) : '',
   });
 }
 console.log(`\n${os.cpus()[0]?.model ?? 'cpu'} × ${os.cpus().length}, ${new Date().toISOString().slice(0, 10)}`);

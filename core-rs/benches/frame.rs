@@ -1,6 +1,6 @@
 //! One frame of the cape at 10k and 100k vertices with about 16, 64 and 256 peaks (the default,
 //! smooth profile with smoothing in time; without it at 16 and 256; the paper profile at 64;
-//! crests ridged at ratio 4 at 64),
+//! crests ridged at ratio 4 at 64; the cape swung by fill 1 at 64),
 //! beside the floor: a per-vertex sine displacement of
 //! the same vertices (the cheapest procedural wave), alone and with the same normal
 //! recomputation a frame does.
@@ -52,6 +52,16 @@ fn frame(c: &mut Criterion) {
         let mut ridged = scene(64);
         ridged.emitters.iter_mut().for_each(|e| e.ridge = 4.0);
         bench_step("ridged", 64, ridged);
+        // The cape swung by the fullest fill: a table per frame, and per vertex its place and
+        // turned normal.
+        bench_step(
+            "filled",
+            64,
+            Params {
+                fill: 1.0,
+                ..scene(64)
+            },
+        );
         let mut paper = Animation::new(
             template.clone(),
             Params {

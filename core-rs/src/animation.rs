@@ -5,6 +5,7 @@ use crate::body::{self, Body};
 use crate::cost::{self, CapeSize, SceneCost};
 use crate::deformability;
 use crate::emitter::{self, Gusts, LivePeak};
+use crate::fill::{self, Swing, SwingFrame};
 use crate::free_edge::FreeEdge;
 use crate::geometry::Rect;
 use crate::params::{Params, ParamsError, ProfileKind, MAX_PEAKS};
@@ -57,6 +58,13 @@ pub struct Animation {
     body: Body,
     geodesic: Vec<f32>,
     rest_clearance: Vec<f32>,
+    /// The fill's swing of this template (from its pins), and its table for the frame shown.
+    swing: Swing,
+    swing_frame: SwingFrame,
+    /// The body's distance from each vertex's swung place at the fill angle `swing_reference`
+    /// (NaN: none yet), so that a frame queries the body only for the vertices that may reach it.
+    swing_clearance: Vec<f32>,
+    swing_reference: f32,
     deformability: Vec<f32>,
     free_edge: FreeEdge,
     gusts: Vec<Gusts>,
@@ -173,6 +181,7 @@ impl Animation {
         Self::check(&template, &params)?;
         let n = template.vertex_count();
         let geodesic = Self::geodesic(&template);
+        let swing = Swing::new(template.positions(), template.normals(), &geodesic);
         let rest_clearance = rest_clearance(&body, template.positions());
         let profile = Profile::new(&params, template.uvs(), template.bounds());
         let mut animation = Animation {
@@ -181,6 +190,10 @@ impl Animation {
             gusts: Vec::new(),
             geodesic,
             rest_clearance,
+            swing,
+            swing_frame: SwingFrame::default(),
+            swing_clearance: vec![0.0; n],
+            swing_reference: f32::NAN,
             profile,
             frame: 0,
             frames: Vec::new(),
@@ -225,6 +238,9 @@ impl Animation {
         let free_before = self.template.free_edges().free;
         if self.template.paint(pins, response)? {
             self.geodesic = Self::geodesic(&self.template);
+            let t = &self.template;
+            self.swing = Swing::new(t.positions(), t.normals(), &self.geodesic);
+            self.swing_reference = f32::NAN;
         }
         // The free-edge rule depends on the pins only where both ends of a boundary segment are
         // pinned: pins painted inside the cloth leave it (and its costly grid) alone.
@@ -306,6 +322,7 @@ impl Animation {
     pub fn set_body(&mut self, body: Body) {
         self.rest_clearance = rest_clearance(&body, self.template.positions());
         self.body = body;
+        self.swing_reference = f32::NAN;
         self.finish();
     }
 
@@ -459,14 +476,27 @@ impl Animation {
     /// Steps 6 and 7: turns the current field into offsets, positions and normals.
     fn finish(&mut self) {
         self.blend_seams();
-        // 6. Positions: along the template normal by k_v · m_v, pushed out of the body. The body
-        // is matched once, outside the loop over the vertices.
+        // 6. Positions: swung by the fill, along the (swung) template normal by k_v · m_v, pushed
+        // out of the body. The body is matched once, outside the loop over the vertices.
+        let theta = fill::fill_angle(self.params.fill, self.mean_gust());
+        let swinging = theta > 0.0 && self.swing.is_active();
+        if swinging {
+            self.swing.frame(theta, &mut self.swing_frame);
+            self.refresh_swing_clearance(theta);
+        }
+        let swing = swinging.then(|| SwungPlaces {
+            swing: &self.swing,
+            frame: &self.swing_frame,
+            clearance: &self.swing_clearance,
+            turned: (theta - self.swing_reference).abs(),
+        });
         let place = Placement {
             rest: self.template.positions(),
             normals: self.template.normals(),
             deformability: &self.deformability,
             field: &self.field,
             rest_clearance: &self.rest_clearance,
+            swing,
         };
         let (positions, _) = self.positions.as_chunks_mut::<3>();
         let offsets = &mut self.offsets;
@@ -484,6 +514,34 @@ impl Animation {
         }
         // 7. Normals.
         self.recompute_normals();
+    }
+
+    /// Measures the body's distance from every swung place again when the fill angle `theta` has
+    /// moved more than [`SWING_REFRESH`] from the one last measured at. Between refreshes a frame
+    /// bounds each distance by the last one less how far the place can have moved since
+    /// ([`Swing::sensitivity`]); the bound only decides which vertices query the body, and a
+    /// query leaves a vertex clear of it where it is, so the frames do not depend on when the
+    /// refreshes happen.
+    fn refresh_swing_clearance(&mut self, theta: f32) {
+        let collides = self.params.collision && !self.body.is_none();
+        if !collides || (theta - self.swing_reference).abs() <= SWING_REFRESH {
+            return;
+        }
+        let (rest, normals) = (self.template.positions(), self.template.normals());
+        for (v, clearance) in self.swing_clearance.iter_mut().enumerate() {
+            let (x, _) = self.swing.place(&self.swing_frame, v, rest[v], normals[v]);
+            *clearance = self.body.distance(x);
+        }
+        self.swing_reference = theta;
+    }
+
+    /// The emitters' mean gust g(t) at the frame shown (what modulates the fill).
+    fn mean_gust(&self) -> f32 {
+        if self.gusts.is_empty() {
+            return 0.0;
+        }
+        let t = emitter::wind_clock(&self.params, self.frame as i64);
+        self.gusts.iter().map(|g| g.gust(t)).sum::<f32>() / self.gusts.len() as f32
     }
 
     /// Welds (docs/model.md §15.2): the two sides of a UV seam lie apart in material space, so
@@ -639,16 +697,32 @@ fn rest_clearance(body: &Body, rest: &[Vec3]) -> Vec<f32> {
 }
 
 /// What step 6 reads per vertex.
+/// How far the fill angle may turn (radians) before the body's distances from the swung places
+/// are measured again: 2°, which loosens their bound by at most 3.5 cm a metre from the pins.
+const SWING_REFRESH: f32 = 0.035;
+
 struct Placement<'a> {
     rest: &'a [Vec3],
     normals: &'a [Vec3],
     deformability: &'a [f32],
     field: &'a [f32],
     rest_clearance: &'a [f32],
+    /// The places the fill swings the vertices to, when the cape swings.
+    swing: Option<SwungPlaces<'a>>,
+}
+
+/// One frame's swing, with the body's distances from the swung places at the angle last measured
+/// and how far the fill angle has turned since.
+struct SwungPlaces<'a> {
+    swing: &'a Swing,
+    frame: &'a SwingFrame,
+    clearance: &'a [f32],
+    turned: f32,
 }
 
 impl Placement<'_> {
-    /// Y_v = X_v + n_v · k_v·m_v, then `push_out` for the vertices that `may_touch` the body.
+    /// Y_v = X_v + n_v · k_v·m_v (X_v and n_v swung by the fill), then `push_out` for the
+    /// vertices that `may_touch` the body.
     #[inline(always)]
     fn run(
         &self,
@@ -657,10 +731,35 @@ impl Placement<'_> {
         may_touch: impl Fn(f32, f32) -> bool,
         push_out: impl Fn(Vec3) -> Vec3,
     ) {
+        match &self.swing {
+            None => self.place(offsets, positions, may_touch, push_out, |v| {
+                (self.rest[v], self.normals[v], self.rest_clearance[v])
+            }),
+            Some(s) => self.place(offsets, positions, may_touch, push_out, |v| {
+                let (x, n) = s.swing.place(s.frame, v, self.rest[v], self.normals[v]);
+                // The body's distance is 1-Lipschitz: from the last measure, less how far the
+                // place can have moved since.
+                (x, n, s.clearance[v] - s.turned * s.swing.sensitivity(v))
+            }),
+        }
+    }
+
+    /// The loop of [`Placement::run`], with each vertex's (swung) rest place, normal and a lower
+    /// bound of the body's distance from that place from `base(v)`.
+    #[inline(always)]
+    fn place(
+        &self,
+        offsets: &mut [f32],
+        positions: &mut [[f32; 3]],
+        may_touch: impl Fn(f32, f32) -> bool,
+        push_out: impl Fn(Vec3) -> Vec3,
+        base: impl Fn(usize) -> (Vec3, Vec3, f32),
+    ) {
         for v in 0..self.rest.len() {
             let offset = self.deformability[v] * self.field[v];
-            let mut y = self.rest[v] + self.normals[v] * offset;
-            if may_touch(self.rest_clearance[v], offset) {
+            let (x, n, clearance) = base(v);
+            let mut y = x + n * offset;
+            if may_touch(clearance, offset) {
                 y = push_out(y);
             }
             offsets[v] = offset;

@@ -80,6 +80,18 @@ impl Gusts {
         Gusts { terms }
     }
 
+    /// g(t), the gust at time t: the wind's speed is 1 + g(t) times the emitter's (|g| is at most
+    /// the gust strength).
+    pub fn gust(&self, t: f32) -> f32 {
+        let mut g = 0.0;
+        for &(a, w, phase) in &self.terms {
+            if a != 0.0 && w > 0.0 {
+                g += a * libm::sinf(w * t + phase);
+            }
+        }
+        g
+    }
+
     /// ∫₀ᵗ (1 + g(τ)) dτ: time as the stream feels it. With no gusts, t.
     pub fn wind_time(&self, t: f32) -> f32 {
         let mut s = t;
@@ -122,6 +134,16 @@ pub fn effective_speed(e: &EmitterParams, loop_frames: u32) -> f32 {
     waves * e.spacing / t
 }
 
+/// The wind's time at frame `frame`: frames since the pre-roll began, modulo the loop when there is
+/// one (so frame T is frame 0).
+pub fn wind_clock(params: &Params, frame: i64) -> f32 {
+    let mut time = frame + params.preroll_frames as i64;
+    if params.loop_frames > 0 {
+        time = time.rem_euclid(params.loop_frames as i64);
+    }
+    time as f32
+}
+
 /// Writes the peaks alive at frame `frame` into `out`, ordered by emitter, oldest first. Frames
 /// before 0 (which smoothing in time reads) go on back into the pre-roll and beyond.
 pub fn peaks_at(
@@ -132,11 +154,7 @@ pub fn peaks_at(
     out: &mut Vec<LivePeak>,
 ) {
     out.clear();
-    let mut time = frame + params.preroll_frames as i64;
-    if params.loop_frames > 0 {
-        time = time.rem_euclid(params.loop_frames as i64);
-    }
-    let time = time as f32;
+    let time = wind_clock(params, frame);
     for (index, e) in params.emitters.iter().enumerate() {
         let speed = effective_speed(e, params.loop_frames);
         if speed <= 0.0 {

@@ -50,6 +50,7 @@ pub mod cost;
 mod curves;
 mod deformability;
 mod emitter;
+mod fill;
 mod free_edge;
 mod geometry;
 pub mod params;

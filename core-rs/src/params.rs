@@ -110,6 +110,10 @@ pub struct Params {
     /// frames): each vertex's field is averaged over the frames around it with a bell-shaped
     /// kernel about this wide (σ), see the `temporal` module. 0 turns it off (the profile as is).
     pub time_smoothing: f32,
+    /// Fill: how far the wind swings the cape's free part away from the body, smoothly from the
+    /// pins (docs/model.md §17): 0 hangs it as it is, 1 swings its lower half out by 60°, gusts
+    /// swing it further and back, never past 80°.
+    pub fill: f32,
 }
 
 /// The inclusive range a numeric field accepts, with how a user interface shows it.
@@ -298,6 +302,7 @@ pub const FIELD_LIMITS: &[FieldLimit] = &[
         "frames",
         MOTION,
     ),
+    real("fill", (0.0, 1.0, 0.01), "Fill", "", MOTION),
     whole(
         "loopFrames",
         (0.0, 20000.0, 1.0),
@@ -575,6 +580,7 @@ impl Default for Params {
             loop_frames: 0,
             collision: true,
             time_smoothing: 0.1,
+            fill: 0.0,
         }
     }
 }
@@ -607,6 +613,7 @@ impl Params {
             ("flutterPeriod", self.flutter_period as f64),
             ("loopFrames", self.loop_frames as f64),
             ("timeSmoothing", self.time_smoothing as f64),
+            ("fill", self.fill as f64),
         ] {
             check(|| name.into(), name, value)?;
         }

@@ -137,9 +137,14 @@ fn welded_pairs(t: &Template) -> Vec<(usize, usize)> {
 /// Animates `frames` frames and asserts on each that every welded vertex has its
 /// representative's position and normal, bit for bit; returns the largest |offset| seen.
 fn assert_no_crack(template: Template, frames: u32) -> f32 {
+    assert_no_crack_under(template, Params::default(), frames)
+}
+
+/// [`assert_no_crack`] under `params`.
+fn assert_no_crack_under(template: Template, params: Params, frames: u32) -> f32 {
     let pairs = welded_pairs(&template);
     assert!(!pairs.is_empty(), "the cape has welds to test");
-    let mut a = Animation::new(template, Params::default()).unwrap();
+    let mut a = Animation::new(template, params).unwrap();
     let mut largest = 0.0f32;
     for f in 0..frames {
         let (p, n) = (a.positions(), a.normals());
@@ -212,9 +217,15 @@ fn a_uv_seam_never_cracks() {
         assert_eq!(t.normals()[v], t.normals()[rep]);
         assert_eq!(t.pinned()[v], t.pinned()[rep]);
     }
-    let largest = assert_no_crack(imported.template, 300);
+    let largest = assert_no_crack(imported.template.clone(), 300);
     // The default wind raises crests of a few centimetres: the cape really moved.
     assert!(largest > 0.01, "largest offset {largest}");
+    // Swung by the fill, the seam's two sides still move as one.
+    let filled = Params {
+        fill: 1.0,
+        ..Params::default()
+    };
+    assert_no_crack_under(imported.template, filled, 60);
 }
 
 #[test]

@@ -89,13 +89,13 @@ fn any_params() -> impl Strategy<Value = Params> {
             range("flutterPeriod"),
             whole("loopFrames").prop_filter("not one frame", |&n| n != 1),
             any::<bool>(),
-            range("timeSmoothing"),
+            (range("timeSmoothing"), range("fill")),
         ),
     )
         .prop_map(
             |(
                 (emitters, seed, pin, fd, fs, fps, pre, paper),
-                (gs, gp, wander, grow, decay, flutter, fp, looped, collision, smoothing),
+                (gs, gp, wander, grow, decay, flutter, fp, looped, collision, (smoothing, fill)),
             )| Params {
                 seed,
                 emitters,
@@ -119,6 +119,7 @@ fn any_params() -> impl Strategy<Value = Params> {
                 loop_frames: looped,
                 collision,
                 time_smoothing: smoothing,
+                fill,
                 ..Params::default()
             },
         )

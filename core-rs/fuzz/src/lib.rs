@@ -216,6 +216,7 @@ pub fn arbitrary_params(u: &mut Unstructured) -> Result<Params> {
         loop_frames: whole(u, "loopFrames")?,
         collision: u.arbitrary()?,
         time_smoothing: real(u, "timeSmoothing")?,
+        fill: real(u, "fill")?,
     })
 }
 

@@ -123,7 +123,13 @@ collision: boolean,
  * frames): each vertex's field is averaged over the frames around it with a bell-shaped
  * kernel about this wide (σ), see the `temporal` module. 0 turns it off (the profile as is).
  */
-timeSmoothing: number, };
+timeSmoothing: number,
+/**
+ * Fill: how far the wind swings the cape's free part away from the body, smoothly from the
+ * pins (docs/model.md §17): 0 hangs it as it is, 1 swings its lower half out by 60°, gusts
+ * swing it further and back, never past 80°.
+ */
+fill: number, };
 
 export type FieldLimit = {
 /**

@@ -42,6 +42,7 @@ const KEYS: Record<string, string> = {
   flutter: 'flutter',
   flutterPeriod: 'flutterPeriod',
   timeSmoothing: 'timeSmooth',
+  fill: 'fill',
   emitters: 'e',
 };
 
