@@ -117,6 +117,28 @@ describe('the app', () => {
     expect(await page.locator('.panel-error').isHidden()).toBe(true);
   });
 
+  it('ridges the crests and fills the cape from the panel, and the link carries both', async () => {
+    await pause(page);
+    const before = await panes(page, 'before-ridge');
+    await enter(page, 'emitters.0.ridge', '3');
+    const ridged = await panes(page, 'after-ridge');
+    // The first stream's crests are drawn as ellipses three times as wide, and the cape's folds change.
+    expect(meanAbsDiff(before.pattern, ridged.pattern)).toBeGreaterThan(MIN_CHANGE);
+    expect(meanAbsDiff(before.cape, ridged.cape)).toBeGreaterThan(MIN_CHANGE);
+    await expect.poll(() => page.evaluate(() => location.hash)).toContain(';r:3&');
+    const hanging = await page.evaluate(() => window.__billow!.capePositions());
+    await enter(page, 'fill', '1');
+    const filled = await page.evaluate(() => window.__billow!.capePositions());
+    // Swung away from the body: some vertex moved by tens of centimetres.
+    let moved = 0;
+    for (let i = 0; i < filled.length; i += 3) {
+      moved = Math.max(moved, Math.hypot(filled[i] - hanging[i], filled[i + 1] - hanging[i + 1], filled[i + 2] - hanging[i + 2]));
+    }
+    expect(moved).toBeGreaterThan(0.2);
+    await expect.poll(() => page.evaluate(() => location.hash)).toContain('&fill=1&');
+    expect(await page.locator('.panel-error').isHidden()).toBe(true);
+  });
+
   it('colours the cape by offset from the View panel, and back', async () => {
     await pause(page);
     const cape0 = await shot(page, '#cape-pane');

@@ -104,6 +104,36 @@ describe.each(['glb', 'compact'] as const)('bake --format %s on the default scen
   });
 });
 
+describe('bake of a filled cape (the wind swinging it away from the body)', () => {
+  it("validates, and plays back in three.js as the core's frames, with their swing", async () => {
+    const params = { ...defaultParams(), fill: 1 };
+    const link = linkTo('http://localhost:5173/', params);
+    const out = await bake(link, '--format', 'glb', '--frames', '24', '--fps', String(FPS), '-o', join(dir, 'filled.glb'));
+    expect(out.code, out.stderr).toBe(0);
+    const bytes = new Uint8Array(await readFile(join(dir, 'filled.glb')));
+    const report = await validateGlb(bytes);
+    expect(report.issues.numErrors).toBe(0);
+    expect(report.issues.numWarnings).toBe(0);
+    const filled = new Billow(params);
+    const hanging = new Billow(defaultParams());
+    try {
+      const loaded = await loadGlb(bytes);
+      // (Not the clip's last key: at its exact end a looping action wraps to the first.)
+      for (const frame of [0, 11, 22]) {
+        filled.seek(frame);
+        hanging.seek(frame);
+        const shown = blendedPositions(loaded, frame / FPS);
+        expect(maxDistance(shown, filled.positions()), `frame ${frame}`).toBeLessThanOrEqual(1e-4);
+        // The swing is in the file: the hem is tens of centimetres from where it hangs.
+        expect(maxDistance(shown, hanging.positions()), `frame ${frame}`).toBeGreaterThan(0.2);
+      }
+    } finally {
+      filled.dispose();
+      hanging.dispose();
+    }
+  });
+});
+
 describe('bake --format compact', () => {
   it('meets the default bound: RMS at most 0.5% of the largest offset', async () => {
     const out = await bake('http://localhost:5173/', '--format', 'compact', '--frames', '24', '-o', join(dir, 'c24.glb'));
