@@ -61,10 +61,10 @@ pub struct Animation {
     /// The fill's swing of this template (from its pins), and its table for the frame shown.
     swing: Swing,
     swing_frame: SwingFrame,
-    /// The body's distance from each vertex's swung place at the fill angle `swing_reference`
-    /// (NaN: none yet), so that a frame queries the body only for the vertices that may reach it.
-    swing_clearance: Vec<f32>,
-    swing_reference: f32,
+    /// Per vertex, the body's distance from its swung place as last measured, and the fill angle
+    /// it was measured at (−∞: not yet), so that a frame queries the body only for the vertices
+    /// that may reach it (see [`SwungPlaces`]).
+    swing_clearance: Vec<(f32, f32)>,
     deformability: Vec<f32>,
     free_edge: FreeEdge,
     gusts: Vec<Gusts>,
@@ -192,8 +192,7 @@ impl Animation {
             rest_clearance,
             swing,
             swing_frame: SwingFrame::default(),
-            swing_clearance: vec![0.0; n],
-            swing_reference: f32::NAN,
+            swing_clearance: vec![UNMEASURED; n],
             profile,
             frame: 0,
             frames: Vec::new(),
@@ -240,7 +239,7 @@ impl Animation {
             self.geodesic = Self::geodesic(&self.template);
             let t = &self.template;
             self.swing = Swing::new(t.positions(), t.normals(), &self.geodesic);
-            self.swing_reference = f32::NAN;
+            self.swing_clearance.fill(UNMEASURED);
         }
         // The free-edge rule depends on the pins only where both ends of a boundary segment are
         // pinned: pins painted inside the cloth leave it (and its costly grid) alone.
@@ -322,7 +321,7 @@ impl Animation {
     pub fn set_body(&mut self, body: Body) {
         self.rest_clearance = rest_clearance(&body, self.template.positions());
         self.body = body;
-        self.swing_reference = f32::NAN;
+        self.swing_clearance.fill(UNMEASURED);
         self.finish();
     }
 
@@ -482,13 +481,12 @@ impl Animation {
         let swinging = theta > 0.0 && self.swing.is_active();
         if swinging {
             self.swing.frame(theta, &mut self.swing_frame);
-            self.refresh_swing_clearance(theta);
         }
-        let swing = swinging.then(|| SwungPlaces {
+        let swung = swinging.then(|| SwungPlaces {
             swing: &self.swing,
             frame: &self.swing_frame,
-            clearance: &self.swing_clearance,
-            turned: (theta - self.swing_reference).abs(),
+            measured: &mut self.swing_clearance,
+            theta,
         });
         let place = Placement {
             rest: self.template.positions(),
@@ -496,43 +494,37 @@ impl Animation {
             deformability: &self.deformability,
             field: &self.field,
             rest_clearance: &self.rest_clearance,
-            swing,
         };
         let (positions, _) = self.positions.as_chunks_mut::<3>();
         let offsets = &mut self.offsets;
         match (&self.body, self.params.collision) {
-            (Body::Mannequin, true) => {
-                place.run(offsets, positions, body::may_touch, body::push_out)
-            }
+            (Body::Mannequin, true) => place.run(
+                offsets,
+                positions,
+                swung,
+                body::may_touch,
+                body::push_out,
+                body::body_distance,
+            ),
             (Body::Mesh(mesh), true) => place.run(
                 offsets,
                 positions,
+                swung,
                 |rest, offset| mesh.may_touch(rest, offset),
                 |p| mesh.push_out(p),
+                |p| mesh.distance(p),
             ),
-            _ => place.run(offsets, positions, |_, _| false, |p| p),
+            _ => place.run(
+                offsets,
+                positions,
+                swung,
+                |_, _| false,
+                |p| p,
+                |_| f32::INFINITY,
+            ),
         }
         // 7. Normals.
         self.recompute_normals();
-    }
-
-    /// Measures the body's distance from every swung place again when the fill angle `theta` has
-    /// moved more than [`SWING_REFRESH`] from the one last measured at. Between refreshes a frame
-    /// bounds each distance by the last one less how far the place can have moved since
-    /// ([`Swing::sensitivity`]); the bound only decides which vertices query the body, and a
-    /// query leaves a vertex clear of it where it is, so the frames do not depend on when the
-    /// refreshes happen.
-    fn refresh_swing_clearance(&mut self, theta: f32) {
-        let collides = self.params.collision && !self.body.is_none();
-        if !collides || (theta - self.swing_reference).abs() <= SWING_REFRESH {
-            return;
-        }
-        let (rest, normals) = (self.template.positions(), self.template.normals());
-        for (v, clearance) in self.swing_clearance.iter_mut().enumerate() {
-            let (x, _) = self.swing.place(&self.swing_frame, v, rest[v], normals[v]);
-            *clearance = self.body.distance(x);
-        }
-        self.swing_reference = theta;
     }
 
     /// The emitters' mean gust g(t) at the frame shown (what modulates the fill).
@@ -696,68 +688,66 @@ fn rest_clearance(body: &Body, rest: &[Vec3]) -> Vec<f32> {
     }
 }
 
-/// What step 6 reads per vertex.
-/// How far the fill angle may turn (radians) before the body's distances from the swung places
-/// are measured again: 2°, which loosens their bound by at most 3.5 cm a metre from the pins.
-const SWING_REFRESH: f32 = 0.035;
+/// A vertex whose distance from the body is not measured yet: a bound that always asks.
+const UNMEASURED: (f32, f32) = (f32::NEG_INFINITY, 0.0);
 
+/// What step 6 reads per vertex.
 struct Placement<'a> {
     rest: &'a [Vec3],
     normals: &'a [Vec3],
     deformability: &'a [f32],
     field: &'a [f32],
     rest_clearance: &'a [f32],
-    /// The places the fill swings the vertices to, when the cape swings.
-    swing: Option<SwungPlaces<'a>>,
 }
 
-/// One frame's swing, with the body's distances from the swung places at the angle last measured
-/// and how far the fill angle has turned since.
+/// One frame's swing (docs/model.md §17), with each vertex's last measure of the body's distance
+/// from its swung place. A vertex's place moves by at most [`Swing::sensitivity`] per radian of
+/// fill angle and the body's distance is 1-Lipschitz, so the last measure less that much times how
+/// far the angle has turned since bounds the distance now; only a vertex whose bound says it may
+/// reach the body is measured again, and pushed out if it does. Measuring only decides which
+/// vertices query the body (a query leaves a vertex clear of it where it is), so no frame depends
+/// on when a vertex was last measured.
 struct SwungPlaces<'a> {
     swing: &'a Swing,
     frame: &'a SwingFrame,
-    clearance: &'a [f32],
-    turned: f32,
+    measured: &'a mut [(f32, f32)],
+    theta: f32,
 }
 
 impl Placement<'_> {
-    /// Y_v = X_v + n_v · k_v·m_v (X_v and n_v swung by the fill), then `push_out` for the
-    /// vertices that `may_touch` the body.
+    /// Y_v = X_v + n_v · k_v·m_v (X_v and n_v swung by the fill when `swung`), then `push_out`
+    /// for the vertices that `may_touch` the body (of signed distance `distance`).
     #[inline(always)]
     fn run(
         &self,
         offsets: &mut [f32],
         positions: &mut [[f32; 3]],
+        swung: Option<SwungPlaces>,
         may_touch: impl Fn(f32, f32) -> bool,
         push_out: impl Fn(Vec3) -> Vec3,
+        distance: impl Fn(Vec3) -> f32,
     ) {
-        match &self.swing {
-            None => self.place(offsets, positions, may_touch, push_out, |v| {
-                (self.rest[v], self.normals[v], self.rest_clearance[v])
-            }),
-            Some(s) => self.place(offsets, positions, may_touch, push_out, |v| {
-                let (x, n) = s.swing.place(s.frame, v, self.rest[v], self.normals[v]);
-                // The body's distance is 1-Lipschitz: from the last measure, less how far the
-                // place can have moved since.
-                (x, n, s.clearance[v] - s.turned * s.swing.sensitivity(v))
-            }),
-        }
-    }
-
-    /// The loop of [`Placement::run`], with each vertex's (swung) rest place, normal and a lower
-    /// bound of the body's distance from that place from `base(v)`.
-    #[inline(always)]
-    fn place(
-        &self,
-        offsets: &mut [f32],
-        positions: &mut [[f32; 3]],
-        may_touch: impl Fn(f32, f32) -> bool,
-        push_out: impl Fn(Vec3) -> Vec3,
-        base: impl Fn(usize) -> (Vec3, Vec3, f32),
-    ) {
+        let Some(s) = swung else {
+            for v in 0..self.rest.len() {
+                let offset = self.deformability[v] * self.field[v];
+                let mut y = self.rest[v] + self.normals[v] * offset;
+                if may_touch(self.rest_clearance[v], offset) {
+                    y = push_out(y);
+                }
+                offsets[v] = offset;
+                positions[v] = y.to_array();
+            }
+            return;
+        };
         for v in 0..self.rest.len() {
             let offset = self.deformability[v] * self.field[v];
-            let (x, n, clearance) = base(v);
+            let (x, n) = s.swing.place(s.frame, v, self.rest[v], self.normals[v]);
+            let (measured, at) = s.measured[v];
+            let mut clearance = measured - (s.theta - at).abs() * s.swing.sensitivity(v);
+            if may_touch(clearance, offset) {
+                clearance = distance(x);
+                s.measured[v] = (clearance, s.theta);
+            }
             let mut y = x + n * offset;
             if may_touch(clearance, offset) {
                 y = push_out(y);
