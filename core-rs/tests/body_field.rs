@@ -7,7 +7,7 @@ mod common;
 
 use billow_core::body::{body_distance, BodyError, CapeFit, MeshBody, CLEARANCE, EASE};
 use billow_core::presets::presets;
-use billow_core::{Animation, Body, Template};
+use billow_core::{Animation, Body, Params, Template};
 use common::avatar::{brute_distance, brute_winding, closed_mannequin, open_mannequin, AvatarMesh};
 use common::TestRng;
 use glam::Vec3;
@@ -178,12 +178,24 @@ fn inside_over_every_preset(
     fit: &CapeFit,
     candidate: impl Fn(Vec3) -> bool,
 ) {
+    inside_over_every_preset_with(mesh, body, fit, candidate, |p| p)
+}
+
+/// [`inside_over_every_preset`], each preset's parameters changed by `adjust`.
+fn inside_over_every_preset_with(
+    mesh: &AvatarMesh,
+    body: &Arc<MeshBody>,
+    fit: &CapeFit,
+    candidate: impl Fn(Vec3) -> bool,
+    adjust: impl Fn(Params) -> Params,
+) {
     // A coarse cape (400 vertices) keeps the frames quick in a debug build; the body sees the
     // same drape.
     let template = Template::default_cape(400).fitted(fit);
     for (name, params) in presets() {
         let mut a =
-            Animation::with_body(template.clone(), Body::Mesh(body.clone()), params).unwrap();
+            Animation::with_body(template.clone(), Body::Mesh(body.clone()), adjust(params))
+                .unwrap();
         let (mut inside, mut checked, mut closest) = (0, 0, f32::MAX);
         for _ in 0..300 {
             for p in a.positions().chunks_exact(3) {
@@ -218,6 +230,25 @@ fn no_cape_vertex_inside_the_closed_avatar_on_any_frame_of_any_preset() {
     // The capsule meshes lie inside their capsules, so only a point inside a capsule can be
     // inside the avatar.
     inside_over_every_preset(mesh, body, &body.shoulder_fit(), |p| body_distance(p) < 0.0);
+}
+
+#[test]
+fn no_cape_vertex_inside_the_closed_avatar_at_the_fullest_fill() {
+    // Swung away from the body by the fill (docs/model.md §17), with the strongest gusts: the
+    // vertices near the avatar are measured against its field as the swing turns.
+    let (mesh, body) = closed();
+    let fullest = |p: Params| Params {
+        fill: 1.0,
+        gust_strength: 0.9,
+        ..p
+    };
+    inside_over_every_preset_with(
+        mesh,
+        body,
+        &body.shoulder_fit(),
+        |p| body_distance(p) < 0.0,
+        fullest,
+    );
 }
 
 #[test]
