@@ -97,15 +97,7 @@ fn no_vertex_inside_the_body_at_the_fullest_fill_on_any_preset() {
 /// The largest |ΔY_a − ΔY_b| / |p_a − p_b| over the mesh edges and 240 frames, ΔY the move from rest.
 fn position_seam_slope(params: &Params, vertices: usize) -> f32 {
     let t = Template::default_cape(vertices);
-    let mut edges = Vec::new();
-    for tri in t.indices().chunks_exact(3) {
-        for k in 0..3 {
-            let (a, b) = (tri[k] as usize, tri[(k + 1) % 3] as usize);
-            if a < b {
-                edges.push((a, b, 1.0 / t.uvs()[a].distance(t.uvs()[b])));
-            }
-        }
-    }
+    let edges = common::edges_with_inverse_length(&t);
     let rest = t.positions().to_vec();
     let mut a = Animation::new(t, params.clone()).unwrap();
     let mut worst = 0.0f32;

@@ -124,10 +124,9 @@ pub fn travel_ratio(params: &Params) -> f32 {
         .fold(0.0, f32::max)
 }
 
-/// Largest |Δ_a − Δ_b| / |p_a − p_b| over the mesh edges and `frames` frames.
-pub fn seam_slope(params: &Params, vertices: usize, frames: u32) -> f32 {
-    let t = Template::default_cape(vertices);
-    let mut edges: Vec<(usize, usize, f32)> = Vec::new();
+/// Each mesh edge (a < b, once per triangle side) with 1 / its length in material space.
+pub fn edges_with_inverse_length(t: &Template) -> Vec<(usize, usize, f32)> {
+    let mut edges = Vec::new();
     for tri in t.indices().chunks_exact(3) {
         for k in 0..3 {
             let (a, b) = (tri[k] as usize, tri[(k + 1) % 3] as usize);
@@ -136,6 +135,13 @@ pub fn seam_slope(params: &Params, vertices: usize, frames: u32) -> f32 {
             }
         }
     }
+    edges
+}
+
+/// Largest |Δ_a − Δ_b| / |p_a − p_b| over the mesh edges and `frames` frames.
+pub fn seam_slope(params: &Params, vertices: usize, frames: u32) -> f32 {
+    let t = Template::default_cape(vertices);
+    let edges = edges_with_inverse_length(&t);
     let mut a = Animation::new(t, params.clone()).unwrap();
     let mut worst = 0.0f32;
     for _ in 0..frames {
