@@ -104,6 +104,9 @@ function drawValleys(ctx: CanvasRenderingContext2D, t: ViewTransform, frame: Pat
   }
 }
 
+/** Below this ridge ratio a crest is round (a unit ridge vector, up to float rounding). */
+export const ROUND_RATIO = 1.001;
+
 /**
  * The path of the crest of the peak at `peaks[i]`: a circle of its weight, or, for a ridged crest,
  * the ellipse reaching weight × ratio across its travel (the ridge vector's direction and length).
@@ -113,7 +116,7 @@ export function crestOutline(ctx: CanvasRenderingContext2D, t: ViewTransform, pe
   const at = t.toScreen(u, v);
   const radius = Math.max(0, t.toScreenLength(weight));
   const ratio = Math.hypot(ridgeU, ridgeV);
-  if (!(ratio > 1)) {
+  if (!(ratio > ROUND_RATIO)) {
     ctx.arc(at.x, at.y, radius, 0, Math.PI * 2);
     return;
   }

@@ -2,6 +2,7 @@
 import type { HitTarget } from './hit-layer';
 import type { PatternFrame } from './pattern-data';
 import { PEAK_STRIDE } from '../core/core-readout';
+import { ROUND_RATIO } from './draw-live-layer';
 
 /**
  * Fills `tooltip` for the hovered target and places it beside the pointer, inside the canvas of
@@ -36,7 +37,7 @@ function tooltipRows(frame: PatternFrame, target: HitTarget): HTMLElement[] | un
       row('Peak', `emitter ${Math.round(frame.peaks[i + 4]) + 1}`),
       row('Height', formatLength(frame.peaks[i + 2])),
       row('Weight', formatLength(frame.peaks[i + 3])),
-      ...(ridge > 1 ? [row('Ridge', `× ${ridge.toFixed(2)}`)] : []),
+      ...(ridge > ROUND_RATIO ? [row('Ridge', `× ${ridge.toFixed(2)}`)] : []),
     ];
   }
   if (target.kind.startsWith('emitter')) {
