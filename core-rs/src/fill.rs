@@ -108,24 +108,19 @@ impl Swing {
     /// Fills `frame`'s table for the fill angle `theta` (radians).
     pub fn frame(&self, theta: f32, frame: &mut SwingFrame) {
         frame.nodes.clear();
-        let angle = |sigma: f32| theta * smoothstep(sigma / self.ramp);
-        let integrand = |sigma: f32| {
-            let (sin, cos) = libm::sincosf(angle(sigma));
-            (cos - 1.0, sin)
-        };
+        // (sin θ, cos θ) at σ.
+        let turn = |sigma: f32| libm::sincosf(theta * smoothstep(sigma / self.ramp));
         let (mut along, mut out) = (0.0f32, 0.0f32);
-        for k in 0..NODES {
+        let mut last = turn(0.0);
+        frame.nodes.push([along, out, last.1, last.0]);
+        for k in 1..NODES {
             let sigma = k as f32 * self.step;
-            if k > 0 {
-                // Simpson's rule over the step just passed.
-                let (a0, b0) = integrand(sigma - self.step);
-                let (am, bm) = integrand(sigma - 0.5 * self.step);
-                let (a1, b1) = integrand(sigma);
-                along += self.step / 6.0 * (a0 + 4.0 * am + a1);
-                out += self.step / 6.0 * (b0 + 4.0 * bm + b1);
-            }
-            let (sin, cos) = libm::sincosf(angle(sigma));
-            frame.nodes.push([along, out, cos, sin]);
+            let (mid, node) = (turn(sigma - 0.5 * self.step), turn(sigma));
+            // Simpson's rule over the step just passed, of (cos θ − 1, sin θ).
+            along += self.step / 6.0 * ((last.1 - 1.0) + 4.0 * (mid.1 - 1.0) + (node.1 - 1.0));
+            out += self.step / 6.0 * (last.0 + 4.0 * mid.0 + node.0);
+            frame.nodes.push([along, out, node.1, node.0]);
+            last = node;
         }
     }
 
