@@ -3,6 +3,8 @@
 //! normals, the default pins, painted pins and response, the seam and pop measures, and every bad
 //! mesh with its message. The meshes are built here.
 
+mod common;
+
 use billow_core::template::{
     AvatarDistance, NoAvatar, NormalsSource, OverlapHandling, PIN_DISTANCE, TOP_BAND, UPPER_PART,
 };
@@ -643,15 +645,7 @@ fn response_scales_the_deformability() {
 /// Largest |Δ_a − Δ_b| / |p_a − p_b| over the cape's edges (material space) and `frames`
 /// frames, and the pop ratio: max |Δ(t+1) − 2Δ(t) + Δ(t−1)| / max |Δ(t+1) − Δ(t)|.
 fn seam_and_pop(template: Template, frames: u32) -> (f32, f32) {
-    let mut edges = Vec::new();
-    for tri in template.indices().chunks_exact(3) {
-        for k in 0..3 {
-            let (a, b) = (tri[k] as usize, tri[(k + 1) % 3] as usize);
-            if a < b {
-                edges.push((a, b, 1.0 / template.uvs()[a].distance(template.uvs()[b])));
-            }
-        }
-    }
+    let edges = common::edges_with_inverse_length(&template);
     let mut a = Animation::new(template, Params::default()).unwrap();
     let (mut slope, mut first, mut second) = (0.0f32, 0.0f32, 0.0f32);
     let mut prev2 = a.offsets().to_vec();
