@@ -4,10 +4,11 @@
 use crate::body::{self, Body};
 use crate::cost::{self, CapeSize, SceneCost};
 use crate::deformability;
-use crate::emitter::{self, Gusts, LivePeak};
+use crate::emitter::{self, LivePeak, Stream};
 use crate::fill::{self, Swing, SwingFrame};
 use crate::free_edge::FreeEdge;
 use crate::geometry::Rect;
+use crate::keys::{Keys, SceneField, Side};
 use crate::params::{Params, ParamsError, ProfileKind, MAX_PEAKS};
 use crate::power_diagram::PowerDiagram;
 use crate::profile::{Profile, Ridge, ValleyMark};
@@ -67,7 +68,9 @@ pub struct Animation {
     swing_clearance: Vec<(f32, f32)>,
     deformability: Vec<f32>,
     free_edge: FreeEdge,
-    gusts: Vec<Gusts>,
+    /// The keyframe tracks, and each emitter's stream in time.
+    keys: Keys,
+    streams: Vec<Stream>,
     profile: Profile,
     frame: u32,
     /// The peaks, partition and valleys of the raw frames from the one shown to the newest:
@@ -132,7 +135,7 @@ impl FrameState {
 /// when they do not.
 pub fn check_params(params: &Params, bounds: Rect, cape: CapeSize) -> Result<(), ParamsError> {
     params.validate()?;
-    let estimate = emitter::peak_budget(&params.emitters, &bounds);
+    let estimate = emitter::peak_budget(params, &bounds);
     if estimate > MAX_PEAKS {
         return Err(ParamsError::TooManyPeaks { estimate });
     }
@@ -187,7 +190,8 @@ impl Animation {
         let mut animation = Animation {
             deformability: Vec::new(),
             free_edge: FreeEdge::none(),
-            gusts: Vec::new(),
+            keys: Keys::default(),
+            streams: Vec::new(),
             geodesic,
             rest_clearance,
             swing,
@@ -286,8 +290,10 @@ impl Animation {
 
     /// Per-emitter state that depends on the parameters (cheap: no per-vertex work).
     fn derive_wind(&mut self) {
-        self.gusts = (0..self.params.emitters.len())
-            .map(|i| Gusts::new(&self.params, i))
+        self.keys = Keys::new(&self.params);
+        let bounds = self.template.bounds();
+        self.streams = (0..self.params.emitters.len())
+            .map(|i| Stream::new(&self.params, &self.keys, i, &bounds))
             .collect();
         self.profile
             .update(&self.params, self.template.uvs(), self.template.bounds());
@@ -302,7 +308,7 @@ impl Animation {
             self.smoothed.resize(values, 0.0);
             let slots = self.filter.lag() + 1;
             // Room for the peaks the emitters can keep alive (slots grow if later ones need more).
-            let budget = emitter::peak_budget(&self.params.emitters, &self.template.bounds());
+            let budget = emitter::peak_budget(&self.params, &self.template.bounds());
             self.frames.truncate(slots);
             self.frames
                 .resize_with(slots, || FrameState::with_capacity(budget.min(MAX_PEAKS)));
@@ -432,7 +438,14 @@ impl Animation {
         let state = &mut self.frames[slot];
 
         // 1. Peaks.
-        emitter::peaks_at(&self.params, &self.gusts, &bounds, frame, &mut state.live);
+        emitter::peaks_at(
+            &self.params,
+            &self.keys,
+            &self.streams,
+            &bounds,
+            frame,
+            &mut state.live,
+        );
 
         // 2. The free-edge rule, and each peak's power in the diagram.
         state.peaks.clear();
@@ -446,10 +459,7 @@ impl Animation {
                 weight: p.weight,
             });
             let emitter = &self.params.emitters[p.emitter as usize];
-            let stream_spacing = emitter.spacing;
-            state
-                .powers
-                .push(self.profile.power(p, &peak, stream_spacing));
+            state.powers.push(self.profile.power(p, &peak, p.spacing));
             state.peaks.push(peak);
             state.life.push(p.life);
             // The paper profile draws the paper's round crests.
@@ -477,7 +487,14 @@ impl Animation {
         self.blend_seams();
         // 6. Positions: swung by the fill, along the (swung) template normal by k_v · m_v, pushed
         // out of the body. The body is matched once, outside the loop over the vertices.
-        let theta = fill::fill_angle(self.params.fill, self.mean_gust());
+        let t = emitter::wind_clock(&self.params, self.frame as i64);
+        let fill = self.keys.scene_value(
+            SceneField::Fill,
+            self.keys.timeline_frame(t as f64, Side::At),
+            Side::At,
+            self.params.fill,
+        );
+        let theta = fill::fill_angle(fill, self.mean_gust());
         let swinging = theta > 0.0 && self.swing.is_active();
         if swinging {
             self.swing.frame(theta, &mut self.swing_frame);
@@ -529,11 +546,15 @@ impl Animation {
 
     /// The emitters' mean gust g(t) at the frame shown (what modulates the fill).
     fn mean_gust(&self) -> f32 {
-        if self.gusts.is_empty() {
+        if self.streams.is_empty() {
             return 0.0;
         }
         let t = emitter::wind_clock(&self.params, self.frame as i64);
-        self.gusts.iter().map(|g| g.gust(t)).sum::<f32>() / self.gusts.len() as f32
+        self.streams
+            .iter()
+            .map(|s| s.gust(&self.keys, t))
+            .sum::<f32>()
+            / self.streams.len() as f32
     }
 
     /// Welds (docs/model.md §15.2): the two sides of a UV seam lie apart in material space, so

@@ -81,7 +81,7 @@ impl SceneCost {
     /// under `params` (which need not be valid: every product saturates).
     pub fn of(params: &Params, bounds: Rect, cape: CapeSize) -> SceneCost {
         let vertices = cape.vertices(params);
-        let peaks = emitter::peak_budget(&params.emitters, &bounds) as u64;
+        let peaks = emitter::peak_budget(params, &bounds) as u64;
         let radius = smoothing_radius(params) as u64;
         let profile = match params.profile {
             ProfileKind::Paper => vertices.saturating_mul(peaks.saturating_add(PAPER_PER_VERTEX)),

@@ -16,6 +16,7 @@
 
 use crate::curves::smoothstep;
 use crate::geometry::Rect;
+use crate::keys::{EmitterField, Keys, SceneField, Side};
 use crate::params::{EmitterParams, Params, ProfileKind};
 use crate::rng::SplitMix64;
 use glam::Vec2;
@@ -38,6 +39,8 @@ pub struct LivePeak {
     pub travel: f32,
     /// The unit direction it travels in (its emitter's, turned by its wander).
     pub direction: Vec2,
+    /// Its stream's spacing at its birth.
+    pub spacing: f32,
 }
 
 /// The seed of peak k of emitter `emitter` (a loop reuses the draws of k mod K).
@@ -58,6 +61,11 @@ pub struct Gusts {
 impl Gusts {
     /// Gusts of `params` for emitter `index`.
     pub fn new(params: &Params, index: usize) -> Gusts {
+        Gusts::with_strength(params, index, params.gust_strength)
+    }
+
+    /// Gusts of `params` for emitter `index`, at strength `strength` in place of theirs.
+    pub fn with_strength(params: &Params, index: usize, strength: f32) -> Gusts {
         let mut rng = SplitMix64::for_stream(params.seed, 0x4000 + index as u32);
         let base = 1.0 / params.gust_period.max(1.0);
         let mut terms = [(0.0, 0.0, 0.0); 3];
@@ -71,11 +79,7 @@ impl Gusts {
                 f = (f * t).round().max(1.0) / t;
             }
             let phase = rng.range(0.0, core::f32::consts::TAU);
-            terms[m] = (
-                weight * params.gust_strength,
-                core::f32::consts::TAU * f,
-                phase,
-            );
+            terms[m] = (weight * strength, core::f32::consts::TAU * f, phase);
         }
         Gusts { terms }
     }
@@ -144,34 +148,393 @@ pub fn wind_clock(params: &Params, frame: i64) -> f32 {
     time as f32
 }
 
+/// One emitter's stream in time: its gusts, and where keys shape it, its timing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stream {
+    gusts: Gusts,
+    timing: Option<Timing>,
+}
+
+impl Stream {
+    /// The stream of emitter `index` of validated `params` (with their `keys`).
+    pub fn new(params: &Params, keys: &Keys, index: usize, bounds: &Rect) -> Stream {
+        Stream {
+            gusts: Gusts::new(params, index),
+            timing: keys
+                .stream_span(index)
+                .map(|span| Timing::new(params, keys, index, span, bounds)),
+        }
+    }
+
+    /// g(w), the gust at the wind's time `w` (with a keyed gust strength, at its value then).
+    pub fn gust(&self, keys: &Keys, w: f32) -> f32 {
+        match (&self.timing, keys.scene_track(SceneField::GustStrength)) {
+            (Some(timing), Some(_)) => timing.gust_strength(keys, w as f64) * timing.unit.gust(w),
+            _ => self.gusts.gust(w),
+        }
+    }
+}
+
+/// The timing of a stream that keys shape (docs/model.md §18.2): the distance S(w) the stream has
+/// travelled and its phase Φ(w) (how many peaks it has sent), both integrals over the wind's
+/// time w of the keyed speed, spacing and gust strength, tabulated at whole frames over the keys'
+/// span. Peak k is born when Φ = k and has travelled S(w) − S(born) since.
+///
+/// Outside the span every keyed field holds, and both follow in closed form: before it,
+/// S = v·W(w) (W the gusts' wind time, as without keys) and Φ = S/th; after it, on from the
+/// span's end. In a loop the table spans the loop, and its speeds are scaled so that a whole
+/// number of peaks fits it (as a loop's speeds are without keys).
+#[derive(Clone, Debug, PartialEq)]
+struct Timing {
+    /// The gusts at strength 1 (scaled by the keyed strength inside the span).
+    unit: Gusts,
+    /// Wind time of the table's first node.
+    first: i64,
+    /// S and Φ at the table's nodes (whole frames from `first`).
+    travel: Vec<f64>,
+    phase: Vec<f64>,
+    /// The speed, spacing and gusts before the span and after it (without a loop).
+    before: Steady,
+    after: Steady,
+    /// A loop's length and the peaks it sends (0 without a loop).
+    loop_frames: i64,
+    waves: i64,
+    /// The loop's factor on the keyed speeds (1 without a loop).
+    scale: f64,
+    /// How far any of its peaks travels before it is removed.
+    reach: f64,
+}
+
+/// Where a stream's keys hold: its speed, spacing and gusts.
+#[derive(Clone, Debug, PartialEq)]
+struct Steady {
+    speed: f64,
+    spacing: f64,
+    gusts: Gusts,
+}
+
+/// A peak's birth: how far the stream had travelled, and the wind's time.
+struct Birth {
+    travel: f64,
+    time: f64,
+}
+
+impl Timing {
+    fn new(
+        params: &Params,
+        keys: &Keys,
+        index: usize,
+        (a, b): (u32, u32),
+        bounds: &Rect,
+    ) -> Timing {
+        let e = &params.emitters[index];
+        let unit = Gusts::with_strength(params, index, 1.0);
+        let at = |w: f64, side: Side| {
+            let f = keys.timeline_frame(w, side);
+            let speed = keys.emitter_value(index, EmitterField::Speed, f, side, [e.speed, 0.0])[0];
+            let spacing =
+                keys.emitter_value(index, EmitterField::Spacing, f, side, [e.spacing, 0.0])[0];
+            let strength =
+                keys.scene_value(SceneField::GustStrength, f, side, params.gust_strength);
+            (speed as f64, spacing as f64, strength)
+        };
+        let steady = |w: f64, side: Side| {
+            let (speed, spacing, strength) = at(w, side);
+            Steady {
+                speed,
+                spacing,
+                gusts: Gusts::with_strength(params, index, strength),
+            }
+        };
+        // d/dw of S and of Φ.
+        let rates = |w: f64, side: Side| {
+            let (speed, spacing, strength) = at(w, side);
+            let ds = speed * (1.0 + strength as f64 * unit.gust(w as f32) as f64);
+            (ds, ds / spacing)
+        };
+        let preroll = params.preroll_frames as i64;
+        let loop_frames = params.loop_frames as i64;
+        let (first, last) = if loop_frames > 0 {
+            (0, loop_frames)
+        } else {
+            (a as i64 + preroll, b as i64 + preroll)
+        };
+        let before = steady(first as f64, Side::Before);
+        let after = steady(last as f64, Side::At);
+        let (mut s, mut phi) = if loop_frames > 0 {
+            (0.0, 0.0)
+        } else {
+            let s = before.speed * before.gusts.wind_time(first as f32) as f64;
+            (s, s / before.spacing)
+        };
+        let nodes = (last - first + 1) as usize;
+        let (mut travel, mut phase) = (Vec::with_capacity(nodes), Vec::with_capacity(nodes));
+        travel.push(s);
+        phase.push(phi);
+        for w in first..last {
+            // Simpson's rule over the frame, the end read from before it (a constant key's jump
+            // lands on the node, not inside the frame).
+            let (l, m, r) = (
+                rates(w as f64, Side::At),
+                rates(w as f64 + 0.5, Side::At),
+                rates(w as f64 + 1.0, Side::Before),
+            );
+            s += (l.0 + 4.0 * m.0 + r.0) / 6.0;
+            phi += (l.1 + 4.0 * m.1 + r.1) / 6.0;
+            travel.push(s);
+            phase.push(phi);
+        }
+        let (mut waves, mut scale) = (0, 1.0);
+        if loop_frames > 0 {
+            let sent = phase[nodes - 1];
+            waves = sent.round().max(1.0) as i64;
+            // A stream that hardly moves over the loop stays where it is.
+            if sent > 1e-6 {
+                scale = waves as f64 / sent;
+            }
+            travel.iter_mut().for_each(|x| *x *= scale);
+            phase.iter_mut().for_each(|x| *x *= scale);
+            phase[nodes - 1] = waves as f64;
+            if travel[nodes - 1] <= 0.0 {
+                travel[nodes - 1] = before.spacing;
+            }
+        }
+        Timing {
+            unit,
+            first,
+            travel,
+            phase,
+            before,
+            after,
+            loop_frames,
+            waves,
+            scale,
+            reach: stream_reach(params, keys, index, bounds) as f64,
+        }
+    }
+
+    fn gust_strength(&self, keys: &Keys, w: f64) -> f32 {
+        let f = keys.timeline_frame(w, Side::At);
+        keys.scene_value(SceneField::GustStrength, f, Side::At, 0.0)
+    }
+
+    fn last(&self) -> usize {
+        self.travel.len() - 1
+    }
+
+    /// S(w) at a whole frame of the wind's time.
+    fn travel_at(&self, w: i64) -> f64 {
+        if self.loop_frames > 0 {
+            let q = w.div_euclid(self.loop_frames);
+            return self.travel[w.rem_euclid(self.loop_frames) as usize]
+                + q as f64 * self.travel[self.last()];
+        }
+        let i = w - self.first;
+        if i < 0 {
+            let b = &self.before;
+            b.speed * b.gusts.wind_time(w as f32) as f64
+        } else if i as usize > self.last() {
+            let a = &self.after;
+            let end = self.first + self.last() as i64;
+            self.travel[self.last()]
+                + a.speed * (a.gusts.wind_time(w as f32) - a.gusts.wind_time(end as f32)) as f64
+        } else {
+            self.travel[i as usize]
+        }
+    }
+
+    /// Φ where the stream has travelled `s`.
+    fn phase_at_travel(&self, s: f64) -> f64 {
+        if self.loop_frames > 0 {
+            let period = self.travel[self.last()];
+            let q = (s / period).floor();
+            let (i, t) = locate(&self.travel, s - q * period);
+            return q * self.waves as f64 + lerp(self.phase[i], self.phase[i + 1], t);
+        }
+        let (s0, sn) = (self.travel[0], self.travel[self.last()]);
+        if s <= s0 {
+            self.phase[0] + (s - s0) / self.before.spacing
+        } else if s >= sn {
+            self.phase[self.last()] + (s - sn) / self.after.spacing
+        } else {
+            let (i, t) = locate(&self.travel, s);
+            lerp(self.phase[i], self.phase[i + 1], t)
+        }
+    }
+
+    /// When peak k was born (Φ = k), and how far the stream had travelled then. Outside the
+    /// table the time is its nearer end, where the keys hold their values.
+    fn birth(&self, k: i64) -> Birth {
+        let phi = k as f64;
+        if self.loop_frames > 0 {
+            let q = k.div_euclid(self.waves);
+            let (i, t) = locate(&self.phase, k.rem_euclid(self.waves) as f64);
+            return Birth {
+                travel: lerp(self.travel[i], self.travel[i + 1], t)
+                    + q as f64 * self.travel[self.last()],
+                time: (i as f64 + t) + (q * self.loop_frames) as f64,
+            };
+        }
+        let (p0, pn) = (self.phase[0], self.phase[self.last()]);
+        let end = (self.first + self.last() as i64) as f64;
+        if phi <= p0 {
+            Birth {
+                travel: self.travel[0] + (phi - p0) * self.before.spacing,
+                time: self.first as f64 - 1.0,
+            }
+        } else if phi >= pn {
+            Birth {
+                travel: self.travel[self.last()] + (phi - pn) * self.after.spacing,
+                time: end + 1.0,
+            }
+        } else {
+            let (i, t) = locate(&self.phase, phi);
+            Birth {
+                travel: lerp(self.travel[i], self.travel[i + 1], t),
+                time: self.first as f64 + i as f64 + t,
+            }
+        }
+    }
+}
+
+/// The node interval of ascending `nodes` holding `x`, and where in it: (i, t) with x at
+/// nodes[i] + t·(nodes[i + 1] − nodes[i]), t in [0, 1] (0 where the interval is flat). A table of
+/// one node gives (0, 0) read as a flat interval of itself.
+fn locate(nodes: &[f64], x: f64) -> (usize, f64) {
+    if nodes.len() < 2 {
+        return (0, 0.0);
+    }
+    let i = nodes.partition_point(|&n| n <= x).clamp(1, nodes.len() - 1) - 1;
+    let width = nodes[i + 1] - nodes[i];
+    let t = if width > 0.0 {
+        ((x - nodes[i]) / width).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (i, t)
+}
+
+fn lerp(a: f64, b: f64, t: f64) -> f64 {
+    a + t * (b - a)
+}
+
+/// What a peak was given at birth, and how far it has travelled.
+struct Draw {
+    /// The key of its random draws.
+    key: i64,
+    /// Distance travelled since birth.
+    travel: f32,
+    /// Its stream's speed at birth (what turns the ramps' frames into distance).
+    speed: f32,
+    /// The wander at birth (degrees).
+    wander: f32,
+}
+
 /// Writes the peaks alive at frame `frame` into `out`, ordered by emitter, oldest first. Frames
 /// before 0 (which smoothing in time reads) go on back into the pre-roll and beyond.
 pub fn peaks_at(
     params: &Params,
-    gusts: &[Gusts],
+    keys: &Keys,
+    streams: &[Stream],
     bounds: &Rect,
     frame: i64,
     out: &mut Vec<LivePeak>,
 ) {
     out.clear();
     let time = wind_clock(params, frame);
+    let flutter = keys.scene_value(
+        SceneField::Flutter,
+        keys.timeline_frame(time as f64, Side::At),
+        Side::At,
+        params.flutter,
+    );
     for (index, e) in params.emitters.iter().enumerate() {
-        let speed = effective_speed(e, params.loop_frames);
-        if speed <= 0.0 {
-            // A still wind: one peak at the origin, for ever.
-            push_peak(params, e, index, 0, 0.0, 1.0, bounds, out);
+        if let Some(timing) = &streams[index].timing {
+            keyed_peaks(params, keys, timing, index, bounds, time, flutter, out);
             continue;
         }
-        let travelled = speed * gusts[index].wind_time(time);
+        let speed = effective_speed(e, params.loop_frames);
+        let waves = loop_waves(params, e, speed);
+        let draw = |k: i64, u: f32| Draw {
+            key: if waves > 0 { k.rem_euclid(waves) } else { k },
+            travel: u,
+            speed,
+            wander: params.wander,
+        };
+        if speed <= 0.0 {
+            // A still wind: one peak at the origin, for ever.
+            push_peak(params, e, index, draw(0, 0.0), flutter, bounds, out);
+            continue;
+        }
+        let travelled = speed * streams[index].gusts.wind_time(time);
         let reach = max_travel(e, bounds);
         let first = ((travelled - reach) / e.spacing).ceil() as i64;
         let last = (travelled / e.spacing).floor() as i64;
         for k in first..=last {
             let u = travelled - k as f32 * e.spacing;
             if u >= 0.0 {
-                push_peak(params, e, index, k, u, speed, bounds, out);
+                push_peak(params, e, index, draw(k, u), flutter, bounds, out);
             }
         }
+    }
+}
+
+/// How many peaks a loop's stream sends per loop (0: no loop, or a still wind).
+fn loop_waves(params: &Params, e: &EmitterParams, speed: f32) -> i64 {
+    if params.loop_frames > 0 && speed > 0.0 {
+        (speed * params.loop_frames as f32 / e.spacing)
+            .round()
+            .max(1.0) as i64
+    } else {
+        0
+    }
+}
+
+/// The peaks of a stream that keys shape: each takes its emitter's fields (and the wander) as
+/// they were at its birth.
+#[allow(clippy::too_many_arguments)]
+fn keyed_peaks(
+    params: &Params,
+    keys: &Keys,
+    timing: &Timing,
+    index: usize,
+    bounds: &Rect,
+    time: f32,
+    flutter: f32,
+    out: &mut Vec<LivePeak>,
+) {
+    let e = &params.emitters[index];
+    let now = timing.travel_at(time as i64);
+    let first = timing.phase_at_travel(now - timing.reach).ceil() as i64;
+    let last = timing.phase_at_travel(now).floor() as i64;
+    for k in first..=last {
+        let birth = timing.birth(k);
+        let travel = now - birth.travel;
+        if travel < 0.0 {
+            continue;
+        }
+        let f = keys.timeline_frame(birth.time, Side::At);
+        let at = |field, own| keys.emitter_value(index, field, f, Side::At, own);
+        let born = EmitterParams {
+            origin: at(EmitterField::Origin, e.origin),
+            direction: at(EmitterField::Direction, e.direction),
+            speed: at(EmitterField::Speed, [e.speed, 0.0])[0] * timing.scale as f32,
+            spacing: at(EmitterField::Spacing, [e.spacing, 0.0])[0],
+            height: at(EmitterField::Height, e.height),
+            weight: at(EmitterField::Weight, e.weight),
+            ..e.clone()
+        };
+        let draw = Draw {
+            key: if timing.waves > 0 {
+                k.rem_euclid(timing.waves)
+            } else {
+                k
+            },
+            travel: travel as f32,
+            speed: born.speed,
+            wander: keys.scene_value(SceneField::Wander, f, Side::At, params.wander),
+        };
+        push_peak(params, &born, index, draw, flutter, bounds, out);
     }
 }
 
@@ -187,30 +550,46 @@ fn max_travel(e: &EmitterParams, bounds: &Rect) -> f32 {
         + 0.01
 }
 
-#[allow(clippy::too_many_arguments)]
+/// [`max_travel`] over every value keys give emitter `index`'s origin, weight and spacing.
+fn stream_reach(params: &Params, keys: &Keys, index: usize, bounds: &Rect) -> f32 {
+    let e = &params.emitters[index];
+    let origins = keys.emitter_extremes(index, EmitterField::Origin, e.origin);
+    let weight = keys
+        .emitter_extremes(index, EmitterField::Weight, e.weight)
+        .map(|w| w[1])
+        .fold(f32::MIN, f32::max);
+    let spacing = keys
+        .emitter_extremes(index, EmitterField::Spacing, [e.spacing, 0.0])
+        .map(|s| s[0])
+        .fold(f32::MIN, f32::max);
+    origins
+        .map(|origin| {
+            let widest = EmitterParams {
+                origin,
+                weight: [weight, weight],
+                spacing,
+                ..e.clone()
+            };
+            max_travel(&widest, bounds)
+        })
+        .fold(0.0, f32::max)
+}
+
 fn push_peak(
     params: &Params,
     e: &EmitterParams,
     index: usize,
-    k: i64,
-    u: f32,
-    speed: f32,
+    draw: Draw,
+    flutter_amount: f32,
     bounds: &Rect,
     out: &mut Vec<LivePeak>,
 ) {
-    let key = if params.loop_frames > 0 && speed > 0.0 {
-        let waves = (speed * params.loop_frames as f32 / e.spacing)
-            .round()
-            .max(1.0) as i64;
-        k.rem_euclid(waves)
-    } else {
-        k
-    };
-    let mut rng = SplitMix64::new(peak_seed(params.seed, index, key));
+    let (u, speed) = (draw.travel, draw.speed);
+    let mut rng = SplitMix64::new(peak_seed(params.seed, index, draw.key));
     let side = rng.range(-e.jitter, e.jitter);
     let height = rng.range(e.height[0], e.height[1]);
     let weight = rng.range(e.weight[0], e.weight[1]);
-    let wander = rng.range(-1.0, 1.0) * params.wander.to_radians();
+    let wander = rng.range(-1.0, 1.0) * draw.wander.to_radians();
     let phase = rng.range(0.0, core::f32::consts::TAU);
     let base = e.unit_direction();
     let d = Vec2::from_angle(wander).rotate(base);
@@ -241,29 +620,40 @@ fn push_peak(
     };
     let life = grow * decay;
     let flutter_phase = core::f32::consts::TAU * u / frames(params.flutter_period.max(1.0)) + phase;
-    let flutter = params.flutter * libm::sinf(flutter_phase);
+    let flutter = flutter_amount * libm::sinf(flutter_phase);
     out.push(LivePeak {
         pos: origin + d * u,
         height: height * life * (1.0 + flutter),
-        weight: weight * (1.0 + 0.5 * params.flutter * libm::sinf(flutter_phase + 1.9)),
+        weight: weight * (1.0 + 0.5 * flutter_amount * libm::sinf(flutter_phase + 1.9)),
         emitter: index as u16,
         life,
         travel: u,
         direction: d,
+        spacing: e.spacing,
     });
 }
 
 /// An upper estimate of how many peaks the emitters keep alive at once on a pattern with this box
-/// (saturating: a box too large for the count gives `usize::MAX`, which every cap refuses).
-pub fn peak_budget(emitters: &[EmitterParams], bounds: &Rect) -> usize {
-    emitters
+/// (saturating: a box too large for the count gives `usize::MAX`, which every cap refuses), over
+/// every value their keys give them.
+pub fn peak_budget(params: &Params, bounds: &Rect) -> usize {
+    let keys = Keys::new(params);
+    params
+        .emitters
         .iter()
-        .map(|e| {
-            if e.speed <= 0.0 {
+        .enumerate()
+        .map(|(i, e)| {
+            let keyed = keys.stream_span(i).is_some();
+            if e.speed <= 0.0 && !keyed {
                 1
             } else {
+                let spacing = keys
+                    .emitter_extremes(i, EmitterField::Spacing, [e.spacing, 0.0])
+                    .map(|s| s[0])
+                    .fold(f32::MAX, f32::min);
                 // `as` saturates (and takes NaN to 0, which a finite box never gives).
-                ((max_travel(e, bounds) / e.spacing).ceil() as usize).saturating_add(2)
+                ((stream_reach(params, &keys, i, bounds) / spacing).ceil() as usize)
+                    .saturating_add(2)
             }
         })
         .fold(0, usize::saturating_add)

@@ -53,6 +53,7 @@ mod emitter;
 mod fill;
 mod free_edge;
 mod geometry;
+pub mod keys;
 pub mod params;
 mod peak_grid;
 mod power_diagram;

@@ -3,6 +3,7 @@
 //! `Params` is plain data that (de)serialises with serde in camelCase, the form links and the web
 //! app use. Nothing here trusts its input: [`Params::validate`] names the first bad field.
 
+use crate::keys::Track;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -114,6 +115,9 @@ pub struct Params {
     /// pins (docs/model.md §17): 0 hangs it as it is, 1 swings its lower half out by 60°, gusts
     /// swing it further and back, never past 80°.
     pub fill: f32,
+    /// Keyframes: the fields that change over the shot, a track each (docs/model.md §18). A keyed
+    /// field's own value above is what it shows where no key reaches.
+    pub tracks: Vec<Track>,
 }
 
 /// The inclusive range a numeric field accepts, with how a user interface shows it.
@@ -398,6 +402,13 @@ pub enum ParamsError {
         /// The estimated operations per step.
         step: u64,
     },
+    /// A value that breaks a rule of its own (a keyframe track's), said in words.
+    Invalid {
+        /// The field's path, e.g. `tracks[0].keys[2].frame`.
+        field: String,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// The JSON could not be read as parameters.
     Json {
         /// The path of the value that could not be read, e.g. `emitters[0].height`; `None` when
@@ -419,7 +430,8 @@ impl ParamsError {
             | ParamsError::OutOfRange { field, .. }
             | ParamsError::MinAboveMax { field }
             | ParamsError::ZeroDirection { field }
-            | ParamsError::TooCostly { field, .. } => Some(field),
+            | ParamsError::TooCostly { field, .. }
+            | ParamsError::Invalid { field, .. } => Some(field),
             ParamsError::EmitterCount { .. } | ParamsError::TooManyPeaks { .. } => Some("emitters"),
             ParamsError::Json { field, .. } => field.as_deref(),
         }
@@ -469,6 +481,7 @@ impl fmt::Display for ParamsError {
                     "{field}: this scene is too costly to compute: {over}; {advice}"
                 )
             }
+            ParamsError::Invalid { field, reason } => write!(f, "{field}: {reason}"),
             ParamsError::Json { message, .. } => write!(f, "{message}"),
         }
     }
@@ -476,7 +489,7 @@ impl fmt::Display for ParamsError {
 
 impl std::error::Error for ParamsError {}
 
-fn check(field: impl Fn() -> String, path: &str, value: f64) -> Result<(), ParamsError> {
+pub(crate) fn check(field: impl Fn() -> String, path: &str, value: f64) -> Result<(), ParamsError> {
     if !value.is_finite() {
         return Err(ParamsError::NotFinite { field: field() });
     }
@@ -509,7 +522,7 @@ impl EmitterParams {
         glam::Vec2::from(self.direction).normalize_or(glam::Vec2::NEG_Y)
     }
 
-    fn validate(&self, i: usize) -> Result<(), ParamsError> {
+    pub(crate) fn validate(&self, i: usize) -> Result<(), ParamsError> {
         let name = |f: &str| format!("emitters[{i}].{f}");
         check_pair(|| name("origin"), "emitters[].origin", self.origin).or_else(|e| match e {
             // origin is a point, not a range: min > max means nothing there.
@@ -581,6 +594,7 @@ impl Default for Params {
             collision: true,
             time_smoothing: 0.1,
             fill: 0.0,
+            tracks: Vec::new(),
         }
     }
 }
@@ -625,7 +639,7 @@ impl Params {
                 max: 20000.0,
             });
         }
-        Ok(())
+        crate::keys::validate(self)
     }
 
     /// Reads parameters from JSON and validates them.

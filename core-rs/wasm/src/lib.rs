@@ -10,6 +10,7 @@
 
 use billow_core::animation::check_params;
 use billow_core::body::{AvatarFit, FitSource, Joint};
+use billow_core::keys::{self, KEYABLE_FIELDS, MAX_KEYS, MAX_KEY_FRAME};
 use billow_core::params::MAX_EMITTERS;
 use billow_core::template::pattern;
 use billow_core::{
@@ -622,8 +623,22 @@ pub fn param_limits_json() -> String {
         .iter()
         .map(|c| (c.path.to_string(), serde_json::json!(c)))
         .collect();
-    serde_json::json!({ "fields": fields, "choices": choices, "maxEmitters": MAX_EMITTERS })
-        .to_string()
+    serde_json::json!({
+        "fields": fields,
+        "choices": choices,
+        "maxEmitters": MAX_EMITTERS,
+        "keyable": KEYABLE_FIELDS,
+        "maxKeys": MAX_KEYS,
+        "maxKeyFrame": MAX_KEY_FRAME,
+    })
+    .to_string()
+}
+
+/// The parameters (JSON, valid) as they stand at timeline frame `frame`: each keyed field at its
+/// curve's value there, the tracks kept. What the panel shows at a frame.
+#[wasm_bindgen(js_name = paramsAtFrame)]
+pub fn params_at_frame(params_json: &str, frame: f64) -> Result<String, JsValue> {
+    Ok(keys::params_at(&parse(params_json)?, frame as f32).to_json())
 }
 
 /// `undefined` when these parameters (JSON) are valid on the default cape (every field, and the

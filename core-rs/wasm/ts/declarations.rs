@@ -2,6 +2,7 @@
 //! Rust types by ts-rs. Shared by `examples/ts-types.rs` (which writes the file) and
 //! `tests/ts_types.rs` (which fails when the committed file differs).
 
+use billow_core::keys::{Ease, Key, Track};
 use billow_core::params::{ChoiceValue, FieldChoice, FieldLimit};
 use billow_core::{EmitterParams, Params, ProfileKind};
 use ts_rs::{Config, TS};
@@ -22,6 +23,9 @@ pub fn declarations() -> String {
     for decl in [
         ProfileKind::decl(&cfg),
         EmitterParams::decl(&cfg),
+        Ease::decl(&cfg),
+        Key::decl(&cfg),
+        Track::decl(&cfg),
         Params::decl(&cfg),
         FieldLimit::decl(&cfg),
         ChoiceValue::decl(&cfg),

@@ -41,6 +41,32 @@ jitter: number,
  */
 ridge: number, };
 
+export type Ease = "constant" | "linear" | "smooth";
+
+export type Key = {
+/**
+ * The timeline frame (0 is the first frame shown).
+ */
+frame: number,
+/**
+ * The value: one number, or two for a pair or a point (`[min, max]`, `[x, y]`).
+ */
+value: Array<number>,
+/**
+ * How the curve runs from this key to the next.
+ */
+ease: Ease, };
+
+export type Track = {
+/**
+ * The keyed field with its emitter's index, e.g. `"fill"` or `"emitters[1].speed"`.
+ */
+field: string,
+/**
+ * The keys, in increasing frame order, at least one.
+ */
+keys: Array<Key>, };
+
 export type Params = {
 /**
  * Seed of every random draw; the same seed gives the same frames, bit for bit.
@@ -129,7 +155,12 @@ timeSmoothing: number,
  * pins (docs/model.md §17): 0 hangs it as it is, 1 swings its lower half out by 60°, gusts
  * swing it further and back, never past 80°.
  */
-fill: number, };
+fill: number,
+/**
+ * Keyframes: the fields that change over the shot, a track each (docs/model.md §18). A keyed
+ * field's own value above is what it shows where no key reaches.
+ */
+tracks: Array<Track>, };
 
 export type FieldLimit = {
 /**
