@@ -24,9 +24,13 @@ function field(id: string): FieldSpec {
 }
 
 describe('describeFields', () => {
-  it('gives every Params field a control', () => {
+  it('gives every Params field a control, the tracks of keys excepted', () => {
     const covered = new Set(fields.map((f) => String(f.path[0])));
-    for (const key of Object.keys(params)) expect(covered, key).toContain(key);
+    for (const key of Object.keys(params).filter((k) => k !== 'tracks')) expect(covered, key).toContain(key);
+    // The tracks are shown by key buttons and timeline marks, never as a field of their own, even
+    // when they hold keys.
+    const keyed = { ...params, tracks: [{ field: 'fill', keys: [{ frame: 0, value: [0.5], ease: 'smooth' as const }] }] };
+    expect(describeFields(keyed, limits).filter((f) => f.path[0] === 'tracks')).toEqual([]);
     params.emitters.forEach((emitter, i) => {
       for (const key of Object.keys(emitter)) {
         expect(
@@ -112,7 +116,14 @@ describe('describeFields', () => {
       unit: '',
       group: 'Motion',
     };
-    const more = describeFields(extended, { fields: { 'gusts.strength': strengthLimit }, choices: {}, maxEmitters: 8 });
+    const more = describeFields(extended, {
+      fields: { 'gusts.strength': strengthLimit },
+      choices: {},
+      maxEmitters: 8,
+      keyable: [],
+      maxKeys: 256,
+      maxKeyFrame: 20000,
+    });
     const strength = more.find((f) => f.id === 'gusts.strength');
     expect(strength).toMatchObject({ kind: 'number', slider: true, min: 0, max: 1, label: 'Strength', group: 'Motion' });
     expect(more.find((f) => f.id === 'gusts.enabled')?.kind).toBe('boolean');

@@ -14,6 +14,7 @@ import init, {
   defaultParamsJson,
   initSync,
   paramLimitsJson,
+  paramsAtFrame as coreParamsAtFrame,
   presetsJson,
   trapForTests,
   validateParams as coreValidateParams,
@@ -22,7 +23,7 @@ import type { FieldChoice, FieldLimit, Params } from './params.generated';
 // Type only (erased): the Node branch of loadCore() reads the .wasm from disk.
 import type { readFile } from 'node:fs/promises';
 
-export type { ChoiceValue, EmitterParams, FieldChoice, FieldLimit, Params, ProfileKind } from './params.generated';
+export type { ChoiceValue, Ease, EmitterParams, FieldChoice, FieldLimit, Key, Params, ProfileKind, Track } from './params.generated';
 
 /**
  * How a user interface shows the parameters and what the core accepts, as paramLimitsJson() gives
@@ -35,6 +36,12 @@ export interface ParamLimits {
   choices: Record<string, FieldChoice>;
   /** The most emitters a scene may have. */
   maxEmitters: number;
+  /** The fields a track may key, as `fields` spells them ("fill", "emitters[].speed"). */
+  keyable: string[];
+  /** The most keys a track may hold. */
+  maxKeys: number;
+  /** The last frame a key may sit at. */
+  maxKeyFrame: number;
 }
 
 /**
@@ -169,6 +176,15 @@ export function validateParams(p: Params): CoreError | undefined {
   requireCore();
   const problem = guarded(() => coreValidateParams(JSON.stringify(p)) as CoreError | undefined);
   return problem === undefined ? undefined : { field: problem.field, message: problem.message };
+}
+
+/**
+ * `p` (valid parameters) as they stand at timeline frame `frame`: every keyed field at its curve's
+ * value there, the tracks kept. The curves are the core's; nothing here evaluates them.
+ */
+export function paramsAtFrame(p: Params, frame: number): Params {
+  requireCore();
+  return JSON.parse(guarded(() => coreParamsAtFrame(JSON.stringify(p), frame))) as Params;
 }
 
 /** What the core did with an imported cape: setCape's JSON import report (core-rs/wasm/API.md). */

@@ -2,6 +2,7 @@
 // and a new selection. The panel's buttons and the keys call them through the app, which only
 // applies the result; they never change the Params they are given.
 import type { EmitterParams, Params } from '../core/billow';
+import { tracksWithCopy, tracksWithoutEmitter } from '../keys/track-edits';
 import type { Bounds } from './view-transform';
 
 /** How far (m) a new or duplicated emitter sits from another's origin, so both arrows can be grabbed. */
@@ -32,7 +33,10 @@ export function addEmitter(
   return { params: next, selected: next.emitters.length - 1 };
 }
 
-/** Copies the selected emitter, DUPLICATE_OFFSET along u from it, and selects the copy. */
+/**
+ * Copies the selected emitter, DUPLICATE_OFFSET along u from it, with its keys, and selects the
+ * copy. A keyed origin keeps the keys it copies: the copy's arrow sits where the original's does.
+ */
 export function duplicateEmitter(params: Params, selected: number, options: { maxEmitters: number }): EmitterEdit {
   if (params.emitters.length >= options.maxEmitters) return { refused: tooMany(options.maxEmitters) };
   const next = structuredClone(params);
@@ -40,15 +44,20 @@ export function duplicateEmitter(params: Params, selected: number, options: { ma
   const copy = structuredClone(source);
   copy.origin = [roundMm(source.origin[0] + DUPLICATE_OFFSET), source.origin[1]];
   next.emitters.push(copy);
+  next.tracks = tracksWithCopy(next.tracks, next.emitters.indexOf(source), next.emitters.length - 1);
   return { params: next, selected: next.emitters.length - 1 };
 }
 
-/** Deletes the selected emitter and selects the one that took its place (or the new last one). */
+/**
+ * Deletes the selected emitter, with its tracks (later emitters' tracks follow them down), and
+ * selects the one that took its place (or the new last one).
+ */
 export function deleteEmitter(params: Params, selected: number): EmitterEdit {
   if (params.emitters.length <= 1) return { refused: 'A scene needs at least one emitter, so the last one stays.' };
   const next = structuredClone(params);
   const index = Math.min(selected, next.emitters.length - 1);
   next.emitters.splice(index, 1);
+  next.tracks = tracksWithoutEmitter(next.tracks, index);
   return { params: next, selected: Math.min(index, next.emitters.length - 1) };
 }
 

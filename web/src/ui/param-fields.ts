@@ -44,6 +44,12 @@ export interface FieldSpec {
   group: string;
 }
 
+/**
+ * Top-level fields that are not controls: the tracks of keys are shown by the key buttons beside
+ * the fields they key and by the timeline's marks.
+ */
+const NOT_FIELDS = new Set(['tracks']);
+
 /** Where fields go that the core gives no group. */
 const OTHER_GROUP = 'More';
 
@@ -118,6 +124,7 @@ function walk(
   topLevel: boolean,
 ): void {
   for (const [key, value] of Object.entries(obj)) {
+    if (topLevel && NOT_FIELDS.has(key)) continue;
     const here = [...path, key];
     const limitKey = limitPrefix ? `${limitPrefix}.${key}` : key;
     const limit = limits.fields[limitKey];
