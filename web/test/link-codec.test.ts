@@ -82,14 +82,22 @@ function pairFor(key: string, ordered: boolean): fc.Arbitrary<[number, number]> 
   return fc.tuple(numberFor(key), numberFor(key)).map(([a, b]) => (ordered && a > b ? [b, a] : [a, b]));
 }
 
-function emitterArb(): fc.Arbitrary<EmitterParams> {
-  const origin = fc
+function originArb(): fc.Arbitrary<[number, number]> {
+  return fc
     .tuple(fc.float({ min: -1, max: 2, noNaN: true }), fc.float({ min: -1, max: 2, noNaN: true }))
     .map(([u, v]) => [u + 0, v + 0] as [number, number]);
-  const direction = fc
+}
+
+function directionArb(): fc.Arbitrary<[number, number]> {
+  return fc
     .tuple(fc.float({ min: -1, max: 1, noNaN: true }), fc.float({ min: -1, max: 1, noNaN: true }))
     .filter(([x, y]) => Math.hypot(x, y) > 1e-3)
     .map(([x, y]) => [x + 0, y + 0] as [number, number]);
+}
+
+function emitterArb(): fc.Arbitrary<EmitterParams> {
+  const origin = originArb();
+  const direction = directionArb();
   return fc.record({
     origin,
     direction,
@@ -102,10 +110,43 @@ function emitterArb(): fc.Arbitrary<EmitterParams> {
   });
 }
 
-/** Any valid Params: every field of the defaults, each within its limits. */
+/** A key's value for a keyable field (`emitters[].height`, `fill`), within the field's limits. */
+function keyValueFor(limitKey: string): fc.Arbitrary<number[]> {
+  if (limitKey === 'emitters[].origin') return originArb();
+  if (limitKey === 'emitters[].direction') return directionArb();
+  if (limitKey === 'emitters[].height' || limitKey === 'emitters[].weight') return pairFor(limitKey, true);
+  return numberFor(limitKey).map((x) => [x]);
+}
+
+/** Tracks over a scene's fields: a few keyable fields, each with 1 to 4 keys in its frame range. */
+function tracksArb(p: Params): fc.Arbitrary<Params['tracks']> {
+  const fields = limits.keyable.flatMap((k) => (k.startsWith('emitters[].') ? p.emitters.map((_, i) => k.replace('[]', `[${i}]`)) : [k]));
+  const last = p.loopFrames > 0 ? p.loopFrames : limits.maxKeyFrame;
+  const track = (field: string) =>
+    fc
+      .uniqueArray(fc.integer({ min: 0, max: last }), { minLength: 1, maxLength: 4 })
+      .chain((frames) =>
+        fc.tuple(
+          ...frames
+            .sort((a, b) => a - b)
+            .map((frame) =>
+              fc.record({
+                frame: fc.constant(frame),
+                value: keyValueFor(field.replace(/\[\d+\]/, '[]')),
+                ease: fc.constantFrom('constant', 'linear', 'smooth'),
+              }),
+            ),
+        ),
+      )
+      .map((keys) => ({ field, keys }));
+  return fc.subarray(fields, { maxLength: 4 }).chain((chosen) => (chosen.length === 0 ? fc.constant([]) : fc.tuple(...chosen.map(track))));
+}
+
+/** Any valid Params: every field of the defaults, each within its limits, and a few tracks of keys. */
 function paramsArb(): fc.Arbitrary<Params> {
   const fields: Record<string, fc.Arbitrary<unknown>> = {};
   for (const [key, value] of Object.entries(defaults)) {
+    if (key === 'tracks') continue;
     if (key === 'emitters') fields[key] = fc.array(emitterArb(), { minLength: 1, maxLength: maxEmitters });
     else if (key === 'loopFrames') fields[key] = fc.oneof(fc.constant(0), fc.integer({ min: 2, max: limitOf(key).max }));
     else if (key === 'profile') fields[key] = fc.constantFrom('smooth', 'paper');
@@ -115,7 +156,9 @@ function paramsArb(): fc.Arbitrary<Params> {
   }
   // Fields within their limits can still make a scene the core's cost budget refuses (a fine
   // mesh, the paper profile and slow wide smoothing together): those are not valid parameters.
-  return (fc.record(fields) as unknown as fc.Arbitrary<Params>).filter((p) => validateParams(p) === undefined);
+  return (fc.record(fields) as unknown as fc.Arbitrary<Params>)
+    .chain((p) => tracksArb(p).map((tracks) => ({ ...p, tracks })))
+    .filter((p) => validateParams(p) === undefined);
 }
 
 describe('encodeLink → decodeLink', () => {
@@ -247,10 +290,11 @@ describe('decodeLink on bad links', () => {
     expect(decodeLink('hello', options).notices.map((n) => n.field)).toEqual(['link']);
   });
 
-  /** The test's own reading of a v1 hash: key → raw tokens, and emitter parts, first one wins. */
-  function tokens(hash: string): { top: Map<string, string>; emitters: Map<string, string>[] } {
+  /** The test's own reading of a v1 hash: key → raw tokens, emitter parts and tracks by field, first one wins. */
+  function tokens(hash: string): { top: Map<string, string>; emitters: Map<string, string>[]; tracks: Map<string, string> } {
     const top = new Map<string, string>();
     const emitters: Map<string, string>[] = [];
+    const tracks = new Map<string, string>();
     for (const part of hash.split('&')) {
       const eq = part.indexOf('=');
       const key = eq < 0 ? part : part.slice(0, eq);
@@ -263,9 +307,12 @@ describe('decodeLink on bad links', () => {
           if (!parts.has(k)) parts.set(k, colon < 0 ? '' : sub.slice(colon + 1));
         }
         emitters.push(parts);
+      } else if (key === 'k') {
+        const at = raw.indexOf('@');
+        if (!tracks.has(raw.slice(0, at))) tracks.set(raw.slice(0, at), raw);
       } else if (!top.has(key)) top.set(key, raw);
     }
-    return { top, emitters };
+    return { top, emitters, tracks };
   }
 
   /** A token that says the same as `encoded` (numbers compared as the core reads them). */
@@ -280,6 +327,18 @@ describe('decodeLink on bad links', () => {
     const a = text.split(',').map(parseDecimal);
     const b = encoded.split(',').map(parseDecimal);
     return a.length === b.length && a.every((x, i) => x !== undefined && b[i] !== undefined && asCore(x) === asCore(b[i]));
+  }
+
+  /** A track's token that says the same as `encoded`: the same frames and eases, the same numbers. */
+  function sameTrack(raw: string, encoded: string | undefined): boolean {
+    if (encoded === undefined) return false;
+    const keys = (t: string): string[][] =>
+      t
+        .slice(t.indexOf('@') + 1)
+        .split(';')
+        .map((k) => k.split(':'));
+    const [a, b] = [keys(raw), keys(encoded)];
+    return a.length === b.length && a.every((k, i) => k.length === 3 && k[0] === b[i][0] && same(k[1], b[i][1]) && k[2] === b[i][2]);
   }
 
   it('never throws on 10,000 random and mutated hashes, always gives valid parameters, and names every field it did not take', () => {
@@ -336,7 +395,7 @@ describe('decodeLink on bad links', () => {
         const output = tokens(encodeLink(decoded.params));
         for (const [key, raw] of input.top) {
           const encoded = output.top.get(key);
-          if (key === 'v' || encoded === undefined) continue;
+          if (key === 'v' || key === 'k' || encoded === undefined) continue;
           const field =
             Object.entries({
               seed: 'seed',
@@ -359,6 +418,11 @@ describe('decodeLink on bad links', () => {
               timeSmooth: 'timeSmoothing',
             }).find(([k]) => k === key)?.[1] ?? key;
           expect(same(raw, encoded) || named(field), `${key}=${raw} became ${encoded} in ${hash}`).toBe(true);
+        }
+        // A track the result does not hold as written was dropped with a notice about keys.
+        for (const [name, raw] of input.tracks) {
+          const dropped = decoded.notices.some((n) => n.field === 'k' || n.field.startsWith('keys of ') || named('tracks'));
+          expect(sameTrack(raw, output.tracks.get(name)) || dropped, `k=${raw} became ${output.tracks.get(name)} in ${hash}`).toBe(true);
         }
         // A link without emitters takes the default ones; one with emitters keeps as many as allowed.
         const keptEmitters = input.emitters.length === 0 || Math.min(input.emitters.length, maxEmitters) === output.emitters.length;

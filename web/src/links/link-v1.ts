@@ -5,6 +5,8 @@
 // - `v=1` is the format version. Top-level fields use short keys (KEYS); fields this table does not
 //   know (added by a later core) use their own camelCase name, and full names are accepted for all.
 // - Each `e=` is one emitter, in order: `key:value` parts separated by `;` (EMITTER_KEYS).
+// - Each `k=` is one track of keys, after the emitters: `field@frame:value:ease;…` with the field
+//   in the short names above (`fill`, `e0.s`), written only when a field is keyed (link-tracks.ts).
 // - `cape=`, `avatar=` and their `…Mesh=`/`…Name=` name imported files by SHA-256 (link-imports.ts),
 //   written last and only when an import is in use.
 // - Numbers are the shortest decimals that give the core the same f32 (format-number.ts), pairs and
@@ -14,6 +16,8 @@ import type { EmitterParams, ParamLimits, Params } from '../core/billow';
 import { checkValue, tokenToValue } from './field-value';
 import { formatF32 } from './format-number';
 import { encodeImports } from './link-imports';
+import { encodeTrack, readTracks } from './link-tracks';
+import type { TrackNames } from './link-tracks';
 import type { LinkImports } from './link-imports';
 import { currentEmitterField, defaultEmitter, keepOlderMeaning, keptEmitters } from './link-defaults';
 import { percentDecode, quote } from './link-notice';
@@ -44,6 +48,7 @@ const KEYS: Record<string, string> = {
   timeSmoothing: 'timeSmooth',
   fill: 'fill',
   emitters: 'e',
+  tracks: 'k',
 };
 
 const EMITTER_KEYS: Record<string, string> = {
@@ -56,6 +61,11 @@ const EMITTER_KEYS: Record<string, string> = {
   jitter: 'j',
   ridge: 'r',
 };
+
+const TRACK_NAMES: TrackNames = { scene: KEYS, emitter: EMITTER_KEYS };
+
+/** Fields written after all others, in this order: the tracks name the emitters they key. */
+const LAST_FIELDS = ['emitters', 'tracks'];
 
 // --- encoding -------------------------------------------------------------------------------------
 
@@ -72,6 +82,8 @@ export function encodeLink(params: Params, imports?: LinkImports): string {
     const key = Object.hasOwn(KEYS, name) ? KEYS[name] : name;
     if (name === 'emitters') {
       for (const emitter of params.emitters) parts.push(`${key}=${encodeEmitter(emitter)}`);
+    } else if (name === 'tracks') {
+      for (const track of params.tracks) parts.push(`${key}=${encodeTrack(track, TRACK_NAMES)}`);
     } else {
       parts.push(`${key}=${encodeValue(value)}`);
     }
@@ -86,11 +98,11 @@ export function linkTo(base: string, params: Params, imports?: LinkImports): str
 }
 
 function orderedKeys(params: Record<string, unknown>): string[] {
-  const known = Object.keys(KEYS).filter((k) => Object.hasOwn(params, k) && k !== 'emitters');
+  const known = Object.keys(KEYS).filter((k) => Object.hasOwn(params, k) && !LAST_FIELDS.includes(k));
   const others = Object.keys(params)
     .filter((k) => !Object.hasOwn(KEYS, k))
     .sort();
-  return [...known, ...others, ...(Object.hasOwn(params, 'emitters') ? ['emitters'] : [])];
+  return [...known, ...others, ...LAST_FIELDS.filter((k) => Object.hasOwn(params, k))];
 }
 
 function encodeEmitter(emitter: Record<string, unknown>): string {
@@ -144,6 +156,7 @@ export function readVersion1(entries: Entry[], defaults: Params, limits: ParamLi
 
   const seen = new Set<string>();
   const emitterTokens: string[] = [];
+  const trackTokens: string[] = [];
   for (const { key, raw } of entries) {
     if (key === 'v') {
       if (seen.has('v')) continue;
@@ -165,6 +178,10 @@ export function readVersion1(entries: Entry[], defaults: Params, limits: ParamLi
       emitterTokens.push(raw);
       continue;
     }
+    if (name === 'tracks') {
+      trackTokens.push(raw);
+      continue;
+    }
     if (seen.has(name)) {
       notices.push({ field: name, message: 'appears twice in the link; used the first' });
       continue;
@@ -181,6 +198,7 @@ export function readVersion1(entries: Entry[], defaults: Params, limits: ParamLi
   if (emitterTokens.length > 0) {
     params.emitters = keptEmitters(emitterTokens, limits, notices).map((token, i) => readEmitter(token, i, defaults, limits, notices));
   }
+  params.tracks = readTracks(trackTokens, params, TRACK_NAMES, limits, notices);
   return params;
 }
 

@@ -4,6 +4,7 @@ import type { CoreError, Params } from '../core/billow';
 import { reasonOf } from '../core/billow';
 import { isPlainObject } from '../core/plain-object';
 import { defaultEmitter } from './link-defaults';
+import { trackNoticeField } from './link-tracks';
 import type { LinkNotice } from './link-notice';
 
 /**
@@ -42,6 +43,14 @@ export function repairParams(
 export function resetFieldOf(params: Params, error: CoreError, defaults: Params): { params: Params | undefined; notice: LinkNotice } {
   const reason = reasonOf(error);
   if (error.field === null) return { params: undefined, notice: { field: 'parameters', message: reason } };
+  // A track the core refuses (a key past the loop's end, a value its field refuses) goes as a whole.
+  const track = Number(/^tracks\[(\d+)\]/.exec(error.field)?.[1]);
+  const refused = Number.isInteger(track) ? params.tracks[track] : undefined;
+  if (refused) {
+    const next = structuredClone(params);
+    next.tracks.splice(track, 1);
+    return { params: next, notice: { field: trackNoticeField(refused.field), message: `${reason}; dropped this track` } };
+  }
   const next = structuredClone(params);
   const changed = resetField(next, error.field, defaults);
   return { params: changed ? next : undefined, notice: { field: wholeField(error.field), message: `${reason}; used the default` } };
