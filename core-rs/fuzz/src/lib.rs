@@ -15,6 +15,7 @@
 use arbitrary::{Result, Unstructured};
 use billow_core::cost::SceneCost;
 use billow_core::internals::QUANTUM;
+use billow_core::keys::{Ease, Key, Track, KEYABLE_FIELDS};
 use billow_core::params::{EmitterParams, FieldLimit, ProfileKind, MAX_EMITTERS};
 use billow_core::template::NoAvatar;
 use billow_core::{
@@ -217,7 +218,45 @@ pub fn arbitrary_params(u: &mut Unstructured) -> Result<Params> {
         collision: u.arbitrary()?,
         time_smoothing: real(u, "timeSmoothing")?,
         fill: real(u, "fill")?,
+        tracks: arbitrary_tracks(u, count)?,
     })
+}
+
+/// Up to three keyframe tracks, usually of fields that exist, with up to five keys at frames that
+/// mostly increase and values over their fields' limits (sometimes a key the rules refuse: a
+/// field of an emitter that does not exist, frames out of order, past a loop's end).
+fn arbitrary_tracks(u: &mut Unstructured, emitters: usize) -> Result<Vec<Track>> {
+    let mut tracks = Vec::new();
+    for _ in 0..u.int_in_range(0u8..=3)? {
+        let field = *u.choose(KEYABLE_FIELDS)?;
+        let (name, path) = match field.strip_prefix("emitters[].") {
+            Some(name) => {
+                let e = u.int_in_range(0..=emitters)?;
+                (format!("emitters[{e}].{name}"), field)
+            }
+            None => (field.to_string(), field),
+        };
+        let mut keys = Vec::new();
+        let mut frame = u.int_in_range(0u32..=300)?;
+        for _ in 0..u.int_in_range(1u8..=5)? {
+            let value = match path {
+                "emitters[].height" | "emitters[].weight" => pair(u, path)?.to_vec(),
+                "emitters[].origin" | "emitters[].direction" => {
+                    vec![real(u, path)?, real(u, path)?]
+                }
+                _ => vec![real(u, path)?],
+            };
+            let ease = *u.choose(&[Ease::Constant, Ease::Linear, Ease::Smooth])?;
+            keys.push(Key { frame, value, ease });
+            frame = match u.int_in_range(0u8..=9)? {
+                0 => u.arbitrary()?,
+                1 => frame,
+                _ => frame.saturating_add(u.int_in_range(1u32..=200)?),
+            };
+        }
+        tracks.push(Track { field: name, keys });
+    }
+    Ok(tracks)
 }
 
 /// A frame number to seek to: the ends of the range, near a loop's end, or any.
