@@ -11,7 +11,7 @@ use billow_core::template::vertex_normals;
 mod common;
 
 use billow_core::{Animation, Params, ProfileKind, Template};
-use common::{scene, unsmoothed};
+use common::{keyed, scene, unsmoothed};
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
 use glam::Vec3;
 
@@ -62,6 +62,32 @@ fn frame(c: &mut Criterion) {
                 ..scene(64)
             },
         );
+        // Every field of the streams keyed over 2,000 frames: a table lookup per peak for its
+        // birth, its fields read at it.
+        bench_step("keyed", 64, keyed(64, 2000));
+        // What keys add to a change of parameters (which re-evaluates the frame shown), over the
+        // longest span keys may take, 20,000 frames: a change that keeps the streams' tables,
+        // and one that rebuilds them all (the gust strength's keys alternate).
+        if vertices == 10_000 {
+            let long = keyed(64, 20_000);
+            let mut gustier = long.clone();
+            let gusts = gustier
+                .tracks
+                .iter_mut()
+                .find(|t| t.field == "gustStrength");
+            gusts.unwrap().keys[0].value[0] += 0.1;
+            for (name, changes) in [
+                ("plain", vec![scene(64)]),
+                ("keyed-20000f-kept", vec![long.clone()]),
+                ("keyed-20000f-rebuilt", vec![long, gustier]),
+            ] {
+                let mut animation = Animation::new(template.clone(), changes[0].clone()).unwrap();
+                let mut next = changes.iter().cycle();
+                group.bench_function(BenchmarkId::new(format!("set-params/{n}v"), name), |b| {
+                    b.iter(|| animation.set_params(next.next().unwrap().clone()).unwrap())
+                });
+            }
+        }
         let mut paper = Animation::new(
             template.clone(),
             Params {

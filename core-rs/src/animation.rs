@@ -292,8 +292,9 @@ impl Animation {
     fn derive_wind(&mut self) {
         self.keys = Keys::new(&self.params);
         let bounds = self.template.bounds();
+        let mut before = std::mem::take(&mut self.streams).into_iter();
         self.streams = (0..self.params.emitters.len())
-            .map(|i| Stream::new(&self.params, &self.keys, i, &bounds))
+            .map(|i| Stream::new(&self.params, &self.keys, i, &bounds, before.next()))
             .collect();
         self.profile
             .update(&self.params, self.template.uvs(), self.template.bounds());

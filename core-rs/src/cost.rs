@@ -19,6 +19,7 @@
 
 use crate::emitter;
 use crate::geometry::Rect;
+use crate::keys::{EmitterField, Keys};
 use crate::params::{EmitterParams, Params, ProfileKind};
 use crate::temporal;
 
@@ -118,12 +119,27 @@ pub(crate) fn smoothing_radius(params: &Params) -> usize {
     temporal::radius_for(params.time_smoothing, wave_period(params))
 }
 
-/// Frames one wave of the fastest emitter takes to pass; infinite when no wind blows.
+/// Frames one wave of the fastest emitter takes to pass (at the fastest speed and smallest
+/// spacing its keys give it); infinite when no wind blows.
 pub(crate) fn wave_period(params: &Params) -> f32 {
+    let keys = Keys::new(params);
     let fastest = params
         .emitters
         .iter()
-        .map(|e| emitter::effective_speed(e, params.loop_frames) / e.spacing)
+        .enumerate()
+        .map(|(i, e)| {
+            let extreme = |field, pick: fn(f32, f32) -> f32, own: f32| {
+                keys.emitter_extremes(i, field, [own, 0.0])
+                    .map(|v| v[0])
+                    .fold(own, pick)
+            };
+            let quickest = EmitterParams {
+                speed: extreme(EmitterField::Speed, f32::max, e.speed),
+                spacing: extreme(EmitterField::Spacing, f32::min, e.spacing),
+                ..e.clone()
+            };
+            emitter::effective_speed(&quickest, params.loop_frames) / quickest.spacing
+        })
         .fold(0.0f32, f32::max);
     1.0 / fastest
 }

@@ -16,7 +16,7 @@
 
 use crate::curves::smoothstep;
 use crate::geometry::Rect;
-use crate::keys::{EmitterField, Keys, SceneField, Side};
+use crate::keys::{Cursor, EmitterField, Keys, SceneField, Side, Track};
 use crate::params::{EmitterParams, Params, ProfileKind};
 use crate::rng::SplitMix64;
 use glam::Vec2;
@@ -156,13 +156,27 @@ pub struct Stream {
 }
 
 impl Stream {
-    /// The stream of emitter `index` of validated `params` (with their `keys`).
-    pub fn new(params: &Params, keys: &Keys, index: usize, bounds: &Rect) -> Stream {
+    /// The stream of emitter `index` of validated `params` (with their `keys`), on a pattern with
+    /// this box. `before` is the stream this one replaces, if any: its timing table is kept when
+    /// nothing it was built from has changed (a table spans up to 20,001 frames; most edits do not
+    /// touch it).
+    pub fn new(
+        params: &Params,
+        keys: &Keys,
+        index: usize,
+        bounds: &Rect,
+        before: Option<Stream>,
+    ) -> Stream {
+        let timing = keys.stream_span(index).map(|span| {
+            let source = TimingSource::of(params, keys, index, bounds);
+            match before.and_then(|s| s.timing) {
+                Some(timing) if timing.source == source => timing,
+                _ => Timing::new(params, keys, index, span, source),
+            }
+        });
         Stream {
             gusts: Gusts::new(params, index),
-            timing: keys
-                .stream_span(index)
-                .map(|span| Timing::new(params, keys, index, span, bounds)),
+            timing,
         }
     }
 
@@ -186,6 +200,8 @@ impl Stream {
 /// number of peaks fits it (as a loop's speeds are without keys).
 #[derive(Clone, Debug, PartialEq)]
 struct Timing {
+    /// What it was built from.
+    source: TimingSource,
     /// The gusts at strength 1 (scaled by the keyed strength inside the span).
     unit: Gusts,
     /// Wind time of the table's first node.
@@ -203,6 +219,35 @@ struct Timing {
     scale: f64,
     /// How far any of its peaks travels before it is removed.
     reach: f64,
+}
+
+/// Everything a stream's [`Timing`] depends on: its emitter, the tracks that shape it, and the
+/// fields of the scene its gusts, clock and reach read.
+#[derive(Clone, Debug, PartialEq)]
+struct TimingSource {
+    emitter: EmitterParams,
+    tracks: Vec<Track>,
+    seed: u32,
+    gust_strength: f32,
+    gust_period: f32,
+    loop_frames: u32,
+    preroll_frames: u32,
+    bounds: Rect,
+}
+
+impl TimingSource {
+    fn of(params: &Params, keys: &Keys, index: usize, bounds: &Rect) -> TimingSource {
+        TimingSource {
+            emitter: params.emitters[index].clone(),
+            tracks: keys.stream_tracks(index).cloned().collect(),
+            seed: params.seed,
+            gust_strength: params.gust_strength,
+            gust_period: params.gust_period,
+            loop_frames: params.loop_frames,
+            preroll_frames: params.preroll_frames,
+            bounds: *bounds,
+        }
+    }
 }
 
 /// Where a stream's keys hold: its speed, spacing and gusts.
@@ -225,32 +270,39 @@ impl Timing {
         keys: &Keys,
         index: usize,
         (a, b): (u32, u32),
-        bounds: &Rect,
+        source: TimingSource,
     ) -> Timing {
         let e = &params.emitters[index];
         let unit = Gusts::with_strength(params, index, 1.0);
-        let at = |w: f64, side: Side| {
-            let f = keys.timeline_frame(w, side);
-            let speed = keys.emitter_value(index, EmitterField::Speed, f, side, [e.speed, 0.0])[0];
-            let spacing =
-                keys.emitter_value(index, EmitterField::Spacing, f, side, [e.spacing, 0.0])[0];
-            let strength =
-                keys.scene_value(SceneField::GustStrength, f, side, params.gust_strength);
-            (speed as f64, spacing as f64, strength)
+        // A field's value at the wind's time w: its keyed curve's (read by a cursor, as the
+        // table's nodes come in order), or its own.
+        fn read(cursor: &mut Option<Cursor>, own: f32, keys: &Keys, w: f64, side: Side) -> f32 {
+            match cursor {
+                Some(c) => c.value_at(keys.timeline_frame(w, side), side),
+                None => own,
+            }
+        }
+        let mut speed = keys
+            .emitter_track(index, EmitterField::Speed)
+            .map(Cursor::new);
+        let mut spacing = keys
+            .emitter_track(index, EmitterField::Spacing)
+            .map(Cursor::new);
+        let mut strength = keys.scene_track(SceneField::GustStrength).map(Cursor::new);
+        let mut at = |w: f64, side: Side| {
+            (
+                read(&mut speed, e.speed, keys, w, side) as f64,
+                read(&mut spacing, e.spacing, keys, w, side) as f64,
+                read(&mut strength, params.gust_strength, keys, w, side),
+            )
         };
-        let steady = |w: f64, side: Side| {
+        let mut steady = |w: f64, side: Side| {
             let (speed, spacing, strength) = at(w, side);
             Steady {
                 speed,
                 spacing,
                 gusts: Gusts::with_strength(params, index, strength),
             }
-        };
-        // d/dw of S and of Φ.
-        let rates = |w: f64, side: Side| {
-            let (speed, spacing, strength) = at(w, side);
-            let ds = speed * (1.0 + strength as f64 * unit.gust(w as f32) as f64);
-            (ds, ds / spacing)
         };
         let preroll = params.preroll_frames as i64;
         let loop_frames = params.loop_frames as i64;
@@ -261,6 +313,12 @@ impl Timing {
         };
         let before = steady(first as f64, Side::Before);
         let after = steady(last as f64, Side::At);
+        // d/dw of S and of Φ.
+        let mut rates = |w: f64, side: Side| {
+            let (speed, spacing, strength) = at(w, side);
+            let ds = speed * (1.0 + strength as f64 * unit.gust(w as f32) as f64);
+            (ds, ds / spacing)
+        };
         let (mut s, mut phi) = if loop_frames > 0 {
             (0.0, 0.0)
         } else {
@@ -271,18 +329,34 @@ impl Timing {
         let (mut travel, mut phase) = (Vec::with_capacity(nodes), Vec::with_capacity(nodes));
         travel.push(s);
         phase.push(phi);
+        // The timeline frames where a timing track has a key: there alone the rates differ
+        // either side of a node.
+        let mut key_frames: Vec<u32> = [
+            keys.emitter_track(index, EmitterField::Speed),
+            keys.emitter_track(index, EmitterField::Spacing),
+            keys.scene_track(SceneField::GustStrength),
+        ]
+        .into_iter()
+        .flatten()
+        .flat_map(|t| t.keys.iter().map(|k| k.frame))
+        .collect();
+        key_frames.sort_unstable();
+        let is_key = |w: f64| {
+            let f = keys.timeline_frame(w, Side::At);
+            key_frames.binary_search(&(f as u32)).is_ok() || (f == 0.0 && loop_frames > 0)
+        };
+        let mut l = rates(first as f64, Side::At);
         for w in first..last {
-            // Simpson's rule over the frame, the end read from before it (a constant key's jump
+            // Simpson's rule over the frame, its end read from before it (a constant key's jump
             // lands on the node, not inside the frame).
-            let (l, m, r) = (
-                rates(w as f64, Side::At),
-                rates(w as f64 + 0.5, Side::At),
-                rates(w as f64 + 1.0, Side::Before),
-            );
+            let end = w as f64 + 1.0;
+            let (m, r) = (rates(w as f64 + 0.5, Side::At), rates(end, Side::Before));
             s += (l.0 + 4.0 * m.0 + r.0) / 6.0;
             phi += (l.1 + 4.0 * m.1 + r.1) / 6.0;
             travel.push(s);
             phase.push(phi);
+            // Off a key the next frame starts where this one ended.
+            l = if is_key(end) { rates(end, Side::At) } else { r };
         }
         let (mut waves, mut scale) = (0, 1.0);
         if loop_frames > 0 {
@@ -299,7 +373,9 @@ impl Timing {
                 travel[nodes - 1] = before.spacing;
             }
         }
+        let reach = stream_reach(params, keys, index, &source.bounds) as f64;
         Timing {
+            source,
             unit,
             first,
             travel,
@@ -309,7 +385,7 @@ impl Timing {
             loop_frames,
             waves,
             scale,
-            reach: stream_reach(params, keys, index, bounds) as f64,
+            reach,
         }
     }
 

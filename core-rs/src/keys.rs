@@ -65,6 +65,49 @@ pub struct Key {
     pub ease: Ease,
 }
 
+impl Key {
+    /// Its value as a pair (the second number 0 for a single one).
+    fn pair(&self) -> [f32; 2] {
+        [self.value[0], *self.value.get(1).unwrap_or(&0.0)]
+    }
+
+    /// True when the key lies before `frame` as read from `side` (at the frame itself: from
+    /// [`Side::At`]).
+    fn comes_before(&self, frame: f32, side: Side) -> bool {
+        match side {
+            Side::Before => (self.frame as f32) < frame,
+            Side::At => (self.frame as f32) <= frame,
+        }
+    }
+}
+
+/// A track read at frames that mostly increase (a table's nodes): it remembers its segment, so
+/// each read moves on by a key or two instead of searching.
+pub struct Cursor<'a> {
+    track: &'a Track,
+    after: usize,
+}
+
+impl<'a> Cursor<'a> {
+    /// A cursor at the start of `track`.
+    pub fn new(track: &'a Track) -> Cursor<'a> {
+        Cursor { track, after: 0 }
+    }
+
+    /// [`Track::value_at`]'s first number.
+    pub fn value_at(&mut self, frame: f32, side: Side) -> f32 {
+        let keys = &self.track.keys;
+        if self.after > 0 && !keys[self.after - 1].comes_before(frame, side) {
+            // Back in time (a loop's wrap): search again.
+            self.after = keys.partition_point(|k| k.comes_before(frame, side));
+        }
+        while self.after < keys.len() && keys[self.after].comes_before(frame, side) {
+            self.after += 1;
+        }
+        self.track.value_in(self.after, frame, false)[0]
+    }
+}
+
 /// The keys of one field.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "ts", derive(ts_rs::TS))]
@@ -187,18 +230,19 @@ impl Track {
     /// The curve at timeline frame `frame` (any real), read from `side`. `direction` interpolates
     /// the angle of the keyed vectors (the shorter way round) and gives unit vectors.
     pub fn value_at(&self, frame: f32, side: Side, direction: bool) -> [f32; 2] {
+        let after = self.keys.partition_point(|k| k.comes_before(frame, side));
+        self.value_in(after, frame, direction)
+    }
+
+    /// The curve at `frame` in the segment that ends at key `after` (0: before the first key;
+    /// the key count: after the last).
+    fn value_in(&self, after: usize, frame: f32, direction: bool) -> [f32; 2] {
         let keys = &self.keys;
-        let value = |k: &Key| [k.value[0], *k.value.get(1).unwrap_or(&0.0)];
-        // The segment [keys[i], keys[i + 1]] holding the frame (from `side`).
-        let after = keys.partition_point(|k| match side {
-            Side::Before => (k.frame as f32) < frame,
-            Side::At => (k.frame as f32) <= frame,
-        });
         if after == 0 {
-            return value(&keys[0]);
+            return keys[0].pair();
         }
         if after == keys.len() {
-            return value(&keys[keys.len() - 1]);
+            return keys[keys.len() - 1].pair();
         }
         let (a, b) = (&keys[after - 1], &keys[after]);
         let t = (frame - a.frame as f32) / (b.frame - a.frame) as f32;
@@ -207,7 +251,7 @@ impl Track {
             Ease::Linear => t,
             Ease::Smooth => smoothstep(t),
         };
-        let (va, vb) = (value(a), value(b));
+        let (va, vb) = (a.pair(), b.pair());
         if direction {
             let from = libm::atan2f(va[1], va[0]);
             let mut turn = libm::atan2f(vb[1], vb[0]) - from;
@@ -333,16 +377,25 @@ impl Keys {
         }
     }
 
-    /// The first and last key frames of the tracks that shape emitter `e`'s stream (its own and
-    /// the gust strength's and wander's), if any.
-    pub fn stream_span(&self, e: usize) -> Option<(u32, u32)> {
-        let own = self.emitter[e].iter().flatten();
+    /// The tracks that shape emitter `e`'s stream: its own, the gust strength's and the
+    /// wander's.
+    pub fn stream_tracks(&self, e: usize) -> impl Iterator<Item = &Track> + '_ {
         let scene = [
             self.scene[scene_slot(SceneField::GustStrength)],
             self.scene[scene_slot(SceneField::Wander)],
         ];
-        own.chain(scene.iter().flatten())
-            .map(|&i| self.tracks[i].span())
+        self.emitter[e]
+            .iter()
+            .copied()
+            .chain(scene)
+            .flatten()
+            .map(|i| &self.tracks[i])
+    }
+
+    /// The first and last key frames of the tracks that shape emitter `e`'s stream, if any.
+    pub fn stream_span(&self, e: usize) -> Option<(u32, u32)> {
+        self.stream_tracks(e)
+            .map(Track::span)
             .reduce(|(a, b), (c, d)| (a.min(c), b.max(d)))
     }
 
@@ -353,11 +406,10 @@ impl Keys {
         field: EmitterField,
         own: [f32; 2],
     ) -> impl Iterator<Item = [f32; 2]> + '_ {
-        let keyed = self.emitter_track(e, field).into_iter().flat_map(|t| {
-            t.keys
-                .iter()
-                .map(|k| [k.value[0], *k.value.get(1).unwrap_or(&0.0)])
-        });
+        let keyed = self
+            .emitter_track(e, field)
+            .into_iter()
+            .flat_map(|t| t.keys.iter().map(Key::pair));
         std::iter::once(own).chain(keyed)
     }
 }

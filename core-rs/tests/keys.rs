@@ -599,3 +599,26 @@ fn smooth_keys_keep_the_pop_measure_of_the_fastest_wind_they_reach() {
     );
     assert!(pop.ratio <= target, "{} at frame {}", pop.ratio, pop.frame);
 }
+
+#[test]
+fn a_change_of_parameters_gives_the_frames_of_a_fresh_animation_with_them() {
+    let template = Template::default_cape(2000);
+    let mut a = Animation::new(template.clone(), keyed_scene(0)).unwrap();
+    a.seek(75);
+    // One change that leaves the streams' tables as they were, one that rebuilds one of them.
+    let mut unrelated = keyed_scene(0);
+    unrelated.pin_radius = 0.25;
+    unrelated.emitters[1].ridge = 2.0;
+    let mut retimed = unrelated.clone();
+    retimed.tracks[0].keys[1].value = vec![0.02];
+    for params in [unrelated, retimed] {
+        a.set_params(params.clone()).unwrap();
+        let mut fresh = Animation::new(template.clone(), params).unwrap();
+        fresh.seek(75);
+        assert_eq!(a.positions(), fresh.positions());
+        a.step();
+        fresh.step();
+        assert_eq!(a.positions(), fresh.positions());
+        a.seek(75);
+    }
+}
