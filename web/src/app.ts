@@ -3,8 +3,8 @@
 // copy of what the worker last sent, so nothing on this thread waits for the core. The page's own
 // instance of the core answers only the stateless questions (defaults, limits, presets,
 // validation) that the link reader needs at once.
-import { BillowError, defaultParams, paramLimits, presets, toBillowError, validateParams } from './core/billow';
-import type { AvatarInfo, CapeImportReport, ParamLimits, Params } from './core/billow';
+import { BillowError, defaultParams, paramLimits, paramsAtFrame, presets, reasonOf, toBillowError, validateParams } from './core/billow';
+import type { AvatarInfo, CapeImportReport, CoreError, Ease, ParamLimits, Params } from './core/billow';
 import { CoreClient } from './core/core-client';
 import type { Outcome } from './core/core-client';
 import type { CoreMemoryUse } from './core/core-protocol';
@@ -34,6 +34,7 @@ import { fitNotice, type SceneImports } from './import/apply-scene';
 import { ImportPanel } from './import/import-panel';
 import type { ImportSource } from './import/import-panel';
 import { pinsUpRotation, placeEmitters } from './import/place-emitters';
+import { autoKey, fieldLabel, keyMarks, moveKeysAt, removeKeysAt, setEaseAt, toggleKey, tracksOfEmitters } from './keys/track-edits';
 import { decodeLink } from './links/decode-link';
 import { formatNotice } from './links/link-notice';
 import type { LinkNotice } from './links/link-notice';
@@ -178,6 +179,10 @@ export class App {
   private readonly shortcuts: ShortcutsOverlay;
   private selected = 0;
   private gestureOpen = false;
+  /** The last parameters read at a frame (paramsAtFrame), kept while neither changes. */
+  private shownAt: { params: Params; frame: number; shown: Params } | undefined;
+  /** What the panel shows now: the parameters and the frame it read them at. */
+  private panelShows: { params: Params; frame: number } | undefined;
   private readonly rotation: RotationControls;
   private readonly importPanel: ImportPanel;
   private importedCape:
@@ -245,15 +250,16 @@ export class App {
     );
 
     this.editor = new PatternEditor(el.patternCanvas, el.patternPane, el.tooltip);
-    this.editor.setFrame(this.core, this.params.emitters, this.params.frameRate);
+    this.editor.setFrame(this.core, this.shownAtFrame(this.params).emitters, this.params.frameRate);
     this.editor.setTemplate(this.core);
     this.shown = { frame: this.core.frameRevision, state: this.core.stateRevision, template: this.core.templateRevision };
     this.editor.setSelectedEmitter(this.selected);
     this.rotation = createRotationControls(el.patternPane, this.editor);
     const handles = createEmitterDragHandlers({
-      params: () => this.getParams(),
+      // The arrows are drawn, and dragged, at the current frame: a keyed origin or direction is keyed there.
+      params: () => structuredClone(this.shownAtFrame(this.latest())),
       rules: () => ({ frameRate: this.params.frameRate, minArrowLength: this.editor.minArrowLength(), limits: this.limits }),
-      requestParams: (next, group) => this.requestParams(next, { group }),
+      requestParams: (next, group) => this.editShown(next, group),
       endGesture: () => this.endGesture(),
       select: (index) => this.select(index),
     });
@@ -268,8 +274,12 @@ export class App {
         names: winds.map((p) => p.name),
         choose: (index) => this.openHash(winds[index].hash, { push: true, keepImports: true }),
       },
-      onChange: (next, group) => this.requestParams(next, { group }),
+      onChange: (next, group) => this.editShown(next, group),
       onCommit: () => this.endGesture(),
+      toggleKey: (field) => {
+        const base = this.latest();
+        this.requestParams(toggleKey(base, this.shownAtFrame(base), field, this.core.frame));
+      },
       emitters: {
         add: () => this.addEmitter(),
         duplicate: () => this.duplicateEmitter(),
@@ -333,6 +343,12 @@ export class App {
       setEnd: (frame) => {
         this.end = frame;
         this.frameDirty = true;
+      },
+      keys: {
+        label: (field) => fieldLabel(field, this.limits),
+        move: (from, to) => this.moveKeys(from, to),
+        remove: (frame) => this.requestParams(removeKeysAt(this.latest(), frame)),
+        setEase: (frame, ease: Ease) => this.requestParams(setEaseAt(this.latest(), frame, ease)),
       },
     });
 
@@ -723,7 +739,7 @@ export class App {
     if (options.keepParams) return;
     const latest = this.latest();
     const emitters = options.placeEmitters ? placeEmitters(pattern, latest.emitters) : structuredClone(this.defaults.emitters);
-    this.requestParams({ ...latest, emitters });
+    this.requestParams({ ...latest, emitters, tracks: tracksOfEmitters(latest.tracks, emitters.length) });
     this.frameDirty = true;
   }
 
@@ -741,6 +757,53 @@ export class App {
   private stepBy(delta: number): void {
     this.setPlaying(false);
     this.seekTo(Math.max(0, this.core.targetFrame + delta));
+  }
+
+  /**
+   * `params` as they stand at the frame shown: each keyed field at its curve's value there (the
+   * core's paramsAtFrame, one small call, made again only when the parameters or the frame change).
+   * Parameters the core has not accepted yet may not read: they show as they are.
+   */
+  private shownAtFrame(params: Params): Params {
+    const frame = this.core.frame;
+    if (params.tracks.length === 0) return params;
+    const cached = this.shownAt;
+    if (cached && cached.params === params && cached.frame === frame) return cached.shown;
+    let shown: Params;
+    try {
+      shown = paramsAtFrame(params, frame);
+    } catch (error) {
+      if (!(error instanceof BillowError)) throw error;
+      shown = params;
+    }
+    this.shownAt = { params, frame, shown };
+    return shown;
+  }
+
+  /**
+   * An edit of the values shown at the current frame (the panel, the emitter handles): a keyed
+   * field it changes gets a key at this frame (auto-key), any other takes the new value.
+   */
+  private editShown(edited: Params, group?: string): void {
+    const base = this.latest();
+    this.requestParams(autoKey(base, this.shownAtFrame(base), edited, this.core.frame), { group });
+  }
+
+  /** A timeline mark dragged from frame `from` to `to`: its keys move (true), or a notice says why not. */
+  private moveKeys(from: number, to: number): boolean {
+    const moved = moveKeysAt(this.latest(), from, to, (field) => fieldLabel(field, this.limits));
+    if ('refused' in moved) {
+      this.notices.show(`The keys stay at frame ${from}: ${moved.refused}`, 'info', 4000);
+      return false;
+    }
+    this.requestParams(moved.params);
+    return true;
+  }
+
+  /** The panel shows the parameters at the frame shown (when not in the middle of an edit). */
+  private refreshPanel(params: Params): void {
+    this.panelShows = { params, frame: this.core.frame };
+    this.panel.refresh(this.shownAtFrame(params), this.core.frame);
   }
 
   /** Asks the core for `frame`; the views show it when it arrives (core-client.ts coalesces). */
@@ -770,8 +833,8 @@ export class App {
     }
     if (outcome.kind === 'failed') return;
     if (outcome.kind === 'refused') {
-      this.panel.showError(`${outcome.error.message}. Kept the previous value.`);
-      if (!this.pending) this.panel.refresh(before);
+      this.panel.showError(`${this.refusal(outcome.error, next)}. Kept the previous value.`);
+      if (!this.pending) this.refreshPanel(before);
       if (edit.endsGesture) this.undo.endGroup();
       return;
     }
@@ -793,10 +856,20 @@ export class App {
     if (loop > 0 && target >= loop) this.seekTo(target % loop);
     // Show the normalised values (e.g. a unit direction) unless another edit is already queued.
     if (!this.pending) {
-      this.panel.refresh(after);
+      this.refreshPanel(after);
       this.panel.focusEmitter(this.selected);
     }
     this.frameDirty = true;
+  }
+
+  /**
+   * The core's message for a refused edit; a key it blames (a key past a shorter loop's end) is
+   * named by its field, as the panel calls it: "Fill keys: 100 is past the loop's end (50)".
+   */
+  private refusal(error: CoreError, params: Params): string {
+    const track = Number(/^tracks\[(\d+)\]/.exec(error.field ?? '')?.[1]);
+    const keyed = Number.isInteger(track) ? params.tracks[track] : undefined;
+    return keyed ? `${fieldLabel(keyed.field, this.limits)} keys: ${reasonOf(error)}` : error.message;
   }
 
   /**
@@ -984,7 +1057,12 @@ export class App {
       const t0 = performance.now();
       this.capeView.updateFrame(this.core);
       this.stats.recordUpload(performance.now() - t0);
-      this.editor.setFrame(this.core, this.params.emitters, this.params.frameRate);
+      this.editor.setFrame(this.core, this.shownAtFrame(this.params).emitters, this.params.frameRate);
+      const shows = this.panelShows;
+      if (!this.pending && !this.gestureOpen && (shows?.params !== this.params || shows.frame !== this.core.frame)) {
+        this.refreshPanel(this.params);
+      }
+      this.timeline.showKeys(keyMarks(this.params), this.lastFrame());
       this.timeline.show({
         frame: this.core.frame,
         end: this.lastFrame(),

@@ -8,7 +8,6 @@ import type { ParamLimits, Params, Track } from '../src/core/billow';
 import { addEmitter, deleteEmitter, duplicateEmitter } from '../src/editor/emitter-edits';
 import {
   autoKey,
-  easeAt,
   fieldLabel,
   keyButtonState,
   keyButtonTitle,
@@ -130,9 +129,9 @@ describe('timeline marks', () => {
 
   it('are one per key frame, shared by the tracks keyed there', () => {
     expect(keyMarks(withTracks(tracks()))).toEqual([
-      { frame: 0, fields: ['fill'] },
-      { frame: 100, fields: ['fill', 'emitters[0].speed'] },
-      { frame: 150, fields: ['emitters[0].speed'] },
+      { frame: 0, fields: ['fill'], ease: 'smooth' },
+      { frame: 100, fields: ['fill', 'emitters[0].speed'], ease: 'smooth' },
+      { frame: 150, fields: ['emitters[0].speed'], ease: 'smooth' },
     ]);
   });
 
@@ -150,10 +149,15 @@ describe('timeline marks', () => {
 
   it('set the ease of every key of the mark, and delete them', () => {
     const p = withTracks(tracks());
-    expect(easeAt(p, 100)).toBe('smooth');
     const eased = accepted(setEaseAt(p, 100, 'constant'));
     expect(eased.tracks.map((t) => t.keys.find((k) => k.frame === 100)?.ease)).toEqual(['constant', 'constant']);
-    expect(easeAt(setEaseAt(eased, 0, 'linear'), 0)).toBe('linear');
+    expect(keyMarks(eased)[1].ease).toBe('constant');
+    // A mark whose keys differ in ease shows none.
+    const mixed = setKey(eased, 'emitters[0].speed', 0, [0.005]);
+    expect(keyMarks(setEaseAt(mixed, 0, 'linear'))[0]).toEqual({ frame: 0, fields: ['fill', 'emitters[0].speed'], ease: 'linear' });
+    expect(
+      keyMarks({ ...mixed, tracks: [mixed.tracks[0], { ...mixed.tracks[1], keys: [key(0, [0.005], 'constant')] }] })[0].ease,
+    ).toBeUndefined();
     const deleted = accepted(removeKeysAt(eased, 150));
     expect(deleted.tracks[1].keys.map((k) => k.frame)).toEqual([100]);
     const gone = accepted(removeKeysAt(deleted, 100));

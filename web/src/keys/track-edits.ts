@@ -151,34 +151,33 @@ export function autoKey(base: Params, shown: Params, edited: Params, frame: numb
   return next;
 }
 
-/** One timeline mark: a frame where at least one track has a key, and those tracks' fields. */
+/** One timeline mark: a frame where at least one track has a key, those tracks' fields and their ease. */
 export interface KeyMark {
   frame: number;
   fields: string[];
+  /** The ease the keys here share; undefined when they differ. */
+  ease: Ease | undefined;
 }
 
 /** The marks of every key frame, in frame order (a frame keyed by several tracks is one mark). */
 export function keyMarks(params: Params): KeyMark[] {
-  const byFrame = new Map<number, string[]>();
+  const byFrame = new Map<number, KeyMark>();
   for (const track of params.tracks) {
     for (const key of track.keys) {
-      const fields = byFrame.get(key.frame);
-      if (fields) fields.push(track.field);
-      else byFrame.set(key.frame, [track.field]);
+      const mark = byFrame.get(key.frame);
+      if (!mark) byFrame.set(key.frame, { frame: key.frame, fields: [track.field], ease: key.ease });
+      else {
+        mark.fields.push(track.field);
+        if (mark.ease !== key.ease) mark.ease = undefined;
+      }
     }
   }
-  return [...byFrame.entries()].sort((a, b) => a[0] - b[0]).map(([frame, fields]) => ({ frame, fields }));
+  return [...byFrame.values()].sort((a, b) => a.frame - b.frame);
 }
 
 /** The keys at `frame`, one per track keyed there. */
 function keysAt(params: Params, frame: number): Key[] {
   return params.tracks.flatMap((t) => t.keys.filter((k) => k.frame === frame));
-}
-
-/** The ease the keys at `frame` share, or undefined when they differ (or there are none). */
-export function easeAt(params: Params, frame: number): Ease | undefined {
-  const eases = new Set(keysAt(params, frame).map((k) => k.ease));
-  return eases.size === 1 ? [...eases][0] : undefined;
 }
 
 /** Every key at `frame` runs to the next key with `ease`. */

@@ -2,18 +2,28 @@
 // mapping), grouped into folders. Each control binds to a small proxy, not to Params itself, so a
 // pair, a point or a direction-as-angle edits its array correctly, and the panel can always be reset
 // to what the core actually holds (e.g. after the core rejected a value).
+//
+// The panel shows the parameters at the timeline's current frame (the app reads them from the
+// core's curves, paramsAtFrame): a keyed field shows its value there, and a key button beside each
+// keyable field shows and toggles its key at that frame (track-edits.ts).
 import GUI from 'lil-gui';
 import type { Controller } from 'lil-gui';
 import type { ParamLimits, Params } from '../core/billow';
+import { keyButtonState, keyButtonTitle, trackFieldAt } from '../keys/track-edits';
+import type { KeyButtonState } from '../keys/track-edits';
 import { describeFields, readField, writeField } from './param-fields';
 import type { DescribeOptions, FieldSpec } from './param-fields';
+import { keyIcon } from './key-icon';
 
 export interface ParamsPanelOptions {
   /**
-   * Called with the complete new Params after every edit. Changes of one continuous edit (a slider
-   * drag, typing into a box) share `group`, the field's id; `onCommit` marks its end.
+   * Called after every edit with the complete Params shown (those at the current frame) with the
+   * edit made. Changes of one continuous edit (a slider drag, typing into a box) share `group`,
+   * the field's id; `onCommit` marks its end.
    */
   onChange: (next: Params, group?: string) => void;
+  /** A key button was clicked: `field` is the track's field (`fill`, `emitters[1].speed`). */
+  toggleKey?: (field: string) => void;
   /** A continuous edit finished (slider released, box left or Enter). */
   onCommit?: () => void;
   /** The emitter bar: the selected emitter and buttons to add, duplicate and delete emitters. */
@@ -36,13 +46,17 @@ interface Binding {
   field: FieldSpec;
   proxy: { value: number | boolean | string };
   controller: Controller;
+  /** For a keyable field: the track's field and its key button. */
+  key?: { field: string; button: HTMLButtonElement };
 }
 
 export class ParamsPanel {
   readonly gui: GUI;
   private readonly errorBox: HTMLElement;
   private bindings: Binding[] = [];
+  /** The parameters shown: those at `frame`, each keyed field at its curve's value there. */
   private values: Params;
+  private frame = 0;
   private structureKey = '';
   private folders = new Map<string, GUI>();
   private selectedEmitter = 0;
@@ -145,19 +159,25 @@ export class ParamsPanel {
     this.build(params);
   }
 
-  /** Shows what the core holds now. Rebuilds the controls when the shape of Params changed. */
-  refresh(params: Params): void {
-    this.values = structuredClone(params);
-    if (structureKeyOf(params) !== this.structureKey) {
-      this.build(params);
+  /**
+   * Shows the parameters at timeline frame `frame` (`shown`: what the core holds, each keyed
+   * field at its value there) and the key buttons' states there. Rebuilds the controls when the
+   * shape of Params changed. Cheap when little changed: called on every frame of playback.
+   */
+  refresh(shown: Params, frame: number): void {
+    this.values = structuredClone(shown);
+    this.frame = frame;
+    if (structureKeyOf(shown) !== this.structureKey) {
+      this.build(shown);
       return;
     }
     for (const b of this.bindings) {
-      const value = readField(params, b.field);
+      const value = readField(shown, b.field);
       if (b.proxy.value !== value) {
         b.proxy.value = value;
         b.controller.updateDisplay();
       }
+      if (b.key) showKeyState(b.key.button, keyButtonState(shown, b.key.field, frame), frame);
     }
   }
 
@@ -223,13 +243,16 @@ export class ParamsPanel {
       const folder = folderFor(field.group);
       const proxy = { value: readField(params, field) };
       const controller = this.addController(folder, field, proxy);
+      const binding: Binding = { field, proxy, controller };
+      const trackField = this.options.toggleKey ? trackFieldAt(field.path, this.limits) : undefined;
+      if (trackField !== undefined) binding.key = { field: trackField, button: this.addKeyButton(controller, trackField) };
       if (APPLY_ON_RELEASE.has(field.limitKey)) {
         controller.onFinishChange((value: number | boolean | string) => this.edit(field, value));
       } else {
         controller.onChange((value: number | boolean | string) => this.edit(field, value, field.id));
         controller.onFinishChange(() => this.options.onCommit?.());
       }
-      this.bindings.push({ field, proxy, controller });
+      this.bindings.push(binding);
     }
     for (const [group, folder] of folders) {
       if (folder.controllers.length === 0 && folder.folders.length === 0) folder.destroy();
@@ -244,6 +267,25 @@ export class ParamsPanel {
     }
     // Only the selected emitter starts open, so the whole panel fits on a laptop screen.
     this.focusEmitter(Math.min(this.selectedEmitter, params.emitters.length - 1));
+  }
+
+  /** The key button at the start of a keyable field's row (both rows of a pair or a point). */
+  private addKeyButton(controller: Controller, field: string): HTMLButtonElement {
+    const button = document.createElement('button');
+    button.type = 'button';
+    button.className = 'key-button';
+    button.dataset.track = field;
+    button.append(keyIcon());
+    button.addEventListener('click', (event) => {
+      // A click inside a lil-gui row would also reach its widget.
+      event.stopPropagation();
+      button.blur();
+      this.options.toggleKey?.(field);
+    });
+    controller.domElement.classList.add('is-keyable');
+    controller.domElement.prepend(button);
+    showKeyState(button, keyButtonState(this.values, field, this.frame), this.frame);
+    return button;
   }
 
   private addController(folder: GUI, field: FieldSpec, proxy: Binding['proxy']): Controller {
@@ -284,12 +326,29 @@ export class ParamsPanel {
   }
 }
 
-/** Params with the same keys and array lengths share controls; anything else rebuilds them. */
-function structureKeyOf(value: unknown): string {
-  if (Array.isArray(value)) return `[${value.map(structureKeyOf).join(',')}]`;
+function showKeyState(button: HTMLButtonElement, state: KeyButtonState, frame: number): void {
+  if (button.dataset.state !== state) button.dataset.state = state;
+  const title = keyButtonTitle(state, frame);
+  if (button.title !== title) {
+    button.title = title;
+    button.setAttribute('aria-label', title);
+  }
+  button.setAttribute('aria-pressed', String(state === 'on-key'));
+}
+
+/**
+ * Params with the same keys and array lengths share controls; anything else rebuilds them. The
+ * tracks are not controls (the key buttons show them), so adding a key never rebuilds the panel.
+ */
+function structureKeyOf(params: Params): string {
+  return shapeOf({ ...params, tracks: null });
+}
+
+function shapeOf(value: unknown): string {
+  if (Array.isArray(value)) return `[${value.map(shapeOf).join(',')}]`;
   if (typeof value === 'object' && value !== null) {
     return `{${Object.entries(value)
-      .map(([k, v]) => `${k}:${structureKeyOf(v)}`)
+      .map(([k, v]) => `${k}:${shapeOf(v)}`)
       .join(',')}}`;
   }
   return typeof value;

@@ -1,5 +1,9 @@
-// The timeline bar: play/pause, step, scrub, frame counter, end frame and speed. It only reports
-// what the user asked for; the app owns the playback state and calls show() with it.
+// The timeline bar: play/pause, step, scrub, frame counter, end frame and speed, and a mark over
+// the scrub bar for every key frame. It only reports what the user asked for; the app owns the
+// playback state and the keys and calls show() and showKeys() with them.
+import type { Ease } from '../core/billow';
+import type { KeyMark } from '../keys/track-edits';
+import { keyIcon } from './key-icon';
 
 interface TimelineHandlers {
   togglePlay: () => void;
@@ -7,6 +11,15 @@ interface TimelineHandlers {
   seek: (frame: number) => void;
   setSpeed: (speed: number) => void;
   setEnd: (frame: number) => void;
+  /** What the marks do to the keys at their frame. */
+  keys: {
+    /** What the user calls a track's field ("Emitter 1 speed"). */
+    label: (field: string) => string;
+    /** Moves the keys at `from` to `to`; false when refused (the app says why). */
+    move: (from: number, to: number) => boolean;
+    remove: (frame: number) => void;
+    setEase: (frame: number, ease: Ease) => void;
+  };
 }
 
 interface TimelineState {
@@ -20,6 +33,18 @@ interface TimelineState {
 
 const SPEEDS = [0.25, 0.5, 1, 2, 4] as const;
 
+const EASES: { ease: Ease; label: string }[] = [
+  { ease: 'constant', label: 'Constant' },
+  { ease: 'linear', label: 'Linear' },
+  { ease: 'smooth', label: 'Smooth (ease in/out)' },
+];
+
+/** The scrub bar's thumb width (px), as styles.css draws it: frame f sits this far in from each end. */
+const THUMB_PX = 16;
+
+/** A press that moves less than this (px) is a click on the mark, not a drag. */
+const DRAG_PX = 3;
+
 export class Timeline {
   private readonly play: HTMLButtonElement;
   private readonly scrub: HTMLInputElement;
@@ -27,6 +52,15 @@ export class Timeline {
   private readonly time: HTMLElement;
   private readonly end: HTMLInputElement;
   private scrubbing = false;
+  private readonly marks: HTMLElement;
+  private readonly keyTools: HTMLElement;
+  private readonly easeSelect: HTMLSelectElement;
+  /** The frame of the selected mark, if one is (kept while no mark is there: an undo brings it back). */
+  private selected: number | undefined;
+  private shownMarks: { marks: KeyMark[]; end: number; signature: string } = { marks: [], end: 0, signature: '' };
+  /** Set by a drag that just ended, so the click that follows it does not select. */
+  private dragged = false;
+  private readonly handlers: TimelineHandlers;
 
   constructor(
     private readonly root: HTMLElement,
@@ -91,7 +125,131 @@ export class Timeline {
     speedLabel.className = 'timeline-label';
     speedLabel.append('speed', speed);
 
-    root.append(this.play, back, forward, this.scrub, this.counter, this.time, endLabel, speedLabel);
+    // The marks lie over the scrub bar, at the x the thumb takes at their frame.
+    this.marks = document.createElement('div');
+    this.marks.className = 'timeline-keys';
+    const track = document.createElement('div');
+    track.className = 'timeline-track';
+    track.style.setProperty('--thumb', `${THUMB_PX}px`);
+    track.append(this.scrub, this.marks);
+
+    this.keyTools = document.createElement('div');
+    this.keyTools.className = 'timeline-key-tools';
+    this.keyTools.hidden = true;
+    this.easeSelect = document.createElement('select');
+    this.easeSelect.className = 'timeline-ease';
+    this.easeSelect.title = 'How the curve runs from the selected key to the next';
+    this.easeSelect.setAttribute('aria-label', 'Interpolation from the selected key');
+    const mixed = document.createElement('option');
+    mixed.value = '';
+    mixed.textContent = 'Mixed';
+    mixed.disabled = true;
+    this.easeSelect.append(mixed);
+    for (const { ease, label } of EASES) {
+      const option = document.createElement('option');
+      option.value = ease;
+      option.textContent = label;
+      this.easeSelect.append(option);
+    }
+    this.easeSelect.addEventListener('change', () => {
+      const ease = EASES.find((e) => e.ease === this.easeSelect.value)?.ease;
+      if (ease !== undefined && this.selected !== undefined) handlers.keys.setEase(this.selected, ease);
+      this.easeSelect.blur();
+    });
+    const remove = button('delete-key', 'Delete the keys at the selected frame (Delete)', () => {
+      if (this.selected !== undefined) handlers.keys.remove(this.selected);
+    });
+    remove.textContent = 'Delete key';
+    this.keyTools.append(this.easeSelect, remove);
+
+    this.handlers = handlers;
+    root.append(this.play, back, forward, track, this.counter, this.time, this.keyTools, endLabel, speedLabel);
+  }
+
+  /**
+   * Shows a mark per key frame over the scrub bar, whose last frame is `end`. Rebuilt only when
+   * the marks change (this runs on every frame of playback).
+   */
+  showKeys(marks: KeyMark[], end: number): void {
+    const signature = JSON.stringify([marks, end, this.selected]);
+    if (signature === this.shownMarks.signature) return;
+    const focused = (document.activeElement as HTMLElement | null)?.dataset.keyFrame;
+    this.shownMarks = { marks, end, signature };
+    this.marks.replaceChildren(...marks.map((mark) => this.markButton(mark, end)));
+    if (focused !== undefined) this.marks.querySelector<HTMLElement>(`[data-key-frame="${focused}"]`)?.focus();
+    const selected = marks.find((m) => m.frame === this.selected);
+    this.keyTools.hidden = selected === undefined;
+    if (selected) this.easeSelect.value = selected.ease ?? '';
+  }
+
+  private markButton(mark: KeyMark, end: number): HTMLButtonElement {
+    const b = document.createElement('button');
+    b.type = 'button';
+    b.className = 'timeline-key';
+    b.dataset.keyFrame = String(mark.frame);
+    b.style.setProperty('--at', String(end > 0 ? Math.min(1, mark.frame / end) : 0));
+    const what = `Frame ${mark.frame}: ${mark.fields.map(this.handlers.keys.label).join(', ')}`;
+    b.title = `${what} (click to go there, drag to move, Delete to remove)`;
+    b.setAttribute('aria-label', `Key at ${what}`);
+    b.setAttribute('aria-pressed', String(mark.frame === this.selected));
+    b.append(keyIcon());
+    b.addEventListener('click', () => {
+      if (this.dragged) return;
+      this.select(mark.frame);
+      this.handlers.seek(mark.frame);
+    });
+    b.addEventListener('keydown', (e) => {
+      if (e.key !== 'Delete' && e.key !== 'Backspace') return;
+      // The keys at this frame, not the selected emitter (the app's Delete shortcut).
+      e.preventDefault();
+      e.stopPropagation();
+      if (!e.repeat) this.handlers.keys.remove(mark.frame);
+    });
+    b.addEventListener('pointerdown', (e) => this.dragMark(b, mark.frame, e));
+    return b;
+  }
+
+  private select(frame: number): void {
+    this.selected = frame;
+    const { marks, end } = this.shownMarks;
+    this.shownMarks.signature = '';
+    this.showKeys(marks, end);
+  }
+
+  /** A press on a mark: past DRAG_PX it drags the mark (whole frames, 0 … end), moving its keys on release. */
+  private dragMark(b: HTMLButtonElement, from: number, down: PointerEvent): void {
+    if (down.button !== 0) return;
+    this.dragged = false;
+    const rect = this.marks.getBoundingClientRect();
+    const end = this.shownMarks.end;
+    const frameAt = (x: number): number => {
+      const t = (x - rect.left - THUMB_PX / 2) / Math.max(1, rect.width - THUMB_PX);
+      return Math.min(end, Math.max(0, Math.round(t * end)));
+    };
+    let to = from;
+    b.setPointerCapture(down.pointerId);
+    const move = (e: PointerEvent): void => {
+      if (!this.dragged && Math.abs(e.clientX - down.clientX) < DRAG_PX) return;
+      this.dragged = true;
+      to = frameAt(e.clientX);
+      b.style.setProperty('--at', String(end > 0 ? to / end : 0));
+      b.dataset.dragTo = String(to);
+    };
+    const up = (): void => {
+      b.removeEventListener('pointermove', move);
+      b.removeEventListener('pointerup', up);
+      b.removeEventListener('pointercancel', up);
+      if (!this.dragged) return;
+      // The click that follows the release is part of the drag.
+      setTimeout(() => (this.dragged = false));
+      this.shownMarks.signature = '';
+      if (to !== from && this.handlers.keys.move(from, to) && this.selected === from) this.selected = to;
+      // Back where it was until the moved keys come back from the core.
+      this.showKeys(this.shownMarks.marks, end);
+    };
+    b.addEventListener('pointermove', move);
+    b.addEventListener('pointerup', up);
+    b.addEventListener('pointercancel', up);
   }
 
   show(state: TimelineState): void {
