@@ -1,0 +1,98 @@
+// Keyframes in the built app, driven like an animator would: key Fill from the panel, auto-key it
+// at another frame, read the curve back in the panel as the playhead moves, change a key's
+// interpolation and delete it from the timeline, and undo. The curve's values come from the core
+// (paramsAtFrame); the test reads only what the page shows.
+import type { Browser, Page } from 'playwright-core';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { enter, frame, idle, launchChromium, pagePerTest, pause } from './app-driver';
+
+let browser: Browser;
+
+beforeAll(async () => {
+  browser = await launchChromium();
+});
+
+afterAll(async () => {
+  await browser?.close();
+});
+
+/** Moves the playhead to `f` with the scrub bar, and waits until the page shows that frame. */
+async function seek(p: Page, f: number): Promise<void> {
+  await p.locator('.timeline-scrub').fill(String(f));
+  await expect.poll(() => frame(p)).toBe(f);
+  await idle(p);
+}
+
+/** The value the panel's Fill field shows. */
+async function fillShown(p: Page): Promise<number> {
+  return Number(await p.locator('[data-field="fill"] input').inputValue());
+}
+
+function marks(p: Page) {
+  return p.locator('.timeline-key');
+}
+
+describe('keyframes', () => {
+  let page: Page;
+  pagePerTest(
+    () => browser,
+    (app) => (page = app.page),
+  );
+
+  it('keys Fill, auto-keys it, shows the curve at each frame, changes the interpolation, deletes a key and undoes it', async () => {
+    await pause(page);
+    const emitters = (await page.evaluate(() => location.hash)).split('&e=').length;
+    await seek(page, 0);
+    await enter(page, 'fill', '0');
+    const key = page.locator('[data-field="fill"] .key-button');
+    await expect.poll(() => key.getAttribute('data-state')).toBe('unkeyed');
+    await key.click();
+    await idle(page);
+    await expect.poll(() => key.getAttribute('data-state')).toBe('on-key');
+
+    await seek(page, 60);
+    expect(await key.getAttribute('data-state')).toBe('keyed');
+    // Fill is keyed: a new value at frame 60 is a key there (auto-key), not a new static value.
+    await enter(page, 'fill', '1');
+    await expect.poll(() => key.getAttribute('data-state')).toBe('on-key');
+    await expect.poll(() => marks(page).count()).toBe(2);
+    await expect.poll(() => page.evaluate(() => location.hash)).toContain('&k=fill@0:0:s;60:1:s');
+    expect(await marks(page).nth(1).getAttribute('title')).toMatch(/^Frame 60: Fill/);
+
+    await seek(page, 0);
+    expect(await fillShown(page)).toBe(0);
+    await seek(page, 30);
+    const between = await fillShown(page);
+    // Smooth from 0 at frame 0 to 1 at frame 60: strictly between at frame 30.
+    expect(between).toBeGreaterThan(0);
+    expect(between).toBeLessThan(1);
+
+    // The curve into frame 60 is set by the key at 0: Constant holds 0 until frame 60.
+    await marks(page).nth(0).click();
+    await expect.poll(() => frame(page)).toBe(0);
+    await page.locator('.timeline-ease').selectOption('constant');
+    await idle(page);
+    await expect.poll(() => page.evaluate(() => location.hash)).toContain('&k=fill@0:0:c;60:1:s');
+    await seek(page, 30);
+    expect(await fillShown(page)).toBe(0);
+    await seek(page, 60);
+    expect(await fillShown(page)).toBe(1);
+
+    // Delete the key at 60 from its timeline mark (focused, Delete).
+    await marks(page).nth(1).focus();
+    await page.keyboard.press('Delete');
+    await expect.poll(() => marks(page).count()).toBe(1);
+    await idle(page);
+    expect(await fillShown(page)).toBe(0);
+    // Delete acted on the key, not on the selected emitter.
+    await expect.poll(() => page.evaluate(() => location.hash)).toMatch(/&k=fill@0:0:c(&|$)/);
+    expect((await page.evaluate(() => location.hash)).split('&e=').length).toBe(emitters);
+
+    await page.locator('.topbar').click();
+    await page.keyboard.press('Control+z');
+    await expect.poll(() => marks(page).count()).toBe(2);
+    await expect.poll(() => page.evaluate(() => location.hash)).toContain('&k=fill@0:0:c;60:1:s');
+    await idle(page);
+    expect(await fillShown(page)).toBe(1);
+  });
+});
