@@ -3,6 +3,7 @@
 
 use crate::body::{self, Body};
 use crate::cost::{self, CapeSize, SceneCost};
+use crate::crest_edit::CrestEdits;
 use crate::deformability;
 use crate::emitter::{self, LivePeak, Stream};
 use crate::fill::{self, Swing, SwingFrame};
@@ -71,6 +72,8 @@ pub struct Animation {
     /// The keyframe tracks, and each emitter's stream in time.
     keys: Keys,
     streams: Vec<Stream>,
+    /// The crest edits.
+    edits: CrestEdits,
     profile: Profile,
     frame: u32,
     /// The peaks, partition and valleys of the raw frames from the one shown to the newest:
@@ -192,6 +195,7 @@ impl Animation {
             free_edge: FreeEdge::none(),
             keys: Keys::default(),
             streams: Vec::new(),
+            edits: CrestEdits::default(),
             geodesic,
             rest_clearance,
             swing,
@@ -291,6 +295,7 @@ impl Animation {
     /// Per-emitter state that depends on the parameters (cheap: no per-vertex work).
     fn derive_wind(&mut self) {
         self.keys = Keys::new(&self.params);
+        self.edits = CrestEdits::new(&self.params);
         let bounds = self.template.bounds();
         let mut before = std::mem::take(&mut self.streams).into_iter();
         self.streams = (0..self.params.emitters.len())
@@ -442,6 +447,7 @@ impl Animation {
         emitter::peaks_at(
             &self.params,
             &self.keys,
+            &self.edits,
             &self.streams,
             &bounds,
             frame,
@@ -660,6 +666,27 @@ impl Animation {
     /// The current frame's peaks as simulated (before the free-edge rule), with their emitters.
     pub fn live_peaks(&self) -> &[LivePeak] {
         &self.shown().live
+    }
+    /// The crest edits (by index) whose peak is not alive at the edited frame under the current
+    /// parameters (a change of spacing, speed or seed can take it away): they edit nothing.
+    pub fn missing_crest_edits(&self) -> Vec<usize> {
+        let bounds = self.template.bounds();
+        let mut peaks = Vec::new();
+        (0..self.edits.edits().len())
+            .filter(|&i| {
+                let frame = self.edits.edits()[i].frame as i64;
+                emitter::peaks_at(
+                    &self.params,
+                    &self.keys,
+                    &CrestEdits::default(),
+                    &self.streams,
+                    &bounds,
+                    frame,
+                    &mut peaks,
+                );
+                self.edits.missing(i, &peaks)
+            })
+            .collect()
     }
     /// How each current peak's crest stretches across the wind (ratio 1 where it is round).
     pub fn ridges(&self) -> &[Ridge] {

@@ -14,6 +14,7 @@
 //! Each peak's draws, in this order from SplitMix64 seeded by [`peak_seed`]: sideways jitter,
 //! height, weight, wander angle, flutter phase; each uniform.
 
+use crate::crest_edit::CrestEdits;
 use crate::curves::smoothstep;
 use crate::geometry::Rect;
 use crate::keys::{Cursor, EmitterField, Keys, SceneField, Side, Track};
@@ -41,6 +42,9 @@ pub struct LivePeak {
     pub direction: Vec2,
     /// Its stream's spacing at its birth.
     pub spacing: f32,
+    /// Its key in its stream: the index its random draws come from (k, or in a loop k modulo the
+    /// peaks a loop sends), what names it in a crest edit.
+    pub key: i64,
 }
 
 /// The seed of peak k of emitter `emitter` (a loop reuses the draws of k mod K).
@@ -511,6 +515,7 @@ struct Draw {
 pub fn peaks_at(
     params: &Params,
     keys: &Keys,
+    edits: &CrestEdits,
     streams: &[Stream],
     bounds: &Rect,
     frame: i64,
@@ -518,12 +523,8 @@ pub fn peaks_at(
 ) {
     out.clear();
     let time = wind_clock(params, frame);
-    let flutter = keys.scene_value(
-        SceneField::Flutter,
-        keys.timeline_frame(time as f64, Side::At),
-        Side::At,
-        params.flutter,
-    );
+    let shown = keys.timeline_frame(time as f64, Side::At);
+    let flutter = keys.scene_value(SceneField::Flutter, shown, Side::At, params.flutter);
     for (index, e) in params.emitters.iter().enumerate() {
         if let Some(timing) = &streams[index].timing {
             keyed_peaks(params, keys, timing, index, bounds, time, flutter, out);
@@ -553,6 +554,7 @@ pub fn peaks_at(
             }
         }
     }
+    edits.apply(shown, out);
 }
 
 /// How many peaks a loop's stream sends per loop (0: no loop, or a still wind).
@@ -706,6 +708,7 @@ fn push_peak(
         travel: u,
         direction: d,
         spacing: e.spacing,
+        key: draw.key,
     });
 }
 

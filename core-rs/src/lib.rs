@@ -47,6 +47,7 @@
 pub mod animation;
 pub mod body;
 pub mod cost;
+pub mod crest_edit;
 mod curves;
 mod deformability;
 mod emitter;

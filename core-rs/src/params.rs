@@ -3,6 +3,7 @@
 //! `Params` is plain data that (de)serialises with serde in camelCase, the form links and the web
 //! app use. Nothing here trusts its input: [`Params::validate`] names the first bad field.
 
+use crate::crest_edit::CrestEdit;
 use crate::keys::Track;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -118,6 +119,11 @@ pub struct Params {
     /// Keyframes: the fields that change over the shot, a track each (docs/model.md §18). A keyed
     /// field's own value above is what it shows where no key reaches.
     pub tracks: Vec<Track>,
+    /// Crest edits: peaks moved, raised or widened at a frame (docs/model.md §19). Left out of
+    /// the JSON when there are none.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[cfg_attr(feature = "ts", ts(optional = nullable))]
+    pub crest_edits: Vec<CrestEdit>,
 }
 
 /// The inclusive range a numeric field accepts, with how a user interface shows it.
@@ -595,6 +601,7 @@ impl Default for Params {
             time_smoothing: 0.1,
             fill: 0.0,
             tracks: Vec::new(),
+            crest_edits: Vec::new(),
         }
     }
 }
@@ -639,7 +646,8 @@ impl Params {
                 max: 20000.0,
             });
         }
-        crate::keys::validate(self)
+        crate::keys::validate(self)?;
+        crate::crest_edit::validate(self)
     }
 
     /// Reads parameters from JSON and validates them.

@@ -14,6 +14,7 @@
 
 use arbitrary::{Result, Unstructured};
 use billow_core::cost::SceneCost;
+use billow_core::crest_edit::CrestEdit;
 use billow_core::internals::QUANTUM;
 use billow_core::keys::{Ease, Key, Track, KEYABLE_FIELDS};
 use billow_core::params::{EmitterParams, FieldLimit, ProfileKind, MAX_EMITTERS};
@@ -219,7 +220,32 @@ pub fn arbitrary_params(u: &mut Unstructured) -> Result<Params> {
         time_smoothing: real(u, "timeSmoothing")?,
         fill: real(u, "fill")?,
         tracks: arbitrary_tracks(u, count)?,
+        crest_edits: arbitrary_crest_edits(u, count)?,
     })
+}
+
+/// Up to two crest edits, of peaks that may or may not exist, with moves and changes a little
+/// past their limits at times.
+fn arbitrary_crest_edits(u: &mut Unstructured, emitters: usize) -> Result<Vec<CrestEdit>> {
+    let mut edits = Vec::new();
+    for _ in 0..u.int_in_range(0u8..=2)? {
+        let within = |u: &mut Unstructured, limit: f32| -> Result<f32> {
+            Ok(match u.int_in_range(0u8..=9)? {
+                0 => f32::from_bits(u.arbitrary()?),
+                _ => (u.int_in_range(-1100i32..=1100)? as f32 / 1000.0) * limit,
+            })
+        };
+        edits.push(CrestEdit {
+            emitter: u.int_in_range(0..=emitters as u32)?,
+            peak: u.int_in_range(-20i64..=400)?,
+            frame: u.int_in_range(0u32..=600)?,
+            blend: u.int_in_range(0u32..=60)?,
+            offset: [within(u, 2.0)?, within(u, 2.0)?],
+            height: within(u, 0.5)?,
+            weight: within(u, 3.0)?,
+        });
+    }
+    Ok(edits)
 }
 
 /// Up to three keyframe tracks, usually of fields that exist, with up to five keys at frames that

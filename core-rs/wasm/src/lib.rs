@@ -402,6 +402,29 @@ impl BillowHandle {
             .collect()
     }
 
+    /// Each current peak's key in its stream, in the order of `peaks()` (what a crest edit names
+    /// it by; f64, exact far beyond any frame's keys), and its life (0 to 1: what a height edit is
+    /// scaled by), stride 2.
+    #[wasm_bindgen(js_name = peakKeys)]
+    pub fn peak_keys(&self) -> Vec<f64> {
+        self.animation
+            .live_peaks()
+            .iter()
+            .flat_map(|p| [p.key as f64, p.life as f64])
+            .collect()
+    }
+
+    /// The crest edits (by index into `crestEdits`) whose peak is not alive at the edited frame
+    /// under the current parameters: they edit nothing.
+    #[wasm_bindgen(js_name = missingCrestEdits)]
+    pub fn missing_crest_edits(&self) -> Vec<u32> {
+        self.animation
+            .missing_crest_edits()
+            .into_iter()
+            .map(|i| i as u32)
+            .collect()
+    }
+
     /// Power-diagram edges inside the pattern's box, stride 4: u0, v0, u1, v1.
     #[wasm_bindgen(js_name = cellEdges)]
     pub fn cell_edges(&self) -> Vec<f32> {

@@ -2,6 +2,7 @@
 //! Rust types by ts-rs. Shared by `examples/ts-types.rs` (which writes the file) and
 //! `tests/ts_types.rs` (which fails when the committed file differs).
 
+use billow_core::crest_edit::CrestEdit;
 use billow_core::keys::{Ease, Key, Track};
 use billow_core::params::{ChoiceValue, FieldChoice, FieldLimit};
 use billow_core::{EmitterParams, Params, ProfileKind};
@@ -26,6 +27,7 @@ pub fn declarations() -> String {
         Ease::decl(&cfg),
         Key::decl(&cfg),
         Track::decl(&cfg),
+        CrestEdit::decl(&cfg),
         Params::decl(&cfg),
         FieldLimit::decl(&cfg),
         ChoiceValue::decl(&cfg),

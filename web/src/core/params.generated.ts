@@ -67,6 +67,36 @@ field: string,
  */
 keys: Array<Key>, };
 
+export type CrestEdit = {
+/**
+ * The emitter whose peak it is.
+ */
+emitter: number,
+/**
+ * The peak's key in its stream ([`crate::LivePeak::key`]).
+ */
+peak: bigint,
+/**
+ * The timeline frame at which the edit holds in full.
+ */
+frame: number,
+/**
+ * Frames over which it eases in before `frame` and out after it, 1 to [`MAX_BLEND`].
+ */
+blend: number,
+/**
+ * How far it moves the peak in material space (metres).
+ */
+offset: [number, number],
+/**
+ * What it adds to the peak's height (metres; times the peak's life).
+ */
+height: number,
+/**
+ * What it adds to the peak's weight (metres; the weight stays at least 0).
+ */
+weight: number, };
+
 export type Params = {
 /**
  * Seed of every random draw; the same seed gives the same frames, bit for bit.
@@ -160,7 +190,12 @@ fill: number,
  * Keyframes: the fields that change over the shot, a track each (docs/model.md §18). A keyed
  * field's own value above is what it shows where no key reaches.
  */
-tracks: Array<Track>, };
+tracks: Array<Track>,
+/**
+ * Crest edits: peaks moved, raised or widened at a frame (docs/model.md §19). Left out of
+ * the JSON when there are none.
+ */
+crestEdits?: Array<CrestEdit>, };
 
 export type FieldLimit = {
 /**
