@@ -3,8 +3,8 @@
 // copy of what the worker last sent, so nothing on this thread waits for the core. The page's own
 // instance of the core answers only the stateless questions (defaults, limits, presets,
 // validation) that the link reader needs at once.
-import { BillowError, defaultParams, paramLimits, paramsAtFrame, presets, reasonOf, toBillowError, validateParams } from './core/billow';
-import type { AvatarInfo, CapeImportReport, CoreError, Ease, ParamLimits, Params } from './core/billow';
+import { BillowError, defaultParams, paramLimits, paramsAtFrame, presets, toBillowError, validateParams } from './core/billow';
+import type { AvatarInfo, CapeImportReport, Ease, ParamLimits, Params } from './core/billow';
 import { CoreClient } from './core/core-client';
 import type { Outcome } from './core/core-client';
 import type { CoreMemoryUse } from './core/core-protocol';
@@ -34,7 +34,17 @@ import { fitNotice, type SceneImports } from './import/apply-scene';
 import { ImportPanel } from './import/import-panel';
 import type { ImportSource } from './import/import-panel';
 import { pinsUpRotation, placeEmitters } from './import/place-emitters';
-import { autoKey, fieldLabel, keyMarks, moveKeysAt, removeKeysAt, setEaseAt, toggleKey, tracksOfEmitters } from './keys/track-edits';
+import {
+  autoKey,
+  describeRefusal,
+  fieldLabel,
+  keyMarks,
+  moveKeysAt,
+  removeKeysAt,
+  setEaseAt,
+  toggleKey,
+  tracksOfEmitters,
+} from './keys/track-edits';
 import { decodeLink } from './links/decode-link';
 import { formatNotice } from './links/link-notice';
 import type { LinkNotice } from './links/link-notice';
@@ -833,7 +843,7 @@ export class App {
     }
     if (outcome.kind === 'failed') return;
     if (outcome.kind === 'refused') {
-      this.panel.showError(`${this.refusal(outcome.error, next)}. Kept the previous value.`);
+      this.panel.showError(`${describeRefusal(outcome.error, next, this.limits)}. Kept the previous value.`);
       if (!this.pending) this.refreshPanel(before);
       if (edit.endsGesture) this.undo.endGroup();
       return;
@@ -860,16 +870,6 @@ export class App {
       this.panel.focusEmitter(this.selected);
     }
     this.frameDirty = true;
-  }
-
-  /**
-   * The core's message for a refused edit; a key it blames (a key past a shorter loop's end) is
-   * named by its field, as the panel calls it: "Fill keys: 100 is past the loop's end (50)".
-   */
-  private refusal(error: CoreError, params: Params): string {
-    const track = Number(/^tracks\[(\d+)\]/.exec(error.field ?? '')?.[1]);
-    const keyed = Number.isInteger(track) ? params.tracks[track] : undefined;
-    return keyed ? `${fieldLabel(keyed.field, this.limits)} keys: ${reasonOf(error)}` : error.message;
   }
 
   /**

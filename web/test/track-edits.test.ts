@@ -8,6 +8,7 @@ import type { ParamLimits, Params, Track } from '../src/core/billow';
 import { addEmitter, deleteEmitter, duplicateEmitter } from '../src/editor/emitter-edits';
 import {
   autoKey,
+  describeRefusal,
   fieldLabel,
   keyButtonState,
   keyButtonTitle,
@@ -169,6 +170,22 @@ describe('timeline marks', () => {
     const p = setKey(withTracks(tracks()), 'fill', 50, [0.5]);
     expect(p.tracks[0].keys.map((k) => k.frame)).toEqual([0, 50, 100]);
     accepted(p);
+  });
+});
+
+describe('a refused edit', () => {
+  it('names the keyed field when the core blames a key: a loop shorter than a key’s frame', () => {
+    const p = withTracks([
+      { field: 'wander', keys: [key(0, [1])] },
+      { field: 'emitters[1].speed', keys: [key(0, [0.004]), key(100, [0.006])] },
+    ]);
+    const shorter = { ...p, loopFrames: 50 };
+    const error = validateParams(shorter);
+    expect(error?.field).toBe('tracks[1].keys[1].frame');
+    expect(describeRefusal(error!, shorter, limits)).toBe("Emitter 2 speed keys: 100 is past the loop's end (50)");
+    // Any other refusal is the core's message as it is.
+    const other = { field: 'fill', message: 'fill: 2 is outside [0, 1]' };
+    expect(describeRefusal(other, p, limits)).toBe(other.message);
   });
 });
 

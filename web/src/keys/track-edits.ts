@@ -3,7 +3,8 @@
 // docs/model.md §18, read through paramsAtFrame); this module only adds, moves and removes keys, and
 // says what a key button or a timeline mark stands for. A track's `field` is the core's spelling:
 // `fill`, `emitters[1].speed`.
-import type { Ease, Key, ParamLimits, Params, Track } from '../core/billow';
+import type { CoreError, Ease, Key, ParamLimits, Params, Track } from '../core/billow';
+import { reasonOf } from '../core/billow';
 
 /** A key button's state: the field has no track; it has one without a key here; it has a key here. */
 export type KeyButtonState = 'unkeyed' | 'keyed' | 'on-key';
@@ -216,6 +217,17 @@ export function moveKeysAt(
     track.keys.sort((a, b) => a.frame - b.frame);
   }
   return { params: next };
+}
+
+/**
+ * The core's message for parameters it refused; one that blames a track (a key past a shorter
+ * loop's end, a key value the field refuses) names the field as the panel does: "Fill keys: 100 is
+ * past the loop's end (50)" rather than "tracks[0].keys[1].frame: …".
+ */
+export function describeRefusal(error: CoreError, params: Params, limits: ParamLimits): string {
+  const index = Number(/^tracks\[(\d+)\]/.exec(error.field ?? '')?.[1]);
+  const track = Number.isInteger(index) ? params.tracks[index] : undefined;
+  return track ? `${fieldLabel(track.field, limits)} keys: ${reasonOf(error)}` : error.message;
 }
 
 /** The tracks once emitter `index` is removed: its own go, those of later emitters follow them down. */

@@ -173,7 +173,9 @@ export class ParamsPanel {
     }
     for (const b of this.bindings) {
       const value = readField(shown, b.field);
-      if (b.proxy.value !== value) {
+      // A field being typed into keeps what is typed, though playback moves its keyed value.
+      const typing = b.controller.domElement.contains(document.activeElement);
+      if (b.proxy.value !== value && !typing) {
         b.proxy.value = value;
         b.controller.updateDisplay();
       }
