@@ -4,7 +4,7 @@
 // (paramsAtFrame); the test reads only what the page shows.
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { enter, frame, idle, launchChromium, pagePerTest, pause } from './app-driver';
+import { boxOf, enter, frame, idle, launchChromium, pagePerTest, pause } from './app-driver';
 
 let browser: Browser;
 
@@ -30,6 +30,31 @@ async function fillShown(p: Page): Promise<number> {
 
 function marks(p: Page) {
   return p.locator('.timeline-key');
+}
+
+/** Keys `field` (its data-field) at the frame shown with its key button, and waits for the core. */
+async function keyField(p: Page, field: string): Promise<void> {
+  await p.locator(`[data-field="${field}"] .key-button`).click();
+  await idle(p);
+}
+
+/** Drags the mark at frame `from` with the mouse to where frame `to` lies on the scrub bar (its last frame `end`). */
+async function dragMark(p: Page, from: number, to: number, end: number): Promise<void> {
+  const mark = await boxOf(p, `.timeline-key[data-key-frame="${from}"]`);
+  const bar = await boxOf(p, '.timeline-keys');
+  // The marks sit where the scrub bar's thumb is at their frame: its 16 px width in from each end.
+  const thumb = 16;
+  const x = bar.x + thumb / 2 + ((bar.width - thumb) * to) / end;
+  const y = mark.y + mark.height / 2;
+  await p.mouse.move(mark.x + mark.width / 2, y);
+  await p.mouse.down();
+  await p.mouse.move(x, y, { steps: 8 });
+  await p.mouse.up();
+  await idle(p);
+}
+
+function link(p: Page): Promise<string> {
+  return p.evaluate(() => location.hash);
 }
 
 describe('keyframes', () => {
@@ -94,5 +119,43 @@ describe('keyframes', () => {
     await expect.poll(() => page.evaluate(() => location.hash)).toContain('&k=fill@0:0:c;60:1:s');
     await idle(page);
     expect(await fillShown(page)).toBe(1);
+  });
+
+  it('moves a mark’s keys by dragging it (one undo step), refuses a frame its track has a key at, and a loop shorter than a key', async () => {
+    await pause(page);
+    const end = Number(await page.locator('.timeline-end').inputValue());
+    await seek(page, 0);
+    await keyField(page, 'fill');
+    await seek(page, 60);
+    await enter(page, 'fill', '1');
+    await seek(page, 100);
+    await keyField(page, 'wander');
+    await expect.poll(() => marks(page).count()).toBe(3);
+    await expect.poll(() => link(page)).toMatch(/&k=fill@0:0:s;60:1:s&k=wander@100:6:s(&|$)/);
+
+    await dragMark(page, 60, 90, end);
+    await expect.poll(() => link(page)).toMatch(/&k=fill@0:0:s;90:1:s&/);
+    expect(await marks(page).nth(1).getAttribute('title')).toMatch(/^Frame 90: Fill /);
+
+    // Fill has a key at 0 already: the keys stay where they are, and a notice says why.
+    await dragMark(page, 90, 0, end);
+    await expect
+      .poll(() => page.locator('#notices').textContent())
+      .toContain('The keys stay at frame 90: Fill already has a key at frame 0.');
+    expect(await link(page)).toMatch(/&k=fill@0:0:s;90:1:s&/);
+
+    // The drag was one undo step.
+    await page.locator('.topbar').click();
+    await page.keyboard.press('Control+z');
+    await expect.poll(() => link(page)).toMatch(/&k=fill@0:0:s;60:1:s&/);
+
+    // A loop of 50 frames would leave Fill's key at 60 outside it: the core refuses, the panel says
+    // which keys, and nothing is lost.
+    await enter(page, 'loopFrames', '50');
+    await expect
+      .poll(() => page.locator('.panel-error').textContent())
+      .toBe("Fill keys: 60 is past the loop's end (50). Kept the previous value.");
+    expect(await link(page)).toMatch(/&loop=0&.*&k=fill@0:0:s;60:1:s&k=wander@100:6:s(&|$)/);
+    expect(await marks(page).count()).toBe(3);
   });
 });
