@@ -2,9 +2,10 @@
 // playback state and is the only place that asks the core for frames; the views read the page's
 // copy of what the worker last sent, so nothing on this thread waits for the core. The page's own
 // instance of the core answers only the stateless questions (defaults, limits, presets,
-// validation) that the link reader needs at once.
+// validation) that the link reader needs at once, and the parameters at the frame shown
+// (paramsAtFrame: the keyed fields' values there, which the panel and the arrows show).
 import { BillowError, defaultParams, paramLimits, paramsAtFrame, presets, toBillowError, validateParams } from './core/billow';
-import type { AvatarInfo, CapeImportReport, Ease, ParamLimits, Params } from './core/billow';
+import type { AvatarInfo, CapeImportReport, ParamLimits, Params } from './core/billow';
 import { CoreClient } from './core/core-client';
 import type { Outcome } from './core/core-client';
 import type { CoreMemoryUse } from './core/core-protocol';
@@ -358,7 +359,7 @@ export class App {
         label: (field) => fieldLabel(field, this.limits),
         move: (from, to) => this.moveKeys(from, to),
         remove: (frame) => this.requestParams(removeKeysAt(this.latest(), frame)),
-        setEase: (frame, ease: Ease) => this.requestParams(setEaseAt(this.latest(), frame, ease)),
+        setEase: (frame, ease) => this.requestParams(setEaseAt(this.latest(), frame, ease)),
       },
     });
 

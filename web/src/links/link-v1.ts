@@ -198,7 +198,7 @@ export function readVersion1(entries: Entry[], defaults: Params, limits: ParamLi
   if (emitterTokens.length > 0) {
     params.emitters = keptEmitters(emitterTokens, limits, notices).map((token, i) => readEmitter(token, i, defaults, limits, notices));
   }
-  params.tracks = readTracks(trackTokens, params, TRACK_NAMES, limits, notices);
+  if (Object.hasOwn(defaults, 'tracks')) params.tracks = readTracks(trackTokens, params, TRACK_NAMES, limits, notices);
   return params;
 }
 

@@ -233,7 +233,6 @@ export class Timeline {
       this.dragged = true;
       to = frameAt(e.clientX);
       b.style.setProperty('--at', String(end > 0 ? to / end : 0));
-      b.dataset.dragTo = String(to);
     };
     const up = (): void => {
       b.removeEventListener('pointermove', move);
