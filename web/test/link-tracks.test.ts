@@ -2,7 +2,7 @@
 // (f32 bits), and a hostile or broken track is dropped with a notice naming it, never throwing and
 // never costing the rest of the link.
 import { beforeAll, describe, expect, it } from 'vitest';
-import { defaultParams, paramLimits, validateParams } from '../src/core/billow';
+import { defaultParams, paramLimits, presets, validateParams } from '../src/core/billow';
 import type { ParamLimits, Params } from '../src/core/billow';
 import { decodeLink } from '../src/links/decode-link';
 import type { DecodeLinkOptions } from '../src/links/decode-link';
@@ -87,6 +87,11 @@ describe('keys in links', () => {
   it('writes nothing for a scene without keys, and a link without keys opens none', () => {
     expect(encodeLink(defaults)).not.toContain('k=');
     expect(decodeLink(encodeLink(defaults), options).params.tracks).toEqual([]);
+    // A preset is opened as its link (app.ts): choosing one replaces the keys with its own, none.
+    for (const preset of presets()) {
+      expect(preset.params.tracks, preset.name).toEqual([]);
+      expect(decodeLink(encodeLink(preset.params), options).params.tracks, preset.name).toEqual([]);
+    }
   });
 
   it('drops each hostile track with a notice naming it, and keeps the rest of the link', () => {

@@ -276,7 +276,6 @@ export class ParamsPanel {
     const button = document.createElement('button');
     button.type = 'button';
     button.className = 'key-button';
-    button.dataset.track = field;
     button.append(keyIcon());
     button.addEventListener('click', (event) => {
       // A click inside a lil-gui row would also reach its widget.
