@@ -664,6 +664,39 @@ pub fn params_at_frame(params_json: &str, frame: f64) -> Result<String, JsValue>
     Ok(keys::params_at(&parse(params_json)?, frame as f32).to_json())
 }
 
+/// Where each emitter's keyed origin and direction go over frames `first` to `last`, every `step`
+/// frames (at most 2,000 samples): per sample, per emitter, the origin's u, v and the unit
+/// direction's x, y (stride 4 × the emitter count). What the pattern editor draws as a trail.
+#[wasm_bindgen(js_name = emitterPaths)]
+pub fn emitter_paths(
+    params_json: &str,
+    first: f64,
+    last: f64,
+    step: f64,
+) -> Result<Vec<f32>, JsValue> {
+    let params = parse(params_json)?;
+    let step = if step.is_finite() && step > 0.0 {
+        step
+    } else {
+        1.0
+    };
+    let (first, last) = (first.max(0.0), last.min(keys::MAX_KEY_FRAME as f64));
+    let samples = if last >= first {
+        ((last - first) / step) as usize + 1
+    } else {
+        0
+    };
+    let mut out = Vec::with_capacity(4 * params.emitters.len() * samples.min(2000));
+    for i in 0..samples.min(2000) {
+        let at = keys::params_at(&params, (first + i as f64 * step) as f32);
+        for e in &at.emitters {
+            let d = e.unit_direction();
+            out.extend_from_slice(&[e.origin[0], e.origin[1], d.x, d.y]);
+        }
+    }
+    Ok(out)
+}
+
 /// `undefined` when these parameters (JSON) are valid on the default cape (every field, and the
 /// peak and cost budgets), else `{ field, message }` as the errors carry them.
 #[wasm_bindgen(js_name = validateParams)]
