@@ -158,4 +158,31 @@ describe('keyframes', () => {
     expect(await link(page)).toMatch(/&loop=0&.*&k=fill@0:0:s;60:1:s&k=wander@100:6:s(&|$)/);
     expect(await marks(page).count()).toBe(3);
   });
+
+  it('keys a keyed emitter origin at the frame shown when its arrow is dragged (auto-key), its own value kept', async () => {
+    await pause(page);
+    await seek(page, 0);
+    await keyField(page, 'emitters.0.origin.u');
+    const before = await link(page);
+    const own = /&e=(o:[^;]+);/.exec(before)?.[1];
+    await expect.poll(() => link(page)).toMatch(/&k=e0\.o@0:0\.38,1\.2:s(&|$)/);
+    await seek(page, 60);
+    const canvas = await boxOf(page, '#pattern-canvas');
+    const [first] = await page.evaluate(() => window.__billow!.emitterHandles());
+    const from = { x: canvas.x + first.origin[0], y: canvas.y + first.origin[1] };
+    await page.mouse.move(from.x, from.y);
+    await page.mouse.down();
+    for (let i = 1; i <= 4; i++) await page.mouse.move(from.x + 10 * i, from.y);
+    await page.mouse.up();
+    await idle(page);
+    // A second key at frame 60 holds the dragged origin; the emitter's own origin is as it was.
+    await expect.poll(() => link(page)).toMatch(/&k=e0\.o@0:0\.38,1\.2:s;60:[\d.]+,1\.2:s(&|$)/);
+    expect(/&e=(o:[^;]+);/.exec(await link(page))?.[1]).toBe(own);
+    const moved = Number(/;60:([\d.]+),/.exec(await link(page))?.[1]);
+    expect(moved).toBeGreaterThan(0.38);
+    // Back at frame 0 the arrow is where the first key puts it.
+    await seek(page, 0);
+    const [atZero] = await page.evaluate(() => window.__billow!.emitterHandles());
+    expect(atZero.origin[0]).toBeCloseTo(first.origin[0], 0);
+  });
 });
