@@ -39,8 +39,9 @@ fn small_cape(which: u8) -> &'static Template {
 }
 
 /// The largest offset (metres, either sign) a frame may show under `params`, from the model:
-/// a peak's height is drawn within its emitter's `height` range (at most `h` in size), its life
-/// is at most 1 and its flutter multiplies it by at most 1 + `flutter`; the free-edge rule
+/// a peak's height is drawn within its emitter's `height` range or a range its keys give (at most
+/// `h` in size), its life is at most 1 and its flutter multiplies it by at most 1 + `flutter` (or
+/// the largest flutter keyed), and the crest edits of its emitter add at most the sum of theirs; the free-edge rule
 /// multiplies a peak's height by at most 1 + `freeEdgeStrength`, and a valley made from such
 /// peaks by that once more (docs/model.md §6); both profiles give each point a value between the
 /// heights of the peaks and valleys around it, smoothing in time averages with positive weights
@@ -49,18 +50,42 @@ fn small_cape(which: u8) -> &'static Template {
 /// values sum to at most 1.25 along each axis (at t = ½: 1/16 + 9/16 + 9/16 + 1/16), so a vertex
 /// may overshoot its nodes by up to 1.25² (found by `animation_ops`).
 pub fn offset_bound(params: &Params) -> f32 {
+    // The largest size of a number the keys of `field` give it.
+    let keyed = |field: &str| {
+        params
+            .tracks
+            .iter()
+            .filter(|t| t.field == field)
+            .flat_map(|t| t.keys.iter().flat_map(|k| k.value.iter()))
+            .fold(0.0f32, |m, v| m.max(v.abs()))
+    };
     let h = params
         .emitters
         .iter()
-        .map(|e| e.height[0].abs().max(e.height[1].abs()))
-        .fold(0.0f32, f32::max);
+        .enumerate()
+        .map(|(i, e)| {
+            let height = e.height[0]
+                .abs()
+                .max(e.height[1].abs())
+                .max(keyed(&format!("emitters[{i}].height")));
+            // A crest edit adds its height (times the peak's life, at most 1).
+            let edited = params
+                .crest_edits
+                .iter()
+                .filter(|c| c.emitter as usize == i)
+                .map(|c| c.height.abs())
+                .sum::<f32>();
+            (height, edited)
+        })
+        .fold((0.0f32, 0.0f32), |(a, b), (h, d)| (a.max(h), b.max(d)));
+    let flutter = keyed("flutter").max(params.flutter);
     let gain = 1.0 + params.free_edge_strength;
     let reading = match params.profile {
         ProfileKind::Paper => 1.0,
         ProfileKind::Smooth => 1.25 * 1.25,
     };
     // A relative 10⁻⁵ for the f32 products on the way.
-    h * (1.0 + params.flutter) * gain * gain * reading * (1.0 + 1e-5) + 2.0 * QUANTUM as f32
+    (h.0 * (1.0 + flutter) + h.1) * gain * gain * reading * (1.0 + 1e-5) + 2.0 * QUANTUM as f32
 }
 
 /// What every error must be: a field to blame (only JSON that is no parameters object blames
