@@ -77,7 +77,8 @@ fn params_json_bytes() {
 /// text cut, as a mutating fuzzer's corpus would grow them.
 #[test]
 fn params_json_mutated_presets() {
-    let texts: Vec<String> = presets().into_iter().map(|(_, p)| p.to_json()).collect();
+    let mut texts: Vec<String> = presets().into_iter().map(|(_, p)| p.to_json()).collect();
+    texts.push(keyed_and_edited().to_json());
     let replacements = [
         "0",
         "-1",
@@ -128,5 +129,45 @@ fn params_json_mutated_presets() {
             outcome.is_ok(),
             "params_json: mutated input {i} failed: {mutated}"
         );
+    }
+}
+
+/// The default scene with a track of every arity and ease, and a crest edit.
+fn keyed_and_edited() -> billow_core::Params {
+    use billow_core::crest_edit::CrestEdit;
+    use billow_core::keys::{Ease, Key, Track};
+    let key = |frame, value: &[f32], ease| Key {
+        frame,
+        value: value.to_vec(),
+        ease,
+    };
+    billow_core::Params {
+        tracks: vec![
+            Track {
+                field: "emitters[0].speed".into(),
+                keys: vec![
+                    key(0, &[0.006], Ease::Smooth),
+                    key(60, &[0.01], Ease::Constant),
+                ],
+            },
+            Track {
+                field: "emitters[1].height".into(),
+                keys: vec![key(10, &[0.02, 0.05], Ease::Linear)],
+            },
+            Track {
+                field: "fill".into(),
+                keys: vec![key(0, &[0.0], Ease::Smooth), key(90, &[0.6], Ease::Smooth)],
+            },
+        ],
+        crest_edits: vec![CrestEdit {
+            emitter: 0,
+            peak: 3,
+            frame: 40,
+            blend: 10,
+            offset: [0.05, 0.0],
+            height: 0.02,
+            weight: 0.0,
+        }],
+        ..billow_core::Params::default()
     }
 }
