@@ -107,8 +107,42 @@ describe('number parsing', () => {
   });
 
   it('a long digit run in a link is refused by the link length, quickly and with a notice', () => {
-    const link = decodeLink(`v=1&seed=${'9'.repeat(20_000)}x`, options);
+    const link = decodeLink(`v=1&seed=${'9'.repeat(600_000)}x`, options);
     expect(link.notices).toEqual([{ field: 'link', message: expect.stringContaining('characters long') as unknown }]);
+  });
+
+  it('the longest scene the core accepts, every keyable field of eight emitters keyed at every frame it may, is read whole', () => {
+    const limits = paramLimits();
+    const emitters = Array.from({ length: limits.maxEmitters }, (_, i) => ({
+      ...defaults.emitters[0],
+      origin: [Math.fround(0.1 + 0.15 * i), Math.fround(1.2)] as [number, number],
+    }));
+    const fields = limits.keyable.flatMap((path) =>
+      path.startsWith('emitters[].') ? emitters.map((_, i) => path.replace('[]', `[${i}]`)) : [path],
+    );
+    const base: Params = { ...defaults, emitters };
+    const value = (field: string, k: number): number[] => {
+      const own = field.split('.').reduce<unknown>((at, part) => {
+        const m = /^(\w+)\[(\d+)\]$/.exec(part);
+        const record = at as Record<string, unknown>;
+        return m ? (record[m[1]] as unknown[])[Number(m[2])] : record[part];
+      }, base);
+      // Each key a little off the field's own value, so that every number is written in full.
+      const wobble = 1 + (1e-3 * ((k % 7) + 1)) / 7;
+      return (typeof own === 'number' ? [own] : (own as number[])).map((x) => Math.fround(x * wobble));
+    };
+    const tracks = fields.map((field) => ({
+      field,
+      keys: Array.from({ length: limits.maxKeys }, (_, k) => ({ frame: 10_000 + k * 37, value: value(field, k), ease: 'linear' as const })),
+    }));
+    const params: Params = { ...base, tracks };
+    expect(validateParams(params)).toBeUndefined();
+    const hash = encodeLink(params);
+    const link = decodeLink(hash, options);
+    expect(link.notices).toEqual([]);
+    // Read whole: the same link again, every track with every key.
+    expect(encodeLink(link.params)).toBe(hash);
+    expect(link.params.tracks.map((t) => t.keys.length)).toEqual(tracks.map(() => limits.maxKeys));
   });
 });
 

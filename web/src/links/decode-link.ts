@@ -12,8 +12,12 @@ import { LINK_VERSION, readVersion1, splitEntries } from './link-v1';
 import { readRecipeFields } from './read-recipe-fields';
 import { repairParams } from './repair-params';
 
-/** Longer hashes are not links this app wrote: refuse them outright rather than parse megabytes. */
-const MAX_HASH_LENGTH = 16_384;
+/**
+ * Longer hashes are not links this app wrote: refuse them outright rather than parse megabytes. The
+ * longest scene the core accepts is keys: every keyable field of eight emitters and the scene (52
+ * tracks) at 256 keys of two numbers each, about 20 characters a key, 270,000 characters.
+ */
+const MAX_HASH_LENGTH = 512 * 1024;
 
 export interface DecodedLink {
   /** Complete parameters: the link's readable values, defaults for everything else. */
