@@ -24,6 +24,7 @@ import type { FieldChoice, FieldLimit, Params } from './params.generated';
 import type { readFile } from 'node:fs/promises';
 
 export type { ChoiceValue, Ease, EmitterParams, FieldChoice, FieldLimit, Key, Params, ProfileKind, Track } from './params.generated';
+export type { CrestEdit } from './params.generated';
 
 /**
  * How a user interface shows the parameters and what the core accepts, as paramLimitsJson() gives

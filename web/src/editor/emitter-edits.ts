@@ -3,6 +3,7 @@
 // applies the result; they never change the Params they are given.
 import type { EmitterParams, Params } from '../core/billow';
 import { tracksWithCopy, tracksWithoutEmitter } from '../keys/track-edits';
+import { crestEditsOf, crestEditsWithoutEmitter, withCrestEdits } from './crest-edits';
 import type { Bounds } from './view-transform';
 
 /** How far (m) a new or duplicated emitter sits from another's origin, so both arrows can be grabbed. */
@@ -49,13 +50,13 @@ export function duplicateEmitter(params: Params, selected: number, options: { ma
 }
 
 /**
- * Deletes the selected emitter, with its tracks (later emitters' tracks follow them down), and
- * selects the one that took its place (or the new last one).
+ * Deletes the selected emitter, with its tracks and crest edits (later emitters' follow them down),
+ * and selects the one that took its place (or the new last one).
  */
 export function deleteEmitter(params: Params, selected: number): EmitterEdit {
   if (params.emitters.length <= 1) return { refused: 'A scene needs at least one emitter, so the last one stays.' };
-  const next = structuredClone(params);
-  const index = Math.min(selected, next.emitters.length - 1);
+  const index = Math.min(selected, params.emitters.length - 1);
+  const next = withCrestEdits(params, crestEditsWithoutEmitter(crestEditsOf(params), index));
   next.emitters.splice(index, 1);
   next.tracks = tracksWithoutEmitter(next.tracks, index);
   return { params: next, selected: Math.min(index, next.emitters.length - 1) };
