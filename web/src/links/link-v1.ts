@@ -7,6 +7,8 @@
 // - Each `e=` is one emitter, in order: `key:value` parts separated by `;` (EMITTER_KEYS).
 // - Each `k=` is one track of keys, after the emitters: `field@frame:value:ease;…` with the field
 //   in the short names above (`fill`, `e0.s`), written only when a field is keyed (link-tracks.ts).
+// - Each `c=` is one crest edit, after the tracks: `emitter.peak@frame:du,dv:height:weight:blend`,
+//   written only when a peak is edited (link-crest-edits.ts).
 // - `cape=`, `avatar=` and their `…Mesh=`/`…Name=` name imported files by SHA-256 (link-imports.ts),
 //   written last and only when an import is in use.
 // - Numbers are the shortest decimals that give the core the same f32 (format-number.ts), pairs and
@@ -17,6 +19,8 @@ import { checkValue, tokenToValue } from './field-value';
 import { formatF32 } from './format-number';
 import { encodeImports } from './link-imports';
 import { encodeTrack, readTracks } from './link-tracks';
+import { encodeCrestEdit, readCrestEdits } from './link-crest-edits';
+import { crestEditsOf, withCrestEdits } from '../editor/crest-edits';
 import type { TrackNames } from './link-tracks';
 import type { LinkImports } from './link-imports';
 import { currentEmitterField, defaultEmitter, keepOlderMeaning, keptEmitters } from './link-defaults';
@@ -49,6 +53,7 @@ const KEYS: Record<string, string> = {
   fill: 'fill',
   emitters: 'e',
   tracks: 'k',
+  crestEdits: 'c',
 };
 
 const EMITTER_KEYS: Record<string, string> = {
@@ -64,8 +69,8 @@ const EMITTER_KEYS: Record<string, string> = {
 
 const TRACK_NAMES: TrackNames = { scene: KEYS, emitter: EMITTER_KEYS };
 
-/** Fields written after all others, in this order: the tracks name the emitters they key. */
-const LAST_FIELDS = ['emitters', 'tracks'];
+/** Fields written after all others, in this order: the tracks and crest edits name the emitters they key. */
+const LAST_FIELDS = ['emitters', 'tracks', 'crestEdits'];
 
 // --- encoding -------------------------------------------------------------------------------------
 
@@ -84,6 +89,8 @@ export function encodeLink(params: Params, imports?: LinkImports): string {
       for (const emitter of params.emitters) parts.push(`${key}=${encodeEmitter(emitter)}`);
     } else if (name === 'tracks') {
       for (const track of params.tracks) parts.push(`${key}=${encodeTrack(track, TRACK_NAMES)}`);
+    } else if (name === 'crestEdits') {
+      for (const edit of crestEditsOf(params)) parts.push(`${key}=${encodeCrestEdit(edit)}`);
     } else {
       parts.push(`${key}=${encodeValue(value)}`);
     }
@@ -157,6 +164,7 @@ export function readVersion1(entries: Entry[], defaults: Params, limits: ParamLi
   const seen = new Set<string>();
   const emitterTokens: string[] = [];
   const trackTokens: string[] = [];
+  const crestEditTokens: string[] = [];
   for (const { key, raw } of entries) {
     if (key === 'v') {
       if (seen.has('v')) continue;
@@ -170,6 +178,11 @@ export function readVersion1(entries: Entry[], defaults: Params, limits: ParamLi
       continue;
     }
     const name = byKey.get(key);
+    // Crest edits are the one field the defaults leave out (a scene has none until a peak is edited).
+    if (name === 'crestEdits') {
+      crestEditTokens.push(raw);
+      continue;
+    }
     if (name === undefined || !Object.hasOwn(defaults, name)) {
       notices.push({ field: key, message: 'is not a parameter of this version of Billow; ignored' });
       continue;
@@ -199,6 +212,7 @@ export function readVersion1(entries: Entry[], defaults: Params, limits: ParamLi
     params.emitters = keptEmitters(emitterTokens, limits, notices).map((token, i) => readEmitter(token, i, defaults, limits, notices));
   }
   if (Object.hasOwn(defaults, 'tracks')) params.tracks = readTracks(trackTokens, params, TRACK_NAMES, limits, notices);
+  if (crestEditTokens.length > 0) return withCrestEdits(params, readCrestEdits(crestEditTokens, params, limits, notices));
   return params;
 }
 

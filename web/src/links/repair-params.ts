@@ -5,6 +5,8 @@ import { reasonOf } from '../core/billow';
 import { isPlainObject } from '../core/plain-object';
 import { defaultEmitter } from './link-defaults';
 import { trackNoticeField } from './link-tracks';
+import { crestEditNoticeField } from './link-crest-edits';
+import { crestEditsOf, removeCrestEdit } from '../editor/crest-edits';
 import type { LinkNotice } from './link-notice';
 
 /**
@@ -50,6 +52,14 @@ export function resetFieldOf(params: Params, error: CoreError, defaults: Params)
     const next = structuredClone(params);
     next.tracks.splice(track, 1);
     return { params: next, notice: { field: trackNoticeField(refused.field), message: `${reason}; dropped this track` } };
+  }
+  // So does a crest edit the core refuses.
+  const edit = Number(/^crestEdits\[(\d+)\]/.exec(error.field)?.[1]);
+  if (Number.isInteger(edit) && edit < crestEditsOf(params).length) {
+    return {
+      params: removeCrestEdit(params, edit),
+      notice: { field: crestEditNoticeField(edit), message: `${reason}; dropped this edit` },
+    };
   }
   const next = structuredClone(params);
   const changed = resetField(next, error.field, defaults);
