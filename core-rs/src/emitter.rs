@@ -526,6 +526,18 @@ pub fn peaks_at(
     let shown = keys.timeline_frame(time as f64, Side::At);
     let flutter = keys.scene_value(SceneField::Flutter, shown, Side::At, params.flutter);
     for (index, e) in params.emitters.iter().enumerate() {
+        if e.speed <= 0.0 && keys.emitter_track(index, EmitterField::Speed).is_none() {
+            // A still wind: one peak at the origin, for ever (its fields as keyed at the frame).
+            let still = Draw {
+                key: 0,
+                travel: 0.0,
+                speed: e.speed,
+                wander: keys.scene_value(SceneField::Wander, shown, Side::At, params.wander),
+            };
+            let fields = fields_at(keys, index, e, shown, 1.0);
+            push_peak(params, &fields, index, still, flutter, bounds, out);
+            continue;
+        }
         if let Some(timing) = &streams[index].timing {
             keyed_peaks(params, keys, timing, index, bounds, time, flutter, out);
             continue;
@@ -538,11 +550,6 @@ pub fn peaks_at(
             speed,
             wander: params.wander,
         };
-        if speed <= 0.0 {
-            // A still wind: one peak at the origin, for ever.
-            push_peak(params, e, index, draw(0, 0.0), flutter, bounds, out);
-            continue;
-        }
         let travelled = speed * streams[index].gusts.wind_time(time);
         let reach = max_travel(e, bounds);
         let first = ((travelled - reach) / e.spacing).ceil() as i64;
@@ -592,16 +599,7 @@ fn keyed_peaks(
             continue;
         }
         let f = keys.timeline_frame(birth.time, Side::At);
-        let at = |field, own| keys.emitter_value(index, field, f, Side::At, own);
-        let born = EmitterParams {
-            origin: at(EmitterField::Origin, e.origin),
-            direction: at(EmitterField::Direction, e.direction),
-            speed: at(EmitterField::Speed, [e.speed, 0.0])[0] * timing.scale as f32,
-            spacing: at(EmitterField::Spacing, [e.spacing, 0.0])[0],
-            height: at(EmitterField::Height, e.height),
-            weight: at(EmitterField::Weight, e.weight),
-            ..e.clone()
-        };
+        let born = fields_at(keys, index, e, f, timing.scale as f32);
         let draw = Draw {
             key: if timing.waves > 0 {
                 k.rem_euclid(timing.waves)
@@ -613,6 +611,30 @@ fn keyed_peaks(
             wander: keys.scene_value(SceneField::Wander, f, Side::At, params.wander),
         };
         push_peak(params, &born, index, draw, flutter, bounds, out);
+    }
+}
+
+/// Emitter `index`'s fields as its keys give them at timeline frame `frame` (its own where not
+/// keyed), its speed times `scale` (a loop's factor).
+fn fields_at(
+    keys: &Keys,
+    index: usize,
+    e: &EmitterParams,
+    frame: f32,
+    scale: f32,
+) -> EmitterParams {
+    if keys.is_empty() {
+        return e.clone();
+    }
+    let at = |field, own| keys.emitter_value(index, field, frame, Side::At, own);
+    EmitterParams {
+        origin: at(EmitterField::Origin, e.origin),
+        direction: at(EmitterField::Direction, e.direction),
+        speed: at(EmitterField::Speed, [e.speed, 0.0])[0] * scale,
+        spacing: at(EmitterField::Spacing, [e.spacing, 0.0])[0],
+        height: at(EmitterField::Height, e.height),
+        weight: at(EmitterField::Weight, e.weight),
+        ..e.clone()
     }
 }
 
@@ -722,8 +744,8 @@ pub fn peak_budget(params: &Params, bounds: &Rect) -> usize {
         .iter()
         .enumerate()
         .map(|(i, e)| {
-            let keyed = keys.stream_span(i).is_some();
-            if e.speed <= 0.0 && !keyed {
+            let still = e.speed <= 0.0 && keys.emitter_track(i, EmitterField::Speed).is_none();
+            if still {
                 1
             } else {
                 let spacing = keys

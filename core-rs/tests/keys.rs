@@ -622,3 +622,34 @@ fn a_change_of_parameters_gives_the_frames_of_a_fresh_animation_with_them() {
         a.seek(75);
     }
 }
+
+#[test]
+fn a_still_wind_keeps_its_one_peak_at_its_keyed_origin() {
+    let mut params = lone_stream();
+    params.emitters[0].speed = 0.0;
+    let still = |params: &Params, frame: u32| {
+        let mut a = Animation::new(Template::default_cape(2000), params.clone()).unwrap();
+        a.seek(frame);
+        a.live_peaks().to_vec()
+    };
+    let unkeyed = still(&params, 50);
+    assert_eq!(unkeyed.len(), 1);
+    params.tracks = vec![track(
+        "emitters[0].origin",
+        vec![
+            key(0, &[0.65, 0.6], Ease::Linear),
+            key(100, &[0.3, 0.6], Ease::Linear),
+        ],
+    )];
+    let keyed = still(&params, 50);
+    assert_eq!(
+        keyed.len(),
+        1,
+        "a still wind keeps one peak when its origin is keyed"
+    );
+    assert!(
+        (keyed[0].pos - glam::Vec2::new(0.475, 0.6)).length() < 1e-5,
+        "{}",
+        keyed[0].pos
+    );
+}
