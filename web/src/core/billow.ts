@@ -12,6 +12,7 @@
 import init, {
   BillowHandle,
   defaultParamsJson,
+  emitterPaths as coreEmitterPaths,
   initSync,
   paramLimitsJson,
   paramsAtFrame as coreParamsAtFrame,
@@ -186,6 +187,16 @@ export function validateParams(p: Params): CoreError | undefined {
 export function paramsAtFrame(p: Params, frame: number): Params {
   requireCore();
   return JSON.parse(guarded(() => coreParamsAtFrame(JSON.stringify(p), frame))) as Params;
+}
+
+/**
+ * Where each emitter's origin and direction go under `p` (valid parameters) from frame `first` to
+ * `last`, every `step` frames (at most 2,000 samples): per sample, per emitter, the origin's u, v
+ * and the unit direction's x, y (stride 4 × the emitter count).
+ */
+export function emitterPaths(p: Params, first: number, last: number, step: number): Float32Array {
+  requireCore();
+  return guarded(() => coreEmitterPaths(JSON.stringify(p), first, last, step));
 }
 
 /** What the core did with an imported cape: setCape's JSON import report (core-rs/wasm/API.md). */
