@@ -16,6 +16,7 @@ import type { EmitterEdit } from './editor/emitter-edits';
 import type { VatPreview } from './view3d/vat-preview';
 import { createEmitterDragHandlers } from './editor/emitter-handles';
 import { PatternEditor } from './editor/pattern-editor';
+import { KeyedTrailCache } from './editor/keyed-trails';
 import { ImportStore } from './import/import-store';
 import type { StoredImport, StoredPaint } from './import/import-store';
 import { LinkImportsSession } from './import/link-imports-session';
@@ -173,6 +174,8 @@ export class App {
   private readonly limits: ParamLimits;
   private undo: UndoStack<UndoState>;
   private readonly url = new UrlSync();
+  /** The keyed trails of the current parameters, computed again only when they change. */
+  private readonly keyedTrails = new KeyedTrailCache();
   /** Imported files kept across reloads (IndexedDB; in memory when the browser refuses storage). */
   private readonly store = ImportStore.open();
   /** The stored records of the imports in use, which Save scene… writes with the link. */
@@ -1141,6 +1144,7 @@ export class App {
    */
   private syncViews(): void {
     const core = this.core;
+    this.editor.setKeyedTrails(this.keyedTrails.of(this.params));
     if (core.templateRevision !== this.shown.template) {
       this.shown.template = core.templateRevision;
       this.shown.state = -1;

@@ -1,5 +1,6 @@
 // The editor's live layer, drawn every frame over the cached static one: the power diagram's edges,
-// the peaks as circles whose radius is their weight, the valleys and the emitter arrows. Whatever
+// the peaks as circles whose radius is their weight, the valleys, the keyed trails and the emitter
+// arrows. Whatever
 // can be pointed at registers itself in the HitLayer while it is drawn, so hit tests always match
 // the picture.
 import { EDITOR_COLOURS } from './editor-colours';
@@ -7,6 +8,7 @@ import type { EditorLayers } from './editor-layers';
 import { drawEmitterArrow } from './draw-emitter-arrow';
 import type { ArrowHandles } from './draw-emitter-arrow';
 import type { HitLayer, HitTarget } from './hit-layer';
+import type { KeyedTrail } from './keyed-trails';
 import type { PatternFrame } from './pattern-data';
 import { PEAK_STRIDE } from '../core/core-readout';
 import type { ViewTransform } from './view-transform';
@@ -20,6 +22,8 @@ interface LiveLayerState {
   hovered: HitTarget | undefined;
   /** The selected emitter's index, or -1 for none. */
   selectedEmitter: number;
+  /** Where keyed emitters go over their keys (keyed-trails.ts). */
+  trails: readonly KeyedTrail[];
 }
 
 /** Draws the frame and returns where each emitter's handles are (indexed by emitter). */
@@ -35,12 +39,47 @@ export function drawLiveLayer(
   if (layers.cells) drawCellEdges(ctx, t, frame);
   if (layers.peaks) drawPeaks(ctx, t, hits, frame, hovered);
   if (layers.valleys) drawValleys(ctx, t, frame);
+  if (layers.keyedPaths) drawKeyedTrails(ctx, t, state.trails);
   if (layers.emitters) {
     frame.emitters.forEach((emitter, index) => {
       handles[index] = drawEmitterArrow(ctx, t, hits, emitter, index, frame.frameRate, hovered, index === state.selectedEmitter);
     });
   }
   return handles;
+}
+
+/** Length (px) of a trail's direction ticks, and the radius (px) of its key dots. */
+const TRAIL_TICK_PX = 9;
+const TRAIL_DOT_PX = 2.5;
+
+/** Each keyed trail faintly: its origin's path, a tick along the direction every tenth, a dot per key frame. */
+function drawKeyedTrails(ctx: CanvasRenderingContext2D, t: ViewTransform, trails: readonly KeyedTrail[]): void {
+  ctx.strokeStyle = EDITOR_COLOURS.keyedTrail;
+  ctx.fillStyle = EDITOR_COLOURS.keyedTrail;
+  ctx.lineWidth = 1.5;
+  for (const trail of trails) {
+    ctx.beginPath();
+    for (let i = 0; i + 1 < trail.points.length; i += 2) {
+      const p = t.toScreen(trail.points[i], trail.points[i + 1]);
+      if (i === 0) ctx.moveTo(p.x, p.y);
+      else ctx.lineTo(p.x, p.y);
+    }
+    for (const [u, v, x, y] of trail.ticks) {
+      const a = t.toScreen(u, v);
+      const d = t.toScreenDirection(x, y);
+      const len = Math.hypot(d.x, d.y) || 1;
+      ctx.moveTo(a.x, a.y);
+      ctx.lineTo(a.x + (d.x / len) * TRAIL_TICK_PX, a.y + (d.y / len) * TRAIL_TICK_PX);
+    }
+    ctx.stroke();
+    ctx.beginPath();
+    for (const [u, v] of trail.keyDots) {
+      const p = t.toScreen(u, v);
+      ctx.moveTo(p.x + TRAIL_DOT_PX, p.y);
+      ctx.arc(p.x, p.y, TRAIL_DOT_PX, 0, 2 * Math.PI);
+    }
+    ctx.fill();
+  }
 }
 
 function drawCellEdges(ctx: CanvasRenderingContext2D, t: ViewTransform, frame: PatternFrame): void {

@@ -12,6 +12,7 @@ export const EDITOR_COLOURS = {
   valley: '#8cc4ff',
   emitter: '#3ddc84',
   emitterSelected: '#b6ffd6',
+  keyedTrail: 'rgba(61,220,132,0.35)',
   hover: '#ffffff',
   text: '#c9ced8',
 };

@@ -6,6 +6,8 @@ export interface EditorLayers {
   peaks: boolean;
   valleys: boolean;
   emitters: boolean;
+  /** The keyed trails: where keyed emitters' origins and directions go over their keys. */
+  keyedPaths: boolean;
 }
 
 export const EDITOR_LAYER_DEFAULTS: EditorLayers = {
@@ -15,4 +17,5 @@ export const EDITOR_LAYER_DEFAULTS: EditorLayers = {
   peaks: true,
   valleys: true,
   emitters: true,
+  keyedPaths: true,
 };

@@ -16,6 +16,7 @@ import { drawScaleBar } from './draw-scale-bar';
 import { drawStaticLayer } from './draw-static-layer';
 import { EDITOR_LAYER_DEFAULTS } from './editor-layers';
 import type { EditorLayers } from './editor-layers';
+import type { KeyedTrail } from './keyed-trails';
 import { HitLayer } from './hit-layer';
 import { drawPaintOverlay } from './paint-overlay';
 import { readPatternFrame, readPatternTemplate } from './pattern-data';
@@ -31,6 +32,7 @@ export class PatternEditor {
   private readonly hits = new HitLayer();
   private readonly input: PointerInput;
   private layers: EditorLayers = { ...EDITOR_LAYER_DEFAULTS };
+  private trails: readonly KeyedTrail[] = [];
   private readonly ctx: CanvasRenderingContext2D;
   private readonly staticLayer = document.createElement('canvas');
   private staticDirty = true;
@@ -143,6 +145,13 @@ export class PatternEditor {
     this.dirty = true;
   }
 
+  /** Takes the keyed trails to draw under the arrows (computed again by the app only when params change). */
+  setKeyedTrails(trails: readonly KeyedTrail[]): void {
+    if (trails === this.trails) return;
+    this.trails = trails;
+    this.dirty = true;
+  }
+
   /** Takes the current frame's peaks, power diagram and valleys. */
   setFrame(billow: FrameReadout, emitters: EmitterParams[], frameRate: number): void {
     this.frame = readPatternFrame(billow, emitters, frameRate);
@@ -168,6 +177,7 @@ export class PatternEditor {
           layers: this.layers,
           hovered: this.input.hovered,
           selectedEmitter: this.selectedEmitter,
+          trails: this.trails,
         })
       : [];
     drawScaleBar(ctx, this.transform);

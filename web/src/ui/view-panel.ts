@@ -25,6 +25,7 @@ const LABELS: Record<keyof ViewOptions, string> = {
   peaks: 'Peaks',
   valleys: 'Valleys',
   emitters: 'Emitters',
+  keyedPaths: 'Keyed paths',
   offsetColours: 'Offset colours',
   showAvatar: 'Avatar',
   shadows: 'Shadows',
