@@ -17,6 +17,7 @@ import type { VatPreview } from './view3d/vat-preview';
 import { createEmitterDragHandlers } from './editor/emitter-handles';
 import { PatternEditor } from './editor/pattern-editor';
 import { KeyedTrailCache } from './editor/keyed-trails';
+import { missingCrestEditsNotice } from './editor/crest-edits';
 import { ImportStore } from './import/import-store';
 import type { StoredImport, StoredPaint } from './import/import-store';
 import { LinkImportsSession } from './import/link-imports-session';
@@ -176,6 +177,8 @@ export class App {
   private readonly url = new UrlSync();
   /** The keyed trails of the current parameters, computed again only when they change. */
   private readonly keyedTrails = new KeyedTrailCache();
+  /** The last notice about crest edits that edit nothing, so an unchanged one is not shown again. */
+  private missingCrestEditsShown: string | undefined;
   /** Imported files kept across reloads (IndexedDB; in memory when the browser refuses storage). */
   private readonly store = ImportStore.open();
   /** The stored records of the imports in use, which Save scene… writes with the link. */
@@ -244,6 +247,7 @@ export class App {
     onFailure((message) => this.coreFailed(message));
     this.showLinkNotices(opened.notices);
     this.params = this.core.params;
+    this.noticeMissingCrestEdits();
     this.undo = new UndoStack<UndoState>({ params: this.params, paint: 0 });
     // A link naming imports keeps them in the address bar while they load (or are asked for).
     this.requested = { ...opened.imports };
@@ -855,6 +859,7 @@ export class App {
     this.panel.showError(undefined);
     const after = this.core.params;
     this.params = after;
+    this.noticeMissingCrestEdits();
     this.clock.fps = after.frameRate;
     if (edit.record !== false) this.undo.commit({ params: after, paint: this.paint.revision }, edit.group);
     if (edit.endsGesture) this.undo.endGroup();
@@ -1142,6 +1147,14 @@ export class App {
    * Brings the views up to what the core last sent: a new template rebuilds them, a new state
    * (pins, paint, the body) updates the pattern's shading and the body, a new frame is drawn.
    */
+  /** Names the crest edits whose peak is not alive at their frame (nothing is deleted), once per change of that list. */
+  private noticeMissingCrestEdits(): void {
+    const notice = missingCrestEditsNotice(this.params, this.core.missingCrestEdits());
+    // It stays until dismissed: the edits keep editing nothing until the parameters or the edits change.
+    if (notice !== undefined && notice !== this.missingCrestEditsShown) this.notices.show(notice, 'info', 0);
+    this.missingCrestEditsShown = notice;
+  }
+
   private syncViews(): void {
     const core = this.core;
     this.editor.setKeyedTrails(this.keyedTrails.of(this.params));

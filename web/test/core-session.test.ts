@@ -140,8 +140,18 @@ describe('core session', () => {
   it('lists each buffer of a reply once for the transfer', async () => {
     const reply = await accepted(ask(new CoreSession(), { op: 'open', params: defaultParams() }));
     const buffers = transferablesOf(reply);
-    // Frame (6), state (4), template (5 + the boundary's loops): each a fresh copy with its own buffer.
-    expect(buffers.length).toBe(6 + 4 + 5 + reply.template!.boundary.length);
+    // Frame (6), state (5), template (5 + the boundary's loops): each a fresh copy with its own buffer.
+    expect(buffers.length).toBe(6 + 5 + 5 + reply.template!.boundary.length);
     expect(new Set(buffers).size).toBe(buffers.length);
+  });
+
+  it('names, with each change of parameters, the crest edits whose peak is not alive at their frame', async () => {
+    const session = await opened(defaultParams());
+    const edit = { emitter: 0, peak: 1_000_000_000, frame: 30, blend: 12, offset: [0.1, 0], height: 0, weight: 0 };
+    const edited = { ...defaultParams(), crestEdits: [edit] } as unknown as Params;
+    const missing = await accepted(ask(session, { op: 'setParams', params: edited }));
+    expect(Array.from(missing.state!.missingCrestEdits)).toEqual([0]);
+    const cleared = await accepted(ask(session, { op: 'setParams', params: defaultParams() }));
+    expect(Array.from(cleared.state!.missingCrestEdits)).toEqual([]);
   });
 });

@@ -487,6 +487,11 @@ export class Billow {
     return this.h.valleys();
   }
 
+  /** The indices of the crest edits whose peak is not alive at their frame under these parameters (they edit nothing). */
+  missingCrestEdits(): Uint32Array {
+    return this.h.missingCrestEdits();
+  }
+
   /** The avatar's body proxy, stride 7: ax, ay, az, bx, by, bz, radius (a sphere has a == b). */
   bodyCapsules(): Float32Array {
     return this.h.bodyCapsules();

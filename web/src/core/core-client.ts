@@ -293,6 +293,9 @@ export class CoreClient implements TemplateReadout, FrameReadout {
   bodyCapsules(): Float32Array {
     return this.state.bodyCapsules;
   }
+  missingCrestEdits(): Uint32Array {
+    return this.state.missingCrestEdits;
+  }
   pinned(): Uint8Array {
     return this.state.pinned;
   }

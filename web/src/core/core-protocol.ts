@@ -49,6 +49,8 @@ export interface StateData {
   bodyCapsules: Float32Array;
   pinned: Uint8Array;
   response: Float32Array;
+  /** The crest edits that edit nothing under these parameters (Billow.missingCrestEdits). */
+  missingCrestEdits: Uint32Array;
 }
 
 /** The cape's mesh: sent when it is new (open, an import, a resolution change). */

@@ -239,6 +239,7 @@ function readState(billow: Billow): StateData {
     bodyCapsules: billow.bodyCapsules(),
     pinned: billow.pinned(),
     response: billow.response(),
+    missingCrestEdits: billow.missingCrestEdits(),
   };
 }
 
@@ -276,7 +277,7 @@ export function transferablesOf(reply: CoreReply): Transferable[] {
   ];
   if (reply.state) {
     const s = reply.state;
-    list.push(s.deformability.buffer, s.bodyCapsules.buffer, s.pinned.buffer, s.response.buffer);
+    list.push(s.deformability.buffer, s.bodyCapsules.buffer, s.pinned.buffer, s.response.buffer, s.missingCrestEdits.buffer);
   }
   if (reply.template) {
     const t = reply.template;
