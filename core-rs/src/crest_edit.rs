@@ -32,7 +32,9 @@ pub const MAX_WEIGHT_CHANGE: f32 = 3.0;
 pub struct CrestEdit {
     /// The emitter whose peak it is.
     pub emitter: u32,
-    /// The peak's key in its stream ([`crate::LivePeak::key`]).
+    /// The peak's key in its stream ([`crate::LivePeak::key`]). A number in JSON and TypeScript:
+    /// keys stay far below 2⁵³.
+    #[cfg_attr(feature = "ts", ts(type = "number"))]
     pub peak: i64,
     /// The timeline frame at which the edit holds in full.
     pub frame: u32,

@@ -73,9 +73,10 @@ export type CrestEdit = {
  */
 emitter: number,
 /**
- * The peak's key in its stream ([`crate::LivePeak::key`]).
+ * The peak's key in its stream ([`crate::LivePeak::key`]). A number in JSON and TypeScript:
+ * keys stay far below 2⁵³.
  */
-peak: bigint,
+peak: number,
 /**
  * The timeline frame at which the edit holds in full.
  */

@@ -16,12 +16,6 @@ export const CREST_EDIT_LIMITS = {
 /** The blend (frames) a new edit eases in and out over, until the panel says otherwise. */
 export const DEFAULT_CREST_EDIT_BLEND = 12;
 
-/**
- * A crest edit as JSON carries it: the peak's key is a plain number (the generated type says
- * bigint, which JSON never gives; keys stay far below 2⁵³).
- */
-export type CrestEditValue = Omit<CrestEdit, 'peak'> & { peak: number };
-
 /** Which peak an edit is for, and the frame it holds at. */
 export interface CrestEditPlace {
   emitter: number;
@@ -37,15 +31,15 @@ export interface CrestChange {
 }
 
 /** The scene's crest edits (none when the field is absent). */
-export function crestEditsOf(params: Params): readonly CrestEditValue[] {
-  return (params.crestEdits ?? []) as unknown as CrestEditValue[];
+export function crestEditsOf(params: Params): readonly CrestEdit[] {
+  return params.crestEdits ?? [];
 }
 
 /** `params` with these edits; the field left out when there are none, as the core writes it. */
-export function withCrestEdits(params: Params, edits: readonly CrestEditValue[]): Params {
+export function withCrestEdits(params: Params, edits: readonly CrestEdit[]): Params {
   const next = structuredClone(params);
   if (edits.length === 0) delete next.crestEdits;
-  else next.crestEdits = structuredClone(edits) as unknown as CrestEdit[];
+  else next.crestEdits = structuredClone(edits) as CrestEdit[];
   return next;
 }
 
@@ -104,7 +98,7 @@ export function removeCrestEdit(params: Params, index: number): Params {
 }
 
 /** The edits once emitter `index` is removed: its own go, those of later emitters follow them down. */
-export function crestEditsWithoutEmitter(edits: readonly CrestEditValue[], index: number): CrestEditValue[] {
+export function crestEditsWithoutEmitter(edits: readonly CrestEdit[], index: number): CrestEdit[] {
   return edits.flatMap((e) => {
     if (e.emitter < index) return [structuredClone(e)];
     if (e.emitter === index) return [];
@@ -113,12 +107,12 @@ export function crestEditsWithoutEmitter(edits: readonly CrestEditValue[], index
 }
 
 /** How an edit is named to the user: "frame 120 (emitter 1, peak 37)", emitters counted from 1. */
-export function crestEditName(edit: CrestEditValue): string {
+export function crestEditName(edit: CrestEdit): string {
   return `frame ${edit.frame} (emitter ${edit.emitter + 1}, peak ${edit.peak})`;
 }
 
 /** The timeline mark's tooltip: "Frame 120: crest edit, emitter 1 peak 37 (blend 12)". */
-export function crestEditTitle(edit: CrestEditValue): string {
+export function crestEditTitle(edit: CrestEdit): string {
   return `Frame ${edit.frame}: crest edit, emitter ${edit.emitter + 1} peak ${edit.peak} (blend ${edit.blend})`;
 }
 

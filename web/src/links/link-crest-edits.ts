@@ -10,9 +10,8 @@
 // Reading is total: an edit that does not read (a bad number, an amount past the core's limits, an
 // emitter the link lacks, a frame past the loop, a second edit of the same peak at the same frame,
 // one edit too many) is dropped with a notice naming it, and the rest of the link stands.
-import type { ParamLimits, Params } from '../core/billow';
+import type { CrestEdit, ParamLimits, Params } from '../core/billow';
 import { CREST_EDIT_LIMITS } from '../editor/crest-edits';
-import type { CrestEditValue } from '../editor/crest-edits';
 import { formatF32, parseDecimal } from './format-number';
 import { percentDecode, quote } from './link-notice';
 import type { LinkNotice } from './link-notice';
@@ -23,7 +22,7 @@ export function crestEditNoticeField(index: number): string {
 }
 
 /** One edit as its `c=` entry's value. */
-export function encodeCrestEdit(edit: CrestEditValue): string {
+export function encodeCrestEdit(edit: CrestEdit): string {
   const amounts = [edit.offset.map(formatF32).join(','), formatF32(edit.height), formatF32(edit.weight)];
   return `${edit.emitter}.${edit.peak}@${edit.frame}:${amounts.join(':')}:${edit.blend}`;
 }
@@ -37,8 +36,8 @@ export function readCrestEdits(
   params: Params,
   limits: ParamLimits | undefined,
   notices: LinkNotice[],
-): CrestEditValue[] {
-  const edits: CrestEditValue[] = [];
+): CrestEdit[] {
+  const edits: CrestEdit[] = [];
   tokens.forEach((token, i) => {
     const read = readCrestEdit(token, params, limits);
     const field = crestEditNoticeField(i);
@@ -55,7 +54,7 @@ export function readCrestEdits(
   return edits;
 }
 
-function readCrestEdit(token: string, params: Params, limits: ParamLimits | undefined): CrestEditValue | { problem: string } {
+function readCrestEdit(token: string, params: Params, limits: ParamLimits | undefined): CrestEdit | { problem: string } {
   const text = percentDecode(token);
   if (text === undefined) return { problem: `${quote(token)} is not valid percent-encoding` };
   // Digits in short runs only: no sign but the key's, no fraction, so no huge number is ever built.
