@@ -1,7 +1,7 @@
 // Crest edits as the app makes them: pure edits of Params the core accepts, amounts clamped to its
 // limits, an emitter's deletion taking its edits and re-indexing later emitters' ones.
 import { beforeAll, describe, expect, it } from 'vitest';
-import { defaultParams, presets, validateParams } from '../src/core/billow';
+import { defaultParams, paramLimits, presets, validateParams } from '../src/core/billow';
 import type { Params } from '../src/core/billow';
 import {
   addCrestChange,
@@ -35,6 +35,12 @@ function deleted(edit: EmitterEdit): { params: Params } {
   if ('refused' in edit) throw new Error(`refused: ${edit.refused}`);
   return edit;
 }
+
+describe('CREST_EDIT_LIMITS', () => {
+  it('are the limits the core checks', () => {
+    expect(CREST_EDIT_LIMITS).toEqual(paramLimits().crestEdits);
+  });
+});
 
 describe('addCrestChange', () => {
   it('makes an edit with the blend given, then adds to it at the same frame', () => {

@@ -123,6 +123,7 @@ describe('describeFields', () => {
       keyable: [],
       maxKeys: 256,
       maxKeyFrame: 20000,
+      crestEdits: { maxEdits: 256, maxBlend: 1000, maxOffset: 2, maxHeight: 0.5, maxWeight: 3 },
     });
     const strength = more.find((f) => f.id === 'gusts.strength');
     expect(strength).toMatchObject({ kind: 'number', slider: true, min: 0, max: 1, label: 'Strength', group: 'Motion' });

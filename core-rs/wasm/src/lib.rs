@@ -10,6 +10,7 @@
 
 use billow_core::animation::check_params;
 use billow_core::body::{AvatarFit, FitSource, Joint};
+use billow_core::crest_edit;
 use billow_core::keys::{self, KEYABLE_FIELDS, MAX_KEYS, MAX_KEY_FRAME};
 use billow_core::params::MAX_EMITTERS;
 use billow_core::template::pattern;
@@ -635,7 +636,9 @@ pub fn presets_json() -> String {
 }
 
 /// How a user interface shows the parameters, and what they accept:
-/// `{"fields": {path: FieldLimit}, "choices": {path: FieldChoice}, "maxEmitters": 8}`.
+/// `{"fields": {path: FieldLimit}, "choices": {path: FieldChoice}, "maxEmitters": 8, "keyable":
+/// [path], "maxKeys", "maxKeyFrame", "crestEdits": {"maxEdits", "maxBlend", "maxOffset",
+/// "maxHeight", "maxWeight"}}`.
 #[wasm_bindgen(js_name = paramLimitsJson)]
 pub fn param_limits_json() -> String {
     let fields: serde_json::Map<String, serde_json::Value> = FIELD_LIMITS
@@ -653,6 +656,13 @@ pub fn param_limits_json() -> String {
         "keyable": KEYABLE_FIELDS,
         "maxKeys": MAX_KEYS,
         "maxKeyFrame": MAX_KEY_FRAME,
+        "crestEdits": {
+            "maxEdits": crest_edit::MAX_CREST_EDITS,
+            "maxBlend": crest_edit::MAX_BLEND,
+            "maxOffset": crest_edit::MAX_OFFSET,
+            "maxHeight": crest_edit::MAX_HEIGHT_CHANGE,
+            "maxWeight": crest_edit::MAX_WEIGHT_CHANGE,
+        },
     })
     .to_string()
 }

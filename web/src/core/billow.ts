@@ -44,6 +44,8 @@ export interface ParamLimits {
   maxKeys: number;
   /** The last frame a key may sit at. */
   maxKeyFrame: number;
+  /** What a crest edit may do: how many a scene holds, its blend (frames), move (m) and changes (m). */
+  crestEdits: { maxEdits: number; maxBlend: number; maxOffset: number; maxHeight: number; maxWeight: number };
 }
 
 /**

@@ -4,7 +4,10 @@
 // they return. How an edit shapes the peaks is the core's.
 import type { CrestEdit, Params } from '../core/billow';
 
-/** The limits the core checks an edit against (core-rs/src/crest_edit.rs). */
+/**
+ * The limits the core checks an edit against (core-rs/src/crest_edit.rs), kept here so that these
+ * functions need no core; a test holds them equal to the core's `paramLimits().crestEdits`.
+ */
 export const CREST_EDIT_LIMITS = {
   maxEdits: 256,
   maxBlend: 1000,
