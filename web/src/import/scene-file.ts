@@ -13,6 +13,7 @@
 // runs in the app and in Node (the bake command).
 import { strFromU8, strToU8, unzipSync, zipSync } from 'fflate';
 import type { Unzipped } from 'fflate';
+import { MAX_HASH_LENGTH } from '../links/decode-link';
 import { readImports } from '../links/link-imports';
 import type { LinkImports } from '../links/link-imports';
 import type { LinkNotice } from '../links/link-notice';
@@ -36,7 +37,7 @@ export const SCENE_LIMITS = {
   /** Vertices of a painted cape (the import's vertex cap). */
   paintVertices: 1_000_000,
   /** A link longer than this is not one Billow wrote (decode-link.ts refuses it too). */
-  linkLength: 16_384,
+  linkLength: MAX_HASH_LENGTH,
 };
 
 /** What scene.json holds for one imported file. */

@@ -17,7 +17,7 @@ import { repairParams } from './repair-params';
  * longest scene the core accepts is keys: every keyable field of eight emitters and the scene (52
  * tracks) at 256 keys of two numbers each, about 20 characters a key, 270,000 characters.
  */
-const MAX_HASH_LENGTH = 512 * 1024;
+export const MAX_HASH_LENGTH = 512 * 1024;
 
 export interface DecodedLink {
   /** Complete parameters: the link's readable values, defaults for everything else. */
