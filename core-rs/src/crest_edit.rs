@@ -10,7 +10,7 @@
 
 use crate::curves::smoothstep;
 use crate::emitter::LivePeak;
-use crate::keys::MAX_KEY_FRAME;
+use crate::keys::past_the_end;
 use crate::params::{Params, ParamsError};
 use serde::{Deserialize, Serialize};
 
@@ -118,11 +118,6 @@ pub fn validate(params: &Params) -> Result<(), ParamsError> {
             ),
         });
     }
-    let last = if params.loop_frames > 0 {
-        params.loop_frames
-    } else {
-        MAX_KEY_FRAME
-    };
     for (i, e) in params.crest_edits.iter().enumerate() {
         let invalid = |what: &str, reason: String| ParamsError::Invalid {
             field: format!("crestEdits[{i}].{what}"),
@@ -138,14 +133,8 @@ pub fn validate(params: &Params) -> Result<(), ParamsError> {
                 ),
             ));
         }
-        if e.frame > last {
-            return Err(invalid(
-                "frame",
-                format!(
-                    "{} is past the last frame an edit may take ({last})",
-                    e.frame
-                ),
-            ));
+        if let Some(why) = past_the_end(params, e.frame, "an edit") {
+            return Err(invalid("frame", why));
         }
         if e.blend == 0 || e.blend > MAX_BLEND {
             return Err(invalid(

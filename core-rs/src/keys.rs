@@ -487,22 +487,9 @@ pub fn validate(params: &Params) -> Result<(), ParamsError> {
                 ),
             });
         }
-        let last = if params.loop_frames > 0 {
-            params.loop_frames
-        } else {
-            MAX_KEY_FRAME
-        };
         for (k, key) in track.keys.iter().enumerate() {
             let here = |what: &str| at(&format!(".keys[{k}]{what}"));
-            if key.frame > last {
-                let why = if params.loop_frames > 0 {
-                    format!("{} is past the loop's end ({last})", key.frame)
-                } else {
-                    format!(
-                        "{} is past the last frame a key may take ({last})",
-                        key.frame
-                    )
-                };
+            if let Some(why) = past_the_end(params, key.frame, "a key") {
                 return Err(ParamsError::Invalid {
                     field: here(".frame"),
                     reason: why,
@@ -537,6 +524,18 @@ pub fn validate(params: &Params) -> Result<(), ParamsError> {
         }
     }
     Ok(())
+}
+
+/// Why `frame` is past the last frame `what` (a key, an edit) may sit at: a loop's end, or
+/// [`MAX_KEY_FRAME`]; `None` when it is not.
+pub(crate) fn past_the_end(params: &Params, frame: u32, what: &str) -> Option<String> {
+    if params.loop_frames > 0 {
+        (frame > params.loop_frames)
+            .then(|| format!("{frame} is past the loop's end ({})", params.loop_frames))
+    } else {
+        (frame > MAX_KEY_FRAME)
+            .then(|| format!("{frame} is past the last frame {what} may take ({MAX_KEY_FRAME})"))
+    }
 }
 
 /// Checks a key's value by putting it in its field and validating the emitter or the scene.
