@@ -5,7 +5,7 @@
 // validation) that the link reader needs at once, and the parameters at the frame shown
 // (paramsAtFrame: the keyed fields' values there, which the panel and the arrows show).
 import { BillowError, defaultParams, paramLimits, paramsAtFrame, presets, toBillowError, validateParams } from './core/billow';
-import type { AvatarInfo, CapeImportReport, ParamLimits, Params } from './core/billow';
+import type { AvatarInfo, CapeImportReport, CrestEdit, ParamLimits, Params } from './core/billow';
 import { CoreClient } from './core/core-client';
 import type { Outcome } from './core/core-client';
 import type { CoreMemoryUse } from './core/core-protocol';
@@ -17,7 +17,18 @@ import type { VatPreview } from './view3d/vat-preview';
 import { createEmitterDragHandlers } from './editor/emitter-handles';
 import { PatternEditor } from './editor/pattern-editor';
 import { KeyedTrailCache } from './editor/keyed-trails';
-import { missingCrestEditsNotice } from './editor/crest-edits';
+import {
+  crestEditsOf,
+  DEFAULT_CREST_EDIT_BLEND,
+  findCrestEdit,
+  missingCrestEditsNotice,
+  nearestActingEdit,
+  removeCrestEdit,
+  setCrestEditValues,
+} from './editor/crest-edits';
+import type { CrestEditValues } from './editor/crest-edits';
+import { createCrestDragHandlers, findShownPeak } from './editor/crest-handles';
+import type { PeakRef } from './editor/crest-handles';
 import { ImportStore } from './import/import-store';
 import type { StoredImport, StoredPaint } from './import/import-store';
 import { LinkImportsSession } from './import/link-imports-session';
@@ -61,6 +72,7 @@ import { PlaybackClock } from './ui/playback-clock';
 import { bindShortcutKeys } from './ui/shortcut-keys';
 import { ShortcutsOverlay } from './ui/shortcuts-overlay';
 import { Stats } from './ui/stats';
+import { CrestEditPanel } from './ui/crest-edit-panel';
 import { Timeline } from './ui/timeline';
 import { UndoStack } from './ui/undo-stack';
 import { createViewPanel } from './ui/view-panel';
@@ -72,6 +84,9 @@ import { CapeView } from './view3d/cape-view';
 const DEFAULT_LENGTH_SECONDS = 10;
 
 const DEGREES = 180 / Math.PI;
+
+/** A scene without crest edits, as one array: the editor redraws when the edits it is given change. */
+const NO_CREST_EDITS: readonly CrestEdit[] = [];
 
 /** One undo step: the parameters and the paint's revision (paint-history.ts) they go with. */
 interface UndoState {
@@ -112,6 +127,8 @@ interface BillowTestHook {
   trap(): Promise<void>;
   /** Where each emitter's handles are drawn, in CSS pixels from the pattern canvas's top left. */
   emitterHandles(): { origin: [number, number]; tip: [number, number] }[];
+  /** The peaks of the frame shown: each one's emitter and key, its material-space place, height and weight, where it is drawn. */
+  peaks(): ReturnType<PatternEditor['shownPeaks']>;
   /** What is imported now (mesh names, null for the default cape / the mannequin) and the cape's size. */
   imports(): { cape: string | null; avatar: string | null; vertexCount: number; uvScale: number | null };
   /** The sum of the current frame's positions: it changes from frame to frame while the cape moves. */
@@ -195,6 +212,11 @@ export class App {
   private readonly paint: PaintSession;
   private readonly shortcuts: ShortcutsOverlay;
   private selected = 0;
+  /** The peak selected in the pattern editor (its crest edits are made at the frame shown). */
+  private selectedPeak: PeakRef | undefined;
+  /** The blend (frames) the next crest edit gets. */
+  private newCrestBlend = DEFAULT_CREST_EDIT_BLEND;
+  private readonly crestPanel: CrestEditPanel;
   private gestureOpen = false;
   /** The last parameters read at a frame (paramsAtFrame), kept while neither changes. */
   private shownAt: { params: Params; frame: number; shown: Params } | undefined;
@@ -283,6 +305,19 @@ export class App {
     });
     this.editor.setDragHandler('emitter-origin', handles.origin);
     this.editor.setDragHandler('emitter-tip', handles.tip);
+    const crests = createCrestDragHandlers({
+      params: () => this.latest(),
+      frame: () => this.core.frame,
+      peak: (index) => this.editor.peak(index),
+      blend: () => this.newCrestBlend,
+      select: (peak) => this.selectPeak(peak),
+      requestParams: (next, group) => this.requestParams(next, { group }),
+      endGesture: () => this.endGesture(),
+      refused: (message) => this.notices.show(message, 'info'),
+    });
+    this.editor.setDragHandler('peak', crests.peak);
+    this.editor.setDragHandler('crest-weight', crests.weight);
+    this.editor.setEmptyClickHandler(() => this.selectPeak(undefined));
 
     // Each preset is a link: choosing one opens its hash, as pasting the link would, except that a
     // preset changes the wind, not the cape: the imports in use stay.
@@ -317,6 +352,16 @@ export class App {
       describe: {
         pointRange: pointSliderRange(this.core.patternBounds()),
       },
+    });
+
+    this.crestPanel = new CrestEditPanel(el.panel, {
+      set: (values) => this.setCrestEdit(values),
+      setNewBlend: (blend) => {
+        this.newCrestBlend = blend;
+        this.frameDirty = true;
+      },
+      remove: () => this.removeSelectedCrestEdit(),
+      deselect: () => this.selectPeak(undefined),
     });
 
     this.importPanel = new ImportPanel(el.panel, {
@@ -368,6 +413,21 @@ export class App {
         remove: (frame) => this.requestParams(removeKeysAt(this.latest(), frame)),
         setEase: (frame, ease) => this.requestParams(setEaseAt(this.latest(), frame, ease)),
       },
+      crestEdits: {
+        select: (index) => {
+          const edit = crestEditsOf(this.params)[index];
+          if (!edit) return;
+          this.selectPeak({ emitter: edit.emitter, peak: edit.peak });
+          this.seekTo(edit.frame);
+        },
+        remove: (index) => {
+          // The marks show the scene's edits; an edit waiting for the core may have changed the list since.
+          const edit = crestEditsOf(this.params)[index];
+          const latest = this.latest();
+          const at = edit ? findCrestEdit(latest, edit) : -1;
+          if (at >= 0) this.requestParams(removeCrestEdit(latest, at));
+        },
+      },
     });
 
     this.stats = new Stats(el.stats);
@@ -409,6 +469,7 @@ export class App {
           await this.core.request({ op: 'trap' });
         },
         emitterHandles: () => this.editor.emitterHandles(),
+        peaks: () => this.editor.shownPeaks(),
         imports: () => ({
           cape: this.importedCape?.mesh.name ?? null,
           avatar: this.importedAvatar?.mesh.name ?? null,
@@ -991,6 +1052,49 @@ export class App {
     this.panel?.focusEmitter(this.selected);
   }
 
+  /** Selects a peak in the pattern editor (undefined: none); playback stops, as an edit belongs to a frame. */
+  private selectPeak(peak: PeakRef | undefined): void {
+    if (peak && this.playing) this.setPlaying(false);
+    this.selectedPeak = peak ? { ...peak } : undefined;
+    this.frameDirty = true;
+  }
+
+  /** The selected peak's edit at the frame shown takes `values` (made when there is none). */
+  private setCrestEdit(values: CrestEditValues): void {
+    const peak = this.selectedPeak;
+    if (!peak) return;
+    const made = setCrestEditValues(this.latest(), { ...peak, frame: this.core.frame }, values, this.newCrestBlend);
+    if ('refused' in made) this.notices.show(made.refused, 'info');
+    else this.requestParams(made.params);
+  }
+
+  private removeSelectedCrestEdit(): void {
+    const peak = this.selectedPeak;
+    const latest = this.latest();
+    const index = peak ? findCrestEdit(latest, { ...peak, frame: this.core.frame }) : -1;
+    if (index >= 0) this.requestParams(removeCrestEdit(latest, index));
+  }
+
+  /** The rings, the crest panel and the timeline's edit marks show the edits and the selected peak. */
+  private showCrestEdits(): void {
+    const frame = this.core.frame;
+    const edits = this.params.crestEdits ?? NO_CREST_EDITS;
+    this.editor.setCrestState({ edits, frame, loopFrames: this.loopFrames(), selected: this.selectedPeak });
+    const peak = this.selectedPeak;
+    const shown = this.editor.frameShown();
+    this.crestPanel.show(
+      peak && {
+        peak,
+        frame,
+        edit: crestEditsOf(this.params)[findCrestEdit(this.params, { ...peak, frame })],
+        easedBy: nearestActingEdit(this.params, peak, frame, this.loopFrames()),
+        alive: shown !== undefined && findShownPeak(shown, peak) >= 0,
+        blend: this.newCrestBlend,
+      },
+    );
+    this.timeline.showCrestEdits(edits, this.lastFrame());
+  }
+
   private addEmitter(): void {
     const options = {
       newEmitter: this.defaults.emitters[0],
@@ -1005,7 +1109,10 @@ export class App {
   }
 
   private deleteEmitter(): void {
-    this.applyEmitterEdit(deleteEmitter(this.latest(), this.selected));
+    const edit = deleteEmitter(this.latest(), this.selected);
+    // The emitters after it are numbered down: the selected peak's name would no longer hold.
+    if (!('refused' in edit)) this.selectPeak(undefined);
+    this.applyEmitterEdit(edit);
   }
 
   /** Selects the emitter the edit selects and requests its Params, or says why it was refused. */
@@ -1072,6 +1179,7 @@ export class App {
         this.refreshPanel(this.params);
       }
       this.timeline.showKeys(keyMarks(this.params), this.lastFrame());
+      this.showCrestEdits();
       this.timeline.show({
         frame: this.core.frame,
         end: this.lastFrame(),

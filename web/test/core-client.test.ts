@@ -40,7 +40,16 @@ const PARAMS = { seed: 1 } as unknown as Params;
 
 function frameOf(frame: number): FrameData {
   const none = new Float32Array(0);
-  return { frame, positions: new Float32Array([frame]), normals: none, offsets: none, peaks: none, cellEdges: none, valleys: none };
+  return {
+    frame,
+    positions: new Float32Array([frame]),
+    normals: none,
+    offsets: none,
+    peaks: none,
+    peakKeys: new Float64Array(0),
+    cellEdges: none,
+    valleys: none,
+  };
 }
 
 /** An acceptance of `request`: the frame it goes to (a goto's, a restore's, else 0). */

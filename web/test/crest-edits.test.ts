@@ -5,14 +5,17 @@ import { defaultParams, paramLimits, presets, validateParams } from '../src/core
 import type { Params } from '../src/core/billow';
 import {
   addCrestChange,
+  crestEditActs,
   CREST_EDIT_LIMITS,
   crestEditsOf,
   crestEditTitle,
   findCrestEdit,
   heightForRise,
   missingCrestEditsNotice,
+  nearestActingEdit,
   removeCrestEdit,
   setCrestEditBlend,
+  setCrestEditValues,
 } from '../src/editor/crest-edits';
 import { deleteEmitter } from '../src/editor/emitter-edits';
 import type { EmitterEdit } from '../src/editor/emitter-edits';
@@ -35,6 +38,48 @@ function deleted(edit: EmitterEdit): { params: Params } {
   if ('refused' in edit) throw new Error(`refused: ${edit.refused}`);
   return edit;
 }
+
+describe('setCrestEditValues', () => {
+  it('sets the amounts given exactly, keeps the others, and makes the edit when there is none', () => {
+    const place = { emitter: 0, peak: 4, frame: 50 };
+    const made = added(setCrestEditValues(base, place, { height: 0.03 }, 20));
+    expect(crestEditsOf(made.params)).toEqual([{ ...place, blend: 20, offset: [0, 0], height: 0.03, weight: 0 }]);
+    const moved = added(setCrestEditValues(made.params, place, { offset: [0.1, 0.3], blend: 7 }, 20));
+    expect(crestEditsOf(moved.params)).toEqual([{ ...place, blend: 7, offset: [0.1, 0.3], height: 0.03, weight: 0 }]);
+    expect(validateParams(moved.params)).toBeUndefined();
+  });
+
+  it('clamps to the core limits, keeps a micrometre, and reads what is not a number as none', () => {
+    const place = { emitter: 0, peak: 4, frame: 50 };
+    const edit = crestEditsOf(
+      added(setCrestEditValues(base, place, { offset: [9, 0.123456789], height: Number.NaN, weight: -7 }, 3)).params,
+    )[0];
+    expect(edit.offset).toEqual([CREST_EDIT_LIMITS.maxOffset, 0.123457]);
+    expect(edit.height).toBe(0);
+    expect(edit.weight).toBe(-CREST_EDIT_LIMITS.maxWeight);
+  });
+});
+
+describe('crestEditActs and nearestActingEdit', () => {
+  it('holds in full at the edit’s frame, blends within its blend, and wraps round a loop', () => {
+    const edit = { emitter: 0, peak: 1, frame: 2, blend: 5, offset: [0, 0] as [number, number], height: 0, weight: 0 };
+    expect(crestEditActs(edit, 2, 0)).toBe('full');
+    expect(crestEditActs(edit, 6, 0)).toBe('blend');
+    expect(crestEditActs(edit, 7, 0)).toBeUndefined();
+    expect(crestEditActs(edit, 98, 0)).toBeUndefined();
+    expect(crestEditActs(edit, 98, 100)).toBe('blend');
+  });
+
+  it('names the frame of the peak’s nearest edit that reaches the frame shown', () => {
+    const a = added(addCrestChange(base, { emitter: 1, peak: 3, frame: 40 }, { height: 0.01 }, 10)).params;
+    const b = added(addCrestChange(a, { emitter: 1, peak: 3, frame: 55 }, { height: 0.01 }, 10)).params;
+    const c = added(addCrestChange(b, { emitter: 2, peak: 3, frame: 47 }, { height: 0.01 }, 10)).params;
+    expect(nearestActingEdit(c, { emitter: 1, peak: 3 }, 46, 0)).toBe(40);
+    expect(nearestActingEdit(c, { emitter: 1, peak: 3 }, 49, 0)).toBe(55);
+    expect(nearestActingEdit(c, { emitter: 1, peak: 3 }, 70, 0)).toBeUndefined();
+    expect(nearestActingEdit(c, { emitter: 0, peak: 3 }, 47, 0)).toBeUndefined();
+  });
+});
 
 describe('CREST_EDIT_LIMITS', () => {
   it('are the limits the core checks', () => {

@@ -479,6 +479,14 @@ export class Billow {
     return this.h.peaks();
   }
 
+  /**
+   * Each current peak's key in its stream and its life (0–1), stride 2, in the order of peaks():
+   * what a crest edit names a peak by, and what its height change is scaled by (copy).
+   */
+  peakKeys(): Float64Array {
+    return this.h.peakKeys();
+  }
+
   /** Power-diagram edges of the current frame, stride 4: u0, v0, u1, v1 (copy). */
   cellEdges(): Float32Array {
     return this.h.cellEdges();

@@ -260,6 +260,9 @@ export class CoreClient implements TemplateReadout, FrameReadout {
   peaks(): Float32Array {
     return this.frameOut.peaks;
   }
+  peakKeys(): Float64Array {
+    return this.frameOut.peakKeys;
+  }
   cellEdges(): Float32Array {
     return this.frameOut.cellEdges;
   }

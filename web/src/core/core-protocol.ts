@@ -38,6 +38,7 @@ export interface FrameData {
   normals: Float32Array;
   offsets: Float32Array;
   peaks: Float32Array;
+  peakKeys: Float64Array;
   cellEdges: Float32Array;
   valleys: Float32Array;
 }

@@ -34,6 +34,8 @@ export interface FrameReadout {
   offsets(): Float32Array;
   /** Stride PEAK_STRIDE: u, v, height, weight, emitterIndex, ridgeU, ridgeV. */
   peaks(): Float32Array;
+  /** Stride 2, in the order of peaks(): each peak's key in its stream, and its life (0–1). */
+  peakKeys(): Float64Array;
   /** Stride 4: u0, v0, u1, v1. */
   cellEdges(): Float32Array;
   /** Stride 4: u, v, height, weight. */

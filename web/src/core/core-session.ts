@@ -227,6 +227,7 @@ function readFrame(billow: Billow): FrameData {
     normals: billow.normals().slice(),
     offsets: billow.offsets().slice(),
     peaks: billow.peaks(),
+    peakKeys: billow.peakKeys(),
     cellEdges: billow.cellEdges(),
     valleys: billow.valleys(),
   };
@@ -272,6 +273,7 @@ export function transferablesOf(reply: CoreReply): Transferable[] {
     f.normals.buffer,
     f.offsets.buffer,
     f.peaks.buffer,
+    f.peakKeys.buffer,
     f.cellEdges.buffer,
     f.valleys.buffer,
   ];

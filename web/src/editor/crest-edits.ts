@@ -62,6 +62,54 @@ export function addCrestChange(
   change: CrestChange,
   blend: number,
 ): { params: Params; index: number } | { refused: string } {
+  return changeCrestEdit(params, place, blend, (edit) => {
+    const { maxOffset, maxHeight, maxWeight } = CREST_EDIT_LIMITS;
+    if (change.offset) {
+      edit.offset = [clamp(edit.offset[0] + change.offset[0], maxOffset), clamp(edit.offset[1] + change.offset[1], maxOffset)];
+    }
+    if (change.height !== undefined) edit.height = clamp(edit.height + change.height, maxHeight);
+    if (change.weight !== undefined) edit.weight = clamp(edit.weight + change.weight, maxWeight);
+  });
+}
+
+/** An edit's amounts as the panel states them: each one given replaces the edit's own. */
+export interface CrestEditValues {
+  blend?: number;
+  offset?: readonly [number, number];
+  height?: number;
+  weight?: number;
+}
+
+/**
+ * `params` with the edit of this peak at this frame holding `values` (made, with `blend`, when
+ * there is none), each clamped to the core's limits; refused as addCrestChange refuses.
+ */
+export function setCrestEditValues(
+  params: Params,
+  place: CrestEditPlace,
+  values: CrestEditValues,
+  blend: number,
+): { params: Params; index: number } | { refused: string } {
+  return changeCrestEdit(params, place, blend, (edit) => {
+    const { maxOffset, maxHeight, maxWeight } = CREST_EDIT_LIMITS;
+    if (values.blend !== undefined) edit.blend = clampBlend(values.blend);
+    if (values.offset) edit.offset = [clamp(values.offset[0], maxOffset), clamp(values.offset[1], maxOffset)];
+    if (values.height !== undefined) edit.height = clamp(values.height, maxHeight);
+    if (values.weight !== undefined) edit.weight = clamp(values.weight, maxWeight);
+  });
+}
+
+/**
+ * `params` with `change` made to a copy of the edit of this peak at this frame, made (with
+ * `blend`, no move, no height, no weight) when there is none; refused when a new edit would pass
+ * the most a scene may hold.
+ */
+function changeCrestEdit(
+  params: Params,
+  place: CrestEditPlace,
+  blend: number,
+  change: (edit: CrestEdit) => void,
+): { params: Params; index: number } | { refused: string } {
   const edits = crestEditsOf(params).map((e) => structuredClone(e));
   let index = findCrestEdit(params, place);
   if (index < 0) {
@@ -71,13 +119,7 @@ export function addCrestChange(
     edits.push({ ...place, blend: clampBlend(blend), offset: [0, 0], height: 0, weight: 0 });
     index = edits.length - 1;
   }
-  const edit = edits[index];
-  const { maxOffset, maxHeight, maxWeight } = CREST_EDIT_LIMITS;
-  if (change.offset) {
-    edit.offset = [clamp(edit.offset[0] + change.offset[0], maxOffset), clamp(edit.offset[1] + change.offset[1], maxOffset)];
-  }
-  if (change.height !== undefined) edit.height = clamp(edit.height + change.height, maxHeight);
-  if (change.weight !== undefined) edit.weight = clamp(edit.weight + change.weight, maxWeight);
+  change(edits[index]);
   return { params: withCrestEdits(params, edits), index };
 }
 
@@ -109,8 +151,38 @@ export function crestEditsWithoutEmitter(edits: readonly CrestEdit[], index: num
   });
 }
 
+/**
+ * Whether an edit acts at timeline frame `frame`: 'full' at its own frame, 'blend' within its blend
+ * either side (round the loop when `loopFrames` > 0), undefined elsewhere. How much it holds inside
+ * the blend is the core's.
+ */
+export function crestEditActs(edit: CrestEdit, frame: number, loopFrames: number): 'full' | 'blend' | undefined {
+  const distance = frameDistance(frame, edit.frame, loopFrames);
+  if (distance === 0) return 'full';
+  return distance < edit.blend ? 'blend' : undefined;
+}
+
+/**
+ * The frame of this peak's edit nearest to `frame` whose blend reaches it (its own frame included),
+ * or undefined.
+ */
+export function nearestActingEdit(
+  params: Params,
+  peak: Pick<CrestEdit, 'emitter' | 'peak'>,
+  frame: number,
+  loopFrames: number,
+): number | undefined {
+  let best: { frame: number; distance: number } | undefined;
+  for (const e of crestEditsOf(params)) {
+    if (e.emitter !== peak.emitter || e.peak !== peak.peak || crestEditActs(e, frame, loopFrames) === undefined) continue;
+    const distance = frameDistance(frame, e.frame, loopFrames);
+    if (!best || distance < best.distance) best = { frame: e.frame, distance };
+  }
+  return best?.frame;
+}
+
 /** How an edit is named to the user: "frame 120 (emitter 1, peak 37)", emitters counted from 1. */
-export function crestEditName(edit: CrestEdit): string {
+export function crestEditName(edit: Pick<CrestEdit, 'emitter' | 'peak' | 'frame'>): string {
   return `frame ${edit.frame} (emitter ${edit.emitter + 1}, peak ${edit.peak})`;
 }
 
@@ -130,8 +202,21 @@ export function missingCrestEditsNotice(params: Params, missing: ArrayLike<numbe
   return `${names.join(', ')} ${verb} not alive at that frame under these parameters`;
 }
 
+/** Frames between `a` and `b`, the shorter way round a loop of `loopFrames` (0: no loop). */
+function frameDistance(a: number, b: number, loopFrames: number): number {
+  const distance = Math.abs(a - b);
+  return loopFrames > 0 ? Math.min(distance, loopFrames - distance) : distance;
+}
+
+/** Amounts are kept to this many decimals of a metre (a micrometre): exact enough, short in a link. */
+const AMOUNT_DECIMALS = 6;
+
+/** `x` within ±`limit`, to AMOUNT_DECIMALS; a value that is not a number counts as none (0). */
 function clamp(x: number, limit: number): number {
-  return Math.min(limit, Math.max(-limit, x));
+  if (!Number.isFinite(x)) return 0;
+  const scale = 10 ** AMOUNT_DECIMALS;
+  // Dividing by the integer scale gives the double nearest the decimal, and no "-0".
+  return Math.round(Math.min(limit, Math.max(-limit, x)) * scale) / scale + 0;
 }
 
 function clampBlend(blend: number): number {

@@ -1,8 +1,12 @@
 // The editor's live layer, drawn every frame over the cached static one: the power diagram's edges,
-// the peaks as circles whose radius is their weight, the valleys, the keyed trails and the emitter
-// arrows. Whatever
-// can be pointed at registers itself in the HitLayer while it is drawn, so hit tests always match
-// the picture.
+// the peaks as circles whose radius is their weight (ringed where a crest edit acts, the selected
+// one with its weight handle), the valleys, the keyed trails and the emitter arrows. Whatever can
+// be pointed at registers itself in the HitLayer while it is drawn, so hit tests always match the
+// picture.
+import type { CrestEdit } from '../core/billow';
+import { crestEditActs } from './crest-edits';
+import { samePeak, shownPeak, weightHandle } from './crest-handles';
+import type { PeakRef } from './crest-handles';
 import { EDITOR_COLOURS } from './editor-colours';
 import type { EditorLayers } from './editor-layers';
 import { drawEmitterArrow } from './draw-emitter-arrow';
@@ -16,6 +20,22 @@ import type { ViewTransform } from './view-transform';
 /** How close (px) the pointer must be to a peak's centre to hover it. */
 const PEAK_HOVER_RADIUS_PX = 10;
 
+/** The weight handle's half side (px), and how close the pointer must be to grab it. */
+const WEIGHT_HANDLE_PX = 4;
+const WEIGHT_HANDLE_HIT_PX = 8;
+
+/** The radius (px) of the ring round an edited peak's centre. */
+const CREST_RING_PX = 8;
+
+/** What the peaks' rings show: the scene's crest edits at the frame shown, and the selected peak. */
+export interface CrestState {
+  edits: readonly CrestEdit[];
+  frame: number;
+  /** The seamless loop's length in frames, 0 for none (an edit's blend wraps round it). */
+  loopFrames: number;
+  selected: PeakRef | undefined;
+}
+
 /** What the live layer shows besides the frame: the visible parts, the hovered and the selected. */
 interface LiveLayerState {
   layers: EditorLayers;
@@ -24,6 +44,7 @@ interface LiveLayerState {
   selectedEmitter: number;
   /** Where keyed emitters go over their keys (keyed-trails.ts). */
   trails: readonly KeyedTrail[];
+  crests: CrestState;
 }
 
 /** Draws the frame and returns where each emitter's handles are (indexed by emitter). */
@@ -37,7 +58,7 @@ export function drawLiveLayer(
   const { layers, hovered } = state;
   const handles: ArrowHandles[] = [];
   if (layers.cells) drawCellEdges(ctx, t, frame);
-  if (layers.peaks) drawPeaks(ctx, t, hits, frame, hovered);
+  if (layers.peaks) drawPeaks(ctx, t, hits, frame, hovered, state.crests);
   if (layers.valleys) drawValleys(ctx, t, frame);
   if (layers.keyedPaths) drawKeyedTrails(ctx, t, state.trails);
   if (layers.emitters) {
@@ -102,10 +123,11 @@ function drawPeaks(
   hits: HitLayer,
   frame: PatternFrame,
   hovered: HitTarget | undefined,
+  crests: CrestState,
 ): void {
   // Outlines first, centres last: a later crest's fill must not veil an earlier peak's centre.
   const peaks = frame.peaks;
-  const hoveredPeak = hovered?.kind === 'peak' ? hovered.index : -1;
+  const hoveredPeak = hovered?.kind === 'peak' || hovered?.kind === 'crest-weight' ? hovered.index : -1;
   for (let i = 0; i + PEAK_STRIDE - 1 < peaks.length; i += PEAK_STRIDE) {
     ctx.beginPath();
     crestOutline(ctx, t, peaks, i);
@@ -115,6 +137,7 @@ function drawPeaks(
     ctx.strokeStyle = EDITOR_COLOURS.peak;
     ctx.stroke();
   }
+  drawCrestRings(ctx, t, hits, frame, crests);
   for (let i = 0, n = 0; i + PEAK_STRIDE - 1 < peaks.length; i += PEAK_STRIDE, n++) {
     const { x, y } = t.toScreen(peaks[i], peaks[i + 1]);
     if (n === hoveredPeak) {
@@ -129,6 +152,51 @@ function drawPeaks(
     ctx.fillStyle = n === hoveredPeak ? EDITOR_COLOURS.hover : EDITOR_COLOURS.peak;
     ctx.fill();
     hits.addCircle(x, y, PEAK_HOVER_RADIUS_PX, { kind: 'peak', index: n }, 0);
+  }
+}
+
+/**
+ * A ring round each peak a crest edit acts on at this frame (solid at the edit's own frame, dashed
+ * within its blend), and the selected peak's outline with its weight handle.
+ */
+function drawCrestRings(ctx: CanvasRenderingContext2D, t: ViewTransform, hits: HitLayer, frame: PatternFrame, crests: CrestState): void {
+  const count = Math.min(frame.peaks.length / PEAK_STRIDE, frame.peakKeys.length / 2);
+  for (let n = 0; n < count; n++) {
+    const peak = shownPeak(frame, n);
+    if (!peak) continue;
+    let acts: 'full' | 'blend' | undefined;
+    for (const edit of crests.edits) {
+      if (edit.emitter !== peak.ref.emitter || edit.peak !== peak.ref.peak) continue;
+      const here = crestEditActs(edit, crests.frame, crests.loopFrames);
+      if (here === 'full' || (here === 'blend' && acts === undefined)) acts = here;
+    }
+    const selected = samePeak(peak.ref, crests.selected);
+    if (acts === undefined && !selected) continue;
+    if (acts !== undefined) {
+      // The crest's outline and a ring round its centre, which shows however small the crest is.
+      const at = t.toScreen(peak.u, peak.v);
+      ctx.beginPath();
+      crestOutline(ctx, t, frame.peaks, n * PEAK_STRIDE);
+      ctx.moveTo(at.x + CREST_RING_PX, at.y);
+      ctx.arc(at.x, at.y, CREST_RING_PX, 0, Math.PI * 2);
+      ctx.setLineDash(acts === 'full' ? [] : [5, 4]);
+      ctx.lineWidth = 2;
+      ctx.strokeStyle = EDITOR_COLOURS.crestEdit;
+      ctx.stroke();
+      ctx.setLineDash([]);
+    }
+    if (selected) {
+      ctx.beginPath();
+      crestOutline(ctx, t, frame.peaks, n * PEAK_STRIDE);
+      ctx.lineWidth = 2;
+      ctx.strokeStyle = EDITOR_COLOURS.crestSelected;
+      ctx.stroke();
+      const [hu, hv] = weightHandle(peak);
+      const h = t.toScreen(hu, hv);
+      ctx.fillStyle = EDITOR_COLOURS.crestSelected;
+      ctx.fillRect(h.x - WEIGHT_HANDLE_PX, h.y - WEIGHT_HANDLE_PX, 2 * WEIGHT_HANDLE_PX, 2 * WEIGHT_HANDLE_PX);
+      hits.addCircle(h.x, h.y, WEIGHT_HANDLE_HIT_PX, { kind: 'crest-weight', index: n }, 5);
+    }
   }
 }
 

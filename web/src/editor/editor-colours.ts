@@ -13,6 +13,10 @@ export const EDITOR_COLOURS = {
   emitter: '#3ddc84',
   emitterSelected: '#b6ffd6',
   keyedTrail: 'rgba(61,220,132,0.35)',
+  /** A peak's edit: solid at the edited frame, dashed within its blend. */
+  crestEdit: '#ffc857',
+  /** The selected peak's outline and its weight handle. */
+  crestSelected: '#ffe9b3',
   hover: '#ffffff',
   text: '#c9ced8',
 };

@@ -18,6 +18,8 @@ export interface PatternTemplate {
 /** The frame shown: its peaks, power diagram and valleys, and the emitters that made them. */
 export interface PatternFrame {
   peaks: Float32Array;
+  /** Per peak of `peaks`: its key in its stream and its life (FrameReadout.peakKeys). */
+  peakKeys: Float64Array;
   cellEdges: Float32Array;
   valleys: Float32Array;
   emitters: EmitterParams[];
@@ -39,6 +41,7 @@ export function readPatternTemplate(billow: TemplateReadout): PatternTemplate {
 export function readPatternFrame(billow: FrameReadout, emitters: EmitterParams[], frameRate: number): PatternFrame {
   return {
     peaks: billow.peaks(),
+    peakKeys: billow.peakKeys(),
     cellEdges: billow.cellEdges(),
     valleys: billow.valleys(),
     emitters,

@@ -6,12 +6,16 @@
 // Structure: one ViewTransform maps model→screen; the static layer (pattern, wireframe, pinning
 // shade) is cached in an offscreen canvas and redrawn only on pan/zoom/resize/template change; the
 // live layer is drawn every frame and registers what can be pointed at in a HitLayer, which
-// PointerInput reads to hover, drag (targets with a DragHandler: the emitter handles) or pan.
+// PointerInput reads to hover, drag (targets with a DragHandler: the emitter handles, the peaks
+// and the selected peak's weight handle) or pan.
 import type { EmitterParams } from '../core/billow';
 import type { FrameReadout, TemplateReadout } from '../core/core-readout';
 import { MIN_ARROW_PX } from './draw-emitter-arrow';
 import type { ArrowHandles } from './draw-emitter-arrow';
+import { shownPeak, weightHandle } from './crest-handles';
+import type { ShownPeak } from './crest-handles';
 import { drawLiveLayer } from './draw-live-layer';
+import type { CrestState } from './draw-live-layer';
 import { drawScaleBar } from './draw-scale-bar';
 import { drawStaticLayer } from './draw-static-layer';
 import { EDITOR_LAYER_DEFAULTS } from './editor-layers';
@@ -43,6 +47,8 @@ export class PatternEditor {
   private fitted = false;
   private readonly resizeObserver: ResizeObserver;
   private selectedEmitter = -1;
+  private crests: CrestState = { edits: [], frame: 0, loopFrames: 0, selected: undefined };
+  private emptyClick: () => void = () => {};
   private handlePositions: ArrowHandles[] = [];
   /** While the brush is on: the values the overlay colours, the pins it dots, the brush's radius (m). */
   private paintOverlay: { values: Float32Array; pins: Uint8Array | undefined } | undefined;
@@ -66,6 +72,7 @@ export class PatternEditor {
         this.dirty = true;
       },
       fit: () => this.fitView(),
+      clickedEmpty: () => this.emptyClick(),
     });
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(container);
@@ -82,6 +89,11 @@ export class PatternEditor {
   /** Lets a kind of hit target own pointer drags (the emitter handles). */
   setDragHandler(kind: string, handler: DragHandler): void {
     this.input.setDragHandler(kind, handler);
+  }
+
+  /** What a click on nothing that can be pointed at does (it deselects). */
+  setEmptyClickHandler(handler: () => void): void {
+    this.emptyClick = handler;
   }
 
   /**
@@ -106,6 +118,47 @@ export class PatternEditor {
     if (index === this.selectedEmitter) return;
     this.selectedEmitter = index;
     this.dirty = true;
+  }
+
+  /** The scene's crest edits at the frame shown and the selected peak, which the rings show. */
+  setCrestState(crests: CrestState): void {
+    const now = this.crests;
+    if (
+      now.edits === crests.edits &&
+      now.frame === crests.frame &&
+      now.loopFrames === crests.loopFrames &&
+      now.selected === crests.selected
+    ) {
+      return;
+    }
+    this.crests = crests;
+    this.dirty = true;
+  }
+
+  /** The frame shown as the editor keeps it (undefined before the first). */
+  frameShown(): PatternFrame | undefined {
+    return this.frame;
+  }
+
+  /** Peak `index` of the frame shown, as the crest gestures read it. */
+  peak(index: number): ShownPeak | undefined {
+    return this.frame ? shownPeak(this.frame, index) : undefined;
+  }
+
+  /**
+   * The peaks of the frame shown with where they and their weight handles are drawn (CSS pixels
+   * from the canvas's top left).
+   */
+  shownPeaks(): (ShownPeak & { x: number; y: number; handle: { x: number; y: number } })[] {
+    const frame = this.frame;
+    if (!frame) return [];
+    const out: (ShownPeak & { x: number; y: number; handle: { x: number; y: number } })[] = [];
+    for (let n = 0; ; n++) {
+      const peak = shownPeak(frame, n);
+      if (!peak) return out;
+      const [hu, hv] = weightHandle(peak);
+      out.push({ ...peak, ...this.transform.toScreen(peak.u, peak.v), handle: this.transform.toScreen(hu, hv) });
+    }
   }
 
   /** The shortest arrow drawn, in metres at the current zoom. */
@@ -178,6 +231,7 @@ export class PatternEditor {
           hovered: this.input.hovered,
           selectedEmitter: this.selectedEmitter,
           trails: this.trails,
+          crests: this.crests,
         })
       : [];
     drawScaleBar(ctx, this.transform);

@@ -1,6 +1,7 @@
 // The editor's pointer input: hover, drags and the view's pan and zoom. A press on a hit target
-// whose kind has a DragHandler (the emitter handles) goes to that handler as model points; a press
-// anywhere else pans; the wheel zooms about the pointer; a double click frames the pattern again.
+// whose kind has a DragHandler (the emitter handles, the peaks) goes to that handler as model
+// points; a press anywhere else pans, and one released without moving is a click on nothing; the
+// wheel zooms about the pointer; a double click frames the pattern again.
 // While a paint handler is set (the brush is on), every left-button drag paints instead: the middle
 // button still pans and the wheel still zooms, so the view can move between strokes.
 import type { HitLayer, HitTarget } from './hit-layer';
@@ -8,7 +9,8 @@ import type { ModelPoint, ViewTransform } from './view-transform';
 
 /** A drag that belongs to a kind of hit target (e.g. an emitter handle). */
 export interface DragHandler {
-  start(target: HitTarget, at: ModelPoint): void;
+  /** `event` carries the modifier keys at the press and where it was on screen. */
+  start(target: HitTarget, at: ModelPoint, event?: PointerEvent): void;
   /** `event` carries the modifier keys (e.g. Shift snaps an angle). */
   move(at: ModelPoint, event?: PointerEvent): void;
   end(): void;
@@ -23,12 +25,17 @@ interface PointerInputHost {
   hoverChanged(): void;
   /** A double click: frame the pattern again. */
   fit(): void;
+  /** A left click (a press that did not move) on nothing that can be pointed at. */
+  clickedEmpty(): void;
 }
+
+/** A press that moves less than this (px) before it is released is a click, not a pan. */
+const CLICK_PX = 3;
 
 export class PointerInput {
   private hoveredTarget: HitTarget | undefined;
   private pointerAt: { x: number; y: number } | undefined;
-  private pan: { pointerId: number; x: number; y: number } | undefined;
+  private pan: { pointerId: number; x: number; y: number; moved: boolean; button: number; start: { x: number; y: number } } | undefined;
   private drag: { pointerId: number; handler: DragHandler } | undefined;
   private readonly dragHandlers = new Map<string, DragHandler>();
   private paintHandler: DragHandler | undefined;
@@ -103,9 +110,9 @@ export class PointerInput {
     } else if (target && handler) {
       this.drag = { pointerId: e.pointerId, handler };
       this.setHovered(target);
-      handler.start(target, this.transform.toModel(p.x, p.y));
+      handler.start(target, this.transform.toModel(p.x, p.y), e);
     } else if (e.button === 0 || e.button === 1) {
-      this.pan = { pointerId: e.pointerId, x: p.x, y: p.y };
+      this.pan = { pointerId: e.pointerId, x: p.x, y: p.y, moved: false, button: e.button, start: p };
       this.canvas.style.cursor = 'grabbing';
     } else {
       return;
@@ -124,6 +131,7 @@ export class PointerInput {
       return;
     }
     if (this.pan?.pointerId === e.pointerId) {
+      if (Math.hypot(p.x - this.pan.start.x, p.y - this.pan.start.y) >= CLICK_PX) this.pan.moved = true;
       this.transform.panBy(p.x - this.pan.x, p.y - this.pan.y);
       this.pan.x = p.x;
       this.pan.y = p.y;
@@ -138,7 +146,11 @@ export class PointerInput {
       this.drag.handler.end();
       this.drag = undefined;
     }
-    if (this.pan?.pointerId === e.pointerId) this.pan = undefined;
+    if (this.pan?.pointerId === e.pointerId) {
+      const click = !this.pan.moved && this.pan.button === 0 && !this.hits.pick(this.pan.start.x, this.pan.start.y);
+      this.pan = undefined;
+      if (click) this.host.clickedEmpty();
+    }
     if (this.canvas.hasPointerCapture(e.pointerId)) this.canvas.releasePointerCapture(e.pointerId);
     this.updateCursor();
   }

@@ -1,7 +1,9 @@
-// The timeline bar: play/pause, step, scrub, frame counter, end frame and speed, and a mark over
-// the scrub bar for every key frame. It only reports what the user asked for; the app owns the
-// playback state and the keys and calls show() and showKeys() with them.
-import type { Ease } from '../core/billow';
+// The timeline bar: play/pause, step, scrub, frame counter, end frame and speed, a mark over the
+// scrub bar for every key frame and one under it for every crest edit. It only reports what the
+// user asked for; the app owns the playback state, the keys and the edits and calls show(),
+// showKeys() and showCrestEdits() with them.
+import type { CrestEdit, Ease } from '../core/billow';
+import { crestEditTitle } from '../editor/crest-edits';
 import type { KeyMark } from '../keys/track-edits';
 import { keyIcon } from './key-icon';
 
@@ -19,6 +21,12 @@ interface TimelineHandlers {
     move: (from: number, to: number) => boolean;
     remove: (frame: number) => void;
     setEase: (frame: number, ease: Ease) => void;
+  };
+  /** What the crest edits' marks do, by the edit's index in the scene's list. */
+  crestEdits: {
+    /** Goes to the edit's frame and selects its peak. */
+    select: (index: number) => void;
+    remove: (index: number) => void;
   };
 }
 
@@ -53,6 +61,8 @@ export class Timeline {
   private readonly end: HTMLInputElement;
   private scrubbing = false;
   private readonly marks: HTMLElement;
+  private readonly editMarks: HTMLElement;
+  private shownEdits = '';
   private readonly keyTools: HTMLElement;
   private readonly easeSelect: HTMLSelectElement;
   /** The frame of the selected mark, if one is (kept while no mark is there: an undo brings it back). */
@@ -131,7 +141,9 @@ export class Timeline {
     const track = document.createElement('div');
     track.className = 'timeline-track';
     track.style.setProperty('--thumb', `${THUMB_PX}px`);
-    track.append(this.scrub, this.marks);
+    this.editMarks = document.createElement('div');
+    this.editMarks.className = 'timeline-keys timeline-crest-edits';
+    track.append(this.scrub, this.marks, this.editMarks);
 
     this.keyTools = document.createElement('div');
     this.keyTools.className = 'timeline-key-tools';
@@ -180,6 +192,37 @@ export class Timeline {
     const selected = marks.find((m) => m.frame === this.selected);
     this.keyTools.hidden = selected === undefined;
     if (selected) this.easeSelect.value = selected.ease ?? '';
+  }
+
+  /** Shows a mark under the scrub bar per crest edit, at its frame. Rebuilt only when the edits change. */
+  showCrestEdits(edits: readonly CrestEdit[], end: number): void {
+    const signature = JSON.stringify([edits, end]);
+    if (signature === this.shownEdits) return;
+    this.shownEdits = signature;
+    this.editMarks.replaceChildren(
+      ...edits.map((edit, index) => {
+        const b = document.createElement('button');
+        b.type = 'button';
+        b.className = 'timeline-crest-edit';
+        b.dataset.editFrame = String(edit.frame);
+        b.style.setProperty('--at', String(end > 0 ? Math.min(1, edit.frame / end) : 0));
+        const what = crestEditTitle(edit);
+        b.title = `${what} (click to go there and select the peak, Delete to remove)`;
+        b.setAttribute('aria-label', what);
+        b.append(ringIcon());
+        b.addEventListener('click', () => {
+          this.handlers.crestEdits.select(index);
+          b.blur();
+        });
+        b.addEventListener('keydown', (e) => {
+          if (e.key !== 'Delete' && e.key !== 'Backspace') return;
+          e.preventDefault();
+          e.stopPropagation();
+          if (!e.repeat) this.handlers.crestEdits.remove(index);
+        });
+        return b;
+      }),
+    );
   }
 
   private markButton(mark: KeyMark, end: number): HTMLButtonElement {
@@ -292,6 +335,25 @@ function icon(path: string): SVGSVGElement {
   p.setAttribute('d', path);
   p.setAttribute('fill', 'currentColor');
   svg.append(p);
+  return svg;
+}
+
+/** A crest edit's mark: a 10×10 ring, coloured by the stylesheet. */
+function ringIcon(): SVGSVGElement {
+  const ns = 'http://www.w3.org/2000/svg';
+  const svg = document.createElementNS(ns, 'svg');
+  svg.setAttribute('viewBox', '0 0 10 10');
+  svg.setAttribute('width', '10');
+  svg.setAttribute('height', '10');
+  svg.setAttribute('aria-hidden', 'true');
+  const ring = document.createElementNS(ns, 'circle');
+  ring.setAttribute('cx', '5');
+  ring.setAttribute('cy', '5');
+  ring.setAttribute('r', '3.4');
+  ring.setAttribute('fill', 'none');
+  ring.setAttribute('stroke', 'currentColor');
+  ring.setAttribute('stroke-width', '1.8');
+  svg.append(ring);
   return svg;
 }
 
