@@ -1,14 +1,16 @@
 // `npm run screenshot`: rewrites docs/screenshot.png, README's picture of the app,
-// docs/fill.png, its picture of ridged crests and the fill, and docs/keyed-*.png, the keyed shot
-// docs/keyframes.md walks through. It builds and serves the app as it ships, opens it in Debian's
+// docs/fill.png, its picture of ridged crests and the fill, docs/keyed-*.png, the keyed shot
+// docs/keyframes.md walks through, and docs/crest-*.png, the crest edit docs/crest-edits.md
+// walks through. It builds and serves the app as it ships, opens it in Debian's
 // chromium like the browser tests do, lets the default cape play past its first crossing, pauses
 // and hovers a peak so the picture shows its readout too; then opens the Rolling folds preset with
-// the fill at 0.8 the same way; then the keyed shot (KEYED_SHOT) at three frames. The app must
+// the fill at 0.8 the same way; then the keyed shot (KEYED_SHOT) at three frames; then a crest
+// edited by hand with the mouse, as docs/crest-edits.md tells (crestEdit). The app must
 // already have its wasm build (`npm run screenshot` makes it first).
 import { statSync, writeFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
-import type { Page } from 'playwright-core';
-import { frame, hoverAPeak, idle, launchChromium, openApp, pause, shot, waitFrames } from '../web/browser-test/app-driver';
+import type { Browser, Page } from 'playwright-core';
+import { boxOf, frame, hoverAPeak, idle, launchChromium, openApp, pause, shot, waitFrames } from '../web/browser-test/app-driver';
 import { serveBuiltApp } from '../web/browser-test/serve-app';
 import { defaultParams, loadCore, presets } from '../web/src/core/billow.js';
 import type { Params, Track } from '../web/src/core/billow.js';
@@ -24,6 +26,9 @@ const KEYED_FRAMES: [number, string][] = [
   [130, '../docs/keyed-2-gust.png'],
   [280, '../docs/keyed-3-turned.png'],
 ];
+/** The frame the crest is edited at, and how far either side its edit blends. */
+const CREST_FRAME = 120;
+const CREST_BLEND = 24;
 /** Frames played before the picture: past the first crests' crossing, so the cape has waves. */
 const WARM_UP_FRAMES = 40;
 
@@ -51,6 +56,8 @@ async function main(): Promise<void> {
       await seek(keyed.page, at);
       write(fileURLToPath(new URL(path, import.meta.url)), await keyed.page.screenshot(), keyed.problems);
     }
+
+    await crestEdit(browser, app.url);
   } finally {
     await browser.close();
     await app.close();
@@ -70,6 +77,60 @@ function keyedShot(): Params {
     { field: 'emitters[0].direction', keys: [key(200, [0, -1]), key(260, [0.6, -1])] },
   ];
   return { ...defaultParams(), tracks };
+}
+
+/**
+ * The default scene at CREST_FRAME: the grown peak nearest the middle of the pattern clicked
+ * (selected, its handle showing) and its blend set; then the peak dragged, Shift-dragged up and its
+ * handle dragged out; then a frame inside the blend, where the edit holds in part.
+ */
+async function crestEdit(browser: Browser, url: string): Promise<void> {
+  const { page, problems } = await openApp(browser, url);
+  await pause(page);
+  await seek(page, CREST_FRAME);
+  const canvas = await boxOf(page, '#pattern-canvas');
+  const shown = await page.evaluate(() => window.__billow!.peaks());
+  const grown = shown.filter((q) => q.life > 0.99);
+  if (grown.length === 0) throw new Error(`no grown peak at frame ${CREST_FRAME}`);
+  const middle = { x: canvas.width / 2, y: canvas.height / 2 };
+  const peak = grown.reduce((a, b) => (Math.hypot(b.x - middle.x, b.y - middle.y) < Math.hypot(a.x - middle.x, a.y - middle.y) ? b : a));
+  const at = { x: canvas.x + peak.x, y: canvas.y + peak.y };
+  const blend = page.locator('[data-field="crest.blend"] input');
+  await page.mouse.click(at.x, at.y);
+  await idle(page);
+  await blend.fill(String(CREST_BLEND));
+  await blend.press('Enter');
+  await idle(page);
+  write(fileURLToPath(new URL('../docs/crest-1-selected.png', import.meta.url)), await page.screenshot(), problems);
+
+  // Towards the middle of the pattern, 6 cm higher, and 40 px wider.
+  const to = { x: at.x + (middle.x - peak.x) * 0.5 - 30, y: at.y + 40 };
+  await dragBy(page, at, { x: to.x - at.x, y: to.y - at.y });
+  await page.keyboard.down('Shift');
+  await dragBy(page, to, { x: 0, y: -120 });
+  await page.keyboard.up('Shift');
+  const edited = (await page.evaluate(() => window.__billow!.peaks())).find(
+    (q) => q.ref.emitter === peak.ref.emitter && q.ref.peak === peak.ref.peak,
+  );
+  if (!edited) throw new Error('the edited peak is gone');
+  const out = { x: edited.handle.x - edited.x, y: edited.handle.y - edited.y };
+  const len = Math.hypot(out.x, out.y) || 1;
+  await dragBy(page, { x: canvas.x + edited.handle.x, y: canvas.y + edited.handle.y }, { x: (out.x / len) * 40, y: (out.y / len) * 40 });
+  await page.mouse.move(canvas.x + 20, canvas.y + canvas.height - 20);
+  await idle(page);
+  write(fileURLToPath(new URL('../docs/crest-2-edited.png', import.meta.url)), await page.screenshot(), problems);
+
+  await seek(page, CREST_FRAME + CREST_BLEND / 2);
+  write(fileURLToPath(new URL('../docs/crest-3-blending.png', import.meta.url)), await page.screenshot(), problems);
+}
+
+/** Presses at `from` (page pixels), moves by `by` in steps, releases, and waits for the core. */
+async function dragBy(p: Page, from: { x: number; y: number }, by: { x: number; y: number }): Promise<void> {
+  await p.mouse.move(from.x, from.y);
+  await p.mouse.down();
+  for (let i = 1; i <= 10; i++) await p.mouse.move(from.x + (by.x * i) / 10, from.y + (by.y * i) / 10);
+  await p.mouse.up();
+  await idle(p);
 }
 
 /** Moves the playhead to frame `f` with the scrub bar, and waits until the page shows it. */
