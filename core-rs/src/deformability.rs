@@ -27,8 +27,9 @@ impl Ord for Item {
 }
 
 /// An undirected graph's neighbours in compressed rows: vertex v's, with the edges' lengths, in
-/// the order its edges were given (one allocation, where a list per vertex costs 100k).
-struct Adjacency {
+/// the order its edges were given (one allocation, where a list per vertex costs 100k). The skin
+/// binding (`skeleton::bind`) diffuses weights over it.
+pub(crate) struct Adjacency {
     start: Vec<u32>,
     to: Vec<(u32, f32)>,
 }
@@ -36,7 +37,7 @@ struct Adjacency {
 impl Adjacency {
     /// `edges(add)` calls `add(a, b, length)` for every edge; it is called twice (to count, then
     /// to fill) and must give the same edges both times.
-    fn new(n: usize, edges: impl Fn(&mut dyn FnMut(u32, u32, f32))) -> Adjacency {
+    pub(crate) fn new(n: usize, edges: impl Fn(&mut dyn FnMut(u32, u32, f32))) -> Adjacency {
         let mut start = vec![0u32; n + 1];
         edges(&mut |a, b, _| {
             start[a as usize + 1] += 1;
@@ -56,7 +57,8 @@ impl Adjacency {
         Adjacency { start, to }
     }
 
-    fn of(&self, v: u32) -> &[(u32, f32)] {
+    /// Vertex v's neighbours, with the edges' lengths.
+    pub(crate) fn of(&self, v: u32) -> &[(u32, f32)] {
         &self.to[self.start[v as usize] as usize..self.start[v as usize + 1] as usize]
     }
 }

@@ -38,7 +38,7 @@
 //! (peaks binned by position), `power_diagram` (cells, bisectors, where valleys lie), `profile`
 //! (the field: the paper profile with its cell bins and fan search; the smooth profile with its
 //! field model and sampling grid), `temporal` (smoothing in time), `deformability` (pinning),
-//! [`body`] (the mannequin's capsules, an avatar's signed distance field, the default cape's fit), [`template`] (the cape mesh), [`animation`] (the per-frame
+//! [`body`] (the mannequin's capsules, an avatar's signed distance field, the default cape's fit), [`skeleton`] (an avatar's joints, clips, skin and the cape's automatic binding), [`template`] (the cape mesh), [`animation`] (the per-frame
 //! pipeline), [`presets`] (named winds).
 
 #![forbid(unsafe_code)]
@@ -61,6 +61,7 @@ mod power_diagram;
 pub mod presets;
 mod profile;
 mod rng;
+pub mod skeleton;
 pub mod template;
 mod temporal;
 

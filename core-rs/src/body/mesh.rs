@@ -451,9 +451,13 @@ struct BoxNode {
 }
 
 /// A bounding volume hierarchy of triangles, for nearest-point queries and the winding number.
+/// The skin binding (`skeleton::bind`) reads it too, through [`Bvh::nearest`] and
+/// [`Bvh::source`].
 #[derive(Clone)]
-struct Bvh {
+pub(crate) struct Bvh {
     tris: Vec<[Vec3; 3]>,
+    /// Each triangle's index in the list it was built from (the build reorders them).
+    source: Vec<u32>,
     nodes: Vec<Node>,
     /// `nodes`' boxes and children, in the same order.
     boxes: Vec<BoxNode>,
@@ -462,10 +466,13 @@ struct Bvh {
 }
 
 impl Bvh {
-    fn new(mut tris: Vec<[Vec3; 3]>) -> Bvh {
+    /// The hierarchy of `tris` (each with an area).
+    pub(crate) fn new(tris: Vec<[Vec3; 3]>) -> Bvh {
         let mut nodes = Vec::with_capacity(2 * tris.len() / LEAF + 1);
         let n = tris.len();
-        build(&mut tris, 0, n, &mut nodes);
+        let mut source: Vec<u32> = (0..n as u32).collect();
+        build(&tris, &mut source, 0, n, &mut nodes);
+        let tris: Vec<[Vec3; 3]> = source.iter().map(|&t| tris[t as usize]).collect();
         let boxes = nodes
             .iter()
             .map(|n| BoxNode {
@@ -484,10 +491,17 @@ impl Bvh {
             .collect();
         Bvh {
             tris,
+            source,
             nodes,
             boxes,
             tri_boxes,
         }
+    }
+
+    /// The index, in the list [`Bvh::new`] was given, of triangle `t` of the hierarchy (as
+    /// [`Bvh::nearest`] names it).
+    pub(crate) fn source(&self, t: usize) -> usize {
+        self.source[t] as usize
     }
 
     /// The closest point of any triangle to `p` closer than √`limit2` (distance squared, point,
@@ -496,7 +510,7 @@ impl Bvh {
     /// Each box's distance is computed once, when its parent is opened, and kept on the stack
     /// beside it: a box popped after a nearer triangle was found is skipped without touching
     /// its node.
-    fn nearest(&self, p: Vec3, limit2: f32, guess: usize) -> Option<(f32, Vec3, usize)> {
+    pub(crate) fn nearest(&self, p: Vec3, limit2: f32, guess: usize) -> Option<(f32, Vec3, usize)> {
         let mut best = None;
         let mut best2 = limit2;
         let c = closest_point(p, &self.tris[guess]);
@@ -745,14 +759,21 @@ struct Candidate {
     t: u32,
 }
 
-/// Builds the subtree of `tris[start..end]` (reordering them) and returns its node's index.
-fn build(tris: &mut [[Vec3; 3]], start: usize, end: usize, nodes: &mut Vec<Node>) -> u32 {
+/// Builds the subtree of the triangles `order[start..end]` names (reordering those indices) and
+/// returns its node's index.
+fn build(
+    tris: &[[Vec3; 3]],
+    order: &mut [u32],
+    start: usize,
+    end: usize,
+    nodes: &mut Vec<Node>,
+) -> u32 {
     let index = nodes.len() as u32;
-    let part = &tris[start..end];
+    let part = || order[start..end].iter().map(|&t| &tris[t as usize]);
     let (mut min, mut max) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
     let (mut cmin, mut cmax) = (min, max);
     let (mut area, mut weighted, mut normal) = (0.0f32, Vec3::ZERO, Vec3::ZERO);
-    for t in part {
+    for t in part() {
         for &p in t {
             min = min.min(p);
             max = max.max(p);
@@ -767,8 +788,7 @@ fn build(tris: &mut [[Vec3; 3]], start: usize, end: usize, nodes: &mut Vec<Node>
         normal += n;
     }
     let centre = weighted / area;
-    let radius = part
-        .iter()
+    let radius = part()
         .flatten()
         .map(|p| p.distance(centre))
         .fold(0.0f32, f32::max);
@@ -785,10 +805,13 @@ fn build(tris: &mut [[Vec3; 3]], start: usize, end: usize, nodes: &mut Vec<Node>
         // Split at the median centroid along the centroids' longest axis.
         let axis = (cmax - cmin).max_position();
         let mid = (end - start) / 2;
-        let key = |t: &[Vec3; 3]| t[0][axis] + t[1][axis] + t[2][axis];
-        tris[start..end].select_nth_unstable_by(mid, |a, b| key(a).total_cmp(&key(b)));
-        build(tris, start, start + mid, nodes);
-        let right = build(tris, start + mid, end, nodes);
+        let key = |t: u32| {
+            let t = &tris[t as usize];
+            t[0][axis] + t[1][axis] + t[2][axis]
+        };
+        order[start..end].select_nth_unstable_by(mid, |&a, &b| key(a).total_cmp(&key(b)));
+        build(tris, order, start, start + mid, nodes);
+        let right = build(tris, order, start + mid, end, nodes);
         let node = &mut nodes[index as usize];
         node.first = right;
         node.count = 0;

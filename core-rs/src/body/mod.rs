@@ -11,6 +11,7 @@
 mod fit;
 mod mannequin;
 mod mesh;
+pub(crate) use mesh::Bvh;
 
 pub use fit::{AvatarFit, CapeFit, FitBones, FitSource, Joint, SkeletonProblem};
 pub use mannequin::{
