@@ -103,3 +103,59 @@ fn steps_on_an_imported_cape_with_a_seam_do_not_allocate() {
         after - before
     );
 }
+
+/// A player's per-frame skinning: a pose refilled from a clip, then positions and normals
+/// skinned into the caller's buffers, allocates nothing.
+#[test]
+fn posing_and_skinning_do_not_allocate() {
+    use billow_core::skeleton::{
+        ChannelInput, Clip, Interpolation, Path, Pose, Skeleton, SkeletonInput, Skin,
+    };
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let skeleton = Skeleton::new(&SkeletonInput {
+        names: &[],
+        parents: &[-1, 0, 1],
+        translations: &[0.0, 1.0, 0.0, 0.0, 0.3, 0.0, 0.0, 0.3, 0.0],
+        rotations: &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+        scales: &[1.0; 9],
+        inverse_binds: &[],
+    })
+    .unwrap();
+    let (s, c) = (0.3f32.sin(), 0.3f32.cos());
+    let swing = [0.0, 0.0, 0.0, 1.0, s, 0.0, 0.0, c, 0.0, 0.0, 0.0, 1.0];
+    let clip = Clip::new(
+        &skeleton,
+        &[ChannelInput {
+            joint: 1,
+            path: Path::Rotation,
+            interpolation: Interpolation::Linear,
+            times: &[0.0, 0.5, 1.0],
+            values: &swing,
+        }],
+        true,
+    )
+    .unwrap();
+    let n = 2000;
+    let joints: Vec<u32> = (0..n).flat_map(|v| [v % 3, (v + 1) % 3, 0, 0]).collect();
+    let weights: Vec<f32> = (0..n).flat_map(|_| [0.7, 0.3, 0.0, 0.0]).collect();
+    let skin = Skin::new(&skeleton, &joints, &weights).unwrap();
+    let rest: Vec<f32> = (0..3 * n).map(|i| (i as f32 * 0.37).sin()).collect();
+    let normals: Vec<f32> = (0..n).flat_map(|_| [0.0, 0.0, 1.0]).collect();
+    let (mut positions, mut skinned_normals) =
+        (vec![0.0; 3 * n as usize], vec![0.0; 3 * n as usize]);
+    let mut pose = Pose::rest(&skeleton);
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for frame in 0..300 {
+        pose.set(&skeleton, &clip, frame as f64 / 30.0);
+        skin.deform(&pose, &rest, &normals, &mut positions, &mut skinned_normals)
+            .unwrap();
+    }
+    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    assert_eq!(
+        after - before,
+        0,
+        "{} allocations in 300 frames",
+        after - before
+    );
+    assert!(positions.iter().all(|x| x.is_finite()));
+}
