@@ -1,7 +1,7 @@
 // Crest edits made by hand in the built app, as an animator would: click a peak while the cape
 // plays (playback stops), drag it, Shift-drag it up, drag its rim handle; read the edit in the
-// link, the moved peak where the pointer left it, the ring and the timeline's mark; change the
-// blend in the panel; undo. The test reads what the page shows and the link, nothing else.
+// link, the moved peak where the pointer left it and the timeline's mark, which brings the
+// playhead back to the edit; change the blend in the panel; undo; delete. The test reads what the page shows and the link, nothing else.
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { boxOf, frame, idle, launchChromium, pagePerTest, playing } from './app-driver';
@@ -99,6 +99,16 @@ describe('crest edits by hand', () => {
     // Its ring and the timeline's mark show the edit.
     expect(await page.locator(`.timeline-crest-edit[data-edit-frame="${at}"]`).count()).toBe(1);
     expect(await page.locator('.crest-edit-panel').textContent()).toContain('edited');
+
+    // Away from the edit, its timeline mark brings the playhead back with the peak selected.
+    await page.locator('[data-field="crest.deselect"] button').click();
+    await page.locator('.timeline-scrub').fill('0');
+    await expect.poll(() => frame(page)).toBe(0);
+    await expect.poll(() => panel.isVisible()).toBe(false);
+    await page.locator(`.timeline-crest-edit[data-edit-frame="${at}"]`).click();
+    await expect.poll(() => frame(page)).toBe(at);
+    await idle(page);
+    await expect.poll(() => panel.textContent()).toContain(`frame ${at} (emitter ${peak.ref.emitter + 1}, peak ${peak.ref.peak}): edited`);
 
     // Undo takes the edit away, and the peak is where it was.
     await page.keyboard.press('Control+z');

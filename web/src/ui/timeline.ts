@@ -142,7 +142,7 @@ export class Timeline {
     track.className = 'timeline-track';
     track.style.setProperty('--thumb', `${THUMB_PX}px`);
     this.editMarks = document.createElement('div');
-    this.editMarks.className = 'timeline-keys timeline-crest-edits';
+    this.editMarks.className = 'timeline-crest-edits';
     track.append(this.scrub, this.marks, this.editMarks);
 
     this.keyTools = document.createElement('div');
