@@ -27,19 +27,21 @@
 //! The public API is what a user of the model needs: [`Animation`] (with [`check_params`] and its cost budget, [`cost`]),
 //! [`Params`] and its limits ([`FIELD_LIMITS`]), [`Template`] (and [`template::pattern`], the
 //! default cape's pattern; [`Template::import`] with [`CapeMesh`], [`CapeSettings`] and
-//! [`ImportReport`] for a user's own cape, docs/model.md §15), [`body`] (what the cape is kept out of: the mannequin, or an avatar's mesh as [`MeshBody`]), [`presets`], the types an animation
+//! [`ImportReport`] for a user's own cape, docs/model.md §15), [`body`] (what the cape is kept out of: the mannequin, or an avatar's mesh as [`MeshBody`]),
+//! [`skeleton`] (an avatar's joints, clips and skin, and the cape's automatic binding, §20), [`presets`], the types an animation
 //! hands out ([`Peak`], [`LivePeak`], [`PowerDiagram`], [`ValleyMark`], [`Rect`]), and the
 //! brute-force oracle [`paper_displacement`]. [`internals`] holds a few pieces tests check
 //! directly.
 //!
-//! Modules, from the bottom up (private unless linked): `rng` (the seeded generator),
-//! `geometry` (rectangles and polygons), `curves` (the raised cosine, smoothstep), [`params`],
-//! `emitter` (emitters and their streams of peaks), `free_edge` (the free-edge rule), `peak_grid`
-//! (peaks binned by position), `power_diagram` (cells, bisectors, where valleys lie), `profile`
-//! (the field: the paper profile with its cell bins and fan search; the smooth profile with its
-//! field model and sampling grid), `temporal` (smoothing in time), `deformability` (pinning),
-//! [`body`] (the mannequin's capsules, an avatar's signed distance field, the default cape's fit), [`skeleton`] (an avatar's joints, clips, skin and the cape's automatic binding), [`template`] (the cape mesh), [`animation`] (the per-frame
-//! pipeline), [`presets`] (named winds).
+//! Modules, from the bottom up (private unless linked): `rng` (the seeded generator), `geometry`
+//! (rectangles and polygons), `curves` (the raised cosine, smoothstep), [`params`], `emitter`
+//! (emitters and their streams of peaks), `free_edge` (the free-edge rule), `peak_grid` (peaks
+//! binned by position), `power_diagram` (cells, bisectors, where valleys lie), `profile` (the
+//! field: the paper profile with its cell bins and fan search; the smooth profile with its field
+//! model and sampling grid), `temporal` (smoothing in time), `deformability` (pinning), [`body`]
+//! (the mannequin's capsules, an avatar's signed distance field, the default cape's fit),
+//! [`skeleton`] (an avatar's joints, clips, skin and the cape's automatic binding), [`template`]
+//! (the cape mesh), [`animation`] (the per-frame pipeline), [`presets`] (named winds).
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]

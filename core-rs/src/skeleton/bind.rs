@@ -1,5 +1,5 @@
 //! Automatic binding: skin weights for a cape that has none, from the avatar's skinned surface
-//! (docs/model.md, "The skeleton": the binding rule).
+//! (docs/model.md §20: the binding rule).
 //!
 //! 1. **Transfer.** A cape vertex within the reach D of the avatar's surface takes the weights
 //!    at its closest point there: the closest triangle's three vertices' weights, interpolated

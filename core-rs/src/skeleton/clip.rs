@@ -1,5 +1,5 @@
 //! Animation clips: glTF 2.0's channels and samplers (its Appendix C), evaluated as three.js's
-//! interpolants do (docs/model.md, "The skeleton").
+//! interpolants do (docs/model.md §20).
 
 use super::{Skeleton, SkeletonError, Trs, UNIT_TOLERANCE};
 use glam::{DQuat, DVec4};

@@ -1,5 +1,5 @@
 //! An avatar's skeleton, its animation clips and the skin that carries a mesh with it
-//! (docs/model.md, "The skeleton"), as glTF 2.0 defines them and three.js plays them.
+//! (docs/model.md §20), as glTF 2.0 defines them and three.js plays them.
 //!
 //! - [`Skeleton`]: joints with a parent, a rest transform ([`Trs`]) and an inverse bind matrix.
 //! - [`Clip`]: channels that animate one joint's translation, rotation or scale over time, with

@@ -1,4 +1,4 @@
-//! Skin weights and linear blend skinning (docs/model.md, "The skeleton").
+//! Skin weights and linear blend skinning (docs/model.md §20).
 
 use super::{Pose, Skeleton, SkeletonError};
 use glam::{Vec3, Vec4};
