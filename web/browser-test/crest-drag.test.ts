@@ -160,4 +160,32 @@ describe('crest edits by hand', () => {
     expect(await editsInLink(page)).toEqual([]);
     expect(await page.locator('.timeline-crest-edit').count()).toBe(0);
   });
+
+  it('selects the crest under a click on the 3D cape, and not on a double click or an orbit drag', async () => {
+    await expect.poll(async () => (await peaks(page)).length).toBeGreaterThan(3);
+    const cape = await boxOf(page, '#cape-canvas');
+    const panel = page.locator('.crest-edit-panel');
+    // The cape hangs in the middle of the view, in front of the mannequin's back.
+    const middle = { x: cape.x + cape.width / 2, y: cape.y + cape.height * 0.55 };
+    // A double click resets the view and selects nothing: the cape plays on.
+    await page.mouse.dblclick(middle.x, middle.y);
+    await page.waitForTimeout(1000);
+    expect(await playing(page)).toBe(true);
+    expect(await panel.isVisible()).toBe(false);
+    // A click there is on a crest: it selects its peak, and the cape stops.
+    await page.mouse.click(middle.x, middle.y);
+    // The click waits out a double click's interval, then the next drawn frame shows the panel.
+    await expect.poll(() => panel.isVisible(), { timeout: 15_000 }).toBe(true);
+    expect(await playing(page)).toBe(false);
+    expect(await panel.textContent()).toMatch(/Crest at frame \d+ \(emitter \d, peak -?\d+\)/);
+    await page.locator('[data-field="crest.deselect"] button').click();
+    await expect.poll(() => panel.isVisible()).toBe(false);
+    // An orbit (a press that moves) selects nothing.
+    await page.mouse.move(middle.x, middle.y);
+    await page.mouse.down();
+    await page.mouse.move(middle.x + 40, middle.y, { steps: 4 });
+    await page.mouse.up();
+    await page.waitForTimeout(1000);
+    expect(await panel.isVisible()).toBe(false);
+  });
 });

@@ -27,7 +27,7 @@ import {
   setCrestEditValues,
 } from './editor/crest-edits';
 import type { CrestEditValues } from './editor/crest-edits';
-import { createCrestDragHandlers, findShownPeak } from './editor/crest-handles';
+import { createCrestDragHandlers, findShownPeak, peakUnder } from './editor/crest-handles';
 import type { PeakRef } from './editor/crest-handles';
 import { ImportStore } from './import/import-store';
 import type { StoredImport, StoredPaint } from './import/import-store';
@@ -318,6 +318,13 @@ export class App {
     this.editor.setDragHandler('peak', crests.peak);
     this.editor.setDragHandler('crest-weight', crests.weight);
     this.editor.setEmptyClickHandler(() => this.selectPeak(undefined));
+    // A click on a crest of the 3D cape selects its peak, as a click on it in the pattern does.
+    this.capeView.onCapeClick(([u, v]) => {
+      const frame = this.editor.frameShown();
+      const index = frame ? peakUnder(frame, u, v) : -1;
+      const peak = index >= 0 ? this.editor.peak(index) : undefined;
+      return peak && (() => this.selectPeak(peak.ref));
+    });
 
     // Each preset is a link: choosing one opens its hash, as pasting the link would, except that a
     // preset changes the wind, not the cape: the imports in use stay.

@@ -10,6 +10,7 @@ import {
   findShownPeak,
   heightChange,
   moveChange,
+  peakUnder,
   RISE_PER_PX,
   shownPeak,
   weightChange,
@@ -58,6 +59,24 @@ describe('shownPeak', () => {
     expect(shownPeak(frame, peaks.length)).toBeUndefined();
     expect(shownPeak(frame, -1)).toBeUndefined();
     expect(findShownPeak(frame, { emitter: 0, peak: 1e9 })).toBe(-1);
+  });
+
+  it('finds the crest a point of the pattern lies deepest inside, and none outside every crest', () => {
+    for (const [n, p] of peaksOf(frame).entries()) expect(peakUnder(frame, p.u, p.v)).toBe(n);
+    expect(peakUnder(frame, 100, 100)).toBe(-1);
+    // Two crests overlapping: a small one at u = 0 (weight 0.1) and a big one at u = 0.3 (0.3).
+    // At u = 0.08 the point is 0.8 of the small one's size in, and 0.73 of the big one's.
+    const two: PatternFrame = {
+      ...frame,
+      peaks: new Float32Array([0, 0, 0.05, 0.1, 0, 1, 0, 0.3, 0, 0.05, 0.3, 1, 1, 0]),
+      peakKeys: new Float64Array([7, 1, 8, 1]),
+    };
+    expect(peakUnder(two, 0.08, 0)).toBe(1);
+    expect(peakUnder(two, 0.05, 0)).toBe(0);
+    // A ridged crest (ratio 3 across its travel) reaches three times as far along its ridge.
+    const ridged: PatternFrame = { ...two, peaks: new Float32Array([0, 0, 0.05, 0.1, 0, 0, 3]), peakKeys: new Float64Array([7, 1]) };
+    expect(peakUnder(ridged, 0, 0.25)).toBe(0);
+    expect(peakUnder(ridged, 0.25, 0)).toBe(-1);
   });
 
   it('puts the weight handle on the crest’s rim ahead along its travel', () => {

@@ -64,6 +64,31 @@ export function findShownPeak(frame: PatternFrame, ref: PeakRef): number {
   return -1;
 }
 
+/**
+ * The peak whose crest the material-space point (u, v) lies deepest inside: its distance from the
+ * peak in units of the crest's outline (the weight across the travel, weight × ridge ratio along
+ * the ridge), at most 1; -1 when the point is inside no crest's outline.
+ */
+export function peakUnder(frame: PatternFrame, u: number, v: number): number {
+  let best = -1;
+  let bestDepth = 1;
+  for (let n = 0; ; n++) {
+    const p = shownPeak(frame, n);
+    if (!p) return best;
+    const i = n * PEAK_STRIDE;
+    const ratio = Math.max(1, Math.hypot(frame.peaks[i + 5], frame.peaks[i + 6]));
+    const [du, dv] = [u - p.u, v - p.v];
+    const along = du * p.travel[0] + dv * p.travel[1];
+    const across = -du * p.travel[1] + dv * p.travel[0];
+    const w = Math.max(p.weight, 1e-6);
+    const depth = Math.hypot(along / w, across / (w * ratio));
+    if (depth <= bestDepth) {
+      best = n;
+      bestDepth = depth;
+    }
+  }
+}
+
 export function samePeak(a: PeakRef | undefined, b: PeakRef | undefined): boolean {
   return a !== undefined && b !== undefined && a.emitter === b.emitter && a.peak === b.peak;
 }

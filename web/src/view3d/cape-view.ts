@@ -11,9 +11,11 @@ import {
   MeshStandardMaterial,
   PCFShadowMap,
   PerspectiveCamera,
+  Raycaster,
   RingGeometry,
   Scene,
   SRGBColorSpace,
+  Vector2,
   WebGLRenderer,
 } from 'three';
 import type { Group, Material, Object3D } from 'three';
@@ -24,6 +26,11 @@ import { CapeMesh } from './cape-mesh';
 import { createClothMaterial } from './cloth-material';
 
 const BACKGROUND = '#16181d';
+
+/** A press that moves less than this (px) before it is released is a click, not an orbit. */
+const CLICK_PX = 3;
+/** How long a click waits for a second one before it selects (a double click resets the view). */
+const DOUBLE_CLICK_MS = 300;
 
 /**
  * The 3D view: the mannequin from the core's body proxy on a ground, the cape, lights with soft
@@ -46,6 +53,8 @@ export class CapeView {
   private keyLight: DirectionalLight | undefined;
   private showAvatar = true;
   private readonly resizeObserver: ResizeObserver;
+  private readonly raycaster = new Raycaster();
+  private capeClick: ((uv: [number, number]) => (() => void) | undefined) | undefined;
 
   constructor(
     readonly canvas: HTMLCanvasElement,
@@ -71,6 +80,7 @@ export class CapeView {
     this.controls.maxPolarAngle = Math.PI * 0.495; // never below the ground
     this.controls.addEventListener('change', () => this.invalidate());
     canvas.addEventListener('dblclick', () => this.resetCamera());
+    this.listenForClicks(canvas);
 
     this.addLights();
     this.cape = new CapeMesh(createClothMaterial());
@@ -79,6 +89,50 @@ export class CapeView {
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(container);
     this.resize();
+  }
+
+  /**
+   * What a click on the cape does: `handler` gets the material-space point clicked (the cape's uv
+   * there, on the frame shown at the click) and returns what the click does, which is done once
+   * no second click makes it a double click (which resets the view). A press that moves is an
+   * orbit, not a click.
+   */
+  onCapeClick(handler: (uv: [number, number]) => (() => void) | undefined): void {
+    this.capeClick = handler;
+  }
+
+  private listenForClicks(canvas: HTMLCanvasElement): void {
+    let down: { x: number; y: number; id: number } | undefined;
+    // A click waits out a double click's interval: a double click resets the view and selects nothing.
+    let pending: ReturnType<typeof setTimeout> | undefined;
+    let lastClick = -Infinity;
+    canvas.addEventListener('pointerdown', (e) => {
+      down = e.button === 0 ? { x: e.clientX, y: e.clientY, id: e.pointerId } : undefined;
+    });
+    canvas.addEventListener('pointerup', (e) => {
+      const press = down;
+      down = undefined;
+      if (!press || press.id !== e.pointerId || Math.hypot(e.clientX - press.x, e.clientY - press.y) >= CLICK_PX) return;
+      clearTimeout(pending);
+      const second = e.timeStamp - lastClick < DOUBLE_CLICK_MS;
+      lastClick = second ? -Infinity : e.timeStamp;
+      if (second) return;
+      const uv = this.capeUvAt(e.clientX, e.clientY);
+      const action = uv ? this.capeClick?.(uv) : undefined;
+      if (action) pending = setTimeout(action, DOUBLE_CLICK_MS);
+    });
+  }
+
+  /** The cape's uv under a point of the page, as drawn (the frame shown); undefined off the cape or behind the body. */
+  private capeUvAt(clientX: number, clientY: number): [number, number] | undefined {
+    const rect = this.canvas.getBoundingClientRect();
+    const ndc = new Vector2(((clientX - rect.left) / rect.width) * 2 - 1, -((clientY - rect.top) / rect.height) * 2 + 1);
+    this.raycaster.setFromCamera(ndc, this.camera);
+    // The body in front of the cape hides it from the click.
+    const shown: Object3D[] = [this.cape.mesh];
+    if (this.showAvatar) shown.push(...[this.avatar, this.avatarMesh].filter((o): o is Group | Mesh => o !== undefined && o.visible));
+    const first = this.raycaster.intersectObjects(shown, true)[0];
+    return first?.object === this.cape.mesh && first.uv ? [first.uv.x, first.uv.y] : undefined;
   }
 
   /** The default view: from behind and to the side, since the cape hangs behind the avatar (−z). */
