@@ -2,7 +2,8 @@
 //!
 //! Per frame JavaScript calls `step`/`seek`, then reads positions, normals and offsets through
 //! `Float32Array` views over this module's memory at the pointers given here, made right after
-//! the call (memory growth detaches older views). Every error is a JavaScript `Error` whose
+//! the call (memory growth detaches older views). `RigHandle` (rig.rs) poses an avatar's skeleton
+//! from its clips and skins its vertices. Every error is a JavaScript `Error` whose
 //! `message` is for people and whose `field` property (a parameter path, `"frame"`, or null) is
 //! for code. See `API.md` beside this crate.
 
@@ -22,6 +23,9 @@ use glam::Vec3;
 use js_sys::{Object, Reflect};
 use std::sync::Arc;
 use wasm_bindgen::prelude::*;
+
+mod rig;
+pub use rig::RigHandle;
 
 /// One cape animation: template, parameters and per-frame buffers.
 #[wasm_bindgen]
