@@ -17,6 +17,7 @@ import init, {
   paramLimitsJson,
   paramsAtFrame as coreParamsAtFrame,
   presetsJson,
+  RigHandle,
   trapForTests,
   validateParams as coreValidateParams,
 } from '../../pkg/billow_wasm.js';
@@ -592,6 +593,199 @@ export class Billow {
   }
 
   /** Frees the core's memory for this cape. Safe to call twice. */
+  dispose(): void {
+    this.handle?.free();
+    this.handle = undefined;
+  }
+}
+
+/** A joint property a rig's channel animates, as RigHandle.addClip numbers it. */
+const RIG_PATHS = { translation: 0, rotation: 1, scale: 2 } as const;
+/** A channel's interpolation, as RigHandle.addClip numbers it. */
+const RIG_INTERPOLATIONS = { LINEAR: 0, STEP: 1, CUBICSPLINE: 2 } as const;
+
+/** A skeleton as Rig takes it: one entry per joint, in the skin's joint order (the order JOINTS_0 indexes). */
+export interface RigSkeletonInput {
+  /** Each joint's name ("" for none). */
+  names: readonly string[];
+  /** Each joint's parent joint, −1 for a root; parents may come after their children. */
+  parents: Int32Array;
+  /** Rest translations, xyz per joint. */
+  translations: Float32Array;
+  /** Rest rotations, xyzw per joint (unit quaternions). */
+  rotations: Float32Array;
+  /** Rest scales, xyz per joint. */
+  scales: Float32Array;
+  /** Inverse bind matrices, 16 column-major per joint; empty for identities. */
+  inverseBinds: Float32Array;
+}
+
+/** One channel as Rig takes it: a joint's translation, rotation or scale over time (glTF's channel and sampler). */
+export interface RigChannelInput {
+  joint: number;
+  path: keyof typeof RIG_PATHS;
+  interpolation: keyof typeof RIG_INTERPOLATIONS;
+  /** Key times, seconds: finite, ≥ 0, increasing. */
+  times: Float32Array;
+  /** 3 or 4 (rotation, xyzw) values per key; CUBICSPLINE three times as many (in-tangent, value, out-tangent). */
+  values: Float32Array;
+}
+
+/** A clip as Rig takes it. */
+export interface RigClipInput {
+  name: string;
+  channels: readonly RigChannelInput[];
+  /** Whether the clip reads its time modulo its duration (three.js's LoopRepeat); default true. */
+  looping?: boolean;
+}
+
+/** A skin as Rig takes it: JOINTS_0 and WEIGHTS_0, four per vertex. */
+export interface RigSkinInput {
+  joints: Uint32Array;
+  weights: Float32Array;
+}
+
+/** A skin posed at a time: positions and normals (the normals empty when none were given). */
+export interface SkinnedVertices {
+  positions: Float32Array;
+  normals: Float32Array;
+}
+
+/**
+ * An avatar's skeleton, its clips and skin, owned by the core (a RigHandle; docs/model.md §20):
+ * poses at any clip time, as skinning matrices, globals or skinned vertices. Every method throws
+ * BillowError; dispose it when done (the wasm memory is not garbage-collected).
+ */
+export class Rig {
+  private handle: RigHandle | undefined;
+
+  /** Checks and builds the rig; throws BillowError (field `skeleton`, `skin`, `clips[i]`) naming what is wrong. */
+  constructor(skeleton: RigSkeletonInput, clips: readonly RigClipInput[] = [], skin?: RigSkinInput) {
+    requireCore();
+    const handle = guarded(
+      () =>
+        new RigHandle(
+          [...skeleton.names],
+          skeleton.parents,
+          skeleton.translations,
+          skeleton.rotations,
+          skeleton.scales,
+          skeleton.inverseBinds,
+          skin?.joints ?? new Uint32Array(0),
+          skin?.weights ?? new Float32Array(0),
+        ),
+    );
+    try {
+      for (const clip of clips) Rig.addClip(handle, clip);
+    } catch (error) {
+      handle.free();
+      throw error;
+    }
+    this.handle = handle;
+  }
+
+  private static addClip(handle: RigHandle, clip: RigClipInput): void {
+    const channels = clip.channels;
+    let keyCount = 0;
+    let valueCount = 0;
+    for (const c of channels) {
+      keyCount += c.times.length;
+      valueCount += c.values.length;
+    }
+    const times = new Float32Array(keyCount);
+    const values = new Float32Array(valueCount);
+    let atTime = 0;
+    let atValue = 0;
+    for (const c of channels) {
+      times.set(c.times, atTime);
+      values.set(c.values, atValue);
+      atTime += c.times.length;
+      atValue += c.values.length;
+    }
+    guarded(() =>
+      handle.addClip(
+        clip.name,
+        clip.looping ?? true,
+        Uint32Array.from(channels, (c) => c.joint),
+        // An unknown name becomes 255, which the core refuses naming the channel.
+        Uint8Array.from(channels, (c) => RIG_PATHS[c.path] ?? 255),
+        Uint8Array.from(channels, (c) => RIG_INTERPOLATIONS[c.interpolation] ?? 255),
+        Uint32Array.from(channels, (c) => c.times.length),
+        Uint32Array.from(channels, (c) => c.values.length),
+        times,
+        values,
+      ),
+    );
+  }
+
+  private get h(): RigHandle {
+    if (!this.handle) throw new BillowError('This Rig has been disposed.');
+    return this.handle;
+  }
+
+  get jointCount(): number {
+    return this.h.jointCount();
+  }
+
+  /** Joint `j`'s name ("" when unnamed). */
+  jointName(j: number): string {
+    return this.h.jointName(j);
+  }
+
+  /** Joint `j`'s parent, −1 for a root. */
+  jointParent(j: number): number {
+    return this.h.jointParent(j);
+  }
+
+  get clipCount(): number {
+    return this.h.clipCount();
+  }
+
+  clipName(i: number): string {
+    const h = this.h;
+    return guarded(() => h.clipName(i));
+  }
+
+  /** Clip `i`'s last key time over its channels, seconds. */
+  clipDuration(i: number): number {
+    const h = this.h;
+    return guarded(() => h.clipDuration(i));
+  }
+
+  clipLooping(i: number): boolean {
+    const h = this.h;
+    return guarded(() => h.clipLooping(i));
+  }
+
+  /** The skin's vertex count (0 without a skin). */
+  get skinVertexCount(): number {
+    return this.h.skinVertexCount();
+  }
+
+  /** Each joint's skinning matrix (global × inverse bind), 16 column-major f32 per joint, for clip `clip` at `time` s (−1: rest). */
+  skinningMatrices(clip: number, time: number): Float32Array {
+    const h = this.h;
+    return guarded(() => h.skinningMatrices(clip, time));
+  }
+
+  /** Each joint's global matrix, 16 column-major per joint (the core's f64 pose), for clip `clip` at `time` s (−1: rest). */
+  globals(clip: number, time: number): Float64Array {
+    const h = this.h;
+    return guarded(() => h.globals(clip, time));
+  }
+
+  /**
+   * The skin's vertices (xyz per vertex in the mesh's bind coordinates; normals optional) posed by
+   * clip `clip` at `time` s (−1: rest), by the core's linear blend skinning.
+   */
+  skin(clip: number, time: number, positions: Float32Array, normals?: Float32Array): SkinnedVertices {
+    const h = this.h;
+    const out = guarded(() => h.skin(clip, time, positions, normals ?? new Float32Array(0)));
+    const n = positions.length;
+    return { positions: out.subarray(0, n), normals: out.subarray(n) };
+  }
+
+  /** Frees the core's memory for this rig. Safe to call twice. */
   dispose(): void {
     this.handle?.free();
     this.handle = undefined;
