@@ -2,6 +2,7 @@
 // enough of the file's own layout kept (sourceVertex, worldMatrix, name, material) that an export
 // can put the animated cape back in place of the original.
 import type { MaterialSnapshot } from '../export/types';
+import type { ImportedRig } from './read-rig';
 
 /** One mesh of an imported file, as triangles in the scene's space. */
 export interface ImportedMesh {
@@ -39,6 +40,15 @@ export interface ImportedMesh {
    * for a mesh without a skin.
    */
   joints?: ImportedJoint[];
+  /**
+   * A skinned glTF mesh's rig: its skeleton, the file's animations as clips and its skin weights in
+   * this mesh's vertex order (read-rig.ts). Absent for a mesh without a skin, for an OBJ, for a
+   * mesh read before rigs were (a stored file is read again from its bytes), and when the rig was
+   * refused, with `rigProblem` saying why.
+   */
+  rig?: ImportedRig;
+  /** Why a skinned mesh has no `rig` (an ImportError's message naming the file part). */
+  rigProblem?: string;
 }
 
 /** One joint of a skinned mesh's skeleton. */

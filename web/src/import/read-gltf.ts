@@ -8,6 +8,7 @@ import { ALL_EXTENSIONS } from '@gltf-transform/extensions';
 import { MeshoptDecoder } from 'meshoptimizer';
 import { snapshotMaterial } from '../export/material-snapshot';
 import { type ImportedJoint, type ImportedMesh, ImportError, MAX_IMPORT_VERTICES } from './imported-mesh';
+import { type ImportedRig, readRig } from './read-rig';
 
 const GLB_MAGIC = 0x46546c67; // "glTF"
 const CHUNK_JSON = 0x4e4f534a;
@@ -187,15 +188,21 @@ function gltfIo(): Promise<WebIO> {
 
 /** Reads a .glb or .gltf (its external files from `resources`) into its triangle meshes. */
 export async function readGltf(bytes: Uint8Array, fileName: string, resources: GltfResources = new Map()): Promise<ImportedMesh[]> {
+  return meshesOf(await readGltfDocument(bytes, fileName, resources), fileName);
+}
+
+/**
+ * A .glb or .gltf as a glTF-Transform Document, its container checked first (see the file's head);
+ * throws ImportError.
+ */
+export async function readGltfDocument(bytes: Uint8Array, fileName: string, resources: GltfResources = new Map()): Promise<Document> {
   const { json, bin } = isGlb(bytes) ? splitGlb(bytes, fileName) : { json: parseJson(bytes, fileName), bin: null };
   const jsonDoc = checkedDocument(json, bin, fileName, resources);
-  let document: Document;
   try {
-    document = await (await gltfIo()).readJSON(jsonDoc);
+    return await (await gltfIo()).readJSON(jsonDoc);
   } catch (error) {
     throw new ImportError(`${fileName} is corrupt: ${error instanceof Error ? error.message : String(error)}`);
   }
-  return meshesOf(document, fileName);
 }
 
 function meshesOf(document: Document, fileName: string): ImportedMesh[] {
@@ -207,7 +214,7 @@ function meshesOf(document: Document, fileName: string): ImportedMesh[] {
     const primitives = mesh.listPrimitives();
     primitives.forEach((primitive, k) => {
       const name = node.getName() || mesh.getName() || `mesh ${meshes.length + 1}`;
-      const read = readPrimitive(primitive, node, fileName, primitives.length > 1 ? `${name} (primitive ${k + 1})` : name);
+      const read = readPrimitive(document, primitive, node, fileName, primitives.length > 1 ? `${name} (primitive ${k + 1})` : name);
       if (read !== null) meshes.push(read);
     });
   }
@@ -266,7 +273,7 @@ function triangles(primitive: Primitive, vertexCount: number, name: string, file
   return null;
 }
 
-function readPrimitive(primitive: Primitive, node: Node, fileName: string, name: string): ImportedMesh | null {
+function readPrimitive(document: Document, primitive: Primitive, node: Node, fileName: string, name: string): ImportedMesh | null {
   const position = primitive.getAttribute('POSITION');
   if (position === null) return null;
   const local = floats(position, 3);
@@ -344,8 +351,27 @@ function readPrimitive(primitive: Primitive, node: Node, fileName: string, name:
     material: material?.getName() || null,
     materialSnapshot: material ? snapshotMaterial(material) : null,
     skinned: skin !== null,
-    ...(skin !== null ? { joints: skinJoints(skin, m) } : {}),
+    ...(skin !== null ? { joints: skinJoints(skin, m), ...rigOf(document, node, skin, primitive, fileName) } : {}),
   };
+}
+
+/**
+ * A skinned mesh's rig, or why it has none: a rig the reader refuses leaves the mesh usable as a
+ * still avatar (as before rigs were read), with the refusal kept in `rigProblem`.
+ */
+function rigOf(
+  document: Document,
+  node: Node,
+  skin: Skin,
+  primitive: Primitive,
+  fileName: string,
+): { rig: ImportedRig } | { rigProblem: string } {
+  try {
+    return { rig: readRig(document, node, skin, primitive, fileName) };
+  } catch (error) {
+    if (error instanceof ImportError) return { rigProblem: error.message };
+    throw error;
+  }
 }
 
 /**
