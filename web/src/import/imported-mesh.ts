@@ -42,9 +42,8 @@ export interface ImportedMesh {
   joints?: ImportedJoint[];
   /**
    * A skinned glTF mesh's rig: its skeleton, the file's animations as clips and its skin weights in
-   * this mesh's vertex order (read-rig.ts). Absent for a mesh without a skin, for an OBJ, for a
-   * mesh read before rigs were (a stored file is read again from its bytes), and when the rig was
-   * refused, with `rigProblem` saying why.
+   * this mesh's vertex order (read-rig.ts). Absent for a mesh without a skin, for an OBJ, and
+   * when the rig was refused, with `rigProblem` saying why.
    */
   rig?: ImportedRig;
   /** Why a skinned mesh has no `rig` (an ImportError's message naming the file part). */

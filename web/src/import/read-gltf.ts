@@ -357,7 +357,7 @@ function readPrimitive(document: Document, primitive: Primitive, node: Node, fil
 
 /**
  * A skinned mesh's rig, or why it has none: a rig the reader refuses leaves the mesh usable as a
- * still avatar (as before rigs were read), with the refusal kept in `rigProblem`.
+ * still avatar, with the refusal kept in `rigProblem`.
  */
 function rigOf(
   document: Document,
