@@ -46,7 +46,8 @@ const fn cap(a: [f32; 3], b: [f32; 3], radius: f32) -> Capsule {
     }
 }
 
-/// A standing mannequin about 1.75 m tall.
+/// A standing mannequin about 1.75 m tall. Left and right are the avatar's own (glTF's and
+/// VRM's convention: facing +z, its left is +x).
 pub const BODY: &[Capsule] = &[
     cap([0.0, 1.625, 0.01], [0.0, 1.625, 0.01], 0.105), // head
     cap([0.0, 1.44, 0.0], [0.0, 1.54, 0.0], 0.055),     // neck
@@ -54,23 +55,30 @@ pub const BODY: &[Capsule] = &[
     cap([-0.085, 1.27, 0.0], [0.085, 1.27, 0.0], 0.115), // chest
     cap([0.0, 1.02, 0.0], [0.0, 1.2, 0.0], 0.12),       // waist
     cap([-0.075, 0.93, 0.0], [0.075, 0.93, 0.0], 0.115), // hips
-    cap([-0.095, 0.88, 0.0], [-0.1, 0.5, 0.01], 0.075), // left thigh
-    cap([0.095, 0.88, 0.0], [0.1, 0.5, 0.01], 0.075),   // right thigh
-    cap([-0.1, 0.48, 0.01], [-0.1, 0.09, -0.01], 0.055), // left shin
-    cap([0.1, 0.48, 0.01], [0.1, 0.09, -0.01], 0.055),  // right shin
-    cap([-0.1, 0.045, -0.03], [-0.1, 0.045, 0.12], 0.045), // left foot
-    cap([0.1, 0.045, -0.03], [0.1, 0.045, 0.12], 0.045), // right foot
-    cap([-0.225, 1.37, 0.0], [-0.26, 1.1, 0.0], 0.05),  // left upper arm
-    cap([0.225, 1.37, 0.0], [0.26, 1.1, 0.0], 0.05),    // right upper arm
-    cap([-0.26, 1.08, 0.0], [-0.28, 0.83, 0.04], 0.042), // left forearm
-    cap([0.26, 1.08, 0.0], [0.28, 0.83, 0.04], 0.042),  // right forearm
-    cap([-0.285, 0.79, 0.05], [-0.29, 0.72, 0.06], 0.045), // left hand
-    cap([0.285, 0.79, 0.05], [0.29, 0.72, 0.06], 0.045), // right hand
+    cap([-0.095, 0.88, 0.0], [-0.1, 0.5, 0.01], 0.075), // right thigh
+    cap([0.095, 0.88, 0.0], [0.1, 0.5, 0.01], 0.075),   // left thigh
+    cap([-0.1, 0.48, 0.01], [-0.1, 0.09, -0.01], 0.055), // right shin
+    cap([0.1, 0.48, 0.01], [0.1, 0.09, -0.01], 0.055),  // left shin
+    cap([-0.1, 0.045, -0.03], [-0.1, 0.045, 0.12], 0.045), // right foot
+    cap([0.1, 0.045, -0.03], [0.1, 0.045, 0.12], 0.045), // left foot
+    cap([-0.225, 1.37, 0.0], [-0.26, 1.1, 0.0], 0.05),  // right upper arm
+    cap([0.225, 1.37, 0.0], [0.26, 1.1, 0.0], 0.05),    // left upper arm
+    cap([-0.26, 1.08, 0.0], [-0.28, 0.83, 0.04], 0.042), // right forearm
+    cap([0.26, 1.08, 0.0], [0.28, 0.83, 0.04], 0.042),  // left forearm
+    cap([-0.285, 0.79, 0.05], [-0.29, 0.72, 0.06], 0.045), // right hand
+    cap([0.285, 0.79, 0.05], [0.29, 0.72, 0.06], 0.045), // left hand
 ];
 
-/// Signed distance from `p` to the body (negative inside).
+/// Signed distance from `p` to the body (negative inside): [`capsules_distance`] over [`BODY`].
 pub fn body_distance(p: Vec3) -> f32 {
-    BODY.iter()
+    capsules_distance(BODY, p)
+}
+
+/// Signed distance from `p` to the union of `capsules` (negative inside; infinite for none):
+/// the distance of the standing mannequin ([`BODY`]) and of a posed one alike.
+pub fn capsules_distance(capsules: &[Capsule], p: Vec3) -> f32 {
+    capsules
+        .iter()
         .map(|c| c.distance(p))
         .fold(f32::INFINITY, f32::min)
 }
@@ -81,16 +89,23 @@ const BLEND: f32 = 0.03;
 /// Signed distance to the smooth union of the capsules (a polynomial smooth minimum): never
 /// above [`body_distance`], so keeping this positive keeps every point outside every capsule.
 pub fn smooth_body_distance(p: Vec3) -> f32 {
-    smooth_body_distance_and_gradient(p).0
+    smooth_capsules_distance_and_gradient(BODY, p).0
 }
 
-/// [`smooth_body_distance`] and its gradient, in one pass over the capsules. Each smooth minimum
-/// min(d, e) − h²·BLEND/4, h = max(BLEND − |d − e|, 0)/BLEND, has the gradient
-/// (1 − h/2)∇(the smaller) + (h/2)∇(the larger): the gradients blend as the distances do.
+/// [`smooth_body_distance`] and its gradient: [`smooth_capsules_distance_and_gradient`] over
+/// [`BODY`].
 pub fn smooth_body_distance_and_gradient(p: Vec3) -> (f32, Vec3) {
+    smooth_capsules_distance_and_gradient(BODY, p)
+}
+
+/// Signed distance to the smooth union of `capsules` and its gradient, in one pass over them
+/// (docs/model.md §14). Each smooth minimum min(d, e) − h²·BLEND/4, h = max(BLEND − |d − e|,
+/// 0)/BLEND, has the gradient (1 − h/2)∇(the smaller) + (h/2)∇(the larger): the gradients blend
+/// as the distances do. No capsules: an infinite distance and a zero gradient.
+pub fn smooth_capsules_distance_and_gradient(capsules: &[Capsule], p: Vec3) -> (f32, Vec3) {
     let mut d = f32::INFINITY;
     let mut gradient = Vec3::ZERO;
-    for c in BODY {
+    for c in capsules {
         let (e, ge) = c.distance_and_gradient(p);
         if d == f32::INFINITY {
             (d, gradient) = (e, ge);
@@ -110,8 +125,15 @@ pub fn smooth_body_distance_and_gradient(p: Vec3) -> (f32, Vec3) {
 
 /// Moves `p` out along the body's distance gradient so that its distance becomes the eased
 /// distance: a smooth push-out, not a clamp. Points far from the body are returned unchanged.
+/// [`push_out_of_capsules`] over [`BODY`].
 pub fn push_out(p: Vec3) -> Vec3 {
-    eased_push_out(p, smooth_body_distance_and_gradient)
+    push_out_of_capsules(BODY, p)
+}
+
+/// Moves `p` out of the smooth union of `capsules` to the eased distance (docs/model.md §14):
+/// the push-out of the standing mannequin and of a posed one alike.
+pub fn push_out_of_capsules(capsules: &[Capsule], p: Vec3) -> Vec3 {
+    eased_push_out(p, |q| smooth_capsules_distance_and_gradient(capsules, q))
 }
 
 #[cfg(test)]
