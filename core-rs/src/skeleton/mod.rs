@@ -10,12 +10,15 @@
 //! - [`Skin`]: up to four (joint, weight) pairs per vertex and linear blend skinning of positions
 //!   and normals into caller-owned buffers ([`Skin::deform`]).
 //! - [`bind`]: weights for a cape that has none, transferred from the avatar's skin.
+//! - [`mannequin`]: the mannequin's own rig: its skeleton, its capsules bound to the joints, the
+//!   built-in walk and the default cape's skin.
 //!
 //! Joint transforms are composed in f64 (three.js composes them in JavaScript's doubles) and the
 //! skinning matrices rounded to f32, as three.js uploads them; the vertices are skinned in f32.
 
 mod bind;
 mod clip;
+pub mod mannequin;
 mod pose;
 mod skin;
 
