@@ -128,6 +128,15 @@ describe('readRig on the fixture', () => {
     expect([still.skinned, still.rig, still.rigProblem]).toEqual([false, undefined, undefined]);
   });
 
+  it('reads a skin shared by two meshes once: their rigs share its skeleton and clips, each has its own weights', () => {
+    const body = meshNamed(meshes, 'Body').rig!;
+    const cape = meshNamed(meshes, 'Cape').rig!;
+    expect(cape.clips).toBe(body.clips);
+    expect(cape.inverseBinds).toBe(body.inverseBinds);
+    expect(cape.skinWeights).not.toBe(body.skinWeights);
+    expect(cape.skinWeights.length).toBe((4 * meshNamed(meshes, 'Cape').positions.length) / 3);
+  });
+
   it('survives the import worker: the rig is structured-clone-able', () => {
     const rig = meshNamed(meshes, 'Body').rig!;
     expect(structuredClone(rig)).toEqual(rig);

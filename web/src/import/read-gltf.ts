@@ -8,7 +8,7 @@ import { ALL_EXTENSIONS } from '@gltf-transform/extensions';
 import { MeshoptDecoder } from 'meshoptimizer';
 import { snapshotMaterial } from '../export/material-snapshot';
 import { type ImportedJoint, type ImportedMesh, ImportError, MAX_IMPORT_VERTICES } from './imported-mesh';
-import { type ImportedRig, readRig } from './read-rig';
+import { type ImportedRig, readRig, type RigSkeleton } from './read-rig';
 
 const GLB_MAGIC = 0x46546c67; // "glTF"
 const CHUNK_JSON = 0x4e4f534a;
@@ -208,13 +208,16 @@ export async function readGltfDocument(bytes: Uint8Array, fileName: string, reso
 function meshesOf(document: Document, fileName: string): ImportedMesh[] {
   const meshes: ImportedMesh[] = [];
   const root = document.getRoot();
+  // The meshes of one skin share its skeleton, read once.
+  const skeletons = new Map<Skin, RigSkeleton | ImportError>();
+  const rigs: RigReader = (node, skin, primitive) => rigOf(document, node, skin, primitive, fileName, skeletons);
   for (const node of root.listNodes()) {
     const mesh = node.getMesh();
     if (mesh === null) continue;
     const primitives = mesh.listPrimitives();
     primitives.forEach((primitive, k) => {
       const name = node.getName() || mesh.getName() || `mesh ${meshes.length + 1}`;
-      const read = readPrimitive(document, primitive, node, fileName, primitives.length > 1 ? `${name} (primitive ${k + 1})` : name);
+      const read = readPrimitive(primitive, node, fileName, primitives.length > 1 ? `${name} (primitive ${k + 1})` : name, rigs);
       if (read !== null) meshes.push(read);
     });
   }
@@ -273,7 +276,10 @@ function triangles(primitive: Primitive, vertexCount: number, name: string, file
   return null;
 }
 
-function readPrimitive(document: Document, primitive: Primitive, node: Node, fileName: string, name: string): ImportedMesh | null {
+/** A skinned primitive's rig, or why it has none (rigOf, with the file's skeletons read once). */
+type RigReader = (node: Node, skin: Skin, primitive: Primitive) => { rig: ImportedRig } | { rigProblem: string };
+
+function readPrimitive(primitive: Primitive, node: Node, fileName: string, name: string, rigs: RigReader): ImportedMesh | null {
   const position = primitive.getAttribute('POSITION');
   if (position === null) return null;
   const local = floats(position, 3);
@@ -351,7 +357,7 @@ function readPrimitive(document: Document, primitive: Primitive, node: Node, fil
     material: material?.getName() || null,
     materialSnapshot: material ? snapshotMaterial(material) : null,
     skinned: skin !== null,
-    ...(skin !== null ? { joints: skinJoints(skin, m), ...rigOf(document, node, skin, primitive, fileName) } : {}),
+    ...(skin !== null ? { joints: skinJoints(skin, m), ...rigs(node, skin, primitive) } : {}),
   };
 }
 
@@ -365,9 +371,10 @@ function rigOf(
   skin: Skin,
   primitive: Primitive,
   fileName: string,
+  skeletons: Map<Skin, RigSkeleton | ImportError>,
 ): { rig: ImportedRig } | { rigProblem: string } {
   try {
-    return { rig: readRig(document, node, skin, primitive, fileName) };
+    return { rig: readRig(document, node, skin, primitive, fileName, skeletons) };
   } catch (error) {
     if (error instanceof ImportError) return { rigProblem: error.message };
     throw error;

@@ -92,7 +92,40 @@ function jointLabel(k: number, node: Node): string {
  * The rig of `primitive` (of mesh node `meshNode`, skinned by `skin`) in `document`. Throws
  * ImportError naming the file part when the skin, an animation or the weights cannot be a rig.
  */
-export function readRig(document: Document, meshNode: Node, skin: Skin, primitive: Primitive, fileName: string): ImportedRig {
+/** What a rig holds that comes from its skin alone (every field but the mesh's own weights). */
+export type RigSkeleton = Omit<ImportedRig, 'skinJoints' | 'skinWeights'>;
+
+/**
+ * The rig of a skinned mesh: its skin's skeleton and clips, and the primitive's weights. A file's
+ * meshes of one skin share its skeleton: pass the same `skeletons` map for all of them and it is
+ * read once (a refusal too), its arrays shared by their rigs.
+ */
+export function readRig(
+  document: Document,
+  meshNode: Node,
+  skin: Skin,
+  primitive: Primitive,
+  fileName: string,
+  skeletons: Map<Skin, RigSkeleton | ImportError> = new Map(),
+): ImportedRig {
+  let skeleton = skeletons.get(skin);
+  if (skeleton === undefined) {
+    try {
+      skeleton = readSkeleton(document, skin, fileName);
+    } catch (error) {
+      if (!(error instanceof ImportError)) throw error;
+      skeleton = error;
+    }
+    skeletons.set(skin, skeleton);
+  }
+  if (skeleton instanceof ImportError) throw skeleton;
+  const notes = [...skeleton.notes];
+  const weights = readWeights(primitive, meshNode, skeleton.skinJointCount, fileName, notes);
+  return { ...skeleton, skinJoints: weights.joints, skinWeights: weights.weights, notes };
+}
+
+/** A skin's joints (with their ancestors that are not joints) and the file's clips on them. */
+function readSkeleton(document: Document, skin: Skin, fileName: string): RigSkeleton {
   const root = document.getRoot();
   const skinName = `${fileName}: skin ${root.listSkins().indexOf(skin)}`;
   const skinJoints = skin.listJoints();
@@ -173,7 +206,6 @@ export function readRig(document: Document, meshNode: Node, skin: Skin, primitiv
   }
 
   const clips = root.listAnimations().map((animation, a) => readClip(animation, a, index, nodes, fileName, notes));
-  const skinWeights = readWeights(primitive, meshNode, skinJoints.length, fileName, notes);
   return {
     names: nodes.map((node) => node.getName()),
     parents,
@@ -183,8 +215,6 @@ export function readRig(document: Document, meshNode: Node, skin: Skin, primitiv
     inverseBinds,
     skinJointCount: skinJoints.length,
     clips,
-    skinJoints: skinWeights.joints,
-    skinWeights: skinWeights.weights,
     notes,
   };
 }
