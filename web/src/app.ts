@@ -26,9 +26,8 @@ import {
   removeCrestEdit,
   setCrestEditValues,
 } from './editor/crest-edits';
-import type { CrestEditValues } from './editor/crest-edits';
+import type { CrestEditValues, PeakRef } from './editor/crest-edits';
 import { createCrestDragHandlers, findShownPeak, peakUnder } from './editor/crest-handles';
-import type { PeakRef } from './editor/crest-handles';
 import { ImportStore } from './import/import-store';
 import type { StoredImport, StoredPaint } from './import/import-store';
 import { LinkImportsSession } from './import/link-imports-session';

@@ -16,7 +16,8 @@ import {
   weightChange,
   weightHandle,
 } from '../src/editor/crest-handles';
-import type { PeakRef, ShownPeak } from '../src/editor/crest-handles';
+import type { PeakRef } from '../src/editor/crest-edits';
+import type { ShownPeak } from '../src/editor/crest-handles';
 import { readPatternFrame } from '../src/editor/pattern-data';
 import type { PatternFrame } from '../src/editor/pattern-data';
 import { loadTestCore } from './load-core';

@@ -19,10 +19,14 @@ export const CREST_EDIT_LIMITS = {
 /** The blend (frames) a new edit eases in and out over, until the panel says otherwise. */
 export const DEFAULT_CREST_EDIT_BLEND = 12;
 
-/** Which peak an edit is for, and the frame it holds at. */
-export interface CrestEditPlace {
+/** A peak as a crest edit names it: its emitter's index and its key in that emitter's stream. */
+export interface PeakRef {
   emitter: number;
   peak: number;
+}
+
+/** Which peak an edit is for, and the frame it holds at. */
+export interface CrestEditPlace extends PeakRef {
   frame: number;
 }
 
@@ -166,12 +170,7 @@ export function crestEditActs(edit: CrestEdit, frame: number, loopFrames: number
  * The frame of this peak's edit nearest to `frame` whose blend reaches it (its own frame included),
  * or undefined.
  */
-export function nearestActingEdit(
-  params: Params,
-  peak: Pick<CrestEdit, 'emitter' | 'peak'>,
-  frame: number,
-  loopFrames: number,
-): number | undefined {
+export function nearestActingEdit(params: Params, peak: PeakRef, frame: number, loopFrames: number): number | undefined {
   let best: { frame: number; distance: number } | undefined;
   for (const e of crestEditsOf(params)) {
     if (e.emitter !== peak.emitter || e.peak !== peak.peak || crestEditActs(e, frame, loopFrames) === undefined) continue;
@@ -182,7 +181,7 @@ export function nearestActingEdit(
 }
 
 /** How an edit is named to the user: "frame 120 (emitter 1, peak 37)", emitters counted from 1. */
-export function crestEditName(edit: Pick<CrestEdit, 'emitter' | 'peak' | 'frame'>): string {
+export function crestEditName(edit: CrestEditPlace): string {
   return `frame ${edit.frame} (emitter ${edit.emitter + 1}, peak ${edit.peak})`;
 }
 

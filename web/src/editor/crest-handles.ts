@@ -9,19 +9,13 @@
 import type { Params } from '../core/billow';
 import { PEAK_STRIDE } from '../core/core-readout';
 import { addCrestChange, heightForRise } from './crest-edits';
-import type { CrestChange } from './crest-edits';
+import type { CrestChange, PeakRef } from './crest-edits';
 import type { PatternFrame } from './pattern-data';
 import type { DragHandler } from './pointer-input';
 import type { ModelPoint } from './view-transform';
 
 /** Metres a peak rises per pixel of a Shift-drag upward on screen (100 px: 5 cm). */
 export const RISE_PER_PX = 0.0005;
-
-/** A peak as a crest edit names it: its emitter's index and its key in that emitter's stream. */
-export interface PeakRef {
-  emitter: number;
-  peak: number;
-}
 
 /** A peak of the frame shown, as the gestures read it (after the free-edge rule, as drawn). */
 export interface ShownPeak {

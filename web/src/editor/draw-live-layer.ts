@@ -6,7 +6,7 @@
 import type { CrestEdit } from '../core/billow';
 import { crestEditActs } from './crest-edits';
 import { samePeak, shownPeak, weightHandle } from './crest-handles';
-import type { PeakRef } from './crest-handles';
+import type { PeakRef } from './crest-edits';
 import { EDITOR_COLOURS } from './editor-colours';
 import type { EditorLayers } from './editor-layers';
 import { drawEmitterArrow } from './draw-emitter-arrow';

@@ -5,8 +5,7 @@
 import GUI from 'lil-gui';
 import type { CrestEdit } from '../core/billow';
 import { crestEditName } from '../editor/crest-edits';
-import type { CrestEditValues } from '../editor/crest-edits';
-import type { PeakRef } from '../editor/crest-handles';
+import type { CrestEditValues, PeakRef } from '../editor/crest-edits';
 
 /** What the panel shows: the selected peak, the frame, its edit there, and the blend of a new edit. */
 export interface CrestPanelState {
