@@ -10,14 +10,17 @@ use crate::fill::{self, Swing, SwingFrame};
 use crate::free_edge::FreeEdge;
 use crate::geometry::Rect;
 use crate::keys::{Keys, SceneField, Side};
+use crate::motion::{self, Motion, Rig};
 use crate::params::{Params, ParamsError, ProfileKind, MAX_PEAKS};
 use crate::power_diagram::PowerDiagram;
 use crate::profile::{Profile, Ridge, ValleyMark};
+use crate::skeleton::Skin;
 use crate::template::{accumulate_face_normals, FreeEdges, TemplateError};
 use crate::temporal::TemporalFilter;
 use crate::{Peak, Template};
 use glam::{Vec3, Vec3A};
 use std::fmt;
+use std::sync::Arc;
 
 /// Why an animation could not be made.
 #[derive(Clone, Debug, PartialEq)]
@@ -74,6 +77,10 @@ pub struct Animation {
     streams: Vec<Stream>,
     /// The crest edits.
     edits: CrestEdits,
+    /// The rig the cape rides when its character moves (the mannequin's on the mannequin), and
+    /// the clip the scene plays on it (docs/model.md §21).
+    rig: Option<Arc<Rig>>,
+    motion: Option<Motion>,
     profile: Profile,
     frame: u32,
     /// The peaks, partition and valleys of the raw frames from the one shown to the newest:
@@ -185,6 +192,8 @@ impl Animation {
         params: Params,
     ) -> Result<Animation, AnimationError> {
         Self::check(&template, &params)?;
+        let rig = mannequin_rig(&template, &body);
+        let motion = Self::check_motion(rig.as_ref(), &params)?;
         let n = template.vertex_count();
         let geodesic = Self::geodesic(&template);
         let swing = Swing::new(template.positions(), template.normals(), &geodesic);
@@ -196,6 +205,8 @@ impl Animation {
             keys: Keys::default(),
             streams: Vec::new(),
             edits: CrestEdits::default(),
+            rig,
+            motion,
             geodesic,
             rest_clearance,
             swing,
@@ -248,6 +259,13 @@ impl Animation {
             let t = &self.template;
             self.swing = Swing::new(t.positions(), t.normals(), &self.geodesic);
             self.swing_clearance.fill(UNMEASURED);
+            // The mannequin's skin carries the pinned band on the chest alone.
+            if matches!(self.body, Body::Mannequin) {
+                self.rig = mannequin_rig(&self.template, &self.body);
+                self.motion = Self::check_motion(self.rig.as_ref(), &self.params)
+                    .ok()
+                    .flatten();
+            }
         }
         // The free-edge rule depends on the pins only where both ends of a boundary segment are
         // pinned: pins painted inside the cloth leave it (and its costly grid) alone.
@@ -258,6 +276,25 @@ impl Animation {
         }
         self.seek(self.frame);
         Ok(())
+    }
+
+    /// The clip `params` names on `rig` (none when they name none), or the error that names the
+    /// field `clip`.
+    fn check_motion(
+        rig: Option<&Arc<Rig>>,
+        params: &Params,
+    ) -> Result<Option<Motion>, ParamsError> {
+        match rig {
+            Some(rig) => Motion::new(rig, params),
+            None if params.clip.is_empty() => Ok(None),
+            None => Err(ParamsError::Invalid {
+                field: "clip".into(),
+                reason: format!(
+                    "no clip named \"{}\": this avatar has no skeleton to play it on",
+                    params.clip
+                ),
+            }),
+        }
     }
 
     fn check(template: &Template, params: &Params) -> Result<(), ParamsError> {
@@ -298,8 +335,9 @@ impl Animation {
         self.edits = CrestEdits::new(&self.params);
         let bounds = self.template.bounds();
         let mut before = std::mem::take(&mut self.streams).into_iter();
+        let wind = self.motion.as_ref().map(|m| m.wind());
         self.streams = (0..self.params.emitters.len())
-            .map(|i| Stream::new(&self.params, &self.keys, i, &bounds, before.next()))
+            .map(|i| Stream::new(&self.params, &self.keys, i, &bounds, before.next(), wind))
             .collect();
         self.profile
             .update(&self.params, self.template.uvs(), self.template.bounds());
@@ -330,10 +368,24 @@ impl Animation {
     }
 
     /// Keeps the cape out of `body` from now on, and re-evaluates the current frame.
+    ///
+    /// The rig follows the body: the mannequin's on the mannequin, none on another body (a clip
+    /// the scene names is then dropped: the character stands).
     pub fn set_body(&mut self, body: Body) {
         self.rest_clearance = rest_clearance(&body, self.template.positions());
+        self.rig = mannequin_rig(&self.template, &body);
         self.body = body;
         self.swing_clearance.fill(UNMEASURED);
+        if self.motion.is_some() {
+            self.motion = Self::check_motion(self.rig.as_ref(), &self.params)
+                .ok()
+                .flatten();
+            if self.motion.is_none() {
+                self.params.clip.clear();
+            }
+            self.derive_wind();
+            return self.seek(self.frame);
+        }
         self.finish();
     }
 
@@ -424,6 +476,8 @@ impl Animation {
     /// its raw frames. On error nothing changes.
     pub fn begin_set_params(&mut self, params: Params) -> Result<usize, AnimationError> {
         Self::check(&self.template, &params)?;
+        let motion = Self::check_motion(self.rig.as_ref(), &params)?;
+        self.motion = motion;
         let rederive = params.pin_radius != self.params.pin_radius
             || params.free_edge_distance != self.params.free_edge_distance
             || params.free_edge_strength != self.params.free_edge_strength;
@@ -501,6 +555,17 @@ impl Animation {
             Side::At,
             self.params.fill,
         );
+        // The character's pose at the frame's clip time, and the lift its motion adds.
+        let fill = match &mut self.motion {
+            Some(m) => {
+                m.set_time(
+                    motion::clip_time(&self.params, self.frame as i64),
+                    self.params.motion_response,
+                );
+                (fill + m.lift()).min(1.0)
+            }
+            None => fill,
+        };
         let theta = fill::fill_angle(fill, self.mean_gust());
         let swinging = theta > 0.0 && self.swing.is_active();
         if swinging {
@@ -521,6 +586,12 @@ impl Animation {
         };
         let (positions, _) = self.positions.as_chunks_mut::<3>();
         let offsets = &mut self.offsets;
+        if let Some(motion) = &mut self.motion {
+            let collide = self.params.collision && !self.body.is_none();
+            place.run_posed(offsets, positions, swung, motion, collide);
+            self.recompute_normals();
+            return;
+        }
         match (&self.body, self.params.collision) {
             (Body::Mannequin, true) => place.run(
                 offsets,
@@ -627,6 +698,15 @@ impl Animation {
     pub fn body(&self) -> &Body {
         &self.body
     }
+    /// The rig the cape rides when its character moves (the mannequin's on the mannequin).
+    pub fn rig(&self) -> Option<&Rig> {
+        self.rig.as_deref()
+    }
+    /// The clip playing, with the pose and posed body of the frame shown; `None` when the
+    /// character stands.
+    pub fn motion(&self) -> Option<&Motion> {
+        self.motion.as_ref()
+    }
     /// The parameters.
     pub fn params(&self) -> &Params {
         &self.params
@@ -728,6 +808,22 @@ impl Animation {
     }
 }
 
+/// The mannequin's rig for `template` when the body is the mannequin (none otherwise, or when
+/// the cape cannot be skinned).
+fn mannequin_rig(template: &Template, body: &Body) -> Option<Arc<Rig>> {
+    match body {
+        Body::Mannequin => Rig::mannequin(template.positions(), template.pinned())
+            .ok()
+            .map(Arc::new),
+        _ => None,
+    }
+}
+
+/// How near the posed body a skinned vertex must come for the push-out to be asked: the
+/// push-out's reach on the smooth union, which lies up to a quarter of its blend radius inside
+/// the capsules' plain union (the distance measured here), and a margin.
+const POSED_REACH: f32 = body::CLEARANCE + body::EASE + 0.25 * body::BLEND + 1e-4;
+
 /// Each rest position's distance from `body` (what [`Body::may_touch`] starts from).
 fn rest_clearance(body: &Body, rest: &[Vec3]) -> Vec<f32> {
     match body {
@@ -764,6 +860,49 @@ struct SwungPlaces<'a> {
 }
 
 impl Placement<'_> {
+    /// The posed cape (docs/model.md §21.2): Y_v = skin_v(X_v + n_v · k_v·m_v) (X_v and n_v swung
+    /// by the fill when `swung`), which is skin_v(X_v) + k_v·m_v · B_v n_v with B_v the blend's
+    /// linear part (the posed normal three.js skins, unnormalised), then, when `collide`, the
+    /// push-out from the posed body for the vertices that come within [`POSED_REACH`] of it.
+    fn run_posed(
+        &self,
+        offsets: &mut [f32],
+        positions: &mut [[f32; 3]],
+        swung: Option<SwungPlaces>,
+        motion: &mut Motion,
+        collide: bool,
+    ) {
+        let skin: &Skin = motion.rig().skin();
+        let skinning = motion.pose().skinning();
+        let (mut lo, mut hi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
+        for v in 0..self.rest.len() {
+            let offset = self.deformability[v] * self.field[v];
+            let (x, n) = match &swung {
+                Some(s) => s.swing.place(s.frame, v, self.rest[v], self.normals[v]),
+                None => (self.rest[v], self.normals[v]),
+            };
+            let y = skin.point(skinning, v, x + n * offset);
+            lo = lo.min(y);
+            hi = hi.max(y);
+            offsets[v] = offset;
+            positions[v] = y.to_array();
+        }
+        if !collide {
+            return;
+        }
+        motion.cull(lo, hi, POSED_REACH + body::BLEND + 0.05);
+        let near = motion.near_capsules();
+        if near.is_empty() {
+            return;
+        }
+        for p in positions.iter_mut() {
+            let y = Vec3::from_array(*p);
+            if body::capsules_distance(near, y) < POSED_REACH {
+                *p = body::push_out_of_capsules(near, y).to_array();
+            }
+        }
+    }
+
     /// Y_v = X_v + n_v · k_v·m_v (X_v and n_v swung by the fill when `swung`), then `push_out`
     /// for the vertices that `may_touch` the body (of signed distance `distance`).
     #[inline(always)]

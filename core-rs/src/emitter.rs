@@ -18,9 +18,11 @@ use crate::crest_edit::CrestEdits;
 use crate::curves::smoothstep;
 use crate::geometry::Rect;
 use crate::keys::{Cursor, EmitterField, Keys, SceneField, Side, Track};
+use crate::motion::MotionWind;
 use crate::params::{EmitterParams, Params, ProfileKind};
 use crate::rng::SplitMix64;
 use glam::Vec2;
+use std::sync::Arc;
 
 /// A peak as the simulation makes it: a [`crate::Peak`] plus where it came from and its life.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -157,6 +159,9 @@ pub fn wind_clock(params: &Params, frame: i64) -> f32 {
 pub struct Stream {
     gusts: Gusts,
     timing: Option<Timing>,
+    /// The character's apparent wind, when a clip plays (docs/model.md §21): extra travel E(w)
+    /// along the stream, added to what its speed and gusts make it travel.
+    motion: Option<Arc<MotionWind>>,
 }
 
 impl Stream {
@@ -170,9 +175,10 @@ impl Stream {
         index: usize,
         bounds: &Rect,
         before: Option<Stream>,
+        motion: Option<&Arc<MotionWind>>,
     ) -> Stream {
         let timing = keys.stream_span(index).map(|span| {
-            let source = TimingSource::of(params, keys, index, bounds);
+            let source = TimingSource::of(params, keys, index, bounds, motion);
             match before.and_then(|s| s.timing) {
                 Some(timing) if timing.source == source => timing,
                 _ => Timing::new(params, keys, index, span, source),
@@ -181,7 +187,33 @@ impl Stream {
         Stream {
             gusts: Gusts::new(params, index),
             timing,
+            motion: motion.cloned(),
         }
+    }
+
+    /// How far an unkeyed stream of emitter `e` has travelled at wind time `w`, and the speed
+    /// that turns its peaks' ramps into distance: its speed times the gusts' wind time, plus the
+    /// motion's travel since the clock's start. In a loop the speed is the nearest that, with the
+    /// motion's travel over the loop, fits a whole number of spacings into it (as
+    /// [`effective_speed`] does without motion).
+    fn steady_travel(&self, params: &Params, e: &EmitterParams, w: i64) -> (f32, f32) {
+        let Some(motion) = &self.motion else {
+            let speed = effective_speed(e, params.loop_frames);
+            return (speed, speed * self.gusts.wind_time(w as f32));
+        };
+        let extra = motion.travel(w) - motion.travel(0);
+        let mut speed = e.speed as f64;
+        if params.loop_frames > 0 && e.speed > 0.0 {
+            let (t, spacing) = (params.loop_frames as f64, e.spacing as f64);
+            let carried = motion.loop_travel();
+            let waves = ((speed * t + carried) / spacing)
+                .round()
+                .max((carried / spacing).ceil())
+                .max(1.0);
+            speed = (waves * spacing - carried) / t;
+        }
+        let travelled = speed * self.gusts.wind_time(w as f32) as f64 + extra;
+        ((speed + motion.mean_rate()) as f32, travelled as f32)
     }
 
     /// g(w), the gust at the wind's time `w` (with a keyed gust strength, at its value then).
@@ -215,6 +247,8 @@ struct Timing {
     phase: Vec<f64>,
     /// The speed, spacing and gusts before the span and after it (without a loop).
     before: Steady,
+    /// The motion's extra travel, when a clip plays (S holds it, inside the table and out).
+    motion: Option<Arc<MotionWind>>,
     after: Steady,
     /// A loop's length and the peaks it sends (0 without a loop).
     loop_frames: i64,
@@ -237,10 +271,17 @@ struct TimingSource {
     loop_frames: u32,
     preroll_frames: u32,
     bounds: Rect,
+    motion: Option<Arc<MotionWind>>,
 }
 
 impl TimingSource {
-    fn of(params: &Params, keys: &Keys, index: usize, bounds: &Rect) -> TimingSource {
+    fn of(
+        params: &Params,
+        keys: &Keys,
+        index: usize,
+        bounds: &Rect,
+        motion: Option<&Arc<MotionWind>>,
+    ) -> TimingSource {
         TimingSource {
             emitter: params.emitters[index].clone(),
             tracks: keys.stream_tracks(index).cloned().collect(),
@@ -250,6 +291,7 @@ impl TimingSource {
             loop_frames: params.loop_frames,
             preroll_frames: params.preroll_frames,
             bounds: *bounds,
+            motion: motion.cloned(),
         }
     }
 }
@@ -317,16 +359,17 @@ impl Timing {
         };
         let before = steady(first as f64, Side::Before);
         let after = steady(last as f64, Side::At);
-        // d/dw of S and of Φ.
+        // d/dw of S and of Φ (of the speed and gusts), and the peaks per unit of travel.
         let mut rates = |w: f64, side: Side| {
             let (speed, spacing, strength) = at(w, side);
             let ds = speed * (1.0 + strength as f64 * unit.gust(w as f32) as f64);
-            (ds, ds / spacing)
+            (ds, ds / spacing, 1.0 / spacing)
         };
         let (mut s, mut phi) = if loop_frames > 0 {
             (0.0, 0.0)
         } else {
-            let s = before.speed * before.gusts.wind_time(first as f32) as f64;
+            let s = before.speed * before.gusts.wind_time(first as f32) as f64
+                + source.motion.as_ref().map_or(0.0, |m| m.travel(first));
             (s, s / before.spacing)
         };
         let nodes = (last - first + 1) as usize;
@@ -357,6 +400,12 @@ impl Timing {
             let (m, r) = (rates(w as f64 + 0.5, Side::At), rates(end, Side::Before));
             s += (l.0 + 4.0 * m.0 + r.0) / 6.0;
             phi += (l.1 + 4.0 * m.1 + r.1) / 6.0;
+            // The motion's travel over the frame, exactly, its peaks at the mid-frame spacing.
+            if let Some(motion) = &source.motion {
+                let carried = motion.travel(w + 1) - motion.travel(w);
+                s += carried;
+                phi += carried * m.2;
+            }
             travel.push(s);
             phase.push(phi);
             // Off a key the next frame starts where this one ended.
@@ -379,6 +428,7 @@ impl Timing {
         }
         let reach = stream_reach(params, keys, index, &source.bounds) as f64;
         Timing {
+            motion: source.motion.clone(),
             source,
             unit,
             first,
@@ -410,14 +460,17 @@ impl Timing {
                 + q as f64 * self.travel[self.last()];
         }
         let i = w - self.first;
+        let carried = |w: i64| self.motion.as_ref().map_or(0.0, |m| m.travel(w));
         if i < 0 {
             let b = &self.before;
-            b.speed * b.gusts.wind_time(w as f32) as f64
+            b.speed * b.gusts.wind_time(w as f32) as f64 + carried(w)
         } else if i as usize > self.last() {
             let a = &self.after;
             let end = self.first + self.last() as i64;
             self.travel[self.last()]
                 + a.speed * (a.gusts.wind_time(w as f32) - a.gusts.wind_time(end as f32)) as f64
+                + carried(w)
+                - carried(end)
         } else {
             self.travel[i as usize]
         }
@@ -542,15 +595,14 @@ pub fn peaks_at(
             keyed_peaks(params, keys, timing, index, bounds, time, flutter, out);
             continue;
         }
-        let speed = effective_speed(e, params.loop_frames);
-        let waves = loop_waves(params, e, speed);
+        let (speed, travelled) = streams[index].steady_travel(params, e, time as i64);
+        let waves = loop_waves(params, e, travelled_per_loop(params, &streams[index], e));
         let draw = |k: i64, u: f32| Draw {
             key: if waves > 0 { k.rem_euclid(waves) } else { k },
             travel: u,
             speed,
             wander: params.wander,
         };
-        let travelled = speed * streams[index].gusts.wind_time(time);
         let reach = max_travel(e, bounds);
         let first = ((travelled - reach) / e.spacing).ceil() as i64;
         let last = (travelled / e.spacing).floor() as i64;
@@ -564,12 +616,27 @@ pub fn peaks_at(
     edits.apply(shown, out);
 }
 
-/// How many peaks a loop's stream sends per loop (0: no loop, or a still wind).
-fn loop_waves(params: &Params, e: &EmitterParams, speed: f32) -> i64 {
-    if params.loop_frames > 0 && speed > 0.0 {
-        (speed * params.loop_frames as f32 / e.spacing)
-            .round()
-            .max(1.0) as i64
+/// How far an unkeyed stream travels over one loop: its effective speed over the loop, with the
+/// motion's travel (0 without a loop).
+fn travelled_per_loop(params: &Params, stream: &Stream, e: &EmitterParams) -> f32 {
+    if params.loop_frames == 0 || e.speed <= 0.0 {
+        return 0.0;
+    }
+    let t = params.loop_frames as f32;
+    match &stream.motion {
+        None => effective_speed(e, params.loop_frames) * t,
+        Some(motion) => {
+            let (speed, _) = stream.steady_travel(params, e, 0);
+            ((speed as f64 - motion.mean_rate()) * t as f64 + motion.loop_travel()) as f32
+        }
+    }
+}
+
+/// How many peaks a loop's stream sends per loop, from how far it travels over one (0: no loop,
+/// or a still wind).
+fn loop_waves(params: &Params, e: &EmitterParams, per_loop: f32) -> i64 {
+    if params.loop_frames > 0 && per_loop > 0.0 {
+        (per_loop / e.spacing).round().max(1.0) as i64
     } else {
         0
     }

@@ -57,6 +57,7 @@ mod fill;
 mod free_edge;
 mod geometry;
 pub mod keys;
+pub mod motion;
 pub mod params;
 mod peak_grid;
 mod power_diagram;

@@ -14,6 +14,9 @@ pub const MAX_EMITTERS: usize = 8;
 /// emitters would exceed it on its template.
 pub const MAX_PEAKS: usize = 1024;
 
+/// The longest clip name a scene may give (characters).
+pub const MAX_CLIP_NAME: usize = 256;
+
 /// Which displacement profile turns peaks and valleys into offsets (docs/model.md §4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[cfg_attr(feature = "ts", derive(ts_rs::TS))]
@@ -116,6 +119,14 @@ pub struct Params {
     /// pins (docs/model.md §17): 0 hangs it as it is, 1 swings its lower half out by 60°, gusts
     /// swing it further and back, never past 80°.
     pub fill: f32,
+    /// The avatar's clip the character plays (docs/model.md §21): the cape rides its skeleton and
+    /// the movement adds apparent wind. Empty (the default): the character
+    /// stands still. The mannequin's clips are built in (`Walk`); an avatar's are its file's.
+    pub clip: String,
+    /// Motion response: how much of the character's speed (the chest's, with the clip's travel)
+    /// becomes extra speed along every emitter, and how much it lifts the cape's free part away
+    /// from the body against the motion (docs/model.md §21). 0 rides the skeleton without wind.
+    pub motion_response: f32,
     /// Keyframes: the fields that change over the shot, a track each (docs/model.md §18). A keyed
     /// field's own value above is what it shows where no key reaches.
     pub tracks: Vec<Track>,
@@ -313,6 +324,13 @@ pub const FIELD_LIMITS: &[FieldLimit] = &[
         MOTION,
     ),
     real("fill", (0.0, 1.0, 0.01), "Fill", "", MOTION),
+    real(
+        "motionResponse",
+        (0.0, 2.0, 0.01),
+        "Motion response",
+        "",
+        MOTION,
+    ),
     whole(
         "loopFrames",
         (0.0, 20000.0, 1.0),
@@ -600,6 +618,8 @@ impl Default for Params {
             collision: true,
             time_smoothing: 0.1,
             fill: 0.0,
+            clip: String::new(),
+            motion_response: 0.25,
             tracks: Vec::new(),
             crest_edits: Vec::new(),
         }
@@ -635,8 +655,15 @@ impl Params {
             ("loopFrames", self.loop_frames as f64),
             ("timeSmoothing", self.time_smoothing as f64),
             ("fill", self.fill as f64),
+            ("motionResponse", self.motion_response as f64),
         ] {
             check(|| name.into(), name, value)?;
+        }
+        if self.clip.chars().count() > MAX_CLIP_NAME {
+            return Err(ParamsError::Invalid {
+                field: "clip".into(),
+                reason: format!("a clip's name is at most {MAX_CLIP_NAME} characters"),
+            });
         }
         if self.loop_frames > 0 && self.loop_frames < 2 {
             return Err(ParamsError::OutOfRange {

@@ -84,7 +84,7 @@ pub fn capsules_distance(capsules: &[Capsule], p: Vec3) -> f32 {
 }
 
 /// The radius of the smooth union of the capsules (metres).
-const BLEND: f32 = 0.03;
+pub const BLEND: f32 = 0.03;
 
 /// Signed distance to the smooth union of the capsules (a polynomial smooth minimum): never
 /// above [`body_distance`], so keeping this positive keeps every point outside every capsule.

@@ -16,7 +16,7 @@ pub(crate) use mesh::Bvh;
 pub use fit::{AvatarFit, CapeFit, FitBones, FitSource, Joint, SkeletonProblem};
 pub use mannequin::{
     body_distance, capsules_distance, push_out, push_out_of_capsules, smooth_body_distance,
-    smooth_body_distance_and_gradient, smooth_capsules_distance_and_gradient, Capsule, BODY,
+    smooth_body_distance_and_gradient, smooth_capsules_distance_and_gradient, Capsule, BLEND, BODY,
 };
 pub use mesh::{BodyError, MeshBody, MAX_TRIANGLES};
 

@@ -213,6 +213,8 @@ pub struct BuiltInClip {
 
 /// The name of the built-in walk.
 pub const WALK: &str = "Walk";
+/// The names of the mannequin's built-in clips, in [`clips`]'s order.
+pub const CLIP_NAMES: [&str; 1] = [WALK];
 /// The walk's duration: one cycle, a step of each leg (seconds).
 pub const WALK_CYCLE: f32 = 1.0;
 /// The walk's travel velocity: 1.3 m/s forward (+z). With thighs swinging ±25° from hip joints

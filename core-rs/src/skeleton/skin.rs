@@ -118,6 +118,23 @@ impl Skin {
         &self.weights
     }
 
+    /// Vertex `v`'s blend M = Σᵢ wᵢ · Sᵢ applied to the point `p` (what [`Skin::deform`] does to
+    /// its rest position), with `skinning` a pose's skinning matrices. A joint past their end
+    /// counts as zero. Allocates nothing.
+    #[inline(always)]
+    pub fn point(&self, skinning: &[glam::Mat4], v: usize, p: Vec3) -> Vec3 {
+        let (j, w) = (self.joints[v], self.weights[v]);
+        let zero = glam::Mat4::ZERO;
+        let m = |k: usize| skinning.get(j[k] as usize).unwrap_or(&zero);
+        let mut out = Vec4::ZERO;
+        for (k, &weight) in w.iter().enumerate() {
+            if weight != 0.0 {
+                out += *m(k) * p.extend(1.0) * weight;
+            }
+        }
+        out.truncate()
+    }
+
     /// Linear blend skinning of rest positions and normals (xyz per vertex) by `pose` into
     /// `out_positions` and `out_normals`, which the caller owns; allocates nothing.
     ///

@@ -535,14 +535,48 @@ impl BillowHandle {
         Ok(())
     }
 
-    /// The avatar's body proxy, stride 7: ax, ay, az, bx, by, bz, radius.
+    /// The avatar's body proxy standing, stride 7: ax, ay, az, bx, by, bz, radius.
     #[wasm_bindgen(js_name = bodyCapsules)]
     pub fn body_capsules(&self) -> Vec<f32> {
-        body::BODY
-            .iter()
-            .flat_map(|c| [c.a.x, c.a.y, c.a.z, c.b.x, c.b.y, c.b.z, c.radius])
-            .collect()
+        capsules_array(body::BODY)
     }
+
+    /// The body proxy posed for the frame shown while a clip plays (stride 7, as
+    /// `bodyCapsules`, the same capsules in the same order); empty while the character stands.
+    #[wasm_bindgen(js_name = posedCapsules)]
+    pub fn posed_capsules(&self) -> Vec<f32> {
+        self.animation
+            .motion()
+            .map_or_else(Vec::new, |m| capsules_array(m.posed_capsules()))
+    }
+
+    /// The clips the character can play (what `clip` may name), JSON: `[{"name", "duration"
+    /// (seconds), "looping"}]`; empty when the body has no skeleton (an avatar's mesh, or none).
+    pub fn clips(&self) -> String {
+        let clips: Vec<serde_json::Value> = self
+            .animation
+            .rig()
+            .map(|rig| rig.clips())
+            .unwrap_or_default()
+            .iter()
+            .map(|c| {
+                serde_json::json!({
+                    "name": c.name,
+                    "duration": c.clip.duration(),
+                    "looping": c.clip.looping(),
+                })
+            })
+            .collect();
+        serde_json::Value::Array(clips).to_string()
+    }
+}
+
+/// Capsules as a flat array, stride 7: ax, ay, az, bx, by, bz, radius.
+fn capsules_array(capsules: &[body::Capsule]) -> Vec<f32> {
+    capsules
+        .iter()
+        .flat_map(|c| [c.a.x, c.a.y, c.a.z, c.b.x, c.b.y, c.b.z, c.radius])
+        .collect()
 }
 
 /// A skeleton from JavaScript: one name per three coordinates, every coordinate finite.
@@ -716,7 +750,10 @@ pub fn emitter_paths(
 #[wasm_bindgen(js_name = validateParams)]
 pub fn validate_params(json: &str) -> JsValue {
     match Params::from_json(json)
-        .and_then(|p| check_params(&p, pattern::bounds(), CapeSize::Default))
+        .and_then(|p| {
+            check_params(&p, pattern::bounds(), CapeSize::Default)?;
+            billow_core::motion::check_mannequin_clip(&p)
+        })
     {
         Ok(()) => JsValue::UNDEFINED,
         Err(e) => {

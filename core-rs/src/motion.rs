@@ -1,0 +1,390 @@
+//! A moving character under the cape (docs/model.md §21): the [`Rig`] the cape rides (a skeleton,
+//! its clips, the cape's skin and the body's capsules bound to joints), the clip a scene plays
+//! ([`Motion`]), and the apparent wind the character's movement makes ([`MotionWind`]).
+//!
+//! Everything here is a function of the clip's time, which is a function of the frame: the
+//! frame's wind time (frames since the pre-roll began, modulo the loop) less the pre-roll, over
+//! the frame rate ([`clip_time`]). So a seek is exact, and a loop whose length is a whole number
+//! of the clip's cycles closes bit for bit.
+
+use crate::body::{capsules_distance, Capsule, BODY};
+use crate::params::{Params, ParamsError};
+use crate::skeleton::{mannequin, Clip, Pose, Skeleton, SkeletonError, Skin};
+use glam::{DVec3, Vec3};
+use std::sync::Arc;
+
+/// A clip a rig can play.
+#[derive(Clone, Debug)]
+pub struct RigClip {
+    /// Its name, as a user picks it (and as `Params::clip` names it).
+    pub name: String,
+    /// The clip, over the rig's skeleton.
+    pub clip: Clip,
+    /// The velocity the clip stands for beyond its own root motion (metres per second, in the
+    /// avatar's space): the mannequin's walk plays in place and travels at this velocity; a clip
+    /// with root motion of its own has none.
+    pub travel: Vec3,
+}
+
+/// What a cape rides: a skeleton, the clips it plays, the cape's skin on it, the body's capsules
+/// each bound rigidly to a joint (what the cape is kept out of while the character moves), and
+/// the joints whose motion makes the apparent wind (the chest) and says where the character
+/// faces (the root).
+#[derive(Clone, Debug)]
+pub struct Rig {
+    skeleton: Skeleton,
+    clips: Vec<RigClip>,
+    skin: Skin,
+    capsules: Vec<Capsule>,
+    capsule_joints: Vec<usize>,
+    chest: usize,
+    root: usize,
+}
+
+impl Rig {
+    /// The mannequin's rig with a cape of these rest positions and pins: its skeleton, its
+    /// built-in clips, the cape skinned to its torso ([`mannequin::cape_skin`]) and [`BODY`]'s
+    /// capsules on their joints.
+    pub fn mannequin(positions: &[Vec3], pinned: &[bool]) -> Result<Rig, SkeletonError> {
+        let clips = mannequin::clips()
+            .into_iter()
+            .map(|c| RigClip {
+                name: c.name.to_string(),
+                clip: c.clip,
+                travel: c.travel,
+            })
+            .collect();
+        Ok(Rig {
+            skeleton: mannequin::skeleton(),
+            clips,
+            skin: mannequin::cape_skin(positions, pinned)?,
+            capsules: BODY.to_vec(),
+            capsule_joints: mannequin::CAPSULE_JOINTS.to_vec(),
+            chest: mannequin::CHEST,
+            root: mannequin::HIPS,
+        })
+    }
+
+    /// The skeleton.
+    pub fn skeleton(&self) -> &Skeleton {
+        &self.skeleton
+    }
+    /// The clips it plays.
+    pub fn clips(&self) -> &[RigClip] {
+        &self.clips
+    }
+    /// The cape's skin.
+    pub fn skin(&self) -> &Skin {
+        &self.skin
+    }
+    /// The body's capsules at rest.
+    pub fn capsules(&self) -> &[Capsule] {
+        &self.capsules
+    }
+    /// The clip named `name`.
+    pub fn find_clip(&self, name: &str) -> Option<usize> {
+        self.clips.iter().position(|c| c.name == name)
+    }
+}
+
+/// How long after a change of speed the apparent wind has fully followed it (seconds): the lift
+/// reads the speed averaged over this window, so a cape settles over it when its character stops
+/// rather than in one frame.
+pub const SETTLE: f64 = 0.5;
+/// The fill a speed of 1 m/s adds at a motion response of 1 (docs/model.md §21.3).
+pub const LIFT_PER_SPEED: f32 = 0.6;
+/// Samples per second of the apparent wind's table.
+const RATE: f64 = 240.0;
+/// At most this many samples in the table (a clip longer than about 4.5 minutes is sampled more
+/// coarsely).
+const MAX_SAMPLES: usize = 1 << 16;
+
+/// The apparent wind of a clip: P(t), the distance (metres) the air has streamed back past the
+/// chest by clip time t, as an integral of s(τ) = max(0, (v_chest(τ) + travel) · forward(τ)) with
+/// forward(τ) the root's facing (+z turned by its pose, made level). Tabulated over one cycle
+/// of the clip and read by linear interpolation; beyond the cycle a looping clip repeats it (P
+/// gains P(D) a cycle), a clip that does not loop goes on at its end's speed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MotionWind {
+    /// P at τᵢ = i · step, i = 0…n (P(0) = 0).
+    table: Vec<f64>,
+    step: f64,
+    duration: f64,
+    looping: bool,
+    /// s at the clip's start and end (what P goes on at outside a clip that does not loop).
+    start_speed: f64,
+    end_speed: f64,
+    /// The scene's motion response, frame rate and pre-roll.
+    response: f64,
+    fps: f64,
+    preroll: i64,
+    loop_frames: i64,
+}
+
+impl MotionWind {
+    /// The apparent wind of clip `clip` of `rig` under `params` (its response, frame rate,
+    /// pre-roll and loop).
+    pub fn new(rig: &Rig, clip: usize, params: &Params) -> MotionWind {
+        let c = &rig.clips[clip];
+        let duration = c.clip.duration();
+        let n = if duration > 0.0 {
+            ((duration * RATE).ceil() as usize).clamp(1, MAX_SAMPLES)
+        } else {
+            1
+        };
+        let step = if duration > 0.0 {
+            duration / n as f64
+        } else {
+            1.0 / RATE
+        };
+        let mut pose = Pose::rest(&rig.skeleton);
+        let travel = c.travel.as_dvec3();
+        let mut speed = |t: f64| {
+            // The chest's velocity by a central difference over a quarter of a sample (through
+            // the clip's time, so a looping clip wraps), the root's facing at t.
+            let h = step / 4.0;
+            let mut chest = |t: f64| {
+                pose.set(&rig.skeleton, &c.clip, t);
+                pose.globals()[rig.chest].w_axis.truncate()
+            };
+            let v = (chest(t + h) - chest(t - h)) / (2.0 * h) + travel;
+            pose.set(&rig.skeleton, &c.clip, t);
+            let facing = pose.globals()[rig.root].transform_vector3(DVec3::Z);
+            let forward = DVec3::new(facing.x, 0.0, facing.z)
+                .try_normalize()
+                .unwrap_or(DVec3::Z);
+            v.dot(forward).max(0.0)
+        };
+        let mut table = Vec::with_capacity(n + 1);
+        table.push(0.0);
+        let mut last = speed(0.0);
+        let start_speed = last;
+        for i in 1..=n {
+            let s = speed(i as f64 * step);
+            let p = table[i - 1] + 0.5 * (last + s) * step;
+            table.push(p);
+            last = s;
+        }
+        MotionWind {
+            table,
+            step,
+            duration,
+            looping: c.clip.looping(),
+            start_speed,
+            end_speed: last,
+            response: params.motion_response as f64,
+            fps: params.frame_rate as f64,
+            preroll: params.preroll_frames as i64,
+            loop_frames: params.loop_frames as i64,
+        }
+    }
+
+    /// P(t) in metres (see [`MotionWind`]).
+    pub fn distance(&self, t: f64) -> f64 {
+        let span = self.duration;
+        let last = self.table[self.table.len() - 1];
+        if span <= 0.0 {
+            return self.start_speed * t;
+        }
+        let (cycles, t) = if self.looping {
+            let q = (t / span).floor();
+            (q, (t - q * span).clamp(0.0, span))
+        } else if t < 0.0 {
+            return self.start_speed * t;
+        } else if t > span {
+            return last + self.end_speed * (t - span);
+        } else {
+            (0.0, t)
+        };
+        let x = t / self.step;
+        let i = (x.floor() as usize).min(self.table.len() - 2);
+        let f = (x - i as f64).clamp(0.0, 1.0);
+        cycles * last + self.table[i] + f * (self.table[i + 1] - self.table[i])
+    }
+
+    /// The apparent wind's speed averaged over the [`SETTLE`] seconds up to clip time t (m/s).
+    pub fn settled_speed(&self, t: f64) -> f64 {
+        (self.distance(t) - self.distance(t - SETTLE)) / SETTLE
+    }
+
+    /// The clip's time at wind time `w` (whole frames since the pre-roll began, modulo the loop).
+    pub fn clip_time_at_wind(&self, w: i64) -> f64 {
+        (w - self.preroll) as f64 / self.fps
+    }
+
+    /// E(w): the extra distance (material units, metres) the motion has carried every emitter's
+    /// stream by wind time `w`, the response times P at the clip's time then.
+    pub fn travel(&self, w: i64) -> f64 {
+        self.response * self.distance(self.clip_time_at_wind(w))
+    }
+
+    /// E over one loop of the scene, E(L) − E(0) (0 without a loop): what a looping stream's
+    /// speed leaves room for, so that the loop still sends a whole number of peaks.
+    pub fn loop_travel(&self) -> f64 {
+        if self.loop_frames > 0 {
+            self.travel(self.loop_frames) - self.travel(0)
+        } else {
+            0.0
+        }
+    }
+
+    /// E's mean rate (material units a frame): over the loop in a loop, else over the clip's
+    /// cycle (its speed where the clip has no length). What turns a peak's ramps in frames into
+    /// distance beside its stream's own speed.
+    pub fn mean_rate(&self) -> f64 {
+        let per_second = if self.loop_frames > 0 {
+            return self.loop_travel() / self.loop_frames as f64;
+        } else if self.duration > 0.0 {
+            self.table[self.table.len() - 1] / self.duration
+        } else {
+            self.start_speed
+        };
+        self.response * per_second / self.fps
+    }
+}
+
+/// The clip's time (seconds) at frame `frame` of a scene: its wind time less the pre-roll, over
+/// the frame rate. Without a loop that is frame / fps; in a loop it repeats with the loop, so
+/// frame T is frame 0.
+pub fn clip_time(params: &Params, frame: i64) -> f64 {
+    let mut w = frame + params.preroll_frames as i64;
+    if params.loop_frames > 0 {
+        w = w.rem_euclid(params.loop_frames as i64);
+    }
+    (w - params.preroll_frames as i64) as f64 / params.frame_rate as f64
+}
+
+/// The clip a scene plays on its rig, and the state of its frame shown: the pose, the posed
+/// capsules, and the capsules near enough the cape to touch it.
+#[derive(Clone, Debug)]
+pub struct Motion {
+    rig: Arc<Rig>,
+    clip: usize,
+    wind: Arc<MotionWind>,
+    pose: Pose,
+    posed: Vec<Capsule>,
+    near: Vec<Capsule>,
+    lift: f32,
+}
+
+impl Motion {
+    /// Clip `params.clip` of `rig`; `None` when the scene names no clip. An unknown name is an
+    /// error naming the field `clip` and the clips the rig has.
+    pub fn new(rig: &Arc<Rig>, params: &Params) -> Result<Option<Motion>, ParamsError> {
+        if params.clip.is_empty() {
+            return Ok(None);
+        }
+        let clip = find(rig, &params.clip)?;
+        Ok(Some(Motion {
+            wind: Arc::new(MotionWind::new(rig, clip, params)),
+            pose: Pose::rest(&rig.skeleton),
+            posed: rig.capsules.clone(),
+            near: Vec::with_capacity(rig.capsules.len()),
+            rig: rig.clone(),
+            clip,
+            lift: 0.0,
+        }))
+    }
+
+    /// The rig.
+    pub fn rig(&self) -> &Rig {
+        &self.rig
+    }
+    /// The apparent wind.
+    pub fn wind(&self) -> &Arc<MotionWind> {
+        &self.wind
+    }
+    /// The pose of the frame shown.
+    pub fn pose(&self) -> &Pose {
+        &self.pose
+    }
+    /// The body's capsules posed for the frame shown.
+    pub fn posed_capsules(&self) -> &[Capsule] {
+        &self.posed
+    }
+    /// The fill the motion adds at the frame shown ([`LIFT_PER_SPEED`] × response × the
+    /// settled speed).
+    pub fn lift(&self) -> f32 {
+        self.lift
+    }
+
+    /// Poses the rig for clip time `t`: the skeleton, its capsules and the lift. Allocates
+    /// nothing.
+    pub(crate) fn set_time(&mut self, t: f64, response: f32) {
+        let rig = &self.rig;
+        self.pose.set(&rig.skeleton, &rig.clips[self.clip].clip, t);
+        let skinning = self.pose.skinning();
+        for ((posed, rest), &j) in self
+            .posed
+            .iter_mut()
+            .zip(&rig.capsules)
+            .zip(&rig.capsule_joints)
+        {
+            let m = skinning[j];
+            *posed = Capsule {
+                a: m.transform_point3(rest.a),
+                b: m.transform_point3(rest.b),
+                radius: rest.radius,
+            };
+        }
+        self.lift = (LIFT_PER_SPEED as f64 * response as f64 * self.wind.settled_speed(t)) as f32;
+    }
+
+    /// Keeps the posed capsules that come within `reach` of the box [`lo`, `hi`] (the posed
+    /// cape's bounds), for [`Motion::near_capsules`].
+    pub(crate) fn cull(&mut self, lo: Vec3, hi: Vec3, reach: f32) {
+        self.near.clear();
+        for c in &self.posed {
+            let (cl, ch) = (c.a.min(c.b) - c.radius, c.a.max(c.b) + c.radius);
+            let gap = (lo - ch).max(cl - hi).max(Vec3::ZERO);
+            if gap.length() <= reach {
+                self.near.push(*c);
+            }
+        }
+    }
+
+    /// The posed capsules [`Motion::cull`] kept.
+    pub(crate) fn near_capsules(&self) -> &[Capsule] {
+        &self.near
+    }
+
+    /// Signed distance from `p` to the posed body (the union of its capsules).
+    pub fn distance(&self, p: Vec3) -> f32 {
+        capsules_distance(&self.posed, p)
+    }
+}
+
+/// Checks that `params` name no clip, or one of the mannequin's built-in clips
+/// ([`mannequin::CLIP_NAMES`]): what a scene opened on the mannequin can play. The error names
+/// the field `clip` and the clips there are.
+pub fn check_mannequin_clip(params: &Params) -> Result<(), ParamsError> {
+    if params.clip.is_empty() || mannequin::CLIP_NAMES.contains(&params.clip.as_str()) {
+        return Ok(());
+    }
+    Err(ParamsError::Invalid {
+        field: "clip".into(),
+        reason: format!(
+            "no clip named \"{}\" on the mannequin (it has: {})",
+            params.clip,
+            mannequin::CLIP_NAMES.join(", ")
+        ),
+    })
+}
+
+/// The index of clip `name` in `rig`, or the error that names the clips it has.
+fn find(rig: &Rig, name: &str) -> Result<usize, ParamsError> {
+    rig.find_clip(name).ok_or_else(|| {
+        let names: Vec<&str> = rig.clips.iter().map(|c| c.name.as_str()).collect();
+        ParamsError::Invalid {
+            field: "clip".into(),
+            reason: if names.is_empty() {
+                format!("no clip named \"{name}\": this avatar has no clips")
+            } else {
+                format!(
+                    "no clip named \"{name}\" on this avatar (it has: {})",
+                    names.join(", ")
+                )
+            },
+        }
+    })
+}
