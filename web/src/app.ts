@@ -335,6 +335,7 @@ export class App {
       },
       onChange: (next, group) => this.editShown(next, group),
       onCommit: () => this.endGesture(),
+      character: { choose: (clip) => this.chooseClip(clip) },
       toggleKey: (field) => {
         const base = this.latest();
         this.requestParams(toggleKey(base, this.shownAtFrame(base), field, this.core.frame));
@@ -1131,6 +1132,28 @@ export class App {
     this.requestParams(edit.params);
   }
 
+  /**
+   * Plays clip `name` ('' stands the character still). In a seamless loop the loop's length becomes
+   * the nearest whole number of the clip's cycles, so that the character's loop closes with the
+   * cape's.
+   */
+  private chooseClip(name: string): void {
+    const base = this.latest();
+    const next: Params = { ...base, clip: name };
+    const clip = this.core.clips().find((c) => c.name === name);
+    const loop = this.loopFrames();
+    if (clip && clip.looping && loop > 0 && clip.duration > 0) {
+      const cycle = clip.duration * base.frameRate;
+      const cycles = Math.max(1, Math.round(loop / cycle));
+      const frames = Math.round(cycles * cycle);
+      if (frames !== loop && frames >= 2) {
+        next.loopFrames = frames;
+        this.notices.show(`The loop is now ${frames} frames: ${cycles} × “${clip.name}”, so the character loops with the cape.`, 'info', 6000);
+      }
+    }
+    this.requestParams(next);
+  }
+
   private loopFrames(): number {
     const loop = this.params.loopFrames;
     return typeof loop === 'number' && loop > 0 ? loop : 0;
@@ -1289,6 +1312,7 @@ export class App {
       }
       this.paint.setDeformability(k);
       this.capeView.setBody(core.bodyCapsules());
+      this.panel.showClips(core.clips(), core.params.clip);
     }
     if (core.frameRevision !== this.shown.frame) {
       this.shown.frame = core.frameRevision;

@@ -49,6 +49,7 @@ function frameOf(frame: number): FrameData {
     peakKeys: new Float64Array(0),
     cellEdges: none,
     valleys: none,
+    posedCapsules: none,
   };
 }
 

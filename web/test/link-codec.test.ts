@@ -150,6 +150,8 @@ function paramsArb(): fc.Arbitrary<Params> {
     if (key === 'emitters') fields[key] = fc.array(emitterArb(), { minLength: 1, maxLength: maxEmitters });
     else if (key === 'loopFrames') fields[key] = fc.oneof(fc.constant(0), fc.integer({ min: 2, max: limitOf(key).max }));
     else if (key === 'profile') fields[key] = fc.constantFrom('smooth', 'paper');
+    // The mannequin's clips (what a link opened on it may name), and standing.
+    else if (key === 'clip') fields[key] = fc.constantFrom('', 'Walk');
     else if (typeof value === 'boolean') fields[key] = fc.boolean();
     else if (typeof value === 'number') fields[key] = numberFor(key);
     else throw new Error(`the generator does not know ${key}; add it`);
@@ -416,6 +418,7 @@ describe('decodeLink on bad links', () => {
               flutter: 'flutter',
               flutterPeriod: 'flutterPeriod',
               timeSmooth: 'timeSmoothing',
+              motion: 'motionResponse',
             }).find(([k]) => k === key)?.[1] ?? key;
           expect(same(raw, encoded) || named(field), `${key}=${raw} became ${encoded} in ${hash}`).toBe(true);
         }

@@ -24,9 +24,11 @@ function field(id: string): FieldSpec {
 }
 
 describe('describeFields', () => {
-  it('gives every Params field a control, the tracks of keys excepted', () => {
+  it('gives every Params field a control, the tracks of keys and the clip excepted', () => {
     const covered = new Set(fields.map((f) => String(f.path[0])));
-    for (const key of Object.keys(params).filter((k) => k !== 'tracks')) expect(covered, key).toContain(key);
+    // The clip has the panel's character picker, whose choices are the avatar's clips.
+    for (const key of Object.keys(params).filter((k) => k !== 'tracks' && k !== 'clip')) expect(covered, key).toContain(key);
+    expect(covered).not.toContain('clip');
     // The tracks are shown by key buttons and timeline marks, never as a field of their own, even
     // when they hold keys.
     const keyed = { ...params, tracks: [{ field: 'fill', keys: [{ frame: 0, value: [0.5], ease: 'smooth' as const }] }] };

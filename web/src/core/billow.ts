@@ -25,6 +25,13 @@ import type { FieldChoice, FieldLimit, Params } from './params.generated';
 // Type only (erased): the Node branch of loadCore() reads the .wasm from disk.
 import type { readFile } from 'node:fs/promises';
 
+/** A clip the character can play: its name, its length in seconds, and whether it loops. */
+export interface ClipInfo {
+  name: string;
+  duration: number;
+  looping: boolean;
+}
+
 export type { ChoiceValue, Ease, EmitterParams, FieldChoice, FieldLimit, Key, Params, ProfileKind, Track } from './params.generated';
 export type { CrestEdit } from './params.generated';
 
@@ -506,6 +513,19 @@ export class Billow {
   /** The avatar's body proxy, stride 7: ax, ay, az, bx, by, bz, radius (a sphere has a == b). */
   bodyCapsules(): Float32Array {
     return this.h.bodyCapsules();
+  }
+
+  /**
+   * The body proxy posed for the frame shown while a clip plays: the capsules of bodyCapsules(), in
+   * their order, moved by the character's pose (stride 7); empty while the character stands.
+   */
+  posedCapsules(): Float32Array {
+    return this.h.posedCapsules();
+  }
+
+  /** The clips the character can play (what `params.clip` may name); none when the body has no skeleton. */
+  clips(): ClipInfo[] {
+    return JSON.parse(this.h.clips()) as ClipInfo[];
   }
 
   /** FNV-1a 64 (16 hex digits) of the positions of frames 0..frames-1; the current frame is kept. */

@@ -7,7 +7,7 @@
 // core-session.ts), and when one is answered the client asks for the latest frame wanted, so
 // intermediate frames of playback or a scrub are skipped, never queued up. The app sends
 // parameter changes the same way (app.ts: one waiting behind the one running at most).
-import type { CoreError, Params } from './billow';
+import type { ClipInfo, CoreError, Params } from './billow';
 import type { CoreOp, CoreReply, CoreRequest, FrameData, OpResult, StateData, TemplateData } from './core-protocol';
 import type { FrameReadout, TemplateReadout } from './core-readout';
 
@@ -269,6 +269,9 @@ export class CoreClient implements TemplateReadout, FrameReadout {
   valleys(): Float32Array {
     return this.frameOut.valleys;
   }
+  posedCapsules(): Float32Array {
+    return this.frameOut.posedCapsules;
+  }
   restPositions(): Float32Array {
     return this.template.restPositions;
   }
@@ -295,6 +298,9 @@ export class CoreClient implements TemplateReadout, FrameReadout {
   }
   bodyCapsules(): Float32Array {
     return this.state.bodyCapsules;
+  }
+  clips(): ClipInfo[] {
+    return this.state.clips;
   }
   missingCrestEdits(): Uint32Array {
     return this.state.missingCrestEdits;

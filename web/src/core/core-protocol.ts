@@ -3,7 +3,7 @@
 // the scene also with the scene's state, and after a change of the mesh with the template. A seek
 // (a frame request, or a parameter change re-evaluating the frame) reports its progress while it
 // runs, and is answered `superseded` when the request right behind it replaces it.
-import type { AvatarInfo, AvatarJoint, CapeImportReport, CapeInput, CoreError, Params } from './billow';
+import type { AvatarInfo, AvatarJoint, CapeImportReport, CapeInput, ClipInfo, CoreError, Params } from './billow';
 
 /** A change of the scene. */
 export type SceneOp =
@@ -41,6 +41,8 @@ export interface FrameData {
   peakKeys: Float64Array;
   cellEdges: Float32Array;
   valleys: Float32Array;
+  /** The body posed for this frame while a clip plays (Billow.posedCapsules); empty while standing. */
+  posedCapsules: Float32Array;
 }
 
 /** What a change of the scene may change without a new mesh. */
@@ -48,6 +50,8 @@ export interface StateData {
   params: Params;
   deformability: Float32Array;
   bodyCapsules: Float32Array;
+  /** The clips the character can play (Billow.clips). */
+  clips: ClipInfo[];
   pinned: Uint8Array;
   response: Float32Array;
   /** The crest edits that edit nothing under these parameters (Billow.missingCrestEdits). */

@@ -40,4 +40,6 @@ export interface FrameReadout {
   cellEdges(): Float32Array;
   /** Stride 4: u, v, height, weight. */
   valleys(): Float32Array;
+  /** The body posed for this frame while a clip plays (stride 7: a, b, radius); empty while standing. */
+  posedCapsules(): Float32Array;
 }

@@ -230,6 +230,7 @@ function readFrame(billow: Billow): FrameData {
     peakKeys: billow.peakKeys(),
     cellEdges: billow.cellEdges(),
     valleys: billow.valleys(),
+    posedCapsules: billow.posedCapsules(),
   };
 }
 
@@ -238,6 +239,7 @@ function readState(billow: Billow): StateData {
     params: billow.params,
     deformability: billow.deformability(),
     bodyCapsules: billow.bodyCapsules(),
+    clips: billow.clips(),
     pinned: billow.pinned(),
     response: billow.response(),
     missingCrestEdits: billow.missingCrestEdits(),
@@ -276,6 +278,7 @@ export function transferablesOf(reply: CoreReply): Transferable[] {
     f.peakKeys.buffer,
     f.cellEdges.buffer,
     f.valleys.buffer,
+    f.posedCapsules.buffer,
   ];
   if (reply.state) {
     const s = reply.state;

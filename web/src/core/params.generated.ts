@@ -188,6 +188,18 @@ timeSmoothing: number,
  */
 fill: number,
 /**
+ * The avatar's clip the character plays (docs/model.md §21): the cape rides its skeleton and
+ * the movement adds apparent wind. Empty (the default): the character
+ * stands still. The mannequin's clips are built in (`Walk`); an avatar's are its file's.
+ */
+clip: string,
+/**
+ * Motion response: how much of the character's speed (the chest's, with the clip's travel)
+ * becomes extra speed along every emitter, and how much it lifts the cape's free part away
+ * from the body against the motion (docs/model.md §21). 0 rides the skeleton without wind.
+ */
+motionResponse: number,
+/**
  * Keyframes: the fields that change over the shot, a track each (docs/model.md §18). A keyed
  * field's own value above is what it shows where no key reaches.
  */

@@ -51,6 +51,8 @@ const KEYS: Record<string, string> = {
   flutterPeriod: 'flutterPeriod',
   timeSmoothing: 'timeSmooth',
   fill: 'fill',
+  clip: 'clip',
+  motionResponse: 'motion',
   emitters: 'e',
   tracks: 'k',
   crestEdits: 'c',

@@ -46,9 +46,10 @@ export interface FieldSpec {
 
 /**
  * Top-level fields that are not controls: the tracks of keys are shown by the key buttons beside
- * the fields they key and by the timeline's marks.
+ * the fields they key and by the timeline's marks; the clip by the panel's character picker,
+ * whose choices are the avatar's clips.
  */
-const NOT_FIELDS = new Set(['tracks']);
+const NOT_FIELDS = new Set(['tracks', 'clip']);
 
 /** Where fields go that the core gives no group. */
 const OTHER_GROUP = 'More';

@@ -8,7 +8,7 @@
 // keyable field shows and toggles its key at that frame (track-edits.ts).
 import GUI from 'lil-gui';
 import type { Controller } from 'lil-gui';
-import type { ParamLimits, Params } from '../core/billow';
+import type { ClipInfo, ParamLimits, Params } from '../core/billow';
 import { keyButtonState, keyButtonTitle, trackFieldAt } from '../keys/track-edits';
 import type { KeyButtonState } from '../keys/track-edits';
 import { describeFields, readField, writeField } from './param-fields';
@@ -34,6 +34,8 @@ export interface ParamsPanelOptions {
   presets?: { names: string[]; choose: (index: number) => void };
   /** How the fields are derived (the slider range for points). */
   describe?: DescribeOptions;
+  /** The character's clip picker: choosing calls `choose` with the clip's name ('' to stand still). */
+  character?: { choose: (clip: string) => void };
 }
 
 /**
@@ -64,6 +66,8 @@ export class ParamsPanel {
   private focusing = false;
   private readonly actionButtons = new Map<string, HTMLButtonElement>();
   private emitterLabel: HTMLElement | undefined;
+  private clipSelect: HTMLSelectElement | undefined;
+  private clipsKey = '';
 
   constructor(
     container: HTMLElement,
@@ -108,6 +112,24 @@ export class ParamsPanel {
         select.blur();
       });
       row.append('Preset', select);
+      header.append(row);
+    }
+
+    if (options.character) {
+      const { choose } = options.character;
+      const row = document.createElement('label');
+      row.className = 'panel-presets panel-character';
+      row.title = 'The clip the character plays: the cape rides its skeleton and its motion adds wind';
+      const select = document.createElement('select');
+      select.className = 'panel-clip-select';
+      select.setAttribute('aria-label', 'Character clip');
+      select.addEventListener('change', () => {
+        choose(select.value);
+        select.blur();
+      });
+      this.clipSelect = select;
+      this.showClips([], '');
+      row.append('Character', select);
       header.append(row);
     }
 
@@ -181,6 +203,31 @@ export class ParamsPanel {
       }
       if (b.key) showKeyState(b.key.button, keyButtonState(shown, b.key.field, frame), frame);
     }
+  }
+
+  /**
+   * The clips the character can play, and the one playing (`''`: standing). Cheap when nothing
+   * changed.
+   */
+  showClips(clips: readonly ClipInfo[], current: string): void {
+    const select = this.clipSelect;
+    if (!select) return;
+    const key = JSON.stringify(clips);
+    if (key !== this.clipsKey) {
+      this.clipsKey = key;
+      const standing = document.createElement('option');
+      standing.value = '';
+      standing.textContent = clips.length > 0 ? 'Standing' : 'Standing (no clips on this avatar)';
+      const options = clips.map((clip) => {
+        const option = document.createElement('option');
+        option.value = clip.name;
+        option.textContent = `${clip.name} (${clip.duration.toFixed(2)} s${clip.looping ? ', loops' : ''})`;
+        return option;
+      });
+      select.replaceChildren(standing, ...options);
+      select.disabled = clips.length === 0;
+    }
+    if (select.value !== current) select.value = current;
   }
 
   /** Enables or disables an action button, optionally with a new label (e.g. "Copied"). */

@@ -35,6 +35,27 @@ export function buildAvatar(capsules: Float32Array): Group {
   return group;
 }
 
+/**
+ * Moves the mannequin's capsules to a pose: `capsules` are the same capsules as the ones it was
+ * built from, in their order, moved rigidly by the character's skeleton (the core's
+ * posedCapsules(), stride 7). A capsule is symmetric about its axis, so its centre and axis place
+ * it. An array of another length leaves the mannequin as it is.
+ */
+export function poseAvatar(avatar: Group, capsules: Float32Array): void {
+  if (capsules.length !== 7 * avatar.children.length) return;
+  const a = new Vector3();
+  const b = new Vector3();
+  const axis = new Vector3();
+  const up = new Vector3(0, 1, 0);
+  avatar.children.forEach((mesh, k) => {
+    const i = 7 * k;
+    a.set(capsules[i], capsules[i + 1], capsules[i + 2]);
+    b.set(capsules[i + 3], capsules[i + 4], capsules[i + 5]);
+    mesh.position.copy(a).add(b).multiplyScalar(0.5);
+    if (a.distanceTo(b) >= SPHERE_EPSILON) mesh.quaternion.setFromUnitVectors(up, axis.subVectors(b, a).normalize());
+  });
+}
+
 /** The lowest point of the body proxy (the soles), where the ground goes. */
 export function lowestPoint(capsules: Float32Array): number {
   let lowest = Infinity;

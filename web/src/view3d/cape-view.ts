@@ -21,7 +21,7 @@ import {
 import type { Group, Material, Object3D } from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import type { FrameReadout, TemplateReadout } from '../core/core-readout';
-import { buildAvatar, lowestPoint } from './avatar';
+import { buildAvatar, lowestPoint, poseAvatar } from './avatar';
 import { CapeMesh } from './cape-mesh';
 import { createClothMaterial } from './cloth-material';
 
@@ -48,6 +48,8 @@ export class CapeView {
   private avatarMesh: Mesh | undefined;
   private capsulesKey = '';
   private capsules = new Float32Array(0);
+  /** Whether the mannequin shows a pose (false: standing, as built). */
+  private posed = false;
   private groundY = 0;
   private dirty = true;
   private keyLight: DirectionalLight | undefined;
@@ -182,9 +184,22 @@ export class CapeView {
       disposeTree(this.avatar);
     }
     this.avatar = buildAvatar(capsules);
+    this.posed = false;
     this.avatar.visible = this.showAvatar && this.avatarMesh === undefined;
     this.scene.add(this.avatar);
     if (this.avatarMesh === undefined) this.setGround(lowestPoint(capsules));
+    this.invalidate();
+  }
+
+  /**
+   * Poses the mannequin for the frame shown: `posed` is the core's posedCapsules() while a clip
+   * plays (the body's capsules moved by the skeleton), empty while the character stands.
+   */
+  poseBody(posed: Float32Array): void {
+    if (!this.avatar) return;
+    if (posed.length === 0 && !this.posed) return;
+    poseAvatar(this.avatar, posed.length > 0 ? posed : this.capsules);
+    this.posed = posed.length > 0;
     this.invalidate();
   }
 
@@ -266,6 +281,7 @@ export class CapeView {
   updateFrame(billow: TemplateReadout & FrameReadout): void {
     if (this.cape.isStale(billow)) this.cape.rebuild(billow);
     else this.cape.update(billow);
+    this.poseBody(billow.posedCapsules());
     this.invalidate();
   }
 
