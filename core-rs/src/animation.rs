@@ -874,7 +874,6 @@ impl Placement<'_> {
     ) {
         let skin: &Skin = motion.rig().skin();
         let skinning = motion.pose().skinning();
-        let (mut lo, mut hi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
         for v in 0..self.rest.len() {
             let offset = self.deformability[v] * self.field[v];
             let (x, n) = match &swung {
@@ -882,24 +881,12 @@ impl Placement<'_> {
                 None => (self.rest[v], self.normals[v]),
             };
             let y = skin.point(skinning, v, x + n * offset);
-            lo = lo.min(y);
-            hi = hi.max(y);
             offsets[v] = offset;
             positions[v] = y.to_array();
         }
-        if !collide {
-            return;
-        }
-        motion.cull(lo, hi, POSED_REACH + body::BLEND + 0.05);
-        let near = motion.near_capsules();
-        if near.is_empty() {
-            return;
-        }
-        for p in positions.iter_mut() {
-            let y = Vec3::from_array(*p);
-            if body::capsules_distance(near, y) < POSED_REACH {
-                *p = body::push_out_of_capsules(near, y).to_array();
-            }
+        if collide {
+            // The margin: the blend's width, and 5 cm for how far a push-out may move a vertex.
+            motion.push_out(positions, POSED_REACH, body::BLEND + 0.05);
         }
     }
 

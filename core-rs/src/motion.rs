@@ -7,7 +7,7 @@
 //! the frame rate ([`clip_time`]). So a seek is exact, and a loop whose length is a whole number
 //! of the clip's cycles closes bit for bit.
 
-use crate::body::{capsules_distance, Capsule, BODY};
+use crate::body::{capsules_distance, push_out_of_capsules, Capsule, BODY};
 use crate::params::{Params, ParamsError};
 use crate::skeleton::{mannequin, Clip, Pose, Skeleton, SkeletonError, Skin};
 use glam::{DVec3, Vec3};
@@ -35,6 +35,7 @@ pub struct Rig {
     skeleton: Skeleton,
     clips: Vec<RigClip>,
     skin: Skin,
+    patches: Patches,
     capsules: Vec<Capsule>,
     capsule_joints: Vec<usize>,
     chest: usize,
@@ -58,6 +59,7 @@ impl Rig {
             skeleton: mannequin::skeleton(),
             clips,
             skin: mannequin::cape_skin(positions, pinned)?,
+            patches: Patches::new(positions),
             capsules: BODY.to_vec(),
             capsule_joints: mannequin::CAPSULE_JOINTS.to_vec(),
             chest: mannequin::CHEST,
@@ -84,6 +86,57 @@ impl Rig {
     /// The clip named `name`.
     pub fn find_clip(&self, name: &str) -> Option<usize> {
         self.clips.iter().position(|c| c.name == name)
+    }
+}
+
+/// The cape's vertices grouped by where they lie at rest, in cubes of [`PATCH`] metres: a
+/// skinned cape moves nearly rigidly over so small a piece, so one box bounds a patch's posed
+/// vertices and the body's capsules far from that box are not asked about any of them.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Patches {
+    /// Per vertex, its patch.
+    pub of: Vec<u32>,
+    /// The vertices of patch p: `members[start[p]..start[p + 1]]`, ascending.
+    pub start: Vec<u32>,
+    pub members: Vec<u32>,
+}
+
+/// A patch's side at rest (metres).
+const PATCH: f32 = 0.08;
+
+impl Patches {
+    fn new(positions: &[Vec3]) -> Patches {
+        let cell = |p: Vec3| {
+            let c = (p / PATCH).floor();
+            (c.x as i64, c.y as i64, c.z as i64)
+        };
+        let mut cells: Vec<(i64, i64, i64)> = positions.iter().map(|&p| cell(p)).collect();
+        let mut keys = cells.clone();
+        keys.sort_unstable();
+        keys.dedup();
+        let of: Vec<u32> = cells
+            .drain(..)
+            .map(|c| keys.binary_search(&c).unwrap_or(0) as u32)
+            .collect();
+        let mut start = vec![0u32; keys.len() + 1];
+        for &p in &of {
+            start[p as usize + 1] += 1;
+        }
+        for p in 0..keys.len() {
+            start[p + 1] += start[p];
+        }
+        let mut fill = start.clone();
+        let mut members = vec![0u32; of.len()];
+        for (v, &p) in of.iter().enumerate() {
+            members[fill[p as usize] as usize] = v as u32;
+            fill[p as usize] += 1;
+        }
+        Patches { of, start, members }
+    }
+
+    /// How many patches.
+    pub fn count(&self) -> usize {
+        self.start.len().saturating_sub(1)
     }
 }
 
@@ -263,6 +316,8 @@ pub struct Motion {
     wind: Arc<MotionWind>,
     pose: Pose,
     posed: Vec<Capsule>,
+    /// Scratch of the posed push-out: each patch's posed box, the capsules near one.
+    boxes: Vec<(Vec3, Vec3)>,
     near: Vec<Capsule>,
     lift: f32,
 }
@@ -279,6 +334,7 @@ impl Motion {
             wind: Arc::new(MotionWind::new(rig, clip, params)),
             pose: Pose::rest(&rig.skeleton),
             posed: rig.capsules.clone(),
+            boxes: vec![(Vec3::INFINITY, Vec3::NEG_INFINITY); rig.patches.count()],
             near: Vec::with_capacity(rig.capsules.len()),
             rig: rig.clone(),
             clip,
@@ -330,22 +386,43 @@ impl Motion {
         self.lift = (LIFT_PER_SPEED as f64 * response as f64 * self.wind.settled_speed(t)) as f32;
     }
 
-    /// Keeps the posed capsules that come within `reach` of the box [`lo`, `hi`] (the posed
-    /// cape's bounds), for [`Motion::near_capsules`].
-    pub(crate) fn cull(&mut self, lo: Vec3, hi: Vec3, reach: f32) {
-        self.near.clear();
-        for c in &self.posed {
-            let (cl, ch) = (c.a.min(c.b) - c.radius, c.a.max(c.b) + c.radius);
-            let gap = (lo - ch).max(cl - hi).max(Vec3::ZERO);
-            if gap.length() <= reach {
-                self.near.push(*c);
+    /// Keeps the cape out of the posed body (docs/model.md §21.2): every vertex of `positions`
+    /// (skinned) whose plain distance from a posed capsule is below `reach` is pushed out of the
+    /// capsules' smooth union. A patch's vertices are asked only about the capsules within
+    /// `reach + margin` of the patch's posed box; a capsule farther than that from every point the
+    /// push-out visits adds nothing to the smooth union there (its blend is narrower than the
+    /// margin), so the result is the push-out from the whole body. Allocates nothing.
+    pub(crate) fn push_out(&mut self, positions: &mut [[f32; 3]], reach: f32, margin: f32) {
+        let patches = &self.rig.patches;
+        self.boxes.fill((Vec3::INFINITY, Vec3::NEG_INFINITY));
+        for (p, &patch) in positions.iter().zip(&patches.of) {
+            let b = &mut self.boxes[patch as usize];
+            let y = Vec3::from_array(*p);
+            *b = (b.0.min(y), b.1.max(y));
+        }
+        for (patch, &(lo, hi)) in self.boxes.iter().enumerate() {
+            self.near.clear();
+            for c in &self.posed {
+                let (cl, ch) = (c.a.min(c.b) - c.radius, c.a.max(c.b) + c.radius);
+                let gap = (lo - ch).max(cl - hi).max(Vec3::ZERO);
+                if gap.length_squared() <= (reach + margin) * (reach + margin) {
+                    self.near.push(*c);
+                }
+            }
+            if self.near.is_empty() {
+                continue;
+            }
+            let (from, to) = (
+                patches.start[patch] as usize,
+                patches.start[patch + 1] as usize,
+            );
+            for &v in &patches.members[from..to] {
+                let y = Vec3::from_array(positions[v as usize]);
+                if self.near.iter().any(|c| c.within(y, reach)) {
+                    positions[v as usize] = push_out_of_capsules(&self.near, y).to_array();
+                }
             }
         }
-    }
-
-    /// The posed capsules [`Motion::cull`] kept.
-    pub(crate) fn near_capsules(&self) -> &[Capsule] {
-        &self.near
     }
 
     /// Signed distance from `p` to the posed body (the union of its capsules).

@@ -1,23 +1,38 @@
-//! Once running, a frame does not allocate (counted by a global allocator in this test binary).
+//! Once running, a frame does not allocate (counted by a global allocator in this test binary,
+//! per thread: the test harness's own threads allocate as they report other tests).
 
 use billow_core::{Animation, Params, Template};
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    /// This thread's allocations so far (a const-initialised cell: reading it allocates nothing).
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+}
+
+/// This thread's allocations so far.
+fn allocations() -> usize {
+    COUNT.with(|c| c.get())
+}
+
+fn count() {
+    // A thread being torn down has no cell any more: its allocations are not a frame's.
+    let _ = COUNT.try_with(|c| c.set(c.get() + 1));
+}
 
 // SAFETY: forwards to the system allocator, only counting.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -25,8 +40,8 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-/// The count is the whole process's: the tests take turns, so one's setup is not counted in
-/// another's frames.
+/// The tests take turns (each counts on its own thread; one at a time keeps a test's frames from
+/// sharing the cores with another's setup).
 static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 #[test]
@@ -37,11 +52,37 @@ fn steps_do_not_allocate_once_running() {
     for _ in 0..600 {
         a.step();
     }
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations();
     for _ in 0..300 {
         a.step();
     }
-    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    let after = allocations();
+    assert_eq!(
+        after - before,
+        0,
+        "{} allocations in 300 frames",
+        after - before
+    );
+}
+
+/// The cape on the walking mannequin: the pose, the skinning, the posed push-out and the
+/// motion's wind allocate nothing per frame either.
+#[test]
+fn steps_of_the_walking_cape_do_not_allocate() {
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let params = Params {
+        clip: billow_core::skeleton::mannequin::WALK.into(),
+        ..Params::default()
+    };
+    let mut a = Animation::new(Template::default_cape(2000), params).unwrap();
+    for _ in 0..600 {
+        a.step();
+    }
+    let before = allocations();
+    for _ in 0..300 {
+        a.step();
+    }
+    let after = allocations();
     assert_eq!(
         after - before,
         0,
@@ -91,11 +132,11 @@ fn steps_on_an_imported_cape_with_a_seam_do_not_allocate() {
     for _ in 0..600 {
         a.step();
     }
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations();
     for _ in 0..300 {
         a.step();
     }
-    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    let after = allocations();
     assert_eq!(
         after - before,
         0,
@@ -144,13 +185,13 @@ fn posing_and_skinning_do_not_allocate() {
     let (mut positions, mut skinned_normals) =
         (vec![0.0; 3 * n as usize], vec![0.0; 3 * n as usize]);
     let mut pose = Pose::rest(&skeleton);
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations();
     for frame in 0..300 {
         pose.set(&skeleton, &clip, frame as f64 / 30.0);
         skin.deform(&pose, &rest, &normals, &mut positions, &mut skinned_normals)
             .unwrap();
     }
-    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    let after = allocations();
     assert_eq!(
         after - before,
         0,

@@ -22,6 +22,21 @@ impl Capsule {
         self.distance_and_gradient(p).0
     }
 
+    /// Whether `p` is closer than `reach` to the capsule's surface (its signed distance below
+    /// `reach`), without a square root.
+    #[inline]
+    pub fn within(&self, p: Vec3, reach: f32) -> bool {
+        let ab = self.b - self.a;
+        let length = ab.length_squared();
+        let t = if length > 0.0 {
+            ((p - self.a).dot(ab) / length).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let r = self.radius + reach;
+        r > 0.0 && (p - (self.a + ab * t)).length_squared() < r * r
+    }
+
     /// The signed distance and its gradient: the unit vector from the axis's closest point to
     /// `p` (zero on the axis itself, where the distance has none).
     pub fn distance_and_gradient(&self, p: Vec3) -> (f32, Vec3) {
