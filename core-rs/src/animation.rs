@@ -95,6 +95,9 @@ pub struct Animation {
     field: Vec<f32>,
     offsets: Vec<f32>,
     positions: Vec<f32>,
+    /// While a clip plays, each vertex's place before skinning, X + n·k·m (swung by the fill):
+    /// what an export skinned to the rig moves by its skin (empty while the character stands).
+    unposed: Vec<f32>,
     normals: Vec<f32>,
     normal_acc: Vec<Vec3A>,
     /// Per weld, the sum of its vertices' fields (the seam blend's scratch).
@@ -221,6 +224,7 @@ impl Animation {
             field: vec![0.0; n],
             offsets: vec![0.0; n],
             positions: vec![0.0; 3 * n],
+            unposed: Vec::new(),
             normals: vec![0.0; 3 * n],
             normal_acc: vec![Vec3A::ZERO; n],
             weld_sum: vec![0.0; template.welds().weld_share.len()],
@@ -584,14 +588,17 @@ impl Animation {
             field: &self.field,
             rest_clearance: &self.rest_clearance,
         };
-        let (positions, _) = self.positions.as_chunks_mut::<3>();
         let offsets = &mut self.offsets;
         if let Some(motion) = &mut self.motion {
             let collide = self.params.collision && !self.body.is_none();
-            place.run_posed(offsets, positions, swung, motion, collide);
+            self.unposed.resize(self.positions.len(), 0.0);
+            let (unposed, _) = self.unposed.as_chunks_mut::<3>();
+            let (positions, _) = self.positions.as_chunks_mut::<3>();
+            place.run_posed(offsets, positions, unposed, swung, motion, collide);
             self.recompute_normals();
             return;
         }
+        let (positions, _) = self.positions.as_chunks_mut::<3>();
         match (&self.body, self.params.collision) {
             (Body::Mannequin, true) => place.run(
                 offsets,
@@ -718,6 +725,17 @@ impl Animation {
     /// Deformed positions of the current frame, xyz per vertex.
     pub fn positions(&self) -> &[f32] {
         &self.positions
+    }
+    /// While a clip plays, each vertex's place before skinning (xyz per vertex): the rest position
+    /// swung by the fill and moved along its normal by the offset, so that
+    /// [`Animation::positions`] is the rig's skin applied to it (less the push-out from the
+    /// posed body). Empty while the character stands.
+    pub fn unposed_positions(&self) -> &[f32] {
+        if self.motion.is_some() {
+            &self.unposed
+        } else {
+            &[]
+        }
     }
     /// Unit normals of the deformed mesh, xyz per vertex.
     pub fn normals(&self) -> &[f32] {
@@ -868,6 +886,7 @@ impl Placement<'_> {
         &self,
         offsets: &mut [f32],
         positions: &mut [[f32; 3]],
+        unposed: &mut [[f32; 3]],
         swung: Option<SwungPlaces>,
         motion: &mut Motion,
         collide: bool,
@@ -880,9 +899,10 @@ impl Placement<'_> {
                 Some(s) => s.swing.place(s.frame, v, self.rest[v], self.normals[v]),
                 None => (self.rest[v], self.normals[v]),
             };
-            let y = skin.point(skinning, v, x + n * offset);
+            let placed = x + n * offset;
+            unposed[v] = placed.to_array();
             offsets[v] = offset;
-            positions[v] = y.to_array();
+            positions[v] = skin.point(skinning, v, placed).to_array();
         }
         if collide {
             // The margin: the blend's width, and 5 cm for how far a push-out may move a vertex.

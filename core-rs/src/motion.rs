@@ -83,6 +83,10 @@ impl Rig {
     pub fn capsules(&self) -> &[Capsule] {
         &self.capsules
     }
+    /// The joint each capsule of [`Rig::capsules`] is bound to.
+    pub fn capsule_joints(&self) -> &[usize] {
+        &self.capsule_joints
+    }
     /// The clip named `name`.
     pub fn find_clip(&self, name: &str) -> Option<usize> {
         self.clips.iter().position(|c| c.name == name)

@@ -3,7 +3,7 @@
 // from, moved rigidly), the cape rides it, a link's unknown clip is repaired with a notice naming
 // the field, and a refused clip keeps the scene.
 import { beforeAll, describe, expect, it } from 'vitest';
-import { defaultParams, validateParams } from '../src/core/billow';
+import { Billow, defaultParams, validateParams } from '../src/core/billow';
 import type { Params } from '../src/core/billow';
 import type { CoreOp, CoreReply, CoreRequest } from '../src/core/core-protocol';
 import { CoreSession } from '../src/core/core-session';
@@ -88,5 +88,29 @@ describe('the character’s clip', () => {
     expect(notices.some((n) => n.field === 'clip' && n.message.includes('no clip named "Run"'))).toBe(true);
     // The rest of the link holds.
     expect(repaired.emitters).toEqual(walking().emitters);
+  });
+});
+
+describe('what an export skinned to the rig reads', () => {
+  it('gives the rig, the cape’s skin, the pose and the places before skinning while the walk plays', () => {
+    const billow = new Billow(walking());
+    const n = billow.vertexCount;
+    const rig = billow.rig()!;
+    expect(rig.joints.length).toBe(19);
+    expect(rig.joints[0]).toMatchObject({ name: 'hips', parent: -1 });
+    expect(rig.inverseBinds.length).toBe(16 * 19);
+    expect(rig.capsuleJoints.length).toBe(billow.bodyCapsules().length / 7);
+    expect(billow.capeSkinJoints().length).toBe(4 * n);
+    const weights = billow.capeSkinWeights();
+    for (let v = 0; v < n; v += 97) expect(weights[4 * v] + weights[4 * v + 1] + weights[4 * v + 2] + weights[4 * v + 3]).toBeCloseTo(1, 6);
+    billow.seek(7);
+    expect(billow.jointLocals().length).toBe(10 * 19);
+    expect(billow.unposedPositions().length).toBe(3 * n);
+    billow.setParams(defaultParams());
+    expect(billow.jointLocals().length).toBe(0);
+    expect(billow.unposedPositions().length).toBe(0);
+    // The rig is the mannequin's whether or not a clip plays.
+    expect(billow.rig()?.joints.length).toBe(19);
+    billow.dispose();
   });
 });

@@ -550,6 +550,81 @@ impl BillowHandle {
             .map_or_else(Vec::new, |m| capsules_array(m.posed_capsules()))
     }
 
+    /// The rig the cape rides (what an export skinned to it needs), JSON, or `null` when the body
+    /// has no skeleton: `{"joints": [{"name", "parent" (-1 for a root), "translation": [x, y, z],
+    /// "rotation": [x, y, z, w], "scale": [x, y, z]}], "inverseBinds": [16 per joint, column-major],
+    /// "capsuleJoints": [the joint of each capsule of bodyCapsules()]}`.
+    #[wasm_bindgen(js_name = rigJson)]
+    pub fn rig_json(&self) -> String {
+        let Some(rig) = self.animation.rig() else {
+            return "null".into();
+        };
+        let skeleton = rig.skeleton();
+        let joints: Vec<serde_json::Value> = (0..skeleton.joint_count())
+            .map(|j| {
+                let rest = skeleton.rest()[j];
+                serde_json::json!({
+                    "name": skeleton.name(j),
+                    "parent": skeleton.parent(j).map_or(-1, |p| p as i64),
+                    "translation": rest.translation.to_array(),
+                    "rotation": rest.rotation.to_array(),
+                    "scale": rest.scale.to_array(),
+                })
+            })
+            .collect();
+        let inverse_binds: Vec<f64> = skeleton
+            .inverse_binds()
+            .iter()
+            .flat_map(|m| m.to_cols_array())
+            .collect();
+        serde_json::json!({
+            "joints": joints,
+            "inverseBinds": inverse_binds,
+            "capsuleJoints": rig.capsule_joints(),
+        })
+        .to_string()
+    }
+
+    /// The cape's skin on the rig: four joint indices a vertex (empty without a rig).
+    #[wasm_bindgen(js_name = capeSkinJoints)]
+    pub fn cape_skin_joints(&self) -> Vec<u16> {
+        self.animation
+            .rig()
+            .map_or_else(Vec::new, |r| r.skin().joints().iter().flatten().copied().collect())
+    }
+
+    /// The cape's skin on the rig: four weights a vertex, summing to 1 (empty without a rig).
+    #[wasm_bindgen(js_name = capeSkinWeights)]
+    pub fn cape_skin_weights(&self) -> Vec<f32> {
+        self.animation
+            .rig()
+            .map_or_else(Vec::new, |r| r.skin().weights().iter().flatten().copied().collect())
+    }
+
+    /// While a clip plays, every joint's local transform at the frame shown, 10 a joint:
+    /// translation xyz, rotation xyzw, scale xyz (empty while the character stands).
+    #[wasm_bindgen(js_name = jointLocals)]
+    pub fn joint_locals(&self) -> Vec<f64> {
+        self.animation.motion().map_or_else(Vec::new, |m| {
+            m.pose()
+                .locals()
+                .iter()
+                .flat_map(|l| {
+                    let (t, r, s) = (l.translation, l.rotation, l.scale);
+                    [t.x, t.y, t.z, r.x, r.y, r.z, r.w, s.x, s.y, s.z]
+                })
+                .collect()
+        })
+    }
+
+    /// While a clip plays, each vertex's place before skinning (xyz per vertex, a copy): the
+    /// positions are the cape's skin applied to it, less the push-out from the posed body. Empty
+    /// while the character stands.
+    #[wasm_bindgen(js_name = unposedPositions)]
+    pub fn unposed_positions(&self) -> Vec<f32> {
+        self.animation.unposed_positions().to_vec()
+    }
+
     /// The clips the character can play (what `clip` may name), JSON: `[{"name", "duration"
     /// (seconds), "looping"}]`; empty when the body has no skeleton (an avatar's mesh, or none).
     pub fn clips(&self) -> String {

@@ -25,6 +25,23 @@ import type { FieldChoice, FieldLimit, Params } from './params.generated';
 // Type only (erased): the Node branch of loadCore() reads the .wasm from disk.
 import type { readFile } from 'node:fs/promises';
 
+/** A joint of the rig at rest (glTF's TRS). */
+export interface RigJoint {
+  name: string;
+  /** -1 for a root. */
+  parent: number;
+  translation: [number, number, number];
+  rotation: [number, number, number, number];
+  scale: [number, number, number];
+}
+
+/** The rig the cape rides: its joints, their inverse bind matrices (16 each, column-major), the joint of each body capsule. */
+export interface RigInfo {
+  joints: RigJoint[];
+  inverseBinds: number[];
+  capsuleJoints: number[];
+}
+
 /** A clip the character can play: its name, its length in seconds, and whether it loops. */
 export interface ClipInfo {
   name: string;
@@ -521,6 +538,34 @@ export class Billow {
    */
   posedCapsules(): Float32Array {
     return this.h.posedCapsules();
+  }
+
+  /** The rig the cape rides (its skeleton at rest, the capsules' joints); undefined when the body has no skeleton. */
+  rig(): RigInfo | undefined {
+    return (JSON.parse(this.h.rigJson()) as RigInfo | null) ?? undefined;
+  }
+
+  /** The cape's skin on the rig, four joints a vertex (empty without a rig). */
+  capeSkinJoints(): Uint16Array {
+    return this.h.capeSkinJoints();
+  }
+
+  /** The cape's skin on the rig, four weights a vertex summing to 1 (empty without a rig). */
+  capeSkinWeights(): Float32Array {
+    return this.h.capeSkinWeights();
+  }
+
+  /** While a clip plays: every joint's local transform at the frame shown, 10 a joint (t xyz, r xyzw, s xyz); else empty. */
+  jointLocals(): Float64Array {
+    return this.h.jointLocals();
+  }
+
+  /**
+   * While a clip plays: each vertex's place before skinning (3n, a copy), which the cape's skin
+   * moves to positions() (less the push-out from the posed body); else empty.
+   */
+  unposedPositions(): Float32Array {
+    return this.h.unposedPositions();
   }
 
   /** The clips the character can play (what `params.clip` may name); none when the body has no skeleton. */
