@@ -130,6 +130,8 @@ interface BillowTestHook {
   peaks(): ReturnType<PatternEditor['shownPeaks']>;
   /** What is imported now (mesh names, null for the default cape / the mannequin) and the cape's size. */
   imports(): { cape: string | null; avatar: string | null; vertexCount: number; uvScale: number | null };
+  /** The centres of the mannequin's capsules as the 3D view shows them (x, y, z each): they move while a clip plays. */
+  avatarCentres(): number[];
   /** The sum of the current frame's positions: it changes from frame to frame while the cape moves. */
   positionsSum(): number;
   /** The deformability the pattern editor shows now (per vertex; 0 = pinned). */
@@ -360,6 +362,7 @@ export class App {
         pointRange: pointSliderRange(this.core.patternBounds()),
       },
     });
+    this.panel.showClips(this.core.clips(), this.params.clip);
 
     this.crestPanel = new CrestEditPanel(el.panel, {
       set: (values) => this.setCrestEdit(values),
@@ -490,6 +493,7 @@ export class App {
           this.shown.frame === this.core.frameRevision &&
           !this.frameDirty,
         positionsSum: () => this.core.positions().reduce((sum, x) => sum + x, 0),
+        avatarCentres: () => this.capeView.avatarCentres(),
         capePositions: () => Array.from(this.core.positions()),
         vatPreviewPositions: () => (this.vatPreview ? Array.from(this.vatPreview.readPositions(this.capeView.renderer)) : null),
         deformability: () => Array.from(this.deformability),

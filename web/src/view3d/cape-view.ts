@@ -203,6 +203,11 @@ export class CapeView {
     this.invalidate();
   }
 
+  /** The centres of the mannequin's capsules as shown (x, y, z each; empty before setBody). */
+  avatarCentres(): number[] {
+    return this.avatar?.children.flatMap((mesh) => mesh.position.toArray()) ?? [];
+  }
+
   /**
    * Shows an imported avatar (positions in metres, y up; triangles) instead of the mannequin, or
    * the mannequin again with null.
