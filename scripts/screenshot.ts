@@ -5,12 +5,15 @@
 // chromium like the browser tests do, lets the default cape play past its first crossing, pauses
 // and hovers a peak so the picture shows its readout too; then opens the Rolling folds preset with
 // the fill at 0.8 the same way; then the keyed shot (KEYED_SHOT) at three frames; then a crest
-// edited by hand with the mouse, as docs/crest-edits.md tells (crestEdit). The app must
-// already have its wasm build (`npm run screenshot` makes it first).
+// edited by hand with the mouse, as docs/crest-edits.md tells (crestEdit); then docs/walk.gif,
+// README's loop of the mannequin walking: one cycle of the built-in walk in the 3D view
+// (walkLoop). The app must already have its wasm build (`npm run screenshot` makes it first).
 import { statSync, writeFileSync } from 'node:fs';
+import gifenc from 'gifenc';
 import { fileURLToPath } from 'node:url';
 import type { Browser, Page } from 'playwright-core';
 import { boxOf, frame, hoverAPeak, idle, launchChromium, openApp, pause, shot, waitFrames } from '../web/browser-test/app-driver';
+import type { Image } from '../web/browser-test/png';
 import { serveBuiltApp } from '../web/browser-test/serve-app';
 import { defaultParams, loadCore, presets } from '../web/src/core/billow.js';
 import type { Params, Track } from '../web/src/core/billow.js';
@@ -37,6 +40,8 @@ async function main(): Promise<void> {
   const app = await serveBuiltApp();
   const browser = await launchChromium();
   try {
+    // `npm run screenshot -- walk` rewrites docs/walk.gif alone.
+    if (process.argv.includes('walk')) return await walkLoop(browser, app.url);
     const { page, problems } = await openApp(browser, app.url);
     await waitFrames(page, WARM_UP_FRAMES);
     await pause(page);
@@ -58,6 +63,7 @@ async function main(): Promise<void> {
     }
 
     await crestEdit(browser, app.url);
+    await walkLoop(browser, app.url);
   } finally {
     await browser.close();
     await app.close();
@@ -131,6 +137,45 @@ async function dragBy(p: Page, from: { x: number; y: number }, by: { x: number; 
   for (let i = 1; i <= 10; i++) await p.mouse.move(from.x + (by.x * i) / 10, from.y + (by.y * i) / 10);
   await p.mouse.up();
   await idle(p);
+}
+
+/** Frames of the walk's loop (one 1 s cycle at 30 fps), and every how many the GIF shows. */
+const WALK_FRAMES = 30;
+const WALK_STEP = 2;
+/** The GIF's size bound: it loads in a repository page. */
+const MAX_GIF_BYTES = 3 * 1024 * 1024;
+
+/**
+ * docs/walk.gif: the default wind on the mannequin playing its walk, in a loop of one cycle, seen
+ * in the 3D view from the side, every WALK_STEP-th frame of the cycle, so the GIF loops as the
+ * scene does.
+ */
+async function walkLoop(browser: Browser, url: string): Promise<void> {
+  const viewport = { width: 1100, height: 620 };
+  const { page, problems } = await openApp(browser, linkTo(url, { ...defaultParams(), clip: 'Walk', loopFrames: WALK_FRAMES }), viewport);
+  await pause(page);
+  const frames: Image[] = [];
+  for (let f = 0; f < WALK_FRAMES; f += WALK_STEP) {
+    await seek(page, f);
+    frames.push(await shot(page, '#cape-pane'));
+  }
+  if (problems.length > 0) throw new Error(`the app reported problems:\n${problems.join('\n')}`);
+  const { width, height } = frames[0];
+  // One palette for every frame (quantised from all of them), so colours do not flicker.
+  const all = new Uint8Array(frames.length * width * height * 4);
+  frames.forEach((image, i) => all.set(image.data, i * width * height * 4));
+  const { GIFEncoder, applyPalette, quantize } = gifenc;
+  const palette = quantize(all, 256);
+  const gif = GIFEncoder();
+  for (const image of frames) {
+    gif.writeFrame(applyPalette(image.data, palette), width, height, { palette, delay: Math.round((1000 * WALK_STEP) / 30) });
+  }
+  gif.finish();
+  const bytes = gif.bytes();
+  if (bytes.length >= MAX_GIF_BYTES) throw new Error(`the walk's GIF is ${bytes.length} bytes, above ${MAX_GIF_BYTES}`);
+  const path = fileURLToPath(new URL('../docs/walk.gif', import.meta.url));
+  writeFileSync(path, bytes);
+  console.log(`wrote ${path} (${statSync(path).size} bytes)`);
 }
 
 /** Moves the playhead to frame `f` with the scrub bar, and waits until the page shows it. */
