@@ -3,7 +3,8 @@
 // peaks, at 16 and 256 without smoothing in time, and at 64 with ridged crests and with fill 1, beside a per-vertex sine displacement of the
 // same vertices) and prints it as a table with the ratios the targets are stated in; then the
 // paired measurement of 16 -> 256 peaks (benches/peak_ratio.rs), which keeps the machine's drift
-// between criterion's separate runs out of that ratio. `npm run bench`.
+// between criterion's separate runs out of that ratio; then a walking frame beside a standing one,
+// paired the same way (benches/walk.rs). `npm run bench`.
 import { spawnSync } from 'node:child_process';
 import os from 'node:os';
 
@@ -64,3 +65,4 @@ console.log(`\n${os.cpus()[0]?.model ?? 'cpu'} × ${os.cpus().length}, ${new Dat
 console.table(table);
 
 console.log(`\n${cargoBench('peak_ratio').trim()}`);
+console.log(`\n${cargoBench('walk', '--', '--paired-only').trim()}`);

@@ -5,7 +5,8 @@
 //! timed in alternating pairs (as `peak_ratio` does), so that the machine's drift does not enter
 //! their ratio, whose target is 1.5 (docs/model.md §21).
 //!
-//! `cargo bench -p billow-core --bench walk`; `BENCHMARKS.md` records the figures.
+//! `cargo bench -p billow-core --bench walk` (`-- --paired-only`: the pairs alone, as `npm run
+//! bench` runs it); `BENCHMARKS.md` records the figures.
 
 // The shared bench scenes; this bench uses one of them.
 #[allow(dead_code)]
@@ -24,6 +25,7 @@ const ROUNDS: usize = 30;
 fn main() {
     // `cargo bench` passes `--bench`; `cargo test --benches` runs a smoke test.
     let quick = !std::env::args().any(|a| a == "--bench");
+    let paired_only = std::env::args().any(|a| a == "--paired-only");
     let template = Template::default_cape(100_000);
     let n = template.vertex_count();
     let standing = scene(64);
@@ -34,7 +36,7 @@ fn main() {
     let mut still = Animation::new(template.clone(), standing).unwrap();
     let mut moving = Animation::new(template, walking).unwrap();
 
-    if !quick {
+    if !quick && !paired_only {
         let mut c = Criterion::default()
             .sample_size(20)
             .measurement_time(Duration::from_secs(8))

@@ -132,7 +132,7 @@ impl Swing {
     }
 
     /// Vertex v's place and normal under `frame`, from its rest position and normal.
-    #[inline]
+    #[inline(always)]
     pub fn place(&self, frame: &SwingFrame, v: usize, rest: Vec3, normal: Vec3) -> (Vec3, Vec3) {
         let x = self.at[v].clamp(0.0, (NODES - 1) as f32);
         let i = (x as usize).min(NODES - 2);

@@ -320,8 +320,10 @@ pub struct Motion {
     wind: Arc<MotionWind>,
     pose: Pose,
     posed: Vec<Capsule>,
-    /// Scratch of the posed push-out: each patch's posed box, the capsules near one.
+    /// Scratch of the posed push-out: each patch's posed box, the capsules within reach of it
+    /// (what its vertices are asked about) and those near enough to shape its push-out.
     boxes: Vec<(Vec3, Vec3)>,
+    touch: Vec<Capsule>,
     near: Vec<Capsule>,
     lift: f32,
 }
@@ -339,6 +341,7 @@ impl Motion {
             pose: Pose::rest(&rig.skeleton),
             posed: rig.capsules.clone(),
             boxes: vec![(Vec3::INFINITY, Vec3::NEG_INFINITY); rig.patches.count()],
+            touch: Vec::with_capacity(rig.capsules.len()),
             near: Vec::with_capacity(rig.capsules.len()),
             rig: rig.clone(),
             clip,
@@ -393,9 +396,10 @@ impl Motion {
     /// Keeps the cape out of the posed body (docs/model.md §21.2): every vertex of `positions`
     /// (skinned) whose plain distance from a posed capsule is below `reach` is pushed out of the
     /// capsules' smooth union. A patch's vertices are asked only about the capsules within
-    /// `reach + margin` of the patch's posed box; a capsule farther than that from every point the
-    /// push-out visits adds nothing to the smooth union there (its blend is narrower than the
-    /// margin), so the result is the push-out from the whole body. Allocates nothing.
+    /// `reach` of the patch's posed box, and pushed out of those within `reach + margin` of it: a
+    /// capsule farther than that from every point the push-out visits adds nothing to the smooth
+    /// union there (its blend is narrower than the margin), so the result is the push-out from the
+    /// whole body. Allocates nothing.
     pub(crate) fn push_out(&mut self, positions: &mut [[f32; 3]], reach: f32, margin: f32) {
         let patches = &self.rig.patches;
         self.boxes.fill((Vec3::INFINITY, Vec3::NEG_INFINITY));
@@ -405,15 +409,19 @@ impl Motion {
             *b = (b.0.min(y), b.1.max(y));
         }
         for (patch, &(lo, hi)) in self.boxes.iter().enumerate() {
+            self.touch.clear();
             self.near.clear();
             for c in &self.posed {
                 let (cl, ch) = (c.a.min(c.b) - c.radius, c.a.max(c.b) + c.radius);
-                let gap = (lo - ch).max(cl - hi).max(Vec3::ZERO);
-                if gap.length_squared() <= (reach + margin) * (reach + margin) {
+                let gap = (lo - ch).max(cl - hi).max(Vec3::ZERO).length_squared();
+                if gap <= (reach + margin) * (reach + margin) {
                     self.near.push(*c);
+                    if gap <= reach * reach {
+                        self.touch.push(*c);
+                    }
                 }
             }
-            if self.near.is_empty() {
+            if self.touch.is_empty() {
                 continue;
             }
             let (from, to) = (
@@ -422,7 +430,7 @@ impl Motion {
             );
             for &v in &patches.members[from..to] {
                 let y = Vec3::from_array(positions[v as usize]);
-                if self.near.iter().any(|c| c.within(y, reach)) {
+                if self.touch.iter().any(|c| c.within(y, reach)) {
                     positions[v as usize] = push_out_of_capsules(&self.near, y).to_array();
                 }
             }
