@@ -1,5 +1,5 @@
 import { assignDefaults } from './assign-defaults.js';
-import type { Document, Node, TypedArray } from '@gltf-transform/core';
+import type { Accessor, Animation, Document, Node, TypedArray } from '@gltf-transform/core';
 
 /** Options of {@link addWeightsAnimation}. */
 interface AddWeightsAnimationOptions {
@@ -17,6 +17,7 @@ const ADD_WEIGHTS_ANIMATION_DEFAULTS: AddWeightsAnimationOptions = { fps: 30, lo
  * `weights[i * targetCount ...]`. LINEAR means a player blends neighbouring keys between frames.
  * `weights` may be a Uint8Array (UNSIGNED_BYTE normalized, exact for 0/1 weights), a Uint16Array
  * (UNSIGNED_SHORT normalized: steps of 1/65535) or floats; glTF allows all three for weights.
+ * Returns the animation and its key times, for further channels on the same keys (a rig's pose).
  */
 export function addWeightsAnimation(
   document: Document,
@@ -24,7 +25,7 @@ export function addWeightsAnimation(
   weights: Float32Array | Uint16Array | Uint8Array,
   targetCount: number,
   options: Partial<AddWeightsAnimationOptions> = {},
-): void {
+): { animation: Animation; input: Accessor } {
   const o = assignDefaults(ADD_WEIGHTS_ANIMATION_DEFAULTS, options);
   const buffer = document.getRoot().listBuffers()[0];
   const keys = weights.length / targetCount;
@@ -39,5 +40,6 @@ export function addWeightsAnimation(
     .setNormalized(!(weights instanceof Float32Array));
   const sampler = document.createAnimationSampler().setInput(input).setOutput(output).setInterpolation('LINEAR');
   const channel = document.createAnimationChannel().setTargetNode(node).setTargetPath('weights').setSampler(sampler);
-  document.createAnimation(o.name).addSampler(sampler).addChannel(channel).setExtras({ loop: o.loop, fps: o.fps });
+  const animation = document.createAnimation(o.name).addSampler(sampler).addChannel(channel).setExtras({ loop: o.loop, fps: o.fps });
+  return { animation, input };
 }

@@ -1,8 +1,9 @@
 import { assignDefaults } from './assign-defaults.js';
 import { frameRangeProblem, vertexFrameProblem } from './export-limits.js';
 import { ExportCancelledError, ExportInputError } from './types.js';
+import { checkPose, LOCAL_STRIDE, readRigAtRest } from './bake-rig.js';
 import { toSourceSpace } from './source-space.js';
-import type { Bake, CapeSource, FrameSource, ProgressCallback } from './types.js';
+import type { Bake, BakeRig, CapeSource, FrameSource, ProgressCallback } from './types.js';
 
 /** Options of {@link bakeFrames}. */
 interface BakeFramesOptions {
@@ -79,6 +80,9 @@ function* bakeSteps(source: FrameSource, options: Partial<BakeFramesOptions>, ch
   const offsets = new Float32Array(F * n);
   // Report about 100 times per bake whatever its length.
   const every = Math.max(1, Math.floor(F / 100));
+  const bodyCapsules = source.bodyCapsules();
+  const capsuleCount = Math.floor(bodyCapsules.length / 7);
+  let rig: BakeRig | undefined;
   if (o.seek) source.seek(o.startFrame);
   for (let j = 0; j < F; j++) {
     if (j > 0 && j % chunkFrames === 0) yield;
@@ -87,6 +91,9 @@ function* bakeSteps(source: FrameSource, options: Partial<BakeFramesOptions>, ch
     positions.set(source.positions(), j * 3 * n);
     normals.set(source.normals(), j * 3 * n);
     offsets.set(source.offsets(), j * n);
+    // The character's pose: the rig is read at the first frame (a scene plays a clip throughout or never).
+    if (j === 0) rig = withPoses(readRigAtRest(source, n, capsuleCount), F, capsuleCount);
+    if (rig) recordPose(rig, source, j, capsuleCount);
     if (o.onProgress && (j % every === 0 || j === F - 1)) o.onProgress({ phase: 'bake', done: j + 1, total: F });
   }
   return toSourceSpace({
@@ -99,13 +106,33 @@ function* bakeSteps(source: FrameSource, options: Partial<BakeFramesOptions>, ch
     restNormals: source.restNormals(),
     uvs: source.uvs(),
     indices: source.indices(),
-    bodyCapsules: source.bodyCapsules(),
+    bodyCapsules,
+    ...(rig ? { rig } : {}),
     positions,
     normals,
     offsets,
     params: o.params,
     source: o.source,
   });
+}
+
+/** The rig with room for every frame's pose, or undefined while the character stands. */
+function withPoses(rig: ReturnType<typeof readRigAtRest>, frameCount: number, capsuleCount: number): BakeRig | undefined {
+  if (!rig) return undefined;
+  return {
+    ...rig,
+    jointLocals: new Float64Array(frameCount * LOCAL_STRIDE * rig.joints.length),
+    posedCapsules: new Float32Array(frameCount * 7 * capsuleCount),
+  };
+}
+
+/** Copies frame j's pose out of the source, checked against the rig. */
+function recordPose(rig: BakeRig, source: FrameSource, j: number, capsuleCount: number): void {
+  const locals = source.jointLocals?.() ?? new Float64Array(0);
+  const posed = source.posedCapsules?.() ?? new Float32Array(0);
+  checkPose(rig, locals, posed, capsuleCount, j);
+  rig.jointLocals.set(locals, j * locals.length);
+  rig.posedCapsules.set(posed, j * posed.length);
 }
 
 function checkBakeOptions(o: Omit<BakeFramesOptions, 'onProgress' | 'signal' | 'seek' | 'source'>, n: number): void {

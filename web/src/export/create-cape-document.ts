@@ -1,6 +1,7 @@
 import { assignDefaults } from './assign-defaults.js';
 import { Document } from '@gltf-transform/core';
 import type { Mesh, Node, Primitive, TypedArray } from '@gltf-transform/core';
+import { addRig, addRigAvatar } from './add-rig.js';
 import { capsuleMesh } from './capsule-mesh.js';
 import { createMaterial } from './material-snapshot.js';
 import type { Bake } from './types.js';
@@ -11,9 +12,14 @@ interface CreateCapeDocumentOptions {
   avatar: boolean;
   /** Which encoder made the file, recorded in extras. */
   format: string;
+  /**
+   * Skin the cape to the bake's rig when it has one (a scene playing a clip): the joints, the skin,
+   * and the avatar's capsules on their joints (add-rig.ts). The morph targets then go in bind space.
+   */
+  skin: boolean;
 }
 
-const CREATE_CAPE_DOCUMENT_DEFAULTS: CreateCapeDocumentOptions = { avatar: false, format: 'glb' };
+const CREATE_CAPE_DOCUMENT_DEFAULTS: CreateCapeDocumentOptions = { avatar: false, format: 'glb', skin: false };
 
 /** A document holding the cape at rest, ready for morph targets and an animation. */
 interface CapeDocument {
@@ -21,6 +27,8 @@ interface CapeDocument {
   cape: Node;
   mesh: Mesh;
   primitive: Primitive;
+  /** The rig's joints' nodes, in its order, when the cape is skinned. */
+  joints?: Node[];
 }
 
 /**
@@ -77,20 +85,21 @@ export function createCapeDocument(bake: Bake, options: Partial<CreateCapeDocume
   });
   document.getRoot().setDefaultScene(scene);
 
-  if (o.avatar && bake.bodyCapsules.length >= 7) {
+  const rig = o.skin ? bake.rig : undefined;
+  const joints = rig ? addRig(document, scene, cape, primitive, bake, rig) : undefined;
+  const avatarMaterial = () =>
+    document.createMaterial('Avatar').setBaseColorFactor([0.62, 0.64, 0.68, 1]).setRoughnessFactor(0.6).setMetallicFactor(0);
+  if (o.avatar && rig && joints) {
+    addRigAvatar(document, joints, bake, rig, avatarMaterial());
+  } else if (o.avatar && bake.bodyCapsules.length >= 7) {
     const body = capsuleMesh(bake.bodyCapsules);
-    const avatarMaterial = document
-      .createMaterial('Avatar')
-      .setBaseColorFactor([0.62, 0.64, 0.68, 1])
-      .setRoughnessFactor(0.6)
-      .setMetallicFactor(0);
     const avatarPrimitive = document
       .createPrimitive()
       .setAttribute('POSITION', accessor(body.positions, 'VEC3'))
       .setAttribute('NORMAL', accessor(body.normals, 'VEC3'))
       .setIndices(accessor(indexArray(body.indices, body.positions.length / 3), 'SCALAR'))
-      .setMaterial(avatarMaterial);
+      .setMaterial(avatarMaterial());
     scene.addChild(document.createNode('Avatar').setMesh(document.createMesh('Avatar').addPrimitive(avatarPrimitive)));
   }
-  return { document, cape, mesh, primitive };
+  return { document, cape, mesh, primitive, ...(joints ? { joints } : {}) };
 }

@@ -24,6 +24,54 @@ export interface FrameSource {
   indices(): Uint32Array;
   /** Avatar body proxy, stride 7: ax, ay, az, bx, by, bz, radius. */
   bodyCapsules(): Float32Array;
+  /** The rig the cape rides, when the body has a skeleton (Billow's `rig()`). */
+  rig?(): RigDescription | undefined;
+  /** The cape's skin on the rig: four joints a vertex (empty without a rig). */
+  capeSkinJoints?(): Uint16Array;
+  /** The cape's skin on the rig: four weights a vertex summing to 1 (empty without a rig). */
+  capeSkinWeights?(): Float32Array;
+  /** While a clip plays: every joint's local transform at the frame shown, 10 a joint (t xyz, r xyzw, s xyz); else empty. */
+  jointLocals?(): Float64Array;
+  /** While a clip plays: the body capsules moved by the pose (stride 7); else empty. */
+  posedCapsules?(): Float32Array;
+}
+
+/** A joint of a rig at rest (glTF's TRS). */
+export interface RigJointDescription {
+  name: string;
+  /** -1 for a root. */
+  parent: number;
+  translation: [number, number, number];
+  rotation: [number, number, number, number];
+  scale: [number, number, number];
+}
+
+/** A rig as the core describes it: joints at rest, their inverse bind matrices (16 each, column-major), the joint of each body capsule. */
+export interface RigDescription {
+  joints: RigJointDescription[];
+  inverseBinds: number[];
+  capsuleJoints: number[];
+}
+
+/**
+ * The character's motion under a baked cape that rides a clip: the rig, the cape's skin on it, and
+ * per baked frame the joints' locals and the posed body. The bake's positions are the core's (in
+ * the avatar's space, moved by the pose); the glb exports skin the cape to this rig.
+ */
+export interface BakeRig {
+  joints: RigJointDescription[];
+  /** 16 per joint, column-major: the inverse of each joint's global matrix at rest. */
+  inverseBinds: Float64Array;
+  /** The joint each body capsule is bound to, rigidly. */
+  capsuleJoints: Uint16Array;
+  /** Four joints a vertex. */
+  skinJoints: Uint16Array;
+  /** Four weights a vertex, summing to 1. */
+  skinWeights: Float32Array;
+  /** frameCount × 10 per joint: translation xyz, rotation xyzw, scale xyz, frame-major. */
+  jointLocals: Float64Array;
+  /** frameCount × the body capsules (stride 7) moved by the pose, frame-major. */
+  posedCapsules: Float32Array;
 }
 
 /**
@@ -42,6 +90,8 @@ export interface Bake {
   uvs: Float32Array;
   indices: Uint32Array;
   bodyCapsules: Float32Array;
+  /** The rig and its pose at every frame, when the scene plays a clip; absent while the character stands. */
+  rig?: BakeRig;
   /** frameCount × 3n deformed positions, frame-major. */
   positions: Float32Array;
   /** frameCount × 3n deformed normals, frame-major. */

@@ -1,7 +1,9 @@
 import { assignDefaults } from './assign-defaults.js';
 import type { TypedArray } from '@gltf-transform/core';
 import { KHRMeshQuantization } from '@gltf-transform/extensions';
+import { addPoseChannels } from './add-rig.js';
 import { addWeightsAnimation } from './add-weights-animation.js';
+import { morphFrames, skinFrame } from './cape-skin.js';
 import { createCapeDocument } from './create-cape-document.js';
 import { encodeGlb } from './encode-glb.js';
 import { measureError } from './measure-error.js';
@@ -48,26 +50,29 @@ export interface GlbOutput {
 /**
  * The exact glb: one morph target per baked frame (target j = frame j − rest) and one LINEAR weights
  * animation whose key j is 1 on target j and 0 elsewhere, so playback between keys blends the two
- * neighbouring frames. With `bake.loop` a closing key at time F / fps shows frame 0 again.
+ * neighbouring frames. With `bake.loop` a closing key at time F / fps shows frame 0 again. A bake
+ * that rides a clip skins the cape to the rig, its targets in bind space (cape-skin.ts), and the
+ * same animation poses the joints; the error is measured on the skinned cape.
  */
 export async function writeGlb(bake: Bake, options: Partial<WriteGlbOptions> = {}): Promise<GlbOutput> {
   const o = assignDefaults(WRITE_GLB_DEFAULTS, options);
   if (bake.frameCount > MORPH_TARGET_LIMIT) throw new ExportInputError(morphTargetLimitMessage(bake.frameCount));
-  const { document, cape, mesh, primitive } = createCapeDocument(bake, { avatar: o.avatar, format: 'glb' });
+  const { document, cape, mesh, primitive, joints } = createCapeDocument(bake, { avatar: o.avatar, format: 'glb', skin: true });
   const buffer = document.getRoot().listBuffers()[0];
   const n3 = bake.vertexCount * 3;
   const F = bake.frameCount;
+  const morph = morphFrames(bake);
   const delta = new Float32Array(n3);
   let quantized = false;
   const names: string[] = [];
   for (let j = 0; j < F; j++) {
     if (o.signal?.aborted) throw new ExportCancelledError();
     const target = document.createPrimitiveTarget(`frame_${j}`);
-    const pos = bake.positions.subarray(j * n3, (j + 1) * n3);
+    const pos = morph.positions.subarray(j * n3, (j + 1) * n3);
     for (let i = 0; i < n3; i++) delta[i] = pos[i] - bake.restPositions[i];
     target.setAttribute('POSITION', deltaAccessor(delta, o.quantize, 16));
     if (o.normals) {
-      const nrm = bake.normals.subarray(j * n3, (j + 1) * n3);
+      const nrm = morph.normals.subarray(j * n3, (j + 1) * n3);
       const nd = new Float32Array(n3);
       for (let i = 0; i < n3; i++) nd[i] = nrm[i] - bake.restNormals[i];
       target.setAttribute('NORMAL', deltaAccessor(nd, o.quantize, 8));
@@ -97,7 +102,8 @@ export async function writeGlb(bake: Bake, options: Partial<WriteGlbOptions> = {
   // 0/1 weights are exact as UNSIGNED_BYTE normalized: 4× smaller than floats at no cost.
   const weights = new Uint8Array(keys * F);
   for (let i = 0; i < keys; i++) weights[i * F + (i % F)] = 255;
-  addWeightsAnimation(document, cape, weights, F, { fps: bake.fps, loop: bake.loop });
+  const { animation, input } = addWeightsAnimation(document, cape, weights, F, { fps: bake.fps, loop: bake.loop });
+  if (bake.rig && joints) addPoseChannels(document, animation, input, joints, bake.rig, F);
 
   const error = measureError(bake, (j, out) => {
     const accessor = primitive.listTargets()[j].getAttribute('POSITION')!;
@@ -106,6 +112,7 @@ export async function writeGlb(bake: Bake, options: Partial<WriteGlbOptions> = {
     for (let i = 0; i < n3; i++) {
       out[i] = bake.restPositions[i] + (normalized ? dequantizeSnorm(array[i], 16) : array[i]);
     }
+    if (morph.pose) skinFrame(morph.pose, j, out);
   });
   const bytes = await encodeGlb(document);
   o.onProgress?.({ phase: 'encode', done: F + 1, total: F + 1 });
