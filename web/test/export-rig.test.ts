@@ -146,6 +146,32 @@ describe('a cape riding the walk', () => {
     expect(capsules).toBeLessThan(1e-4);
     expect(result.error.max).toBeLessThan(1e-4);
   });
+
+  it('compact glb: three.js plays the core’s positions within its reported error, the posed body within 1e-4 m', async () => {
+    const result = await encodeBake(bake, { format: 'compact', avatar: true });
+    const report = await validateGlb(result.files[0].bytes);
+    expect(report.issues.numErrors, JSON.stringify(report.issues.messages)).toBe(0);
+    const loaded = await loadGlb(result.files[0].bytes);
+    const cape = capeError(loaded);
+    const capsules = capsuleError(loaded);
+    console.log(
+      `compact glb: K ${result.components}, cape max ${cape.toExponential(2)} m (reported RMS ${result.error.rms.toExponential(2)}, ` +
+        `max ${result.error.max.toExponential(2)}, bound ${result.error.bound!.toExponential(2)}), capsules ${capsules.toExponential(2)} m`,
+    );
+    expect(result.error.rms).toBeLessThanOrEqual(result.error.bound!);
+    // The reported max is measured in doubles; three.js adds float32 rounding of the targets it reads.
+    expect(cape).toBeLessThan(result.error.max + 1e-6);
+    expect(capsules).toBeLessThan(1e-4);
+  });
+
+  it('exact glb (quantised, the default): within 1e-4 m', async () => {
+    const result = await encodeBake(bake, { format: 'glb', avatar: true });
+    expect(result.quantized).toBe(true);
+    const loaded = await loadGlb(result.files[0].bytes);
+    const cape = capeError(loaded);
+    console.log(`exact glb (16-bit): cape ${cape.toExponential(2)} m (reported max ${result.error.max.toExponential(2)})`);
+    expect(cape).toBeLessThan(1e-4);
+  });
 });
 
 describe('a rig that does not fit together', () => {

@@ -1,7 +1,10 @@
 import { assignDefaults } from './assign-defaults.js';
 import type { TypedArray } from '@gltf-transform/core';
 import { KHRMeshQuantization } from '@gltf-transform/extensions';
+import { addPoseChannels } from './add-rig.js';
 import { addWeightsAnimation } from './add-weights-animation.js';
+import { applyBlend, blendMatrix, morphFrames } from './cape-skin.js';
+import type { MorphFrames } from './cape-skin.js';
 import { createCapeDocument } from './create-cape-document.js';
 import { encodeGlb } from './encode-glb.js';
 import { factorOffsets } from './factor-offsets.js';
@@ -84,7 +87,9 @@ const ROUNDING_SAFETY = 0.8;
  * vertices × frames matrix of scalars is the cheap model. The body's push-out moves vertices off
  * those directions, so when the scalar model's residual (positions − rest − offset × direction) is
  * more than a tenth of the bound, the full displacements (positions − rest, 3 values per vertex)
- * are factored instead: the bound then holds for every scene.
+ * are factored instead: the bound then holds for every scene. On a moving rig the frames factored
+ * are the bind-space ones (cape-skin.ts: what a player skins), the cape is skinned to the rig and
+ * the error is measured after skinning, against the core's positions.
  *
  * Every weight stays in [0, 1]. A basis track w_k(t) spans some [a_k, b_k] and takes either sign, but
  * DCC tools treat morph weights as 0..1 sliders: Blender 4.5 clamps shape-key values to the slider
@@ -104,12 +109,15 @@ const ROUNDING_SAFETY = 0.8;
  */
 export async function writeCompactGlb(bake: Bake, options: Partial<WriteCompactGlbOptions> = {}): Promise<CompactGlbOutput> {
   const o = assignDefaults(WRITE_COMPACT_GLB_DEFAULTS, options);
+  // What the morph targets hold: the bake's frames, or on a moving rig the same frames in bind space.
+  const morph = morphFrames(bake);
+  const played = morph.pose ? { ...bake, positions: morph.positions, normals: morph.normals } : bake;
   const n = bake.vertexCount;
   const F = bake.frameCount;
   const samples = n * F;
   const largestOffset = maxAbs(bake.offsets);
   const bound = o.absoluteError ?? o.relativeError * largestOffset;
-  const model = displacementModel(bake, bound);
+  const model = displacementModel(played, bound);
   // The scalar model's residual takes its share of the budget; truncation gets the rest.
   const truncationBound = Math.sqrt(Math.max(0, bound * bound - model.residual / samples));
   const maxComponents = Math.max(1, Math.floor(o.maxMorphTargets) - 1);
@@ -132,7 +140,7 @@ export async function writeCompactGlb(bake: Bake, options: Partial<WriteCompactG
   // Encoding progress in percent: shapes and normal projection 0–30, error measurement 30–90, writing 90–100.
   const tick = (from: number, span: number) => (fraction: number) =>
     o.onProgress?.({ phase: 'encode', done: Math.round(from + span * fraction), total: 100 });
-  const shapes = basisShapes(bake, factors, o.normals, tick(0, 30));
+  const shapes = basisShapes(played, factors, o.normals, tick(0, 30));
   const normalsFor = (K: number) => normalTracks(shapes, K, o.normals ? samples : 0, o.normalError);
   const truncation = (K: number) => (factors.discarded[K] + model.residual) / samples;
 
@@ -140,7 +148,7 @@ export async function writeCompactGlb(bake: Bake, options: Partial<WriteCompactG
   let layout = plan
     ? targetLayout(shapes, plan, true, F, bake.restNormals)
     : targetLayout(shapes, floatPlan(factors.components, normalsFor), false, F, bake.restNormals);
-  let error = measurePositions(bake, layout, tick(30, 40));
+  let error = measurePositions(bake, layout, morph, tick(30, 40));
   // The rounding prediction is a model; if the measured error misses the bound, give the 8-bit
   // shapes with the largest predicted rounding back their 16 bits, a third at a time.
   for (let attempt = 0; plan && error.rms > bound && attempt < 4; attempt++) {
@@ -148,18 +156,18 @@ export async function writeCompactGlb(bake: Bake, options: Partial<WriteCompactG
     plan = plan.eightBit.length > 0 ? fewerEightBit(plan) : moreComponents(plan, factors, normalsFor);
     if (!plan) break;
     layout = targetLayout(shapes, plan, true, F, bake.restNormals);
-    error = measurePositions(bake, layout, tick(30, 40));
+    error = measurePositions(bake, layout, morph, tick(30, 40));
   }
   if (layout.quantized && error.rms > bound) {
     layout = targetLayout(shapes, floatPlan(factors.components, normalsFor), false, F, bake.restNormals);
-    error = measurePositions(bake, layout, tick(30, 40));
+    error = measurePositions(bake, layout, morph, tick(30, 40));
   }
   error.bound = bound;
-  const normalError = o.normals ? measureNormals(bake, layout, tick(70, 20)) : undefined;
+  const normalError = o.normals ? measureNormals(played, layout, tick(70, 20)) : undefined;
   if (o.signal?.aborted) throw new ExportCancelledError();
 
   const T = layout.targets.length;
-  const { document, cape, mesh, primitive } = createCapeDocument(bake, { avatar: o.avatar, format: 'compact' });
+  const { document, cape, mesh, primitive, joints } = createCapeDocument(bake, { avatar: o.avatar, format: 'compact', skin: true });
   const buffer = document.getRoot().listBuffers()[0];
   const vec3 = (array: Float32Array | Int16Array | Int8Array) =>
     document
@@ -189,7 +197,8 @@ export async function writeCompactGlb(bake: Bake, options: Partial<WriteCompactG
   const keys = bake.loop ? F + 1 : F;
   const weights = layout.storedWeights instanceof Uint16Array ? new Uint16Array(keys * T) : new Float32Array(keys * T);
   for (let i = 0; i < keys; i++) weights.set(layout.storedWeights.subarray((i % F) * T, ((i % F) + 1) * T), i * T);
-  addWeightsAnimation(document, cape, weights, T, { fps: bake.fps, loop: bake.loop });
+  const { animation, input } = addWeightsAnimation(document, cape, weights, T, { fps: bake.fps, loop: bake.loop });
+  if (bake.rig && joints) addPoseChannels(document, animation, input, joints, bake.rig, F);
   o.onProgress?.({ phase: 'encode', done: 90, total: 100 });
   const bytes = await encodeGlb(document);
   o.onProgress?.({ phase: 'encode', done: 100, total: 100 });
@@ -556,16 +565,20 @@ function quantizedTarget(
 
 /**
  * Position error against the core's frames, exactly as a player adds up the targets: the decoded
- * targets × the float32 weights. Blocked over vertices so the T target blocks stay in cache across frames.
+ * targets × the float32 weights, then on a moving rig the skinning. Blocked over vertices so the T
+ * target blocks stay in cache across frames.
  */
-function measurePositions(bake: Bake, layout: TargetLayout, tick: (fraction: number) => void): ExportError {
+function measurePositions(bake: Bake, layout: TargetLayout, morph: MorphFrames, tick: (fraction: number) => void): ExportError {
   const n3 = bake.vertexCount * 3;
   const targets = layout.targets.map((t) => t.decodedPositions);
   let sum = 0;
   let max = 0;
+  const pose = morph.pose;
+  const m = new Float64Array(12);
   playBlocks(bake, bake.restPositions, targets, layout.weights, tick, (acc, c0, c1, j) => {
     const core = j * n3;
     for (let i = c0; i < c1; i += 3) {
+      if (pose) applyBlend(blendMatrix(pose, j, i / 3, m), acc, i - c0);
       const dx = acc[i - c0] - bake.positions[core + i];
       const dy = acc[i - c0 + 1] - bake.positions[core + i + 1];
       const dz = acc[i - c0 + 2] - bake.positions[core + i + 2];
