@@ -84,8 +84,21 @@ def check_glb(path, args):
     keys = cape.data.shape_keys
     action = keys.animation_data.action if keys.animation_data else None
     meshes = {o.name: len(o.data.vertices) for o in scene.objects if o.type == "MESH"}
+    # A cape skinned to a rig (an export of a moving character): the armature, its bones and the
+    # action that poses them.
+    armatures = [
+        {
+            "name": o.name,
+            "bones": len(o.data.bones),
+            "action": o.animation_data.action.name if o.animation_data and o.animation_data.action else None,
+            "frame_range": list(o.animation_data.action.frame_range) if o.animation_data and o.animation_data.action else None,
+        }
+        for o in scene.objects
+        if o.type == "ARMATURE"
+    ]
     return {
         "file": path,
+        "armatures": armatures,
         "cape": cape.name,
         "rest": rest_positions(cape),
         "meshes": meshes,

@@ -18,7 +18,11 @@ export function addRig(document: Document, scene: Scene, cape: Node, primitive: 
     document.createNode(joint.name).setTranslation(joint.translation).setRotation(joint.rotation).setScale(joint.scale),
   );
   rig.joints.forEach((joint, j) => (joint.parent >= 0 ? nodes[joint.parent].addChild(nodes[j]) : scene.addChild(nodes[j])));
-  const inverseBinds = document.createAccessor().setBuffer(buffer).setType('MAT4').setArray(capeInverseBinds(bake, rig) as TypedArray);
+  const inverseBinds = document
+    .createAccessor()
+    .setBuffer(buffer)
+    .setType('MAT4')
+    .setArray(capeInverseBinds(bake, rig) as TypedArray);
   const skin = document.createSkin('Rig').setInverseBindMatrices(inverseBinds);
   nodes.forEach((node) => skin.addJoint(node));
   const root = rig.joints.findIndex((joint) => joint.parent < 0);
@@ -48,8 +52,14 @@ export function addRigAvatar(document: Document, nodes: Node[], bake: Bake, rig:
     toLocal.copy(rest[j]).invert();
     rig.capsuleJoints.forEach((owner, c) => {
       if (owner !== j) return;
-      const a = p.fromArray(capsules, 7 * c).applyMatrix4(toLocal).toArray();
-      const b = p.fromArray(capsules, 7 * c + 3).applyMatrix4(toLocal).toArray();
+      const a = p
+        .fromArray(capsules, 7 * c)
+        .applyMatrix4(toLocal)
+        .toArray();
+      const b = p
+        .fromArray(capsules, 7 * c + 3)
+        .applyMatrix4(toLocal)
+        .toArray();
       mine.push(...a, ...b, capsules[7 * c + 6]);
     });
     if (mine.length === 0) return;
@@ -77,7 +87,14 @@ export function addRigAvatar(document: Document, nodes: Node[], bake: Bake, rig:
  * and scale at every baked frame (LINEAR), key i showing frame i mod F, so a loop's closing key is
  * frame 0 again, as the cape's weights do.
  */
-export function addPoseChannels(document: Document, animation: Animation, input: Accessor, nodes: Node[], rig: BakeRig, frameCount: number): void {
+export function addPoseChannels(
+  document: Document,
+  animation: Animation,
+  input: Accessor,
+  nodes: Node[],
+  rig: BakeRig,
+  frameCount: number,
+): void {
   const buffer = document.getRoot().listBuffers()[0];
   const keys = input.getCount();
   const J = rig.joints.length;
@@ -95,7 +112,9 @@ export function addPoseChannels(document: Document, animation: Animation, input:
       }
       const output = document.createAccessor().setBuffer(buffer).setType(type).setArray(values);
       const sampler = document.createAnimationSampler().setInput(input).setOutput(output).setInterpolation('LINEAR');
-      animation.addSampler(sampler).addChannel(document.createAnimationChannel().setTargetNode(node).setTargetPath(path).setSampler(sampler));
+      animation
+        .addSampler(sampler)
+        .addChannel(document.createAnimationChannel().setTargetNode(node).setTargetPath(path).setSampler(sampler));
     }
   });
 }

@@ -44,7 +44,8 @@ export function readRigAtRest(source: FrameSource, vertexCount: number, capsuleC
     let sum = 0;
     for (let i = 4 * v; i < 4 * v + 4; i++) {
       const w = skinWeights[i];
-      if (!(w >= 0) || !Number.isFinite(w) || skinJoints[i] >= J) throw rigError(`the cape's skin at vertex ${v} is not four weights ≥ 0 on its joints`);
+      if (!(w >= 0) || !Number.isFinite(w) || skinJoints[i] >= J)
+        throw rigError(`the cape's skin at vertex ${v} is not four weights ≥ 0 on its joints`);
       sum += w;
     }
     if (Math.abs(sum - 1) > 1e-3) throw rigError(`the cape's skin weights at vertex ${v} sum to ${sum}, not 1`);

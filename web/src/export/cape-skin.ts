@@ -122,7 +122,8 @@ export function morphFrames(bake: Bake): MorphFrames {
   for (let f = 0; f < bake.frameCount; f++) {
     for (let v = 0; v < n; v++) {
       blendMatrix(pose, f, v, m);
-      if (!invert3(m, inv)) throw new ExportInputError(`the character's pose collapses the cape's vertex ${v} at frame ${f}: it cannot be skinned`);
+      if (!invert3(m, inv))
+        throw new ExportInputError(`the character's pose collapses the cape's vertex ${v} at frame ${f}: it cannot be skinned`);
       const i = f * n3 + 3 * v;
       const [x, y, z] = [bake.positions[i] - m[3], bake.positions[i + 1] - m[7], bake.positions[i + 2] - m[11]];
       positions[i] = inv[0] * x + inv[1] * y + inv[2] * z;

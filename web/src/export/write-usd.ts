@@ -148,31 +148,75 @@ export function writeUsd(bake: Bake, options: Partial<WriteUsdOptions> = {}): Us
   }
   w.ascii('    }\n');
 
-  if (o.avatar && bake.bodyCapsules.length >= 7) {
-    const body = capsuleMesh(bake.bodyCapsules);
-    w.ascii(`\n    def Mesh "${avatarName}"\n    {\n        uniform bool doubleSided = 0\n`);
-    const m = body.positions.length / 3;
-    const lo = [Infinity, Infinity, Infinity];
-    const hi = [-Infinity, -Infinity, -Infinity];
-    for (let i = 0; i < m * 3; i++) {
-      lo[i % 3] = Math.min(lo[i % 3], Math.fround(body.positions[i]));
-      hi[i % 3] = Math.max(hi[i % 3], Math.fround(body.positions[i]));
-    }
-    w.ascii('        float3[] extent = [');
-    tuple(w, lo[0], lo[1], lo[2]).ascii(', ');
-    tuple(w, hi[0], hi[1], hi[2]).ascii(']\n');
-    faces(w, body.indices);
-    w.ascii('        normal3f[] normals = ');
-    vec3Array(w, body.normals, 0, m * 3);
-    w.ascii(' (\n            interpolation = "vertex"\n        )\n');
-    w.ascii('        uniform token orientation = "rightHanded"\n        point3f[] points = ');
-    vec3Array(w, body.positions, 0, m * 3);
-    w.ascii('\n');
-    displayColor(w, AVATAR_COLOUR);
-    w.ascii('        uniform token subdivisionScheme = "none"\n    }\n');
-  }
+  if (o.avatar && bake.bodyCapsules.length >= 7) avatarMesh(w, bake, avatarName, samples, o);
   w.ascii('}\n');
   return { bytes: w.finish(), capePath, samples };
+}
+
+/**
+ * The mannequin's capsules as one Mesh: static while the character stands; on a moving rig its
+ * points, normals and extent time-sampled like the cape's, from the posed body at every frame (the
+ * same capsules in the same order, so the same topology each frame).
+ */
+function avatarMesh(w: UsdaWriter, bake: Bake, name: string, samples: number, o: WriteUsdOptions): void {
+  const F = bake.frameCount;
+  const rig = bake.rig;
+  const capsules = bake.bodyCapsules.length;
+  const body = capsuleMesh(rig ? rig.posedCapsules.subarray(0, capsules) : bake.bodyCapsules);
+  const m3 = body.positions.length;
+  w.ascii(`\n    def Mesh "${name}"\n    {\n        uniform bool doubleSided = 0\n`);
+  if (!rig) {
+    w.ascii('        float3[] extent = ');
+    extent(w, body.positions, 0, m3);
+    w.ascii('\n');
+    faces(w, body.indices);
+    w.ascii('        normal3f[] normals = ');
+    vec3Array(w, body.normals, 0, m3);
+    w.ascii(' (\n            interpolation = "vertex"\n        )\n');
+    w.ascii('        uniform token orientation = "rightHanded"\n        point3f[] points = ');
+    vec3Array(w, body.positions, 0, m3);
+    w.ascii('\n');
+  } else {
+    const points = new Float32Array(F * m3);
+    const normals = new Float32Array(F * m3);
+    for (let j = 0; j < F; j++) {
+      const posed = j === 0 ? body : capsuleMesh(rig.posedCapsules.subarray(j * capsules, (j + 1) * capsules));
+      if (posed.indices.some((x, i) => x !== body.indices[i])) {
+        throw new ExportInputError(`the posed body at frame ${j} does not keep the capsules' topology`);
+      }
+      points.set(posed.positions, j * m3);
+      normals.set(posed.normals, j * m3);
+    }
+    w.ascii('        float3[] extent.timeSamples = {\n');
+    for (let s = 0; s < samples; s++) {
+      w.ascii('            ').int(s).ascii(': ');
+      extent(w, points, (s % F) * m3, ((s % F) + 1) * m3);
+      w.ascii(',\n');
+    }
+    w.ascii('        }\n');
+    faces(w, body.indices);
+    const quiet = { ...o, onProgress: undefined };
+    w.ascii('        normal3f[] normals (\n            interpolation = "vertex"\n        )\n');
+    timeSampledVec3(w, 'normal3f[] normals', normals, m3, samples, F, quiet, 0, 1);
+    w.ascii('        uniform token orientation = "rightHanded"\n');
+    timeSampledVec3(w, 'point3f[] points', points, m3, samples, F, quiet, 0, 1);
+  }
+  displayColor(w, AVATAR_COLOUR);
+  w.ascii('        uniform token subdivisionScheme = "none"\n    }\n');
+}
+
+/** The float32 box of points from..to of `values`, as `[(lo), (hi)]`. */
+function extent(w: UsdaWriter, values: Float32Array, from: number, to: number): void {
+  const lo = [Infinity, Infinity, Infinity];
+  const hi = [-Infinity, -Infinity, -Infinity];
+  for (let i = from; i < to; i++) {
+    const c = (i - from) % 3;
+    lo[c] = Math.min(lo[c], Math.fround(values[i]));
+    hi[c] = Math.max(hi[c], Math.fround(values[i]));
+  }
+  w.ascii('[');
+  tuple(w, lo[0], lo[1], lo[2]).ascii(', ');
+  tuple(w, hi[0], hi[1], hi[2]).ascii(']');
 }
 
 /** Triangles as faces of three corners. */
