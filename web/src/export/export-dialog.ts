@@ -38,6 +38,15 @@ const PHASES: Record<ExportProgress['phase'], string> = {
 
 let openDialog: HTMLElement | undefined;
 
+/** What an export of a scene whose character plays `clip` holds of the character's motion. */
+function motionNoteText(clip: string, format: ExportFormat): string {
+  const plays = `The character plays ${clip}: `;
+  if (format === 'glb' || format === 'compact')
+    return `${plays}the cape is skinned to its rig, and the animation moves both (and the avatar, if included).`;
+  if (format === 'usd') return `${plays}the cape's points move with it (and the avatar's, if included).`;
+  return `${plays}the cape is baked as it moves with the character; the character is not in the file.`;
+}
+
 /**
  * Opens the export dialog. `getParams` is called when the user starts an export, so the current
  * scene is exported even if it changed while the dialog was open; `getScene` likewise gives the
@@ -85,6 +94,8 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
     avatar: row('Include avatar', avatar),
     quantize: row('Quantise morph targets', quantize),
   };
+  // While the character plays a clip, what of its motion the chosen format carries.
+  const motionNote = el('div', { className: 'info hidden' });
   const estimate = el('div', { className: 'info' });
   const progressRow = el('div', { className: 'row idle' });
   const progress = el('progress', { max: 1, value: 0 });
@@ -101,7 +112,7 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
   const previewButton = el('button', { className: 'hidden', textContent: 'Preview' });
   const buttons = el('div', { className: 'buttons' });
   buttons.append(exportButton, cancelButton, saveButton, previewButton, closeButton);
-  dialog.append(title, ...Object.values(rows), estimate, progressRow, outcome, buttons);
+  dialog.append(title, ...Object.values(rows), motionNote, estimate, progressRow, outcome, buttons);
 
   let job: ExportJob | undefined;
   let result: ExportResult | undefined;
@@ -175,6 +186,9 @@ export function openExportDialog(getParams: () => Params, getScene?: () => Scene
     rows.error.classList.toggle('hidden', s.format !== 'compact');
     rows.avatar.classList.toggle('hidden', !glb && s.format !== 'usd');
     rows.quantize.classList.toggle('hidden', !glb);
+    const clip = getParams().clip;
+    motionNote.classList.toggle('hidden', !clip);
+    motionNote.textContent = clip ? motionNoteText(clip, s.format) : '';
     // A finished export no longer matches changed settings.
     result = undefined;
     offerPreview();
