@@ -588,17 +588,17 @@ impl BillowHandle {
     /// The cape's skin on the rig: four joint indices a vertex (empty without a rig).
     #[wasm_bindgen(js_name = capeSkinJoints)]
     pub fn cape_skin_joints(&self) -> Vec<u16> {
-        self.animation
-            .rig()
-            .map_or_else(Vec::new, |r| r.skin().joints().iter().flatten().copied().collect())
+        self.animation.rig().map_or_else(Vec::new, |r| {
+            r.skin().joints().iter().flatten().copied().collect()
+        })
     }
 
     /// The cape's skin on the rig: four weights a vertex, summing to 1 (empty without a rig).
     #[wasm_bindgen(js_name = capeSkinWeights)]
     pub fn cape_skin_weights(&self) -> Vec<f32> {
-        self.animation
-            .rig()
-            .map_or_else(Vec::new, |r| r.skin().weights().iter().flatten().copied().collect())
+        self.animation.rig().map_or_else(Vec::new, |r| {
+            r.skin().weights().iter().flatten().copied().collect()
+        })
     }
 
     /// While a clip plays, every joint's local transform at the frame shown, 10 a joint:
@@ -824,12 +824,10 @@ pub fn emitter_paths(
 /// peak and cost budgets), else `{ field, message }` as the errors carry them.
 #[wasm_bindgen(js_name = validateParams)]
 pub fn validate_params(json: &str) -> JsValue {
-    match Params::from_json(json)
-        .and_then(|p| {
-            check_params(&p, pattern::bounds(), CapeSize::Default)?;
-            billow_core::motion::check_mannequin_clip(&p)
-        })
-    {
+    match Params::from_json(json).and_then(|p| {
+        check_params(&p, pattern::bounds(), CapeSize::Default)?;
+        billow_core::motion::check_mannequin_clip(&p)
+    }) {
         Ok(()) => JsValue::UNDEFINED,
         Err(e) => {
             let problem = Object::new();
