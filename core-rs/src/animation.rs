@@ -10,7 +10,7 @@ use crate::fill::{self, Swing, SwingFrame};
 use crate::free_edge::FreeEdge;
 use crate::geometry::Rect;
 use crate::keys::{Keys, SceneField, Side};
-use crate::motion::{self, Motion, Rig};
+use crate::motion::{self, AvatarSkeleton, Motion, Rig};
 use crate::params::{Params, ParamsError, ProfileKind, MAX_PEAKS};
 use crate::power_diagram::PowerDiagram;
 use crate::profile::{Profile, Ridge, ValleyMark};
@@ -81,6 +81,9 @@ pub struct Animation {
     /// the clip the scene plays on it (docs/model.md §21).
     rig: Option<Arc<Rig>>,
     motion: Option<Motion>,
+    /// An imported avatar's skeleton, clips and fitted body, which the rig is made from on that
+    /// avatar's body ([`Animation::set_avatar_skeleton`]).
+    avatar_skeleton: Option<Arc<AvatarSkeleton>>,
     profile: Profile,
     frame: u32,
     /// The peaks, partition and valleys of the raw frames from the one shown to the newest:
@@ -194,8 +197,19 @@ impl Animation {
         body: Body,
         params: Params,
     ) -> Result<Animation, AnimationError> {
+        Self::with_skeleton(template, body, None, params)
+    }
+
+    /// An animation of `template` under `params`, kept out of `body`, riding `skeleton` (an
+    /// imported avatar's, whose body `body` is) when given, at frame 0.
+    pub fn with_skeleton(
+        template: Template,
+        body: Body,
+        skeleton: Option<Arc<AvatarSkeleton>>,
+        params: Params,
+    ) -> Result<Animation, AnimationError> {
         Self::check(&template, &params)?;
-        let rig = mannequin_rig(&template, &body);
+        let rig = rig_for(&template, &body, skeleton.as_deref());
         let motion = Self::check_motion(rig.as_ref(), &params)?;
         let n = template.vertex_count();
         let geodesic = Self::geodesic(&template);
@@ -210,6 +224,7 @@ impl Animation {
             edits: CrestEdits::default(),
             rig,
             motion,
+            avatar_skeleton: skeleton,
             geodesic,
             rest_clearance,
             swing,
@@ -263,9 +278,9 @@ impl Animation {
             let t = &self.template;
             self.swing = Swing::new(t.positions(), t.normals(), &self.geodesic);
             self.swing_clearance.fill(UNMEASURED);
-            // The mannequin's skin carries the pinned band on the chest alone.
-            if matches!(self.body, Body::Mannequin) {
-                self.rig = mannequin_rig(&self.template, &self.body);
+            // The cape's skin carries the pinned band as one piece.
+            if self.rig.is_some() {
+                self.rig = rig_for(&self.template, &self.body, self.avatar_skeleton.as_deref());
                 self.motion = Self::check_motion(self.rig.as_ref(), &self.params)
                     .ok()
                     .flatten();
@@ -373,20 +388,36 @@ impl Animation {
 
     /// Keeps the cape out of `body` from now on, and re-evaluates the current frame.
     ///
-    /// The rig follows the body: the mannequin's on the mannequin, none on another body (a clip
-    /// the scene names is then dropped: the character stands).
+    /// The rig follows the body: the mannequin's on the mannequin, none on another body until
+    /// its skeleton is given ([`Animation::set_avatar_skeleton`]); a clip the scene names that
+    /// the new rig lacks is dropped (the character stands).
     pub fn set_body(&mut self, body: Body) {
         self.rest_clearance = rest_clearance(&body, self.template.positions());
-        self.rig = mannequin_rig(&self.template, &body);
         self.body = body;
+        self.avatar_skeleton = None;
         self.swing_clearance.fill(UNMEASURED);
-        if self.motion.is_some() {
-            self.motion = Self::check_motion(self.rig.as_ref(), &self.params)
-                .ok()
-                .flatten();
-            if self.motion.is_none() {
-                self.params.clip.clear();
-            }
+        self.rerig();
+    }
+
+    /// Rides `skeleton` (an imported avatar's, whose mesh the body is), or no skeleton: the cape
+    /// is bound to it (or keeps the skin given with it), and the scene's clip plays on it, or is
+    /// dropped when it has no clip of that name. On the mannequin the mannequin's rig stays.
+    pub fn set_avatar_skeleton(&mut self, skeleton: Option<Arc<AvatarSkeleton>>) {
+        self.avatar_skeleton = skeleton;
+        self.rerig();
+    }
+
+    /// The rig for the body and the template, and the clip on it; re-evaluates the frame.
+    fn rerig(&mut self) {
+        self.rig = rig_for(&self.template, &self.body, self.avatar_skeleton.as_deref());
+        let had = self.motion.is_some();
+        self.motion = Self::check_motion(self.rig.as_ref(), &self.params)
+            .ok()
+            .flatten();
+        if self.motion.is_none() && !self.params.clip.is_empty() {
+            self.params.clip.clear();
+        }
+        if had || self.motion.is_some() {
             self.derive_wind();
             return self.seek(self.frame);
         }
@@ -584,6 +615,7 @@ impl Animation {
         let place = Placement {
             rest: self.template.positions(),
             normals: self.template.normals(),
+            pinned: self.template.pinned(),
             deformability: &self.deformability,
             field: &self.field,
             rest_clearance: &self.rest_clearance,
@@ -826,15 +858,26 @@ impl Animation {
     }
 }
 
-/// The mannequin's rig for `template` when the body is the mannequin (none otherwise, or when
-/// the cape cannot be skinned).
-fn mannequin_rig(template: &Template, body: &Body) -> Option<Arc<Rig>> {
-    match body {
-        Body::Mannequin => Rig::mannequin(template.positions(), template.pinned())
-            .ok()
-            .map(Arc::new),
-        _ => None,
-    }
+/// The rig `template` rides on `body`: the mannequin's on the mannequin, `skeleton`'s (an
+/// imported avatar's) on its mesh, none otherwise or when the cape cannot be skinned.
+fn rig_for(
+    template: &Template,
+    body: &Body,
+    skeleton: Option<&AvatarSkeleton>,
+) -> Option<Arc<Rig>> {
+    let rig = match (body, skeleton) {
+        (Body::Mannequin, _) => Rig::mannequin(template.positions(), template.pinned()),
+        (Body::Mesh(_), Some(skeleton)) => Rig::on_avatar(
+            skeleton,
+            template.positions(),
+            template.indices(),
+            template.pinned(),
+            &template.weld_representatives(),
+            None,
+        ),
+        _ => return None,
+    };
+    rig.ok().map(Arc::new)
 }
 
 /// How near the posed body a skinned vertex must come for the push-out to be asked: the
@@ -858,6 +901,7 @@ const UNMEASURED: (f32, f32) = (f32::NEG_INFINITY, 0.0);
 struct Placement<'a> {
     rest: &'a [Vec3],
     normals: &'a [Vec3],
+    pinned: &'a [bool],
     deformability: &'a [f32],
     field: &'a [f32],
     rest_clearance: &'a [f32],
@@ -906,7 +950,7 @@ impl Placement<'_> {
         }
         if collide {
             // The margin: the blend's width, and 5 cm for how far a push-out may move a vertex.
-            motion.push_out(positions, POSED_REACH, body::BLEND + 0.05);
+            motion.push_out(positions, self.pinned, POSED_REACH, body::BLEND + 0.05);
         }
     }
 

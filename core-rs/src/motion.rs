@@ -144,6 +144,239 @@ impl Patches {
     }
 }
 
+/// An imported avatar's rig, before a cape rides it: its skeleton, its clips, its skinned mesh
+/// (rest positions in the skeleton's bind space, triangles, its skin) and the body's capsules
+/// fitted to that mesh, one per joint ([`fit_capsules`]). A cape is bound to it by
+/// [`Rig::on_avatar`].
+#[derive(Clone, Debug)]
+pub struct AvatarSkeleton {
+    skeleton: Skeleton,
+    clips: Vec<RigClip>,
+    positions: Vec<f32>,
+    indices: Vec<u32>,
+    skin: Skin,
+    capsules: Vec<Capsule>,
+    capsule_joints: Vec<usize>,
+    chest: usize,
+    root: usize,
+}
+
+impl AvatarSkeleton {
+    /// The rig of an avatar whose mesh (`positions`, xyz in the skeleton's bind space, and
+    /// triangle `indices`) is skinned by `skin`. The chest (whose motion makes the apparent
+    /// wind) is the joint a humanoid name makes the chest (docs/model.md §16), else the joint
+    /// with the most skin weight; the root (where the character faces) is its topmost ancestor
+    /// that skins anything.
+    pub fn new(
+        skeleton: Skeleton,
+        clips: Vec<RigClip>,
+        positions: &[f32],
+        indices: &[u32],
+        skin: Skin,
+    ) -> Result<AvatarSkeleton, SkeletonError> {
+        let n = positions.len() / 3;
+        if positions.len() != 3 * skin.vertex_count() {
+            return Err(SkeletonError::LengthMismatch {
+                what: "avatar positions",
+                len: positions.len(),
+                expected: 3 * skin.vertex_count(),
+            });
+        }
+        if let Some(vertex) = positions.iter().position(|x| !x.is_finite()) {
+            return Err(SkeletonError::VertexNotFinite {
+                mesh: "avatar",
+                vertex: vertex / 3,
+            });
+        }
+        if indices.iter().any(|&i| i as usize >= n) || !indices.len().is_multiple_of(3) {
+            return Err(SkeletonError::NoTriangles);
+        }
+        let (points, _) = positions.as_chunks::<3>();
+        let points: Vec<Vec3> = points.iter().map(|p| Vec3::from_array(*p)).collect();
+        let (capsules, capsule_joints) = fit_capsules(&points, &skin, skeleton.joint_count());
+        let mut weight = vec![0.0f64; skeleton.joint_count()];
+        for (joints, weights) in skin.joints().iter().zip(skin.weights()) {
+            for (&j, &w) in joints.iter().zip(weights) {
+                if let Some(total) = weight.get_mut(j as usize) {
+                    *total += w as f64;
+                }
+            }
+        }
+        let heaviest = (0..weight.len())
+            .max_by(|&a, &b| weight[a].total_cmp(&weight[b]).then(b.cmp(&a)))
+            .unwrap_or(0);
+        let named: Vec<crate::body::Joint> = (0..skeleton.joint_count())
+            .map(|j| crate::body::Joint {
+                name: skeleton.name(j).to_string(),
+                position: Vec3::ZERO,
+            })
+            .collect();
+        let chest = crate::body::chest_joint(&named).unwrap_or(heaviest);
+        let mut root = chest;
+        let mut at = chest;
+        while let Some(parent) = skeleton.parent(at) {
+            if weight[parent] > 0.0 {
+                root = parent;
+            }
+            at = parent;
+        }
+        Ok(AvatarSkeleton {
+            skeleton,
+            clips,
+            positions: positions.to_vec(),
+            indices: indices.to_vec(),
+            skin,
+            capsules,
+            capsule_joints,
+            chest,
+            root,
+        })
+    }
+
+    /// The clips.
+    pub fn clips(&self) -> &[RigClip] {
+        &self.clips
+    }
+    /// The body's capsules fitted to the mesh, at rest, and the joint each rides.
+    pub fn capsules(&self) -> (&[Capsule], &[usize]) {
+        (&self.capsules, &self.capsule_joints)
+    }
+    /// The chest and the root joints (see [`AvatarSkeleton::new`]).
+    pub fn chest_and_root(&self) -> (usize, usize) {
+        (self.chest, self.root)
+    }
+}
+
+impl Rig {
+    /// A cape of rest `positions`, triangles `indices`, pins `pinned` and welds `welds` (a
+    /// template's) riding `avatar`: the cape's own skin on the avatar's skeleton when it has one
+    /// (`skin`, a cape skinned to the same skeleton in the file), else bound to the avatar's
+    /// skinned surface ([`bind`](crate::skeleton::bind)).
+    pub fn on_avatar(
+        avatar: &AvatarSkeleton,
+        positions: &[Vec3],
+        indices: &[u32],
+        pinned: &[bool],
+        welds: &[u32],
+        skin: Option<Skin>,
+    ) -> Result<Rig, SkeletonError> {
+        let skin = match skin {
+            Some(skin) if skin.vertex_count() == positions.len() => skin,
+            Some(skin) => {
+                return Err(SkeletonError::LengthMismatch {
+                    what: "cape skin",
+                    len: skin.vertex_count(),
+                    expected: positions.len(),
+                })
+            }
+            None => crate::skeleton::bind(
+                &crate::skeleton::CapeGraph {
+                    positions,
+                    indices,
+                    pinned,
+                    welds,
+                },
+                &crate::skeleton::Avatar {
+                    positions: &avatar.positions,
+                    indices: &avatar.indices,
+                    skin: &avatar.skin,
+                },
+                &crate::skeleton::BindSettings::default(),
+            )?,
+        };
+        Ok(Rig {
+            skeleton: avatar.skeleton.clone(),
+            clips: avatar.clips.clone(),
+            skin,
+            patches: Patches::new(positions),
+            capsules: avatar.capsules.clone(),
+            capsule_joints: avatar.capsule_joints.clone(),
+            chest: avatar.chest,
+            root: avatar.root,
+        })
+    }
+}
+
+/// The body's capsules fitted to a skinned mesh (docs/model.md §21.4): per joint, the vertices
+/// it skins most (at least [`FIT_VERTICES`] of them), their principal axis through their
+/// centroid, the capsule along it whose radius is the 90th percentile of their distances from the
+/// axis (a limb's mesh is a tube, whose vertices lie at about its radius; the rest are the ends'
+/// and the joints' creases, nearer the axis) and whose ends reach their extreme projections less
+/// that radius. Returns the capsules and
+/// the joint each rides rigidly, in joint order.
+pub fn fit_capsules(points: &[Vec3], skin: &Skin, joints: usize) -> (Vec<Capsule>, Vec<usize>) {
+    let mut of_joint: Vec<Vec<Vec3>> = vec![Vec::new(); joints];
+    for (p, (js, ws)) in points.iter().zip(skin.joints().iter().zip(skin.weights())) {
+        let mut best = 0;
+        for k in 1..js.len() {
+            if ws[k] > ws[best] {
+                best = k;
+            }
+        }
+        if let Some(list) = of_joint.get_mut(js[best] as usize) {
+            list.push(*p);
+        }
+    }
+    let (mut capsules, mut riders) = (Vec::new(), Vec::new());
+    for (j, list) in of_joint.iter().enumerate() {
+        if list.len() < FIT_VERTICES {
+            continue;
+        }
+        let centre = list.iter().map(|p| p.as_dvec3()).sum::<DVec3>() / list.len() as f64;
+        let axis = principal_axis(list, centre);
+        let mut along: Vec<f64> = Vec::with_capacity(list.len());
+        let mut across: Vec<f64> = Vec::with_capacity(list.len());
+        for p in list {
+            let d = p.as_dvec3() - centre;
+            let t = d.dot(axis);
+            along.push(t);
+            across.push((d - axis * t).length());
+        }
+        across.sort_by(f64::total_cmp);
+        let radius = across[(across.len() * 9) / 10];
+        let lo = along.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = along.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let (a, b) = if hi - lo > 2.0 * radius {
+            (lo + radius, hi - radius)
+        } else {
+            let mid = 0.5 * (lo + hi);
+            (mid, mid)
+        };
+        if !(radius > 0.0 && radius.is_finite()) {
+            continue;
+        }
+        capsules.push(Capsule {
+            a: (centre + axis * a).as_vec3(),
+            b: (centre + axis * b).as_vec3(),
+            radius: radius as f32,
+        });
+        riders.push(j);
+    }
+    (capsules, riders)
+}
+
+/// The fewest vertices a joint must skin most for a capsule to be fitted to them.
+pub const FIT_VERTICES: usize = 8;
+
+/// The unit direction along which `points` spread most about `centre` (power iteration on their
+/// covariance; +y for points that do not spread).
+fn principal_axis(points: &[Vec3], centre: DVec3) -> DVec3 {
+    let mut c = glam::DMat3::ZERO;
+    for p in points {
+        let d = p.as_dvec3() - centre;
+        c += glam::DMat3::from_cols(d * d.x, d * d.y, d * d.z);
+    }
+    let mut v = DVec3::new(0.3, 1.0, 0.2).normalize();
+    for _ in 0..64 {
+        let next = c * v;
+        match next.try_normalize() {
+            Some(n) => v = n,
+            None => return DVec3::Y,
+        }
+    }
+    v
+}
+
 /// How long after a change of speed the apparent wind has fully followed it (seconds): the lift
 /// reads the speed averaged over this window, so a cape settles over it when its character stops
 /// rather than in one frame.
@@ -400,7 +633,16 @@ impl Motion {
     /// capsule farther than that from every point the push-out visits adds nothing to the smooth
     /// union there (its blend is narrower than the margin), so the result is the push-out from the
     /// whole body. Allocates nothing.
-    pub(crate) fn push_out(&mut self, positions: &mut [[f32; 3]], reach: f32, margin: f32) {
+    ///
+    /// Pinned vertices (`pinned[v]`) are left where their skin puts them: they are held to their
+    /// bones, as the band rides the shoulders.
+    pub(crate) fn push_out(
+        &mut self,
+        positions: &mut [[f32; 3]],
+        pinned: &[bool],
+        reach: f32,
+        margin: f32,
+    ) {
         let patches = &self.rig.patches;
         self.boxes.fill((Vec3::INFINITY, Vec3::NEG_INFINITY));
         for (p, &patch) in positions.iter().zip(&patches.of) {
@@ -429,6 +671,9 @@ impl Motion {
                 patches.start[patch + 1] as usize,
             );
             for &v in &patches.members[from..to] {
+                if pinned.get(v as usize) == Some(&true) {
+                    continue;
+                }
                 let y = Vec3::from_array(positions[v as usize]);
                 if self.touch.iter().any(|c| c.within(y, reach)) {
                     positions[v as usize] = push_out_of_capsules(&self.near, y).to_array();

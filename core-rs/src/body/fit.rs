@@ -525,3 +525,10 @@ fn bones_fit(
         },
     ))
 }
+
+/// The index of the joint among `joints` that a humanoid rig names its chest (an upper chest
+/// before a chest before a spine joint, docs/model.md §16), if any.
+pub fn chest_joint(joints: &[Joint]) -> Option<usize> {
+    let chest = joints::Humanoid::find(joints).chest?;
+    joints.iter().position(|j| std::ptr::eq(j, chest))
+}

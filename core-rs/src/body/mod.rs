@@ -13,7 +13,7 @@ mod mannequin;
 mod mesh;
 pub(crate) use mesh::Bvh;
 
-pub use fit::{AvatarFit, CapeFit, FitBones, FitSource, Joint, SkeletonProblem};
+pub use fit::{chest_joint, AvatarFit, CapeFit, FitBones, FitSource, Joint, SkeletonProblem};
 pub use mannequin::{
     body_distance, capsules_distance, push_out, push_out_of_capsules, smooth_body_distance,
     smooth_body_distance_and_gradient, smooth_capsules_distance_and_gradient, Capsule, BLEND, BODY,
