@@ -13,6 +13,7 @@ use billow_core::animation::check_params;
 use billow_core::body::{AvatarFit, FitSource, Joint};
 use billow_core::crest_edit;
 use billow_core::keys::{self, KEYABLE_FIELDS, MAX_KEYS, MAX_KEY_FRAME};
+use billow_core::motion::AvatarSkeleton;
 use billow_core::params::MAX_EMITTERS;
 use billow_core::template::pattern;
 use billow_core::{
@@ -38,6 +39,9 @@ pub struct BillowHandle {
     avatar: Option<(Arc<MeshBody>, AvatarFit)>,
     /// Whether the default cape is fitted to the avatar's shoulders.
     fitted: bool,
+    /// The imported avatar's rig, when it has one (`setAvatarSkeleton`): the cape rides it and
+    /// plays its clips.
+    skeleton: Option<Arc<AvatarSkeleton>>,
 }
 
 /// Sets `field` and `message` on a new object (an `Error`, or a plain object).
@@ -100,6 +104,7 @@ impl BillowHandle {
             imported: false,
             avatar: None,
             fitted: false,
+            skeleton: None,
         })
     }
 
@@ -138,14 +143,14 @@ impl BillowHandle {
         };
         let imported = Template::import(&mesh, &settings, &body).map_err(|e| template_error(&e))?;
         let frame = self.animation.frame();
-        let mut animation =
-            Animation::with_body(imported.template, body, self.animation.params().clone())
-                .map_err(|e| {
-                    core_error(
-                        Some("cape"),
-                        &format!("the current wind does not fit this cape's pattern: {e}"),
-                    )
-                })?;
+        let mut animation = self
+            .animate(imported.template, body, self.animation.params().clone())
+            .map_err(|e| {
+                core_error(
+                    Some("cape"),
+                    &format!("the current wind does not fit this cape's pattern: {e}"),
+                )
+            })?;
         animation.seek(frame);
         self.animation = animation;
         self.imported = true;
@@ -164,8 +169,9 @@ impl BillowHandle {
             Some((avatar, _)) => Body::Mesh(avatar.clone()),
             None => Body::Mannequin,
         };
-        let mut animation =
-            Animation::with_body(template, body, params).map_err(|e| animation_error(&e))?;
+        let mut animation = self
+            .animate(template, body, params)
+            .map_err(|e| animation_error(&e))?;
         animation.seek(frame);
         self.animation = animation;
         self.imported = false;
@@ -224,8 +230,9 @@ impl BillowHandle {
             let frame = self.animation.frame();
             let template = self.default_cape(params.resolution);
             let body = self.animation.body().clone();
-            let mut animation =
-                Animation::with_body(template, body, params).map_err(|e| animation_error(&e))?;
+            let mut animation = self
+                .animate(template, body, params)
+                .map_err(|e| animation_error(&e))?;
             animation.seek(frame);
             self.animation = animation;
             Ok(())
@@ -484,7 +491,40 @@ impl BillowHandle {
         self.animation.set_body(Body::Mesh(avatar.clone()));
         self.avatar = Some((avatar, fit));
         self.fitted = false;
+        self.skeleton = None;
         Ok(info)
+    }
+
+    /// The avatar's rig (`rig`, read from the same file; its skin is the avatar mesh's, whose
+    /// rest `positions` and triangle `indices` `setAvatar` was given): the cape is bound to the
+    /// avatar's skinned surface and rides its skeleton, the body's capsules are fitted to the
+    /// mesh per joint, and the rig's clips can be played (`clips`, `params.clip`). Returns the
+    /// clips as `clips` does. Throws (field `avatar`) when there is no avatar or the rig does
+    /// not fit its mesh; the previous state then stays.
+    #[wasm_bindgen(js_name = setAvatarSkeleton)]
+    pub fn set_avatar_skeleton(
+        &mut self,
+        rig: &rig::RigHandle,
+        positions: &[f32],
+        indices: &[u32],
+    ) -> Result<String, JsValue> {
+        if self.avatar.is_none() {
+            return Err(core_error(
+                Some("avatar"),
+                "avatar: none set, so there is no body for its rig",
+            ));
+        }
+        let skeleton = Arc::new(rig.avatar_skeleton(positions, indices)?);
+        self.animation.set_avatar_skeleton(Some(skeleton.clone()));
+        if self.animation.rig().is_none() {
+            self.animation.set_avatar_skeleton(None);
+            return Err(core_error(
+                Some("avatar"),
+                "avatar: the cape could not be bound to its rig",
+            ));
+        }
+        self.skeleton = Some(skeleton);
+        Ok(self.clips())
     }
 
     /// Back to the mannequin: the avatar is dropped, and a default cape fitted to it goes back
@@ -495,11 +535,13 @@ impl BillowHandle {
         let refit = self.fitted;
         self.avatar = None;
         self.fitted = false;
+        self.skeleton = None;
         if refit {
             let frame = self.animation.frame();
             let params = self.animation.params().clone();
             let template = self.default_cape(params.resolution);
-            let mut animation = Animation::with_body(template, Body::Mannequin, params)
+            let mut animation = self
+                .animate(template, Body::Mannequin, params)
                 .map_err(|e| animation_error(&e))?;
             animation.seek(frame);
             self.animation = animation;
@@ -526,7 +568,8 @@ impl BillowHandle {
         let params = self.animation.params().clone();
         check_default_cape(&params)?;
         let template = Template::default_cape(params.resolution as usize).fitted(&fit.fit);
-        let mut animation = Animation::with_body(template, Body::Mesh(avatar), params)
+        let mut animation = self
+            .animate(template, Body::Mesh(avatar), params)
             .map_err(|e| animation_error(&e))?;
         animation.seek(frame);
         self.animation = animation;
@@ -643,6 +686,31 @@ impl BillowHandle {
             })
             .collect();
         serde_json::Value::Array(clips).to_string()
+    }
+}
+
+impl BillowHandle {
+    /// An animation of `template` on `body` under `params`, riding the avatar's rig on its mesh:
+    /// a clip the new body's rig lacks is dropped (the character stands), as a new body drops it.
+    fn animate(
+        &self,
+        template: Template,
+        body: Body,
+        mut params: Params,
+    ) -> Result<Animation, billow_core::AnimationError> {
+        let skeleton = match body {
+            Body::Mesh(_) => self.skeleton.clone(),
+            _ => None,
+        };
+        let known = match (&body, &skeleton) {
+            (Body::Mannequin, _) => billow_core::motion::check_mannequin_clip(&params).is_ok(),
+            (Body::Mesh(_), Some(s)) => s.clips().iter().any(|c| c.name == params.clip),
+            _ => false,
+        };
+        if !known {
+            params.clip.clear();
+        }
+        Animation::with_skeleton(template, body, skeleton, params)
     }
 }
 

@@ -7,6 +7,7 @@
 //! any slice is taken so that a hostile count is an error, not a panic.
 
 use crate::core_error;
+use billow_core::motion::{AvatarSkeleton, RigClip};
 use billow_core::skeleton::{
     ChannelInput, Clip, Interpolation, Path, Pose, Skeleton, SkeletonError, SkeletonInput, Skin,
     MAX_CHANNELS,
@@ -311,6 +312,40 @@ impl RigHandle {
 }
 
 impl RigHandle {
+    /// The rig as an avatar's the cape can ride: its skeleton, its clips (with no travel of
+    /// their own: a file's clip carries its root motion) and the avatar mesh it skins, at rest
+    /// `positions` (xyz, the skin's vertices) with triangles `indices`. Throws (field `avatar`)
+    /// when the rig has no skin or the mesh does not fit it.
+    pub(crate) fn avatar_skeleton(
+        &self,
+        positions: &[f32],
+        indices: &[u32],
+    ) -> Result<AvatarSkeleton, JsValue> {
+        let Some(skin) = &self.skin else {
+            return Err(core_error(
+                Some("avatar"),
+                "avatar: its rig has no skin, so the cape has no body to ride",
+            ));
+        };
+        let clips = self
+            .clips
+            .iter()
+            .map(|c| RigClip {
+                name: c.name.clone(),
+                clip: c.clip.clone(),
+                travel: glam::Vec3::ZERO,
+            })
+            .collect();
+        AvatarSkeleton::new(
+            self.skeleton.clone(),
+            clips,
+            positions,
+            indices,
+            skin.clone(),
+        )
+        .map_err(|e| core_error(Some("avatar"), &format!("avatar: {e}")))
+    }
+
     /// Clip `i`, or an error (field `clip`) naming how many there are.
     fn named(&self, i: u32) -> Result<&NamedClip, JsValue> {
         self.clips

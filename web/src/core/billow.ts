@@ -322,6 +322,7 @@ interface ImportCalls {
   ): string;
   useDefaultCape(): void;
   setAvatar(positions: Float32Array, indices: Uint32Array, jointNames: string[], jointPositions: Float32Array): string;
+  setAvatarSkeleton(rig: RigHandle, positions: Float32Array, indices: Uint32Array): string;
   clearAvatar(): void;
   avatarFitDefaultCape(): void;
   setPaint(pins: Uint8Array, response: Float32Array): void;
@@ -624,6 +625,18 @@ export class Billow {
     return JSON.parse(guarded(() => h.setAvatar(positions, indices, names, points))) as AvatarInfo;
   }
 
+  /**
+   * The avatar's rig (`rig`, read from the avatar's file: its skeleton, clips and the avatar mesh's
+   * skin; `positions` and `indices` the mesh setAvatar was given): the cape is bound to the avatar
+   * and rides its skeleton, the body is fitted per joint, and the rig's clips can be played
+   * (`params.clip`). Returns the clips. Throws BillowError (field `avatar`) when there is no avatar
+   * or the rig does not fit its mesh; the previous state stays.
+   */
+  setAvatarSkeleton(rig: Rig, positions: Float32Array, indices: Uint32Array): ClipInfo[] {
+    const h = this.importCalls('setAvatarSkeleton');
+    return JSON.parse(guarded(() => h.setAvatarSkeleton(rig.coreHandle, positions, indices))) as ClipInfo[];
+  }
+
   /** Back to the mannequin. */
   clearAvatar(): void {
     const h = this.importCalls('clearAvatar');
@@ -786,6 +799,11 @@ export class Rig {
   private get h(): RigHandle {
     if (!this.handle) throw new BillowError('This Rig has been disposed.');
     return this.handle;
+  }
+
+  /** The wasm handle, for Billow.setAvatarSkeleton (which copies what it needs: the Rig may be disposed after). */
+  get coreHandle(): RigHandle {
+    return this.h;
   }
 
   get jointCount(): number {
