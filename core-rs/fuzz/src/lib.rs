@@ -129,11 +129,24 @@ fn check_frame(animation: &Animation) {
 }
 
 /// An animation of `template` under `params`, when they pass the core's checks (which must then
-/// be all `Animation::new` asks) and are cheap enough to fuzz.
+/// be all `Animation::new` asks, with the clip checked against the body's rig: the mannequin's
+/// where the template hangs on it, none otherwise) and are cheap enough to fuzz.
 fn animate(template: &Template, params: Params) -> Option<Animation> {
     let cape = CapeSize::Fixed(template.vertex_count());
     if let Err(e) = check_params(&params, template.bounds(), cape) {
         check_params_error(&e);
+        return None;
+    }
+    let clip_known = if template.hangs_on_avatar() {
+        billow_core::motion::check_mannequin_clip(&params).is_ok()
+    } else {
+        params.clip.is_empty()
+    };
+    if !clip_known {
+        let refused = Animation::new(template.clone(), params)
+            .expect_err("Animation::new accepted a clip its body's rig does not have");
+        let billow_core::AnimationError::Params(e) = refused;
+        assert_eq!(e.field(), Some("clip"), "{e}");
         return None;
     }
     if SceneCost::of(&params, template.bounds(), cape).seek > FUZZ_SEEK_COST {
@@ -246,6 +259,14 @@ pub fn arbitrary_params(u: &mut Unstructured) -> Result<Params> {
         fill: real(u, "fill")?,
         tracks: arbitrary_tracks(u, count)?,
         crest_edits: arbitrary_crest_edits(u, count)?,
+        // Drawn last, so the fields above read the bytes they read before these existed. The
+        // mannequin's walk, no clip, or one it does not have (refused naming the field).
+        clip: match u.int_in_range(0u8..=3)? {
+            0 | 1 => String::new(),
+            2 => "Walk".into(),
+            _ => "Run".into(),
+        },
+        motion_response: real(u, "motionResponse")?,
     })
 }
 
