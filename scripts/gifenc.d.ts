@@ -9,9 +9,9 @@ declare module 'gifenc' {
   }
   /** Its CommonJS build, whose named exports Node's ESM loader cannot see: import the module object. */
   const gifenc: {
-    GIFEncoder(): Encoder;
-    quantize(rgba: Uint8Array | Uint8ClampedArray, maxColors: number, options?: { format?: 'rgb565' | 'rgb444' | 'rgba4444' }): Palette;
-    applyPalette(rgba: Uint8Array | Uint8ClampedArray, palette: Palette, format?: 'rgb565' | 'rgb444' | 'rgba4444'): Uint8Array;
+    GIFEncoder: () => Encoder;
+    quantize: (rgba: Uint8Array | Uint8ClampedArray, maxColors: number, options?: { format?: 'rgb565' | 'rgb444' | 'rgba4444' }) => Palette;
+    applyPalette: (rgba: Uint8Array | Uint8ClampedArray, palette: Palette, format?: 'rgb565' | 'rgb444' | 'rgba4444') => Uint8Array;
   };
   export default gifenc;
 }

@@ -1152,7 +1152,11 @@ export class App {
       const frames = Math.round(cycles * cycle);
       if (frames !== loop && frames >= 2) {
         next.loopFrames = frames;
-        this.notices.show(`The loop is now ${frames} frames: ${cycles} × “${clip.name}”, so the character loops with the cape.`, 'info', 6000);
+        this.notices.show(
+          `The loop is now ${frames} frames: ${cycles} × “${clip.name}”, so the character loops with the cape.`,
+          'info',
+          6000,
+        );
       }
     }
     this.requestParams(next);

@@ -31,7 +31,10 @@ const walking = (): Params => ({ ...defaultParams(), clip: 'Walk' });
 function shapes(capsules: Float32Array): number[] {
   const out: number[] = [];
   for (let i = 0; i + 6 < capsules.length; i += 7) {
-    out.push(Math.hypot(capsules[i + 3] - capsules[i], capsules[i + 4] - capsules[i + 1], capsules[i + 5] - capsules[i + 2]), capsules[i + 6]);
+    out.push(
+      Math.hypot(capsules[i + 3] - capsules[i], capsules[i + 4] - capsules[i + 1], capsules[i + 5] - capsules[i + 2]),
+      capsules[i + 6],
+    );
   }
   return out;
 }
