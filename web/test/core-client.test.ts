@@ -50,6 +50,7 @@ function frameOf(frame: number): FrameData {
     cellEdges: none,
     valleys: none,
     posedCapsules: none,
+    skinning: none,
   };
 }
 

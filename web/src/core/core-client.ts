@@ -272,6 +272,10 @@ export class CoreClient implements TemplateReadout, FrameReadout {
   posedCapsules(): Float32Array {
     return this.frameOut.posedCapsules;
   }
+  /** The frame's pose as skinning matrices while a clip plays (FrameData.skinning); empty while standing. */
+  skinning(): Float32Array {
+    return this.frameOut.skinning;
+  }
   restPositions(): Float32Array {
     return this.template.restPositions;
   }

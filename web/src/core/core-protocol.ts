@@ -4,6 +4,7 @@
 // (a frame request, or a parameter change re-evaluating the frame) reports its progress while it
 // runs, and is answered `superseded` when the request right behind it replaces it.
 import type { AvatarInfo, AvatarJoint, CapeImportReport, CapeInput, ClipInfo, CoreError, Params } from './billow';
+import type { ImportedRig } from '../import/read-rig';
 
 /** A change of the scene. */
 export type SceneOp =
@@ -12,6 +13,8 @@ export type SceneOp =
   | { op: 'setCape'; cape: CapeInput }
   | { op: 'useDefaultCape' }
   | { op: 'setAvatar'; positions: Float32Array; indices: Uint32Array; joints: AvatarJoint[] }
+  /** After setAvatar: the avatar's rig (read-rig.ts) with the same mesh; answers the clips it can play. */
+  | { op: 'setAvatarRig'; rig: ImportedRig; positions: Float32Array; indices: Uint32Array }
   | { op: 'clearAvatar' }
   | { op: 'avatarFitDefaultCape' }
   | { op: 'setPaint'; pins: Uint8Array; response: Float32Array };
@@ -43,6 +46,11 @@ export interface FrameData {
   valleys: Float32Array;
   /** The body posed for this frame while a clip plays (Billow.posedCapsules); empty while standing. */
   posedCapsules: Float32Array;
+  /**
+   * The pose for this frame while a clip plays: each joint's skinning matrix (16 column-major f32,
+   * in the rig's joint order: an imported avatar's skin indexes it); empty while standing.
+   */
+  skinning: Float32Array;
 }
 
 /** What a change of the scene may change without a new mesh. */
@@ -78,7 +86,7 @@ export interface CoreMemoryUse {
 }
 
 /** What an op returns beside the frame. */
-export type OpResult = CapeImportReport | AvatarInfo | string | CoreMemoryUse | undefined;
+export type OpResult = CapeImportReport | AvatarInfo | ClipInfo[] | string | CoreMemoryUse | undefined;
 
 export type CoreReply =
   | { id: number; ok: true; frame: FrameData; state?: StateData; template?: TemplateData; result?: OpResult }

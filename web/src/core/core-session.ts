@@ -8,8 +8,11 @@
 // answered `superseded`; the next request then seeks from scratch, so the frames are the same bits
 // as without the drop. A trap (WebAssembly.RuntimeError: a panic aborts in wasm) ends the session:
 // the handle may be half-borrowed, so nothing calls it again; the page offers a reload.
+import { setAvatarRig } from './avatar-rig';
 import { Billow, toBillowError, trapCore } from './billow';
 import type { Params } from './billow';
+import { poseRigOf, skinningMatrices } from './pose-matrices';
+import type { PoseRig } from './pose-matrices';
 import type { CoreOp, CoreReply, CoreRequest, FrameData, OpResult, SceneOp, StateData, TemplateData } from './core-protocol';
 
 /** Ops after which the mesh may be another one. */
@@ -18,6 +21,7 @@ const NEW_MESH: ReadonlySet<CoreOp['op']> = new Set([
   'setCape',
   'useDefaultCape',
   'setAvatar',
+  'setAvatarRig',
   'clearAvatar',
   'avatarFitDefaultCape',
 ]);
@@ -68,6 +72,8 @@ export class CoreSession {
   private failed: string | undefined;
   /** The parameters last accepted: a superseded change may have left the core's, and a refusal after it restores them. */
   private accepted: Params | undefined;
+  /** The rig the frame's pose is composed on (Billow.rig), read again after every change of the scene. */
+  private poseRig: PoseRig | undefined;
 
   constructor(options: Partial<CoreSessionOptions> = {}) {
     this.options = { ...CORE_SESSION_DEFAULTS, ...options };
@@ -97,7 +103,10 @@ export class CoreSession {
     }
     const core = this.core;
     const changedScene = op.op !== 'goto' && op.op !== 'frameHash' && op.op !== 'memory';
-    if (changedScene) this.accepted = core.params;
+    if (changedScene) {
+      this.accepted = core.params;
+      this.poseRig = poseRigOf(core.rig());
+    }
     const newMesh =
       NEW_MESH.has(op.op) ||
       (before !== undefined &&
@@ -105,7 +114,7 @@ export class CoreSession {
     return {
       id,
       ok: true,
-      frame: readFrame(core),
+      frame: readFrame(core, this.poseRig),
       ...(changedScene ? { state: readState(core) } : {}),
       ...(changedScene && newMesh ? { template: readTemplate(core) } : {}),
       ...(result !== undefined ? { result } : {}),
@@ -163,6 +172,8 @@ export class CoreSession {
         return undefined;
       case 'setAvatar':
         return this.core.setAvatar(op.positions, op.indices, op.joints);
+      case 'setAvatarRig':
+        return setAvatarRig(this.core, op.rig, op.positions, op.indices);
       case 'clearAvatar':
         this.core.clearAvatar();
         return undefined;
@@ -220,7 +231,7 @@ export class CoreSession {
   }
 }
 
-function readFrame(billow: Billow): FrameData {
+function readFrame(billow: Billow, rig: PoseRig | undefined): FrameData {
   return {
     frame: billow.frame,
     positions: billow.positions().slice(),
@@ -231,7 +242,16 @@ function readFrame(billow: Billow): FrameData {
     cellEdges: billow.cellEdges(),
     valleys: billow.valleys(),
     posedCapsules: billow.posedCapsules(),
+    skinning: readSkinning(billow, rig),
   };
+}
+
+/** The frame's skinning matrices while a clip plays (empty while standing). */
+function readSkinning(billow: Billow, rig: PoseRig | undefined): Float32Array {
+  const locals = billow.jointLocals();
+  if (!rig || locals.length === 0) return new Float32Array(0);
+  const out = new Float32Array(rig.order.length * 16);
+  return skinningMatrices(locals, rig, out) ? out : new Float32Array(0);
 }
 
 function readState(billow: Billow): StateData {
@@ -279,6 +299,7 @@ export function transferablesOf(reply: CoreReply): Transferable[] {
     f.cellEdges.buffer,
     f.valleys.buffer,
     f.posedCapsules.buffer,
+    f.skinning.buffer,
   ];
   if (reply.state) {
     const s = reply.state;
