@@ -140,8 +140,8 @@ describe('core session', () => {
   it('lists each buffer of a reply once for the transfer', async () => {
     const reply = await accepted(ask(new CoreSession(), { op: 'open', params: defaultParams() }));
     const buffers = transferablesOf(reply);
-    // Frame (8), state (5), template (5 + the boundary's loops): each a fresh copy with its own buffer.
-    expect(buffers.length).toBe(8 + 5 + 5 + reply.template!.boundary.length);
+    // Frame (9), state (5), template (5 + the boundary's loops): each a fresh copy with its own buffer.
+    expect(buffers.length).toBe(9 + 5 + 5 + reply.template!.boundary.length);
     expect(new Set(buffers).size).toBe(buffers.length);
   });
 
