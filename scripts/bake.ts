@@ -9,7 +9,7 @@ import { existsSync, rmSync } from 'node:fs';
 import { readFile, rename, rm, stat, writeFile } from 'node:fs/promises';
 import { basename, dirname, extname, join, resolve } from 'node:path';
 import { parseArgs } from 'node:util';
-import { Billow, BillowError, defaultParams, loadCore } from '../web/src/core/billow.js';
+import { BillowError, defaultParams, loadCore } from '../web/src/core/billow.js';
 import type { Params } from '../web/src/core/billow.js';
 import { EXPORT_FORMATS, exportAnimation } from '../web/src/export/export-animation.js';
 import {
@@ -22,7 +22,7 @@ import {
 import { readRecipe, RecipeError } from '../web/src/export/read-recipe.js';
 import { ExportInputError } from '../web/src/export/types.js';
 import type { CapeSource, ExportFile, ExportFormat, ExportResult } from '../web/src/export/types.js';
-import { applyScene, capeSource } from '../web/src/import/apply-scene.js';
+import { capeSource, openScene } from '../web/src/import/apply-scene.js';
 import type { SceneImports } from '../web/src/import/apply-scene.js';
 import { ImportError } from '../web/src/import/imported-mesh.js';
 import type { ImportedMesh } from '../web/src/import/imported-mesh.js';
@@ -34,7 +34,7 @@ import { decodeLink } from '../web/src/links/decode-link.js';
 import type { LinkImport, LinkImports } from '../web/src/links/link-imports.js';
 
 const USAGE = `usage: npm run bake -- <link-or-params.json> --format glb|compact|pc2|usd|vat --frames N -o FILE
-       [--cape FILE [--cape-mesh N|NAME] [--uv-scale S]] [--avatar FILE [--avatar-mesh N|NAME]]
+       [--cape FILE [--cape-mesh N|NAME] [--uv-scale S]] [--avatar FILE [--avatar-mesh N|NAME]] [--clip NAME]
        [--fps F] [--start S] [--resolution N] [--error PERCENT] [--loop | --no-loop] [--with-mannequin] [--no-quantize]
        npm run bake -- scene.billow.zip --format glb|compact|pc2|usd|vat --frames N -o FILE [options above but the imports]
 
@@ -49,6 +49,8 @@ const USAGE = `usage: npm run bake -- <link-or-params.json> --format glb|compact
                outside it. Alone, the default cape is fitted to its shoulders. Pins are the app's defaults:
                where the cape lies on the avatar's shoulders, else the pattern's top band
   --avatar-mesh which mesh of the avatar's file, by index or name
+  --clip       the clip the character plays (default: the recipe's): one of a skinned avatar's own clips
+               (its file's animations, on its skeleton), or Walk for the mannequin; "" stands
   --format     glb (one morph target per frame), compact (SVD basis), pc2 (point cache + .obj beside it),
                usd (a .usda with time-sampled points),
                vat (vertex animation textures: FILE (.glb) and, named from its base beside it,
@@ -97,6 +99,7 @@ async function main(argv: string[]): Promise<void> {
         'uv-scale': { type: 'string' },
         avatar: { type: 'string' },
         'avatar-mesh': { type: 'string' },
+        clip: { type: 'string' },
         'with-mannequin': { type: 'boolean' },
         quantize: { type: 'boolean', default: true },
         output: { type: 'string', short: 'o' },
@@ -178,11 +181,12 @@ async function main(argv: string[]): Promise<void> {
   });
   const resolution = number('resolution', values.resolution);
   if (resolution !== undefined) params.resolution = resolution;
+  if (values.clip !== undefined) params.clip = values.clip;
 
-  const billow = new Billow(params);
+  const { billow, applied } = openBakeScene(params, scene, values.clip !== undefined);
   let result: ExportResult;
   try {
-    const applied = applyScene(billow, scene);
+    if (applied.rig && 'problem' in applied.rig) console.error(`bake: ${applied.rig.problem}`);
     const capeSourceOfScene: CapeSource | undefined = scene.cape ? capeSource(scene.cape.mesh, applied.cape ?? undefined) : undefined;
     for (const notice of applied.cape?.notices ?? []) console.error(`bake: ${notice}`);
     // A terminal sees the percentage; a log (or a process manager) one line once the bake is under way.
@@ -229,6 +233,18 @@ async function main(argv: string[]): Promise<void> {
       `${targets}, ${result.byteLength} bytes, error ${error}` +
       (result.normalError ? `, normals RMS ${result.normalError.rms.toFixed(2)}°, max ${result.normalError.max.toFixed(1)}°` : ''),
   );
+}
+
+/** The core for the scene (openScene); a clip the body lacks is a usage error naming the clips it has. */
+function openBakeScene(params: Params, scene: SceneImports, clipFromCommandLine: boolean): ReturnType<typeof openScene> {
+  try {
+    return openScene(params, scene);
+  } catch (error) {
+    if (error instanceof BillowError && error.field === 'clip') {
+      throw new UsageError(clipFromCommandLine ? `--clip ${params.clip}: ${error.message}` : `the recipe's clip: ${error.message}`);
+    }
+    throw error;
+  }
 }
 
 /** The command line's imports: a file and which of its meshes, for the cape and the avatar. */

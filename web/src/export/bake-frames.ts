@@ -80,8 +80,8 @@ function* bakeSteps(source: FrameSource, options: Partial<BakeFramesOptions>, ch
   const offsets = new Float32Array(F * n);
   // Report about 100 times per bake whatever its length.
   const every = Math.max(1, Math.floor(F / 100));
-  const bodyCapsules = source.bodyCapsules();
-  const capsuleCount = Math.floor(bodyCapsules.length / 7);
+  let bodyCapsules = source.bodyCapsules();
+  let capsuleCount = Math.floor(bodyCapsules.length / 7);
   let rig: BakeRig | undefined;
   if (o.seek) source.seek(o.startFrame);
   for (let j = 0; j < F; j++) {
@@ -92,7 +92,17 @@ function* bakeSteps(source: FrameSource, options: Partial<BakeFramesOptions>, ch
     normals.set(source.normals(), j * 3 * n);
     offsets.set(source.offsets(), j * n);
     // The character's pose: the rig is read at the first frame (a scene plays a clip throughout or never).
-    if (j === 0) rig = withPoses(readRigAtRest(source, n, capsuleCount), F, capsuleCount);
+    if (j === 0) {
+      // An imported avatar's rig poses capsules fitted to its joints, which bodyCapsules() (the
+      // mannequin's) does not list: the posed ones rule, and the bake has no standing body (an
+      // imported avatar is never written: it is in the user's own scene).
+      const posed = Math.floor((source.posedCapsules?.().length ?? 0) / 7);
+      if (posed > 0 && posed !== capsuleCount) {
+        capsuleCount = posed;
+        bodyCapsules = new Float32Array(0);
+      }
+      rig = withPoses(readRigAtRest(source, n, capsuleCount), F, capsuleCount);
+    }
     if (rig) recordPose(rig, source, j, capsuleCount);
     if (o.onProgress && (j % every === 0 || j === F - 1)) o.onProgress({ phase: 'bake', done: j + 1, total: F });
   }

@@ -4,7 +4,7 @@
 // chunks so a cancel gets through), then the result with its files' buffers to transfer.
 import { Billow, loadCore } from '../core/billow.js';
 import type { Params } from '../core/billow.js';
-import { applyScene, capeSource } from '../import/apply-scene.js';
+import { capeSource, openScene } from '../import/apply-scene.js';
 import type { SceneImports } from '../import/apply-scene.js';
 import { exportAnimation } from './export-animation.js';
 import type { ExportAnimationOptions } from './export-animation.js';
@@ -63,17 +63,13 @@ async function createWasmCore(
   scene: SceneImports | undefined,
 ): Promise<{ core: ExportCore; options: Partial<ExportAnimationOptions> }> {
   await loadCore();
-  const billow = new Billow(params);
-  try {
-    const options: Partial<ExportAnimationOptions> = {};
-    const applied = scene ? applyScene(billow, scene) : undefined;
-    if (scene?.cape) options.source = capeSource(scene.cape.mesh, applied?.cape ?? undefined);
-    // The avatar in a glb is the mannequin's capsules; an imported avatar is already in the user's
-    // scene, and the capsules would stand where it is not.
-    if (scene?.avatar) options.avatar = false;
-    return { core: billow, options };
-  } catch (error) {
-    billow.dispose();
-    throw error;
-  }
+  if (!scene) return { core: new Billow(params), options: {} };
+  // The avatar's rig too (a clip may be one of its own), so the export bakes the frames the app shows.
+  const { billow, applied } = openScene(params, scene);
+  const options: Partial<ExportAnimationOptions> = {};
+  if (scene.cape) options.source = capeSource(scene.cape.mesh, applied.cape ?? undefined);
+  // The avatar in a glb is the mannequin's capsules; an imported avatar is already in the user's
+  // scene, and the capsules would stand where it is not.
+  if (scene.avatar) options.avatar = false;
+  return { core: billow, options };
 }

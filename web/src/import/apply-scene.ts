@@ -1,9 +1,11 @@
-// A scene's imports put into a core: the one place that decides the order (avatar before cape, so
-// the cape's default pins are where it lies on the avatar) and what an avatar without a cape means
-// (the default cape fitted to its shoulders). The bake command, the export worker and the app all
-// call it, so an export bakes the scene the app shows. Also `capeSource`: what an export needs of
-// an imported cape to write it back in its file's terms.
-import type { AvatarFit, AvatarInfo, Billow, CapeImportReport } from '../core/billow';
+// A scene's imports put into a core: the one place that decides the order (avatar, then its rig,
+// then the cape, so the cape's default pins are where it lies on the avatar) and what an avatar
+// without a cape means (the default cape fitted to its shoulders). The bake command, the export
+// worker and the app all call it, so an export bakes the scene the app shows. Also `capeSource`:
+// what an export needs of an imported cape to write it back in its file's terms.
+import { setAvatarRig } from '../core/avatar-rig';
+import { Billow, BillowError } from '../core/billow';
+import type { AvatarFit, AvatarInfo, CapeImportReport, ClipInfo, Params } from '../core/billow';
 import type { CapeSource } from '../export/types';
 import { capeProblem } from './check-cape-mesh';
 import { type ImportedMesh, ImportError } from './imported-mesh';
@@ -23,10 +25,15 @@ export interface SceneImports {
   avatar?: ImportedMesh | null;
 }
 
+/** What became of an imported avatar's rig: the clips it plays, or why it stands. */
+export type AvatarRigOutcome = { clips: ClipInfo[] } | { problem: string };
+
 /** What the core made of the imports. */
 export interface AppliedScene {
   cape: CapeImportReport | null;
   avatar: AvatarInfo | null;
+  /** The avatar's rig; null without an avatar, or for one without a skin. */
+  rig: AvatarRigOutcome | null;
 }
 
 /**
@@ -41,9 +48,10 @@ export function applyScene(billow: Billow, scene: SceneImports): AppliedScene {
     if (problem !== null) throw new ImportError(problem);
   }
   const avatar = scene.avatar ? billow.setAvatar(scene.avatar.positions, scene.avatar.indices, scene.avatar.joints) : null;
+  const rig = scene.avatar ? applyAvatarRig(billow, scene.avatar) : null;
   if (cape === null) {
     if (avatar !== null) billow.avatarFitDefaultCape();
-    return { cape: null, avatar };
+    return { cape: null, avatar, rig };
   }
   const mesh = cape.mesh;
   const report = billow.setCape({
@@ -55,7 +63,53 @@ export function applyScene(billow: Billow, scene: SceneImports): AppliedScene {
     pins: cape.paint?.pins,
     response: cape.paint?.response,
   });
-  return { cape: report, avatar };
+  return { cape: report, avatar, rig };
+}
+
+/**
+ * Gives `billow` (after setAvatar) the avatar mesh's rig, when it has one: the clips it can then
+ * play, or why the avatar stands (the reader refused the rig, or the core did: its state stays).
+ */
+export function applyAvatarRig(billow: Billow, mesh: ImportedMesh): AvatarRigOutcome | null {
+  if (mesh.rigProblem !== undefined) return { problem: rigProblemNotice(mesh.rigProblem) };
+  if (!mesh.rig) return null;
+  try {
+    return { clips: setAvatarRig(billow, mesh.rig, mesh.positions, mesh.indices) };
+  } catch (error) {
+    if (!(error instanceof BillowError)) throw error;
+    return { problem: `The avatar's rig could not be used: ${error.message}; it stands.` };
+  }
+}
+
+/** The sentence for an avatar whose rig the reader refused (ImportedMesh.rigProblem). */
+export function rigProblemNotice(problem: string): string {
+  return `The avatar's rig was not read: ${problem}; it stands.`;
+}
+
+/** Why `clip` cannot play among `clips` (the clips of the body there is: the avatar's or the mannequin's); undefined when it can. */
+export function clipProblem(clip: string, clips: readonly ClipInfo[], body: 'avatar' | 'mannequin'): string | undefined {
+  if (clip === '' || clips.some((c) => c.name === clip)) return undefined;
+  const names = clips.length > 0 ? clips.map((c) => c.name).join(', ') : 'none';
+  return `“${clip}” is not one of the ${body}'s clips (${names})`;
+}
+
+/**
+ * A core for `params` with the scene's imports, as the app builds it: opened standing (the clip
+ * may be one of the avatar's rig, which the mannequin lacks), the imports applied, then the clip.
+ * Throws ImportError or BillowError naming the problem (field `clip` for a clip the body lacks).
+ */
+export function openScene(params: Params, scene: SceneImports): { billow: Billow; applied: AppliedScene } {
+  const billow = new Billow({ ...params, clip: '' });
+  try {
+    const applied = applyScene(billow, scene);
+    const problem = clipProblem(params.clip, billow.clips(), scene.avatar ? 'avatar' : 'mannequin');
+    if (problem !== undefined) throw new BillowError(problem, 'clip');
+    if (params.clip !== '') billow.setParams(params);
+    return { billow, applied };
+  } catch (error) {
+    billow.dispose();
+    throw error;
+  }
 }
 
 /** A sentence for the user on where the default cape was fitted on an avatar, and from what. */
