@@ -31,6 +31,12 @@ export interface DecodedLink {
    * mannequin), so a decoded default link is what it always was.
    */
   imports?: LinkImports;
+  /**
+   * The clip the link names when it also names an imported avatar and `validate` is given: kept
+   * aside (params.clip is '') because the validation knows the mannequin's clips only, and the
+   * clip may be one of the avatar's rig, which the app applies once that rig is set.
+   */
+  avatarClip?: string;
 }
 
 export interface DecodeLinkOptions {
@@ -102,6 +108,14 @@ function readHash(hash: string, options: DecodeLinkOptions): DecodedLink {
     });
     return { params: structuredClone(defaults), notices, format: 'unknown' };
   }
+  const avatarClip = validate && imports?.avatar && params.clip !== '' ? params.clip : undefined;
+  if (avatarClip !== undefined) params = { ...params, clip: '' };
   const repaired = validate ? repairParams(params, validate, defaults, notices) : params;
-  return imports ? { params: repaired, notices, format, imports } : { params: repaired, notices, format };
+  return {
+    params: repaired,
+    notices,
+    format,
+    ...(imports ? { imports } : {}),
+    ...(avatarClip !== undefined ? { avatarClip } : {}),
+  };
 }
