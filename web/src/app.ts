@@ -43,7 +43,7 @@ import type { RotationControls } from './editor/rotation-controls';
 import { capeProblem } from './import/check-cape-mesh';
 import { ImportError } from './import/imported-mesh';
 import type { ImportedMesh } from './import/imported-mesh';
-import { fitNotice, type SceneImports } from './import/apply-scene';
+import { clipProblem, fitNotice, rigProblemNotice, rigRefusedNotice, type SceneImports } from './import/apply-scene';
 import { ImportPanel } from './import/import-panel';
 import type { ImportSource } from './import/import-panel';
 import { pinsUpRotation, placeEmitters } from './import/place-emitters';
@@ -132,6 +132,10 @@ interface BillowTestHook {
   imports(): { cape: string | null; avatar: string | null; vertexCount: number; uvScale: number | null };
   /** The centres of the mannequin's capsules as the 3D view shows them (x, y, z each): they move while a clip plays. */
   avatarCentres(): number[];
+  /** The imported avatar's vertices as the 3D view draws them (x, y, z each), null with none: they move while a clip plays on its rig. */
+  avatarPositions(): number[] | null;
+  /** The clips the Character picker lists. */
+  clips(): string[];
   /** The sum of the current frame's positions: it changes from frame to frame while the cape moves. */
   positionsSum(): number;
   /** The deformability the pattern editor shows now (per vertex; 0 = pinned). */
@@ -229,6 +233,11 @@ export class App {
     | { mesh: ImportedMesh; source: ImportSource; report: CapeImportReport; uvScale: number | undefined; paint: StoredPaint | null }
     | undefined;
   private importedAvatar: { mesh: ImportedMesh; source: ImportSource; info: AvatarInfo } | undefined;
+  /**
+   * The clip a link names beside an imported avatar, kept aside until that avatar's rig is set
+   * (the link's parameters are checked against the mannequin, which may lack it); the link keeps it.
+   */
+  private heldClip: string | undefined;
 
   /**
    * Opens the link in the address bar: the page's core checks and repairs its parameters at once,
@@ -252,13 +261,19 @@ export class App {
     let opened = await core.open(params);
     if (opened.kind === 'refused') opened = await core.open(structuredClone(defaults));
     if (opened.kind !== 'done') throw new BillowError(failure ?? 'The core could not open the scene.');
-    return new App(el, core, { defaults, limits, notices, imports: link.imports }, (fail) => (failed = fail));
+    return new App(el, core, { defaults, limits, notices, imports: link.imports, avatarClip: link.avatarClip }, (fail) => (failed = fail));
   }
 
   private constructor(
     el: AppElements,
     core: CoreClient,
-    opened: { defaults: Params; limits: ParamLimits; notices: LinkNotice[]; imports: LinkImports | undefined },
+    opened: {
+      defaults: Params;
+      limits: ParamLimits;
+      notices: LinkNotice[];
+      imports: LinkImports | undefined;
+      avatarClip: string | undefined;
+    },
     onFailure: (show: (message: string) => void) => void,
   ) {
     this.notices = new Notices(el.notices);
@@ -274,7 +289,8 @@ export class App {
     this.undo = new UndoStack<UndoState>({ params: this.params, paint: 0 });
     // A link naming imports keeps them in the address bar while they load (or are asked for).
     this.requested = { ...opened.imports };
-    this.url.write(encodeLink(this.params, opened.imports), 'replace');
+    this.heldClip = opened.avatarClip;
+    this.url.write(encodeLink(this.withHeldClip(this.params), opened.imports), 'replace');
     this.shortcuts = new ShortcutsOverlay(document.body);
     this.clock.fps = this.params.frameRate;
     this.end = Math.round(DEFAULT_LENGTH_SECONDS * this.params.frameRate);
@@ -494,6 +510,8 @@ export class App {
           !this.frameDirty,
         positionsSum: () => this.core.positions().reduce((sum, x) => sum + x, 0),
         avatarCentres: () => this.capeView.avatarCentres(),
+        avatarPositions: () => this.capeView.avatarMeshPositions(),
+        clips: () => this.core.clips().map((c) => c.name),
         capePositions: () => Array.from(this.core.positions()),
         vatPreviewPositions: () => (this.vatPreview ? Array.from(this.vatPreview.readPositions(this.capeView.renderer)) : null),
         deformability: () => Array.from(this.deformability),
@@ -592,7 +610,10 @@ export class App {
     const info = expectDone(await this.core.request<AvatarInfo>(avatar), 'setAvatar');
     this.importedAvatar = { mesh, source, info };
     if (!options.fromLink) delete this.requested.avatar;
-    this.capeView.setAvatarMesh(mesh);
+    const rigged = await this.setAvatarRig(mesh);
+    this.capeView.setAvatarMesh(mesh, rigged ? mesh.rig : undefined);
+    // Before the emitters are placed: their edit carries the clip the core now has.
+    this.followCoreClip();
     this.importPanel.showAvatar({ name: mesh.name, fileName: source.fileName, triangles: info.triangles });
     if (!this.importedCape) {
       expectDone(await this.core.request({ op: 'avatarFitDefaultCape' }), 'avatarFitDefaultCape');
@@ -601,8 +622,47 @@ export class App {
     // The pins follow the avatar's shoulders: the pattern's shading and the emitters follow them.
     if (!(await this.repinCape(options.fromLink === true)))
       this.capeChanged({ placeEmitters: options.fromLink !== true, keepParams: options.fromLink === true });
+    if (options.fromLink) this.applyHeldClip();
     const use = { mesh: { index: source.meshIndex, name: mesh.name } };
     void this.keepImport('avatar', source, (record) => ({ ...record, avatar: use }));
+  }
+
+  /**
+   * Gives the core the avatar's rig (after setAvatar), so its clips play; true when the core rides
+   * it. A rig the reader refused, or the core does, is a notice: the avatar stands.
+   */
+  private async setAvatarRig(mesh: ImportedMesh): Promise<boolean> {
+    if (mesh.rigProblem !== undefined) this.notices.show(rigProblemNotice(mesh.rigProblem), 'info', 10_000);
+    if (!mesh.rig) return false;
+    const outcome = await this.core.request({ op: 'setAvatarRig', rig: mesh.rig, positions: mesh.positions, indices: mesh.indices });
+    if (outcome.kind === 'refused') this.notices.show(rigRefusedNotice(outcome.error.message), 'error', 10_000);
+    return outcome.kind === 'done';
+  }
+
+  /** A new body may lack the clip playing (the core then stands the character): the app's parameters follow. */
+  private followCoreClip(): void {
+    const clip = this.core.params.clip;
+    if (this.latest().clip !== clip) this.requestParams({ ...this.latest(), clip });
+  }
+
+  /** The clip an opened link named beside its avatar, once that avatar's rig is set: played, or a notice why not. */
+  private applyHeldClip(): void {
+    const clip = this.heldClip;
+    if (clip === undefined) return;
+    this.heldClip = undefined;
+    const clips = this.core.clips();
+    if (clipProblem(clip, clips, 'avatar') === undefined) {
+      this.requestParams({ ...this.latest(), clip });
+      return;
+    }
+    const names = clips.length > 0 ? clips.map((c) => c.name).join(', ') : 'it has none';
+    this.notices.show(`The link's clip “${clip}” is not one of this avatar's clips (${names}); it stands.`, 'info', 10_000);
+    this.url.write(this.linkOf(this.latest()), 'replace');
+  }
+
+  /** `params` with the clip kept aside for the link's avatar, while it is (what the link names). */
+  private withHeldClip(params: Params): Params {
+    return this.heldClip !== undefined && params.clip === '' ? { ...params, clip: this.heldClip } : params;
   }
 
   private async backToDefaultCape(): Promise<void> {
@@ -633,8 +693,10 @@ export class App {
     this.importedAvatar = undefined;
     this.avatarInUse = undefined;
     delete this.requested.avatar;
+    this.heldClip = undefined;
     this.capeView.setAvatarMesh(null);
     this.importPanel.showAvatar(null);
+    this.followCoreClip();
     // A default cape fitted to the avatar goes back to the mannequin's with it.
     if (!(await this.repinCape(false))) this.capeChanged({ placeEmitters: this.importedCape !== undefined });
     this.importsChanged();
@@ -716,7 +778,7 @@ export class App {
 
   /** The link of `params` with the imports in use. */
   private linkOf(params: Params): string {
-    return encodeLink(params, this.importsInUse());
+    return encodeLink(this.withHeldClip(params), this.importsInUse());
   }
 
   /** A stroke, undo or redo changed the paint: the core has it (paint-session.ts); the store keeps it. */
@@ -960,8 +1022,12 @@ export class App {
   private openHash(hash: string, options: { push?: boolean; keepImports?: boolean }): void {
     const link = decodeLink(hash, { defaults: this.defaults, limits: this.limits, validate: validateParams });
     this.showLinkNotices(link.notices);
+    this.heldClip = link.avatarClip;
     this.requestParams(link.params, { push: options.push === true });
-    if (!options.keepImports && !sameImports(link.imports, this.importsInUse())) {
+    const reopen = !options.keepImports && !sameImports(link.imports, this.importsInUse());
+    // The link's avatar is the one in use: its rig is set, so the link's clip plays now.
+    if (!reopen && this.importedAvatar) this.applyHeldClip();
+    if (reopen) {
       void (async () => {
         if (this.importedCape && !link.imports?.cape) await this.backToDefaultCape();
         if (this.importedAvatar && !link.imports?.avatar) await this.backToMannequin();
@@ -1142,6 +1208,7 @@ export class App {
    * cape's.
    */
   private chooseClip(name: string): void {
+    this.heldClip = undefined;
     const base = this.latest();
     const next: Params = { ...base, clip: name };
     const clip = this.core.clips().find((c) => c.name === name);
@@ -1209,6 +1276,7 @@ export class App {
       this.frameDirty = false;
       const t0 = performance.now();
       this.capeView.updateFrame(this.core);
+      this.capeView.poseAvatarMesh(this.core.skinning());
       this.stats.recordUpload(performance.now() - t0);
       this.editor.setFrame(this.core, this.shownAtFrame(this.params).emitters, this.params.frameRate);
       const shows = this.panelShows;

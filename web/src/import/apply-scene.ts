@@ -77,8 +77,13 @@ export function applyAvatarRig(billow: Billow, mesh: ImportedMesh): AvatarRigOut
     return { clips: setAvatarRig(billow, mesh.rig, mesh.positions, mesh.indices) };
   } catch (error) {
     if (!(error instanceof BillowError)) throw error;
-    return { problem: `The avatar's rig could not be used: ${error.message}; it stands.` };
+    return { problem: rigRefusedNotice(error.message) };
   }
+}
+
+/** The sentence for an avatar whose rig the core refused (its message). */
+export function rigRefusedNotice(message: string): string {
+  return `The avatar's rig could not be used: ${message}; it stands.`;
 }
 
 /** The sentence for an avatar whose rig the reader refused (ImportedMesh.rigProblem). */

@@ -22,6 +22,8 @@ import type { Group, Material, Object3D } from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import type { FrameReadout, TemplateReadout } from '../core/core-readout';
 import { buildAvatar, lowestPoint, poseAvatar } from './avatar';
+import { skinAvatar } from './avatar-skin';
+import type { AvatarSkinInput } from './avatar-skin';
 import { CapeMesh } from './cape-mesh';
 import { createClothMaterial } from './cloth-material';
 
@@ -46,6 +48,10 @@ export class CapeView {
   private avatar: Group | undefined;
   /** An imported avatar, shown instead of the mannequin while set. */
   private avatarMesh: Mesh | undefined;
+  /** The imported avatar's skin, when the core plays its rig: its mesh is posed with each frame's pose. */
+  private avatarSkin: AvatarSkinInput | undefined;
+  /** Whether the imported avatar shows a pose (false: at rest). */
+  private avatarPosed = false;
   private capsulesKey = '';
   private capsules = new Float32Array(0);
   /** Whether the mannequin shows a pose (false: standing, as built). */
@@ -210,14 +216,20 @@ export class CapeView {
 
   /**
    * Shows an imported avatar (positions in metres, y up; triangles) instead of the mannequin, or
-   * the mannequin again with null.
+   * the mannequin again with null. With `skin` (its rig's JOINTS_0 / WEIGHTS_0 in the mesh's vertex
+   * order, when the core rides that rig) poseAvatarMesh poses it.
    */
-  setAvatarMesh(mesh: { positions: Float32Array; indices: Uint32Array } | null): void {
+  setAvatarMesh(
+    mesh: { positions: Float32Array; indices: Uint32Array } | null,
+    skin?: { skinJoints: Uint32Array; skinWeights: Float32Array },
+  ): void {
     if (this.avatarMesh) {
       this.scene.remove(this.avatarMesh);
       disposeTree(this.avatarMesh);
       this.avatarMesh = undefined;
     }
+    this.avatarSkin = undefined;
+    this.avatarPosed = false;
     if (mesh === null) {
       if (this.avatar) this.avatar.visible = this.showAvatar;
       this.setGround(lowestPoint(this.capsules));
@@ -231,6 +243,17 @@ export class CapeView {
     const material = new MeshStandardMaterial({ color: '#c9c4bb', roughness: 0.55, metalness: 0.02 });
     this.avatarMesh = new Mesh(geometry, material);
     this.avatarMesh.name = 'imported-avatar';
+    if (skin) {
+      const restNormals = (geometry.getAttribute('normal') as BufferAttribute).array as Float32Array;
+      this.avatarSkin = {
+        restPositions: mesh.positions.slice(),
+        restNormals: restNormals.slice(),
+        joints: skin.skinJoints,
+        weights: skin.skinWeights,
+      };
+      // A clip may carry it away from where it stands (root motion): its rest bounds do not hold.
+      this.avatarMesh.frustumCulled = false;
+    }
     this.avatarMesh.castShadow = true;
     this.avatarMesh.receiveShadow = true;
     this.avatarMesh.visible = this.showAvatar;
@@ -240,6 +263,37 @@ export class CapeView {
     for (let i = 1; i < mesh.positions.length; i += 3) lowest = Math.min(lowest, mesh.positions[i]);
     this.setGround(Number.isFinite(lowest) ? lowest : 0);
     this.invalidate();
+  }
+
+  /**
+   * Poses the imported avatar for the frame shown: `skinning` is the frame's skinning matrices
+   * while a clip plays on its rig (FrameData.skinning), empty while it stands (back to rest).
+   */
+  poseAvatarMesh(skinning: Float32Array): void {
+    const skin = this.avatarSkin;
+    const mesh = this.avatarMesh;
+    if (!skin || !mesh) return;
+    if (skinning.length === 0 && !this.avatarPosed) return;
+    const position = mesh.geometry.getAttribute('position') as BufferAttribute;
+    const normal = mesh.geometry.getAttribute('normal') as BufferAttribute;
+    const positions = position.array as Float32Array;
+    const normals = normal.array as Float32Array;
+    if (skinning.length > 0 && skinAvatar(skin, skinning, positions, normals)) {
+      this.avatarPosed = true;
+    } else {
+      positions.set(skin.restPositions);
+      normals.set(skin.restNormals);
+      this.avatarPosed = false;
+    }
+    position.needsUpdate = true;
+    normal.needsUpdate = true;
+    this.invalidate();
+  }
+
+  /** The imported avatar's positions as drawn (a copy), or null with none. */
+  avatarMeshPositions(): number[] | null {
+    const position = this.avatarMesh?.geometry.getAttribute('position');
+    return position ? Array.from(position.array) : null;
   }
 
   /** The ground under the avatar's soles. */
