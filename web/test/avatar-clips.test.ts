@@ -16,6 +16,8 @@ import { CoreSession } from '../src/core/core-session';
 import type { ImportedMesh } from '../src/import/imported-mesh';
 import { readGltf } from '../src/import/read-gltf';
 import { decodeLink } from '../src/links/decode-link';
+import { runExportRequest } from '../src/export/run-export-request';
+import type { ExportWorkerResponse } from '../src/export/run-export-request';
 import { bake, validateGlb } from './export-helpers';
 import { makeRigGlb, WALK_DURATION } from './fixtures/make-rig';
 import { loadTestCore } from './load-core';
@@ -227,6 +229,30 @@ describe('a link naming an avatar and its clip', () => {
     expect([link.params.clip, link.avatarClip]).toEqual(['', undefined]);
     expect(link.notices.map((n) => n.field)).toEqual(['clip']);
     expect(decodeLink('v=1&clip=Walk', options()).params.clip).toBe('Walk');
+  });
+});
+
+describe('the export worker’s request with an imported avatar playing its clip', () => {
+  it('bakes the frames the session shows (Idle, which the mannequin lacks), bit for bit', async () => {
+    const params = { ...standing(), clip: 'Idle' };
+    const posted: ExportWorkerResponse[] = [];
+    await runExportRequest(
+      { type: 'export', params, options: { format: 'pc2', frameCount: 4, fps: FPS }, scene: { avatar: body } },
+      { post: (m) => posted.push(m), signal: new AbortController().signal },
+    );
+    const done = posted.find((m) => m.type === 'done');
+    expect(done, JSON.stringify(posted.filter((m) => m.type === 'error'))).toBeDefined();
+    const pc2 = done!.type === 'done' ? done!.result.files.find((f) => f.name.endsWith('.pc2'))!.bytes : new Uint8Array(0);
+    const header = new DataView(pc2.buffer, pc2.byteOffset);
+    const points = header.getUint32(16, true);
+    const session = await sessionOnBody();
+    await accepted(ask(session, { op: 'setParams', params }));
+    for (let f = 0; f < 4; f++) {
+      const shown = (await accepted(ask(session, { op: 'goto', frame: f }))).frame.positions;
+      expect(points).toBe(shown.length / 3);
+      const baked = new Float32Array(pc2.slice(32 + 12 * points * f, 32 + 12 * points * (f + 1)).buffer);
+      expect(baked).toEqual(shown);
+    }
   });
 });
 
