@@ -515,9 +515,12 @@ impl BillowHandle {
             ));
         }
         let skeleton = Arc::new(rig.avatar_skeleton(positions, indices)?);
+        let params = self.animation.params().clone();
         self.animation.set_avatar_skeleton(Some(skeleton.clone()));
         if self.animation.rig().is_none() {
-            self.animation.set_avatar_skeleton(None);
+            // Back to the rig (and the clip) there was.
+            self.animation.set_avatar_skeleton(self.skeleton.clone());
+            let _ = self.animation.set_params(params);
             return Err(core_error(
                 Some("avatar"),
                 "avatar: the cape could not be bound to its rig",
@@ -578,10 +581,15 @@ impl BillowHandle {
         Ok(())
     }
 
-    /// The avatar's body proxy standing, stride 7: ax, ay, az, bx, by, bz, radius.
+    /// The body proxy standing, stride 7: ax, ay, az, bx, by, bz, radius: the rig's capsules at
+    /// rest (an imported avatar's, fitted to its mesh, while its rig is set), else the
+    /// mannequin's. `posedCapsules` moves these, in this order.
     #[wasm_bindgen(js_name = bodyCapsules)]
     pub fn body_capsules(&self) -> Vec<f32> {
-        capsules_array(body::BODY)
+        match self.animation.rig() {
+            Some(rig) => capsules_array(rig.capsules()),
+            None => capsules_array(body::BODY),
+        }
     }
 
     /// The body proxy posed for the frame shown while a clip plays (stride 7, as

@@ -343,7 +343,12 @@ impl RigHandle {
             indices,
             skin.clone(),
         )
-        .map_err(|e| core_error(Some("avatar"), &format!("avatar: {e}")))
+        .map_err(|e| {
+            core_error(
+                Some("avatar"),
+                &format!("avatar: its rig does not fit its mesh ({e})"),
+            )
+        })
     }
 
     /// Clip `i`, or an error (field `clip`) naming how many there are.
