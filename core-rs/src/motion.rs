@@ -391,7 +391,8 @@ const MAX_SAMPLES: usize = 1 << 16;
 
 /// The apparent wind of a clip: P(t), the distance (metres) the air has streamed back past the
 /// chest by clip time t, as an integral of s(τ) = max(0, (v_chest(τ) + travel) · forward(τ)) with
-/// forward(τ) the root's facing (+z turned by its pose, made level). Tabulated over one cycle
+/// forward(τ) the character's facing (+z turned as the root has turned from its rest, made
+/// level). Tabulated over one cycle
 /// of the clip and read by linear interpolation; beyond the cycle a looping clip repeats it (P
 /// gains P(D) a cycle), a clip that does not loop goes on at its end's speed.
 #[derive(Clone, Debug, PartialEq)]
@@ -428,6 +429,10 @@ impl MotionWind {
             1.0 / RATE
         };
         let mut pose = Pose::rest(&rig.skeleton);
+        // The avatar faces +z at rest (glTF's convention): its facing at t is +z turned as the
+        // root has turned from its rest (a root's own rest rotation, an Armature's z-up turn,
+        // is not a turn of the character).
+        let unturn = pose.globals()[rig.root].inverse();
         let travel = c.travel.as_dvec3();
         let mut speed = |t: f64| {
             // The chest's velocity by a central difference over a quarter of a sample (through
@@ -439,7 +444,7 @@ impl MotionWind {
             };
             let v = (chest(t + h) - chest(t - h)) / (2.0 * h) + travel;
             pose.set(&rig.skeleton, &c.clip, t);
-            let facing = pose.globals()[rig.root].transform_vector3(DVec3::Z);
+            let facing = (pose.globals()[rig.root] * unturn).transform_vector3(DVec3::Z);
             let forward = DVec3::new(facing.x, 0.0, facing.z)
                 .try_normalize()
                 .unwrap_or(DVec3::Z);
