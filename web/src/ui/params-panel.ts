@@ -179,6 +179,9 @@ export class ParamsPanel {
     this.errorBox.before(header);
 
     this.build(params);
+    // A field left after typing shows the parameters shown, once focus has moved: a value the
+    // core refused while it was typed into does not stay on screen.
+    this.gui.domElement.addEventListener('focusout', () => setTimeout(() => this.showValues(), 0));
   }
 
   /**
@@ -193,6 +196,12 @@ export class ParamsPanel {
       this.build(shown);
       return;
     }
+    this.showValues();
+  }
+
+  /** Every control shows `values` (but the one being typed into), and the key buttons their state. */
+  private showValues(): void {
+    const { values: shown, frame } = this;
     for (const b of this.bindings) {
       const value = readField(shown, b.field);
       // A field being typed into keeps what is typed, though playback moves its keyed value.
