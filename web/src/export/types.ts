@@ -4,6 +4,8 @@
  * in the app, in the export worker, in the bake CLI and in tests.
  */
 
+import type { RigInfo, RigJoint } from '../core/billow.js';
+
 /** What the exporter needs from the core (a subset of `Billow` in web/src/core/billow.ts). */
 export interface FrameSource {
   readonly vertexCount: number;
@@ -36,22 +38,10 @@ export interface FrameSource {
   posedCapsules?(): Float32Array;
 }
 
-/** A joint of a rig at rest (glTF's TRS). */
-export interface RigJointDescription {
-  name: string;
-  /** -1 for a root. */
-  parent: number;
-  translation: [number, number, number];
-  rotation: [number, number, number, number];
-  scale: [number, number, number];
-}
-
-/** A rig as the core describes it: joints at rest, their inverse bind matrices (16 each, column-major), the joint of each body capsule. */
-export interface RigDescription {
-  joints: RigJointDescription[];
-  inverseBinds: number[];
-  capsuleJoints: number[];
-}
+/** A joint of a rig at rest (glTF's TRS), as the core describes it. */
+export type RigJointDescription = RigJoint;
+/** A rig as the core describes it: joints at rest, their inverse bind matrices, the joint of each body capsule. */
+export type RigDescription = RigInfo;
 
 /**
  * The character's motion under a baked cape that rides a clip: the rig, the cape's skin on it, and
