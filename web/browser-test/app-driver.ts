@@ -111,6 +111,18 @@ export async function waitFrames(p: Page, frames: number): Promise<void> {
   });
 }
 
+/** Moves the playhead to frame `at` with the scrub bar, and waits until the views show it. */
+export async function goTo(p: Page, at: number): Promise<void> {
+  await p.locator('.timeline-scrub').fill(String(at));
+  await p.waitForFunction((f) => Number(document.getElementById('timeline')?.dataset.frame) === f, at, { timeout: READY_TIMEOUT_MS });
+  await idle(p);
+}
+
+/** The largest difference between two arrays of numbers, entry by entry. */
+export function largestChange(a: readonly number[], b: readonly number[]): number {
+  return a.reduce((m, x, i) => Math.max(m, Math.abs(x - b[i])), 0);
+}
+
 /** Lets the app draw what it has (two display refreshes). */
 export async function settle(p: Page): Promise<void> {
   await p.evaluate(() => new Promise<void>((resolve) => requestAnimationFrame(() => requestAnimationFrame(() => resolve()))));

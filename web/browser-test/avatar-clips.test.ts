@@ -12,7 +12,7 @@ import { rigOfImported } from '../src/core/avatar-rig';
 import { readGltf } from '../src/import/read-gltf';
 import { makeRigGlb } from '../test/fixtures/make-rig';
 import { loadTestCore } from '../test/load-core';
-import { frame, idle, launchChromium, pagePerTest, pause } from './app-driver';
+import { goTo, idle, largestChange, launchChromium, pagePerTest, pause } from './app-driver';
 
 let browser: Browser;
 const dir = mkdtempSync(join(tmpdir(), 'billow-avatar-clips-'));
@@ -45,17 +45,6 @@ function avatarPositions(p: Page): Promise<number[] | null> {
 
 function link(p: Page): Promise<string> {
   return p.evaluate(() => window.__billow!.link());
-}
-
-function largestChange(a: number[], b: number[]): number {
-  return a.reduce((m, x, i) => Math.max(m, Math.abs(x - b[i])), 0);
-}
-
-/** Goes to frame `at` with the scrub bar and waits for it to show. */
-async function goTo(p: Page, at: number): Promise<void> {
-  await p.locator('.timeline-scrub').fill(String(at));
-  await expect.poll(() => frame(p)).toBe(at);
-  await idle(p);
 }
 
 describe('an imported avatar’s clips', () => {

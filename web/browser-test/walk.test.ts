@@ -6,7 +6,7 @@
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { inject } from 'vitest';
-import { enter, frame, idle, launchChromium, pagePerTest, pause } from './app-driver';
+import { enter, goTo, idle, largestChange, launchChromium, pagePerTest, pause } from './app-driver';
 
 let browser: Browser;
 
@@ -24,17 +24,6 @@ function centres(p: Page): Promise<number[]> {
 
 function capePositions(p: Page): Promise<number[]> {
   return p.evaluate(() => window.__billow!.capePositions());
-}
-
-function largestChange(a: number[], b: number[]): number {
-  return a.reduce((m, x, i) => Math.max(m, Math.abs(x - b[i])), 0);
-}
-
-/** Goes to frame `at` with the scrub bar and waits for it to show. */
-async function goTo(p: Page, at: number): Promise<void> {
-  await p.locator('.timeline-scrub').fill(String(at));
-  await expect.poll(() => frame(p)).toBe(at);
-  await idle(p);
 }
 
 describe('the character’s clip', () => {
