@@ -459,6 +459,7 @@ export class App {
     this.stats = new Stats(el.stats);
     this.stats.setVertexCount(this.core.vertexCount);
     this.status = new CoreStatus(el.stats);
+    this.core.onProgress = () => this.status.show(this.core.busy());
     this.updateUndoButtons();
     this.panel.setAction('Undo', { title: 'Undo (Ctrl+Z)' });
     this.panel.setAction('Redo', { title: 'Redo (Ctrl+Shift+Z)' });

@@ -69,6 +69,12 @@ export class CoreClient implements TemplateReadout, FrameReadout {
   private runningSince = 0;
   /** The first of inFlight's progress, if it reported any. */
   private progress: number | undefined;
+  /**
+   * Called when the worker reports progress on the request it runs: the page's readout follows
+   * the worker's messages too, not only its own display frames (which a busy machine may hold
+   * back while the worker computes).
+   */
+  onProgress: (() => void) | undefined;
   private wanted: number | undefined;
   private failure: string | undefined;
   private frameData: FrameData | undefined;
@@ -167,6 +173,7 @@ export class CoreClient implements TemplateReadout, FrameReadout {
     if (!sent || sent.id !== reply.id || this.failure !== undefined) return;
     if ('progress' in reply) {
       this.progress = reply.progress;
+      this.onProgress?.();
       return;
     }
     this.inFlight.shift();
