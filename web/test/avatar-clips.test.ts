@@ -11,7 +11,7 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { setAvatarRig, rigOfImported } from '../src/core/avatar-rig';
 import { Billow, defaultParams, paramLimits, validateParams } from '../src/core/billow';
 import type { Params } from '../src/core/billow';
-import type { CoreOp, CoreReply, CoreRequest, FrameData } from '../src/core/core-protocol';
+import type { FrameData } from '../src/core/core-protocol';
 import { CoreSession } from '../src/core/core-session';
 import type { ImportedMesh } from '../src/import/imported-mesh';
 import { readGltf } from '../src/import/read-gltf';
@@ -21,6 +21,7 @@ import type { ExportWorkerResponse } from '../src/export/run-export-request';
 import { bake, validateGlb } from './export-helpers';
 import { makeRigGlb, WALK_DURATION } from './fixtures/make-rig';
 import { loadTestCore } from './load-core';
+import { accepted, ask } from './session-helpers';
 
 const FPS = 30;
 const WALK_FRAMES = WALK_DURATION * FPS;
@@ -35,17 +36,6 @@ beforeAll(async () => {
   body = (await readGltf(glb, 'rig.glb')).find((m) => m.name === 'Body')!;
 });
 afterAll(() => rmSync(dir, { recursive: true, force: true }));
-
-let nextId = 1;
-function ask(session: CoreSession, op: CoreOp, waiting: CoreRequest[] = []): Promise<CoreReply> {
-  return session.handle({ id: nextId++, op }, { waiting: () => waiting, progress: () => {} });
-}
-
-async function accepted(reply: Promise<CoreReply>): Promise<Extract<CoreReply, { ok: true }>> {
-  const answer = await reply;
-  if (!('ok' in answer) || !answer.ok) throw new Error(`not accepted: ${JSON.stringify(answer)}`);
-  return answer;
-}
 
 const standing = (): Params => ({ ...defaultParams(), frameRate: FPS, resolution: 2500 });
 

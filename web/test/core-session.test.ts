@@ -7,25 +7,15 @@ import { fileURLToPath } from 'node:url';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { defaultParams } from '../src/core/billow';
 import type { Params } from '../src/core/billow';
-import type { CoreOp, CoreReply, CoreRequest } from '../src/core/core-protocol';
+import type { CoreRequest } from '../src/core/core-protocol';
 import { CoreSession, transferablesOf } from '../src/core/core-session';
 import type { CoreSessionOptions } from '../src/core/core-session';
 import { loadTestCore } from './load-core';
+import { accepted, ask } from './session-helpers';
 
 const GOLDEN_PATH = fileURLToPath(new URL('../../core-rs/tests/golden/default_120.hash', import.meta.url));
 
 beforeAll(() => loadTestCore());
-
-let nextId = 1;
-function ask(session: CoreSession, op: CoreOp, waiting: CoreRequest[] = [], progress: number[] = []): Promise<CoreReply> {
-  return session.handle({ id: nextId++, op }, { waiting: () => waiting, progress: (done) => progress.push(done) });
-}
-
-async function accepted(reply: Promise<CoreReply>): Promise<Extract<CoreReply, { ok: true }>> {
-  const answer = await reply;
-  if (!('ok' in answer) || !answer.ok) throw new Error(`not accepted: ${JSON.stringify(answer)}`);
-  return answer;
-}
 
 /** The default scene with smoothing in time on, so a seek computes 6r + 1 raw frames and a step one. */
 function smoothed(): Params {

@@ -5,25 +5,14 @@
 import { beforeAll, describe, expect, it } from 'vitest';
 import { Billow, defaultParams, validateParams } from '../src/core/billow';
 import type { Params } from '../src/core/billow';
-import type { CoreOp, CoreReply, CoreRequest } from '../src/core/core-protocol';
 import { CoreSession } from '../src/core/core-session';
 import { decodeLink } from '../src/links/decode-link';
 import { encodeLink } from '../src/links/link-v1';
 import { repairParams } from '../src/links/repair-params';
 import { loadTestCore } from './load-core';
+import { accepted, ask } from './session-helpers';
 
 beforeAll(() => loadTestCore());
-
-let nextId = 1;
-function ask(session: CoreSession, op: CoreOp, waiting: CoreRequest[] = []): Promise<CoreReply> {
-  return session.handle({ id: nextId++, op }, { waiting: () => waiting, progress: () => {} });
-}
-
-async function accepted(reply: Promise<CoreReply>): Promise<Extract<CoreReply, { ok: true }>> {
-  const answer = await reply;
-  if (!('ok' in answer) || !answer.ok) throw new Error(`not accepted: ${JSON.stringify(answer)}`);
-  return answer;
-}
 
 const walking = (): Params => ({ ...defaultParams(), clip: 'Walk' });
 
